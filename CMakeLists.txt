@@ -1,0 +1,25 @@
+cmake_minimum_required(VERSION 3.25)
+project(talus VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release unless told otherwise: the RVE kernel is the product's engine.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(TalusWarnings)
+include(TalusDependencies)
+
+enable_testing()
+
+add_subdirectory(scene)
+add_subdirectory(dem)
+add_subdirectory(mpm)
+add_subdirectory(coupling)
+add_subdirectory(app)
+add_subdirectory(tests)
+add_subdirectory(bench)

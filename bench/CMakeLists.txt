@@ -1,0 +1,4 @@
+# Benchmarks print figures; they are never run as tests.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rve/CMakeLists.txt)
+  add_subdirectory(rve)
+endif()

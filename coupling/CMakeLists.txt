@@ -1,0 +1,1 @@
+# coupling/: the RVE-backed MPM material (next issue).

@@ -1,0 +1,11 @@
+# dem/: the adaptive periodic DEM RVE. Never includes mpm/.
+# Core (no I/O headers): owned by the dem core.
+add_library(talus_dem
+  particles.cpp
+)
+target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(talus_dem PUBLIC Eigen3::Eigen)
+talus_warnings(talus_dem)
+
+# RVE state I/O (HDF5, VTK): the only dem files that see those headers.
+add_subdirectory(io)

@@ -1,0 +1,110 @@
+// The adaptive periodic DEM RVE under the evolutionary periodic boundary (EPB).
+// A self-contained value: no global or static state, copyable, so thousands can
+// live on one MPI rank (one per material point). Conventions: ../shared/design.md.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dem/particles.hpp"
+
+namespace talus::dem {
+
+// Contact parameters (per material, fixed after set-up), kept apart from history.
+struct ContactParams {
+  std::string normal = "hertz";         // registered normal law: "hertz" | "linear"
+  double kn = 2.0e7;                    // N/m^1.5 for hertz (f = kn δ^1.5), N/m for linear
+  std::string tangential = "history";   // registered tangential law: "history" | "none"
+  double kt = 2.0e6;                    // N/m, incremental tangential spring
+  double friction = 0.3;                // Coulomb μ: |f_t| ≤ μ |f_n|
+  double normal_damping = 0.0;          // N s/m, normal dashpot (0 = none)
+  double tangential_damping = 0.0;      // N s/m, tangential dashpot (0 = none)
+};
+
+enum class DampingReference {
+  mean_flow,  // c (v − U x): damps fluctuations about the imposed flow (default)
+  rest,       // c v: the paper's literal Eq. 14
+};
+
+struct RveParams {
+  ContactParams contact;
+  double damping = 20.0;  // global viscous coefficient c, N s/m
+  DampingReference damping_reference = DampingReference::mean_flow;
+  double skin = 0.0;      // Verlet skin, m; 0 = 0.1 × smallest diameter
+};
+
+// Tangential spring of one contact, keyed by the particle pair (i < j); it
+// survives wraps and ghost rebuilds because a pair touches through one image.
+struct TangentialHistory {
+  std::uint32_t i = 0, j = 0;
+  Vec3 force = Vec3::Zero();  // tangential force on i from j, N (lab components of the RVE frame)
+};
+
+// Stress and counters averaged over the DEM steps of one advance() call.
+struct StressAverage {
+  Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
+  Mat3 reynolds = Mat3::Zero();  // σ_R, Pa, lab frame
+  Mat3 scatter = Mat3::Zero();   // standard deviation of (σ_c + σ_R) over the substeps, Pa
+  double kinetic_energy = 0.0;   // J, of fluctuations about U x, at the last step
+  std::size_t contacts = 0;      // at the last step
+  int steps = 0;
+};
+
+class Rve {
+ public:
+  // `L0` upper triangular (columns = lattice vectors); particles inside the box.
+  // Throws std::invalid_argument on unknown contact law names or bad params.
+  Rve(RveParams params, Particles particles, const Mat3& L0);
+
+  // Advances `n_steps` DEM steps of `dt` (s) under the lab-frame velocity
+  // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). Throws RveError when the box
+  // becomes thinner than 2 r_c along an axis (naming it) or the state turns NaN;
+  // the RVE is then left at its last good step.
+  StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
+
+  // Largest stable Δt of the stiffest contact (s), for the start-up check.
+  double critical_time_step() const;
+
+  const RveParams& params() const { return params_; }
+  const Particles& particles() const { return particles_; }
+  const Mat3& lattice() const { return L_; }          // full deformation history
+  const Mat3& rotation() const { return Q_; }         // RVE frame → lab frame
+  double volume() const { return L_.determinant(); }  // Lxx Lyy Lzz
+  double time() const { return time_; }
+  std::uint64_t steps() const { return steps_; }
+  std::size_t contact_count() const;
+  double porosity() const;
+  double coordination() const;     // 2 × contacts / particles
+  std::size_t memory_bytes() const;  // heap footprint, for the benchmark report
+
+  // Whole state for checkpoints: restoring it continues bitwise identically.
+  struct State {
+    Particles particles;
+    Mat3 L, Q;
+    Mat3 L_at_build;                     // lattice when the neighbour list was built
+    std::vector<Vec3> x_at_build;        // positions when the neighbour list was built
+    std::vector<TangentialHistory> history;
+    double time = 0.0;
+    std::uint64_t steps = 0;
+    std::uint64_t neighbour_builds = 0;
+  };
+  State state() const;
+  static Rve restore(RveParams params, const State& state);
+
+ private:
+  // Implementation fields are the dem core's to choose (ghosts, cells, Verlet list...).
+  RveParams params_;
+  Particles particles_;
+  Mat3 L_, Q_;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+};
+
+class RveError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace talus::dem

@@ -1,0 +1,78 @@
+#include "scene/schema.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace talus::scene {
+
+const char* kind_name(Kind kind) {
+  switch (kind) {
+    case Kind::real: return "real";
+    case Kind::integer: return "integer";
+    case Kind::boolean: return "boolean";
+    case Kind::string: return "string";
+    case Kind::real_list: return "list of reals";
+    case Kind::matrix3: return "3x3 matrix";
+  }
+  return "?";
+}
+
+Schema& Schema::add(Key key) {
+  if (find(key.path)) throw std::logic_error("scene key declared twice: " + key.path);
+  keys_.push_back(std::move(key));
+  return *this;
+}
+
+const Key* Schema::find(const std::string& schema_path) const {
+  for (const Key& k : keys_)
+    if (k.path == schema_path) return &k;
+  return nullptr;
+}
+
+bool Schema::is_table(const std::string& schema_prefix) const {
+  const std::string p = schema_prefix + ".";
+  for (const Key& k : keys_)
+    if (k.path.compare(0, p.size(), p) == 0) return true;
+  return false;
+}
+
+namespace {
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string range_text(const Key& k) {
+  if (k.kind == Kind::string) {
+    std::string out;
+    for (const auto& c : k.choices) out += (out.empty() ? "" : ", ") + ("`" + c + "`");
+    return out.empty() ? "any" : "one of " + out;
+  }
+  if (k.kind == Kind::boolean) return "true, false";
+  const bool lo = std::isfinite(k.min), hi = std::isfinite(k.max);
+  std::string out;
+  if (lo && hi) out = (k.min_exclusive ? "(" : "[") + number(k.min) + ", " + number(k.max) + "]";
+  else if (lo) out = (k.min_exclusive ? "> " : "≥ ") + number(k.min);
+  else if (hi) out = "≤ " + number(k.max);
+  else out = "any";
+  if (k.kind == Kind::real_list && k.length) out += ", " + std::to_string(k.length) + " values";
+  return out;
+}
+}  // namespace
+
+std::string reference_markdown(const Schema& schema) {
+  std::ostringstream md;
+  md << "## " << schema.title() << "\n\n"
+     << "| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";
+  for (const Key& k : schema.keys()) {
+    std::string def = k.required ? "**required**" : (k.default_value.empty() ? "—" : "`" + k.default_value + "`");
+    md << "| `" << k.path << "` | " << kind_name(k.kind) << " | " << k.unit << " | " << range_text(k)
+       << " | " << def << " | " << k.help << " |\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace talus::scene

@@ -1,0 +1,59 @@
+// Scene-key declarations: every key a scene file may hold is declared once here
+// (name, type, unit, range, default, help). The same declaration validates scenes
+// and generates the scene-key reference (docs/scene-keys.md), so they never drift.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace talus::scene {
+
+enum class Kind {
+  real,       // floating point (a TOML integer is accepted and widened)
+  integer,    // TOML integer only
+  boolean,
+  string,     // optionally restricted to `choices`
+  real_list,  // array of numbers; `length` fixes its size when nonzero
+  matrix3,    // 3x3 array of arrays of numbers, row i = first index
+};
+
+const char* kind_name(Kind kind);
+
+struct Key {
+  // Dotted path. A segment "name[]" stands for every element of an array of
+  // tables, e.g. "bodies[].shape" matches bodies.0.shape, bodies.1.shape, ...
+  std::string path;
+  Kind kind = Kind::real;
+  std::string unit = "-";
+  std::string help;
+  // TOML literal of the default ("2.0", "\"hertz\"", "[0.0, 0.0]"); empty = none.
+  std::string default_value;
+  bool required = false;
+  double min = -std::numeric_limits<double>::infinity();  // numbers and list elements
+  double max = std::numeric_limits<double>::infinity();
+  bool min_exclusive = false;  // range is (min, max] instead of [min, max]
+  std::vector<std::string> choices;  // allowed strings; empty = any
+  std::size_t length = 0;            // real_list: required length, 0 = any
+};
+
+// An ordered collection of keys; the order is the order of the docs.
+class Schema {
+ public:
+  explicit Schema(std::string title) : title_(std::move(title)) {}
+  Schema& add(Key key);
+  const Key* find(const std::string& schema_path) const;
+  const std::vector<Key>& keys() const { return keys_; }
+  const std::string& title() const { return title_; }
+  // True when `prefix` (schema form) names a table or array of tables that holds keys.
+  bool is_table(const std::string& schema_prefix) const;
+
+ private:
+  std::string title_;
+  std::vector<Key> keys_;
+};
+
+// Markdown reference table of every key of `schema`.
+std::string reference_markdown(const Schema& schema);
+
+}  // namespace talus::scene

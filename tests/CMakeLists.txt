@@ -1,0 +1,7 @@
+include(GoogleTest)
+add_subdirectory(scene)
+foreach(dir dem dem_io mpm mpm_parallel)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
