@@ -2,6 +2,8 @@
 # Core (no I/O headers): owned by the dem core.
 add_library(talus_dem
   particles.cpp
+  packing.cpp
+  rve.cpp
 )
 target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_dem PUBLIC Eigen3::Eigen)
