@@ -1,0 +1,33 @@
+// Grid boundary conditions on the faces of the domain: free, fixed (no-slip),
+// free-slip, and Coulomb-frictional walls. They act on the wall node layer and the
+// ghost layer behind it (see grid.hpp).
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "mpm/grid.hpp"
+
+namespace talus::mpm {
+
+struct Wall {
+  enum class Kind { free, fixed, slip, friction };
+  Kind kind = Kind::slip;
+  double friction = 0.0;  // Coulomb coefficient (friction walls only), -
+};
+
+// Faces in the order x_min, x_max, y_min, y_max[, z_min, z_max].
+template <int D>
+using Walls = std::array<Wall, 2 * D>;
+
+Wall::Kind wall_kind(const std::string& name);  // "free" | "fixed" | "slip" | "friction"
+const char* face_name(int face);                // "x_min", "x_max", ...
+
+// Applies the walls to the node velocities `v` (D per node, m/s) of `grid`'s active
+// nodes. Friction walls (Bardenhagen et al. 2001 contact): a node moving into the wall
+// loses its normal velocity component v_n and its tangential speed drops by mu |v_n|
+// (not below zero); a node moving away is left free. Slip walls zero v_n both ways.
+template <int D>
+void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v);
+
+}  // namespace talus::mpm

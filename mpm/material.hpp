@@ -1,0 +1,92 @@
+// The constitutive interface of the MPM: one call maps the point's full velocity
+// gradient over a step to its new Cauchy stress (CB-Geo `material.update(grad_v, dt,
+// state)`). A DEM RVE is "just another material" (next issue); linear elastic is its
+// test double.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace talus::scene { class Scene; }
+
+namespace talus::mpm {
+
+using Matrix3d = Eigen::Matrix3d;
+
+// Small per-point state every material may use without allocation (plastic strain,
+// flags). Stored inline in MaterialPoints, kStateValues doubles per point.
+inline constexpr int kStateValues = 4;
+
+// Heavy per-point state (a whole DEM RVE). Owned by its material point, moved with it
+// on compaction, packed with it on migration and checkpoint. Phenomenological
+// materials do not use it (the point holds a null pointer).
+class MaterialState {
+ public:
+  virtual ~MaterialState() = default;
+  virtual std::unique_ptr<MaterialState> clone() const = 0;
+  // Appends a self-contained byte image of the state to `out`.
+  virtual void pack(std::vector<std::byte>& out) const = 0;
+  // Reads the image written by pack() from the front of `in`, advancing `in` past it.
+  virtual void unpack(std::span<const std::byte>& in) = 0;
+};
+
+// What update() sees of one point's state.
+struct StateRef {
+  std::span<double, kStateValues> values;  // inline state, zero-initialised by init_state()
+  MaterialState* object = nullptr;         // heavy state, null unless make_state() returns one
+  std::uint64_t point_id = 0;              // global id (messages, RVE seeds)
+};
+
+class Material {
+ public:
+  virtual ~Material() = default;
+
+  // Registered type name ("linear_elastic", "drucker_prager", ...).
+  virtual std::string_view type() const = 0;
+  // Cauchy stress (Pa, tension positive) at the end of a step of length dt (s) under
+  // the full velocity gradient grad_v (1/s, G_ij = dv_i/dx_j; plane strain has a zero
+  // third row and column), starting from `stress`. May modify `state`.
+  virtual Matrix3d update(const Matrix3d& grad_v, double dt, const Matrix3d& stress, StateRef state) const = 0;
+  // Fastest elastic (P-) wave speed (m/s) at mass density `density` (kg/m^3), for the CFL limit.
+  virtual double wave_speed(double density) const = 0;
+  // Relative computational cost of one point per step (1 = a phenomenological point);
+  // used for load balancing.
+  virtual double cost(const StateRef&) const { return 1.0; }
+  // Heavy per-point state for a new or unpacked point; nullptr when not needed.
+  virtual std::unique_ptr<MaterialState> make_state() const { return nullptr; }
+  // Initialises the inline state of a new point (default: zeros are already set).
+  virtual void init_state(StateRef) const {}
+
+  // User-given name from the scene ([[materials]] name = ...).
+  const std::string& name() const { return name_; }
+  void set_name(std::string name) { name_ = std::move(name); }
+
+ private:
+  std::string name_;
+};
+
+// Materials of a scene; a point's `material` index addresses this table.
+using MaterialTable = std::vector<std::unique_ptr<Material>>;
+
+// Builds the material declared at scene path `path` (e.g. "materials.0") from its
+// `type` key via the factory table; throws scene::SceneError naming the key on bad
+// or missing parameters.
+std::unique_ptr<Material> make_material(const scene::Scene& scene, const std::string& path);
+
+// Registered material type names, in table order.
+std::vector<std::string> material_types();
+
+// Adds a type to the factory table (coupling/ registers "dem_rve" this way with an
+// explicit call at start-up; mpm/ itself never sees dem/). Throws on a duplicate name.
+using MaterialMaker = std::unique_ptr<Material> (*)(const scene::Scene& scene, const std::string& path);
+void register_material_type(const std::string& type, MaterialMaker make);
+
+}  // namespace talus::mpm

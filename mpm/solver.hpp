@@ -1,0 +1,125 @@
+// Explicit MPM solver, templated on dimension (2 = plane strain, 3). Owns grid, points,
+// materials, shape function, scheme and walls. A step reads as named phases
+// particles_to_grid -> grid_update -> grid_to_particles -> update_stress (order set by
+// the Scheme). Distribution across ranks plugs in through Hooks: the grid is
+// replicated and each rank maps only its own points, so the P2G arrays are summed
+// across ranks before the grid update.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "mpm/boundary.hpp"
+#include "mpm/grid.hpp"
+#include "mpm/material.hpp"
+#include "mpm/material_points.hpp"
+#include "mpm/scheme.hpp"
+#include "mpm/shape_function.hpp"
+
+namespace talus::mpm {
+
+struct SolverSettings {
+  double dt_max = std::numeric_limits<double>::infinity();  // s, user cap
+  double cfl = 0.5;            // dt = cfl * min_p h_min / (c_p + |v_p|)
+  double flip = 0.99;          // FLIP fraction of the velocity update (1 = FLIP, 0 = PIC)
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
+  double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
+  // Read by the run loop, not by step():
+  double duration = 1.0;          // s
+  double output_every = 0.0;      // s, 0 = no output
+  double checkpoint_every = 0.0;  // s, 0 = no checkpoints
+};
+
+template <int D>
+class Solver {
+ public:
+  using Vec = Eigen::Matrix<double, D, 1>;
+
+  struct Hooks {
+    // In-place sum across ranks of grid arrays (called on Grid::transfer_block() or a
+    // contiguous part of it, and on Grid::momentum() after the MUSL re-map). Empty = serial.
+    // Every rank must call step() the same number of times (also with zero points).
+    std::function<void(std::span<double>)> sum_grid;
+    // Global minimum across ranks (of the stable time step). Empty = serial.
+    std::function<double(double)> min_over_ranks;
+    // Messages (the chosen dt). Empty = std::cout.
+    std::function<void(const std::string&)> log;
+  };
+
+  Solver(Grid<D> grid, MaterialPoints<D> points, MaterialTable materials, std::unique_ptr<ShapeFunction> shape,
+         std::unique_ptr<Scheme<D>> scheme, Walls<D> walls, SolverSettings settings);
+
+  // One step of length dt() chosen from the CFL limit (capped by dt_max). Points may
+  // be added, removed or reordered between steps (rebalancing): the solver keeps no
+  // per-point data of its own across steps. Throws std::runtime_error naming the point
+  // when a point leaves the grid or its stress is not finite.
+  void step();
+  // Local stable step: cfl * min over points of h_min / (c_p + |v_p|), s (infinity with no points).
+  double stable_dt() const;
+
+  double time() const { return time_; }           // s
+  std::uint64_t steps() const { return steps_; }
+  double dt() const { return dt_; }               // s, of the last step (or the next, before the first)
+  // Restart: set the clock read from a checkpoint.
+  void restore_clock(double time, std::uint64_t steps) { time_ = time; steps_ = steps; }
+
+  Grid<D>& grid() { return grid_; }
+  const Grid<D>& grid() const { return grid_; }
+  MaterialPoints<D>& points() { return points_; }
+  const MaterialPoints<D>& points() const { return points_; }
+  const MaterialTable& materials() const { return materials_; }
+  const ShapeFunction& shape() const { return *shape_; }
+  const Scheme<D>& scheme() const { return *scheme_; }
+  const Walls<D>& walls() const { return walls_; }
+  const SolverSettings& settings() const { return settings_; }
+  SolverSettings& settings() { return settings_; }
+
+  // Sums over this rank's points: kinetic energy 1/2 m |v|^2 (J; 2D: J/m), momentum.
+  double kinetic_energy() const;
+  Vec momentum() const;
+
+  Hooks hooks;
+
+  // ---- phases, called by the Scheme in its order ----
+  // Mass and momentum (and, with forces, internal + gravity force) from points to nodes,
+  // summed across ranks, then node velocity = momentum / mass with walls applied.
+  void particles_to_grid(bool with_forces);
+  // Internal + gravity force only (USF, after the stress update), summed across ranks.
+  void compute_grid_forces();
+  // velocity_new = velocity + dt force / mass, local damping, walls.
+  void grid_update(double dt);
+  // Point velocity (FLIP/PIC blend) and position from the nodes; checks the grid bounds.
+  void grid_to_particles(double dt);
+  // MUSL: maps the updated point momentum back to the nodes into velocity_new, walls applied.
+  void remap_momentum();
+  // grad v from node velocities (`updated` = velocity_new, else velocity), then F,
+  // volume, and stress through the material. Plane strain keeps grad v's z row/column zero.
+  void update_stress(double dt, bool updated);
+
+ private:
+  struct Stencil;  // node indices, weights and gradients of one point
+  void stencil(std::size_t p, Stencil& s) const;
+
+  Grid<D> grid_;
+  MaterialPoints<D> points_;
+  MaterialTable materials_;
+  std::unique_ptr<ShapeFunction> shape_;
+  std::unique_ptr<Scheme<D>> scheme_;
+  Walls<D> walls_;
+  SolverSettings settings_;
+  double time_ = 0, dt_ = 0;
+  std::uint64_t steps_ = 0;
+  bool dt_logged_ = false;
+};
+
+extern template class Solver<2>;
+extern template class Solver<3>;
+
+}  // namespace talus::mpm
