@@ -1,0 +1,382 @@
+#include "dem/io/rve_hdf5.hpp"
+
+#include <hdf5.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <utility>
+#include <vector>
+
+namespace talus::dem::io {
+namespace {
+
+static_assert(sizeof(hid_t) == sizeof(std::int64_t), "hid_t is passed as int64_t");
+// std::vector<Vec3> is then one contiguous N x 3 row-major block of doubles.
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+
+constexpr const char* kFormat = "talus.rve_state";
+constexpr int kVersion = 1;
+
+// Closes an HDF5 identifier on scope exit.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+// HDF5 prints its error stack to stderr by default; our messages say it better.
+class QuietErrors {
+ public:
+  QuietErrors() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw RveStateError("RVE state " + where + ": " + what);
+}
+
+// ---- writing ----
+
+void write_array(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_type, const void* data,
+                 std::vector<hsize_t> dims, const std::string& where) {
+  Handle space(dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+               H5Sclose);
+  Handle set(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) fail(where, "cannot create dataset '" + name + "' (does it exist already?)");
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (n > 0 && H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    fail(where, "cannot write dataset '" + name + "'");
+}
+
+void write_double(hid_t loc, const std::string& name, double v, const std::string& where) {
+  write_array(loc, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &v, {}, where);
+}
+
+void write_u64(hid_t loc, const std::string& name, std::uint64_t v, const std::string& where) {
+  write_array(loc, name, H5T_NATIVE_UINT64, H5T_STD_U64LE, &v, {}, where);
+}
+
+void write_vec3s(hid_t loc, const std::string& name, const std::vector<Vec3>& v, const std::string& where) {
+  write_array(loc, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v.empty() ? nullptr : v.data()->data(), {v.size(), 3},
+              where);
+}
+
+void write_doubles(hid_t loc, const std::string& name, const std::vector<double>& v, const std::string& where) {
+  write_array(loc, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v.data(), {v.size()}, where);
+}
+
+void write_mat3(hid_t loc, const std::string& name, const Mat3& m, const std::string& where) {
+  std::array<double, 9> rows{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) rows[static_cast<std::size_t>(3 * r + c)] = m(r, c);
+  write_array(loc, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, rows.data(), {3, 3}, where);
+}
+
+void write_string(hid_t loc, const std::string& name, const std::string& s, const std::string& where) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), s.empty() ? 1 : s.size());
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  const std::string padded = s.empty() ? std::string(1, '\0') : s;
+  write_array(loc, name, type.get(), type.get(), padded.data(), {}, where);
+}
+
+void write_attribute_string(hid_t loc, const char* name, const std::string& s) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), s.size());
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr.get(), type.get(), s.data());
+}
+
+void write_attribute_int(hid_t loc, const char* name, int v) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(attr.get(), H5T_NATIVE_INT, &v);
+}
+
+hid_t make_group(hid_t loc, const char* name, const std::string& where) {
+  const hid_t g = H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) fail(where, std::string("cannot create group '") + name + "' (does it exist already?)");
+  return g;
+}
+
+// ---- reading ----
+
+// Opens `path` ("a/b") below `loc`, checking every link so the message names what is missing.
+hid_t open_dataset(hid_t loc, const std::string& path, const std::string& where) {
+  std::size_t pos = 0;
+  while ((pos = path.find('/', pos)) != std::string::npos) {
+    const std::string parent = path.substr(0, pos);
+    if (H5Lexists(loc, parent.c_str(), H5P_DEFAULT) <= 0) fail(where, "missing group '" + parent + "'");
+    ++pos;
+  }
+  if (H5Lexists(loc, path.c_str(), H5P_DEFAULT) <= 0) fail(where, "missing dataset '" + path + "'");
+  const hid_t set = H5Dopen2(loc, path.c_str(), H5P_DEFAULT);
+  if (set < 0) fail(where, "'" + path + "' is not a readable dataset");
+  return set;
+}
+
+std::vector<hsize_t> dims_of(hid_t set) {
+  Handle space(H5Dget_space(set), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank > 0 ? rank : 0));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+std::string dims_text(const std::vector<hsize_t>& dims) {
+  if (dims.empty()) return "scalar";
+  std::string s;
+  for (std::size_t k = 0; k < dims.size(); ++k) s += (k ? " x " : "") + std::to_string(dims[k]);
+  return s;
+}
+
+// Reads a dataset of the expected shape and type class into `out` (count = product of dims).
+void read_array(hid_t loc, const std::string& path, H5T_class_t cls, hid_t mem_type, void* out,
+                const std::vector<hsize_t>& expected, const std::string& where) {
+  Handle set(open_dataset(loc, path, where), H5Dclose);
+  Handle type(H5Dget_type(set.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != cls)
+    fail(where, "dataset '" + path + "' has the wrong type (expected " +
+                    (cls == H5T_FLOAT ? "floating point" : "integer") + ")");
+  const auto dims = dims_of(set.get());
+  if (dims != expected)
+    fail(where, "dataset '" + path + "' has shape " + dims_text(dims) + ", expected " + dims_text(expected));
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (n > 0 && H5Dread(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
+    fail(where, "cannot read dataset '" + path + "' (corrupt file?)");
+}
+
+// Length of the first dimension of a dataset (to size the others against it).
+hsize_t leading_length(hid_t loc, const std::string& path, const std::string& where) {
+  Handle set(open_dataset(loc, path, where), H5Dclose);
+  const auto dims = dims_of(set.get());
+  if (dims.empty()) fail(where, "dataset '" + path + "' is a scalar, expected an array");
+  return dims[0];
+}
+
+double read_double(hid_t loc, const std::string& path, const std::string& where) {
+  double v = 0.0;
+  read_array(loc, path, H5T_FLOAT, H5T_NATIVE_DOUBLE, &v, {}, where);
+  return v;
+}
+
+std::uint64_t read_u64(hid_t loc, const std::string& path, const std::string& where) {
+  std::uint64_t v = 0;
+  read_array(loc, path, H5T_INTEGER, H5T_NATIVE_UINT64, &v, {}, where);
+  return v;
+}
+
+std::vector<Vec3> read_vec3s(hid_t loc, const std::string& path, hsize_t n, const std::string& where) {
+  std::vector<Vec3> v(n);
+  read_array(loc, path, H5T_FLOAT, H5T_NATIVE_DOUBLE, v.empty() ? nullptr : v.data()->data(), {n, 3}, where);
+  return v;
+}
+
+std::vector<double> read_doubles(hid_t loc, const std::string& path, hsize_t n, const std::string& where) {
+  std::vector<double> v(n);
+  read_array(loc, path, H5T_FLOAT, H5T_NATIVE_DOUBLE, v.data(), {n}, where);
+  return v;
+}
+
+Mat3 read_mat3(hid_t loc, const std::string& path, const std::string& where) {
+  std::array<double, 9> rows{};
+  read_array(loc, path, H5T_FLOAT, H5T_NATIVE_DOUBLE, rows.data(), {3, 3}, where);
+  Mat3 m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = rows[static_cast<std::size_t>(3 * r + c)];
+  return m;
+}
+
+std::string read_string(hid_t loc, const std::string& path, const std::string& where) {
+  Handle set(open_dataset(loc, path, where), H5Dclose);
+  Handle type(H5Dget_type(set.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    fail(where, "dataset '" + path + "' is not a fixed-length string");
+  std::string s(H5Tget_size(type.get()), '\0');
+  if (H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) < 0)
+    fail(where, "cannot read dataset '" + path + "' (corrupt file?)");
+  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
+  return s;
+}
+
+void check_format(hid_t loc, const std::string& where) {
+  if (H5Aexists(loc, "format") <= 0) fail(where, "missing attribute 'format' (not a talus RVE state)");
+  Handle attr(H5Aopen(loc, "format", H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    fail(where, "attribute 'format' is not a string");
+  std::string s(H5Tget_size(type.get()), '\0');
+  H5Aread(attr.get(), type.get(), s.data());
+  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
+  if (s != kFormat) fail(where, "attribute 'format' is '" + s + "', expected '" + kFormat + "'");
+  int version = 0;
+  if (H5Aexists(loc, "version") <= 0) fail(where, "missing attribute 'version'");
+  Handle vattr(H5Aopen(loc, "version", H5P_DEFAULT), H5Aclose);
+  H5Aread(vattr.get(), H5T_NATIVE_INT, &version);
+  if (version != kVersion)
+    fail(where, "format version " + std::to_string(version) + " (this talus reads version " +
+                    std::to_string(kVersion) + ")");
+}
+
+const char* reference_name(DampingReference r) { return r == DampingReference::rest ? "rest" : "mean_flow"; }
+
+}  // namespace
+
+void write_rve_state(std::int64_t group, const RveParams& params, const Rve::State& state,
+                     const std::string& where) {
+  QuietErrors quiet;
+  const hid_t g = group;
+  write_attribute_string(g, "format", kFormat);
+  write_attribute_int(g, "version", kVersion);
+  {
+    Handle p(make_group(g, "params", where), H5Gclose);
+    const ContactParams& c = params.contact;
+    write_string(p.get(), "normal", c.normal, where);
+    write_double(p.get(), "kn", c.kn, where);
+    write_string(p.get(), "tangential", c.tangential, where);
+    write_double(p.get(), "kt", c.kt, where);
+    write_double(p.get(), "friction", c.friction, where);
+    write_double(p.get(), "normal_damping", c.normal_damping, where);
+    write_double(p.get(), "tangential_damping", c.tangential_damping, where);
+    write_double(p.get(), "damping", params.damping, where);
+    write_string(p.get(), "damping_reference", reference_name(params.damping_reference), where);
+    write_double(p.get(), "skin", params.skin, where);
+  }
+  {
+    const Particles& s = state.particles;
+    Handle p(make_group(g, "particles", where), H5Gclose);
+    write_vec3s(p.get(), "x", s.x, where);
+    write_vec3s(p.get(), "v", s.v, where);
+    write_vec3s(p.get(), "omega", s.omega, where);
+    write_vec3s(p.get(), "force", s.force, where);
+    write_vec3s(p.get(), "torque", s.torque, where);
+    write_doubles(p.get(), "radius", s.radius, where);
+    write_doubles(p.get(), "mass", s.mass, where);
+    write_doubles(p.get(), "inertia", s.inertia, where);
+  }
+  write_mat3(g, "L", state.L, where);
+  write_mat3(g, "Q", state.Q, where);
+  write_mat3(g, "L_at_build", state.L_at_build, where);
+  write_vec3s(g, "x_at_build", state.x_at_build, where);
+  {
+    Handle h(make_group(g, "history", where), H5Gclose);
+    std::vector<std::uint32_t> i, j;
+    std::vector<Vec3> f;
+    i.reserve(state.history.size());
+    j.reserve(state.history.size());
+    f.reserve(state.history.size());
+    for (const TangentialHistory& t : state.history) {
+      i.push_back(t.i);
+      j.push_back(t.j);
+      f.push_back(t.force);
+    }
+    write_array(h.get(), "i", H5T_NATIVE_UINT32, H5T_STD_U32LE, i.data(), {i.size()}, where);
+    write_array(h.get(), "j", H5T_NATIVE_UINT32, H5T_STD_U32LE, j.data(), {j.size()}, where);
+    write_vec3s(h.get(), "force", f, where);
+  }
+  write_double(g, "time", state.time, where);
+  write_u64(g, "steps", state.steps, where);
+  write_u64(g, "neighbour_builds", state.neighbour_builds, where);
+}
+
+RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
+  QuietErrors quiet;
+  const hid_t g = group;
+  check_format(g, where);
+  RveSnapshot out;
+  RveParams& params = out.params;
+  ContactParams& c = params.contact;
+  c.normal = read_string(g, "params/normal", where);
+  c.kn = read_double(g, "params/kn", where);
+  c.tangential = read_string(g, "params/tangential", where);
+  c.kt = read_double(g, "params/kt", where);
+  c.friction = read_double(g, "params/friction", where);
+  c.normal_damping = read_double(g, "params/normal_damping", where);
+  c.tangential_damping = read_double(g, "params/tangential_damping", where);
+  params.damping = read_double(g, "params/damping", where);
+  const std::string ref = read_string(g, "params/damping_reference", where);
+  if (ref == "rest") params.damping_reference = DampingReference::rest;
+  else if (ref == "mean_flow") params.damping_reference = DampingReference::mean_flow;
+  else fail(where, "dataset 'params/damping_reference' is '" + ref + "', expected 'mean_flow' or 'rest'");
+  params.skin = read_double(g, "params/skin", where);
+
+  Rve::State& s = out.state;
+  const hsize_t n = leading_length(g, "particles/radius", where);
+  s.particles.x = read_vec3s(g, "particles/x", n, where);
+  s.particles.v = read_vec3s(g, "particles/v", n, where);
+  s.particles.omega = read_vec3s(g, "particles/omega", n, where);
+  s.particles.force = read_vec3s(g, "particles/force", n, where);
+  s.particles.torque = read_vec3s(g, "particles/torque", n, where);
+  s.particles.radius = read_doubles(g, "particles/radius", n, where);
+  s.particles.mass = read_doubles(g, "particles/mass", n, where);
+  s.particles.inertia = read_doubles(g, "particles/inertia", n, where);
+  s.L = read_mat3(g, "L", where);
+  s.Q = read_mat3(g, "Q", where);
+  s.L_at_build = read_mat3(g, "L_at_build", where);
+  s.x_at_build = read_vec3s(g, "x_at_build", leading_length(g, "x_at_build", where), where);
+
+  const hsize_t k = leading_length(g, "history/i", where);
+  std::vector<std::uint32_t> i(k), j(k);
+  read_array(g, "history/i", H5T_INTEGER, H5T_NATIVE_UINT32, i.data(), {k}, where);
+  read_array(g, "history/j", H5T_INTEGER, H5T_NATIVE_UINT32, j.data(), {k}, where);
+  const std::vector<Vec3> f = read_vec3s(g, "history/force", k, where);
+  s.history.resize(k);
+  for (std::size_t m = 0; m < k; ++m) {
+    if (i[m] >= n || j[m] >= n)
+      fail(where, "dataset 'history/i' or 'history/j' names particle " + std::to_string(std::max(i[m], j[m])) +
+                      " of " + std::to_string(n));
+    s.history[m] = TangentialHistory{i[m], j[m], f[m]};
+  }
+  s.time = read_double(g, "time", where);
+  s.steps = read_u64(g, "steps", where);
+  s.neighbour_builds = read_u64(g, "neighbour_builds", where);
+  return out;
+}
+
+void write_rve_file(const std::string& path, const RveParams& params, const Rve::State& state) {
+  const std::string tmp = path + ".tmp";
+  {
+    QuietErrors quiet;
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw RveStateError("cannot create RVE state file '" + tmp + "'");
+    write_rve_state(file.get(), params, state, "'" + path + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RveStateError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+}
+
+RveSnapshot read_rve_file(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw RveStateError("RVE state file '" + path + "' does not exist");
+  QuietErrors quiet;
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw RveStateError("RVE state file '" + path + "' is not an HDF5 file (corrupt or truncated?)");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw RveStateError("cannot open RVE state file '" + path + "' (corrupt or truncated?)");
+  return read_rve_state(file.get(), "'" + path + "'");
+}
+
+}  // namespace talus::dem::io

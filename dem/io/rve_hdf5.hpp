@@ -1,0 +1,57 @@
+// RVE state in HDF5: everything an Rve needs to continue bitwise identically
+// (Rve::State + RveParams). No HDF5 header here: a group is passed as its
+// hid_t held in an int64_t, so the coupling can write thousands of RVEs into
+// sub-groups of one checkpoint file per rank.
+//
+// Layout of one RVE group (row-major matrices, lab = RVE-frame components):
+//   attribute format = "talus.rve_state", attribute version = 1
+//   params/{normal, tangential, damping_reference} (strings)
+//   params/{kn, kt, friction, normal_damping, tangential_damping, damping, skin} (scalars)
+//   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N)
+//   L, Q, L_at_build (3 x 3), x_at_build (M x 3)
+//   history/{i, j} (K, uint32), history/force (K x 3)
+//   time (s), steps, neighbour_builds (uint64)
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "dem/rve.hpp"
+
+namespace talus::dem::io {
+
+// A bad, corrupt or incomplete state file; what() names the file and the dataset.
+class RveStateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RveSnapshot {
+  RveParams params;
+  Rve::State state;
+};
+
+// Writes into the open HDF5 group `group` (a hid_t); creates the datasets above.
+// `where` names the group in error messages (e.g. "ckpt.h5:/rve/17").
+void write_rve_state(std::int64_t group, const RveParams& params, const Rve::State& state,
+                     const std::string& where);
+// Reads a group written by write_rve_state. Throws RveStateError naming `where`
+// and the missing or malformed dataset.
+RveSnapshot read_rve_state(std::int64_t group, const std::string& where);
+
+// One RVE per file, at the root group. Overwrites `path` atomically (written to
+// path + ".tmp" then renamed) so a crash never leaves a half-written checkpoint.
+void write_rve_file(const std::string& path, const RveParams& params, const Rve::State& state);
+RveSnapshot read_rve_file(const std::string& path);
+
+// Convenience on a live Rve.
+inline void save_rve(const std::string& path, const Rve& rve) {
+  write_rve_file(path, rve.params(), rve.state());
+}
+inline Rve load_rve(const std::string& path) {
+  RveSnapshot s = read_rve_file(path);
+  return Rve::restore(std::move(s.params), s.state);
+}
+
+}  // namespace talus::dem::io

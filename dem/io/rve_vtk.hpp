@@ -1,0 +1,35 @@
+// ParaView output of one RVE: per output a .vtu of the particles (one VTK_VERTEX
+// cell per particle; point data radius, diameter, velocity, angular_velocity, id)
+// and a .vtu of the adaptive box (one hexahedron), listed by time in rve.pvd and
+// box.pvd. Coordinates are the RVE frame (the box is the cuboid centred on 0).
+// VTK headers stay in rve_vtk.cpp.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dem/rve.hpp"
+
+namespace talus::dem::io {
+
+class RveVtkWriter {
+ public:
+  // `dir` must exist. Files: DIR/rve_NNNNNN.vtu, DIR/box_NNNNNN.vtu, DIR/rve.pvd, DIR/box.pvd.
+  explicit RveVtkWriter(std::string dir);
+
+  // One output at simulated time `time` (s); `L` is the lattice (m). Rewrites
+  // both .pvd files, so an interrupted run still opens in ParaView.
+  void write(double time, const Particles& particles, const Mat3& L);
+  void write(const Rve& rve) { write(rve.time(), rve.particles(), rve.lattice()); }
+
+  // File names (relative to dir) written so far, in order.
+  const std::vector<std::pair<double, std::string>>& particle_files() const { return particle_files_; }
+  int outputs() const { return static_cast<int>(particle_files_.size()); }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<double, std::string>> particle_files_, box_files_;
+};
+
+}  // namespace talus::dem::io

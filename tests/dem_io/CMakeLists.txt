@@ -1,0 +1,11 @@
+# RVE state I/O (HDF5 restart, ParaView files) and the `talus rve` command.
+add_executable(test_dem_io
+  test_rve_hdf5.cpp
+  test_rve_vtk.cpp
+)
+# The tests open files with the HDF5 and VTK APIs themselves (to corrupt them,
+# and to read back with VTK's own reader).
+target_link_libraries(test_dem_io PRIVATE talus_dem_io talus_hdf5 VTK::CommonCore VTK::CommonDataModel VTK::IOXML
+                                          GTest::gtest_main)
+talus_warnings(test_dem_io)
+gtest_discover_tests(test_dem_io)

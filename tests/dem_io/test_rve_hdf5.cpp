@@ -1,0 +1,255 @@
+// RVE state in HDF5: exact round trip, many RVEs in one file, clear errors on
+// bad files, and bitwise-identical continuation of a restored RVE.
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+
+#include <Eigen/Geometry>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "dem/io/rve_hdf5.hpp"
+#include "dem/packing.hpp"
+
+using namespace talus::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "talus_test_dem_io";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+// Values with all 52 mantissa bits in use, so any rounding on the way would show.
+double awkward(std::mt19937_64& rng) { return std::uniform_real_distribution<double>(-3.0, 3.0)(rng) / 3.0; }
+
+Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
+  std::mt19937_64 rng(42);
+  Rve::State s;
+  auto vec = [&] { return Vec3(awkward(rng), awkward(rng), awkward(rng)); };
+  for (std::size_t i = 0; i < n; ++i) {
+    s.particles.add(vec(), 0.1 + 0.01 * awkward(rng), 2650.0);
+    s.particles.v.back() = vec();
+    s.particles.omega.back() = vec();
+    s.particles.force.back() = vec();
+    s.particles.torque.back() = vec();
+    s.x_at_build.push_back(vec());
+  }
+  s.L << 2.0, awkward(rng), 17.0 + awkward(rng), 0.0, 2.0, awkward(rng), 0.0, 0.0, 1.9;
+  s.Q = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  s.L_at_build = s.L * (1.0 + 1e-3 * awkward(rng));
+  for (std::size_t k = 0; k < contacts; ++k)
+    s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec()});
+  s.time = 1.0 / 3.0;
+  s.steps = 1234567890123ULL;
+  s.neighbour_builds = 77;
+  return s;
+}
+
+RveParams odd_params() {
+  RveParams p;
+  p.contact.normal = "linear";
+  p.contact.kn = 1.0 / 7.0;
+  p.contact.tangential = "none";
+  p.contact.kt = 3.0e6;
+  p.contact.friction = 0.45;
+  p.contact.normal_damping = 0.1;
+  p.contact.tangential_damping = 0.2;
+  p.damping = 21.5;
+  p.damping_reference = DampingReference::rest;
+  p.skin = 0.015;
+  return p;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+}
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+bool same_bits(const Mat3& a, const Mat3& b) { return std::memcmp(a.data(), b.data(), sizeof(Mat3)) == 0; }
+
+void expect_same_particles(const Particles& a, const Particles& b) {
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.v, b.v));
+  EXPECT_TRUE(same_bits(a.omega, b.omega));
+  EXPECT_TRUE(same_bits(a.force, b.force));
+  EXPECT_TRUE(same_bits(a.torque, b.torque));
+  EXPECT_TRUE(same_bits(a.radius, b.radius));
+  EXPECT_TRUE(same_bits(a.mass, b.mass));
+  EXPECT_TRUE(same_bits(a.inertia, b.inertia));
+}
+
+void expect_same_state(const Rve::State& a, const Rve::State& b) {
+  expect_same_particles(a.particles, b.particles);
+  EXPECT_TRUE(same_bits(a.L, b.L));
+  EXPECT_TRUE(same_bits(a.Q, b.Q));
+  EXPECT_TRUE(same_bits(a.L_at_build, b.L_at_build));
+  EXPECT_TRUE(same_bits(a.x_at_build, b.x_at_build));
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t k = 0; k < a.history.size(); ++k) {
+    EXPECT_EQ(a.history[k].i, b.history[k].i);
+    EXPECT_EQ(a.history[k].j, b.history[k].j);
+    EXPECT_EQ(std::memcmp(a.history[k].force.data(), b.history[k].force.data(), sizeof(Vec3)), 0);
+  }
+  EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.neighbour_builds, b.neighbour_builds);
+}
+
+std::string error_reading(const fs::path& file) {
+  try {
+    io::read_rve_file(file.string());
+  } catch (const io::RveStateError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(RveHdf5, FileRoundTripIsExact) {
+  const fs::path file = scratch("roundtrip.h5");
+  const Rve::State s = hand_made_state(57, 23);
+  io::write_rve_file(file.string(), odd_params(), s);
+  const io::RveSnapshot r = io::read_rve_file(file.string());
+  expect_same_state(s, r.state);
+  const RveParams p = odd_params();
+  EXPECT_EQ(r.params.contact.normal, p.contact.normal);
+  EXPECT_EQ(r.params.contact.tangential, p.contact.tangential);
+  EXPECT_EQ(r.params.contact.kn, p.contact.kn);
+  EXPECT_EQ(r.params.contact.kt, p.contact.kt);
+  EXPECT_EQ(r.params.contact.friction, p.contact.friction);
+  EXPECT_EQ(r.params.contact.normal_damping, p.contact.normal_damping);
+  EXPECT_EQ(r.params.contact.tangential_damping, p.contact.tangential_damping);
+  EXPECT_EQ(r.params.damping, p.damping);
+  EXPECT_EQ(r.params.damping_reference, p.damping_reference);
+  EXPECT_EQ(r.params.skin, p.skin);
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+}
+
+TEST(RveHdf5, EmptyHistoryRoundTrips) {
+  const fs::path file = scratch("empty_history.h5");
+  const Rve::State s = hand_made_state(5, 0);
+  io::write_rve_file(file.string(), RveParams{}, s);
+  expect_same_state(s, io::read_rve_file(file.string()).state);
+}
+
+// The coupling writes thousands of RVEs as sub-groups of one checkpoint per rank.
+TEST(RveHdf5, ManyRvesInCallerGroups) {
+  const fs::path file = scratch("many.h5");
+  std::vector<Rve::State> states;
+  for (std::size_t k = 0; k < 4; ++k) states.push_back(hand_made_state(10 + k, k));
+  {
+    const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t top = H5Gcreate2(f, "rve", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      const hid_t g = H5Gcreate2(top, std::to_string(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      io::write_rve_state(g, RveParams{}, states[k], "many.h5:/rve/" + std::to_string(k));
+      H5Gclose(g);
+    }
+    H5Gclose(top);
+    H5Fclose(f);
+  }
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  for (std::size_t k = states.size(); k-- > 0;) {  // any order
+    const hid_t g = H5Gopen2(f, ("rve/" + std::to_string(k)).c_str(), H5P_DEFAULT);
+    expect_same_state(states[k], io::read_rve_state(g, "many.h5:/rve/" + std::to_string(k)).state);
+    H5Gclose(g);
+  }
+  H5Fclose(f);
+}
+
+TEST(RveHdf5, MissingFileIsNamed) {
+  const std::string e = error_reading(scratch("no_such_file.h5"));
+  EXPECT_NE(e.find("no_such_file.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+}
+
+TEST(RveHdf5, CorruptFileIsNamed) {
+  const fs::path file = scratch("garbage.h5");
+  std::ofstream(file) << "this is not an HDF5 file\n";
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("garbage.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("not an HDF5 file"), std::string::npos) << e;
+}
+
+TEST(RveHdf5, TruncatedFileIsAnError) {
+  const fs::path file = scratch("truncated.h5");
+  io::write_rve_file(file.string(), RveParams{}, hand_made_state(200, 10));
+  fs::resize_file(file, fs::file_size(file) / 2);
+  EXPECT_NE(error_reading(file).find("truncated.h5"), std::string::npos);
+}
+
+TEST(RveHdf5, MissingDatasetIsNamed) {
+  const fs::path file = scratch("missing_dataset.h5");
+  io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  H5Ldelete(f, "particles/omega", H5P_DEFAULT);
+  H5Ldelete(f, "history", H5P_DEFAULT);
+  H5Fclose(f);
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("missing_dataset.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing dataset 'particles/omega'"), std::string::npos) << e;
+}
+
+TEST(RveHdf5, WrongShapeIsNamed) {
+  const fs::path file = scratch("wrong_shape.h5");
+  io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  H5Ldelete(f, "particles/mass", H5P_DEFAULT);
+  const hsize_t n = 7;  // one particle short
+  const std::vector<double> mass(n, 1.0);
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t set = H5Dcreate2(f, "particles/mass", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, mass.data());
+  H5Dclose(set);
+  H5Sclose(space);
+  H5Fclose(f);
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("'particles/mass' has shape 7, expected 8"), std::string::npos) << e;
+}
+
+TEST(RveHdf5, NotAnRveStateIsNamed) {
+  const fs::path file = scratch("other.h5");
+  H5Fclose(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("other.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("format"), std::string::npos) << e;
+}
+
+// Checkpoint after 300 steps and continue 300 more: the restored RVE must match
+// an uninterrupted run bit for bit (positions, velocities, spins, L, Q, history, stress).
+TEST(RveHdf5, RestoredRveContinuesBitwise) {
+  Packing pack = fcc_packing(6, 2.0, 0.2, 2650.0);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> speed(0.0, 1.5);  // m/s: collisions within a few hundred steps
+  for (Vec3& v : pack.particles.v) v = Vec3(speed(rng), speed(rng), speed(rng));
+  RveParams params;  // the seed's material: Hertz + tangential history, c = 20 N s/m
+  Mat3 G;            // shear, stretch and a lower-triangle part so that Q turns as well
+  G << -0.03, 0.0, 1.5, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0;
+  const double dt = 3.688e-5;
+
+  Rve uninterrupted(params, pack.particles, pack.lattice);
+  Rve first_half(params, pack.particles, pack.lattice);
+  uninterrupted.advance(G, dt, 300);
+  first_half.advance(G, dt, 300);
+  const fs::path file = scratch("continue.h5");
+  io::save_rve(file.string(), first_half);
+  Rve restored = io::load_rve(file.string());
+
+  const StressAverage a = uninterrupted.advance(G, dt, 300);
+  const StressAverage b = restored.advance(G, dt, 300);
+  const Rve::State sa = uninterrupted.state(), sb = restored.state();
+  ASSERT_GT(sa.history.size(), 0u) << "the test needs live contacts to check the history";
+  EXPECT_GT(sa.particles.size(), 0u);
+  expect_same_state(sa, sb);
+  EXPECT_TRUE(same_bits(a.contact, b.contact));
+  EXPECT_TRUE(same_bits(a.reynolds, b.reynolds));
+  EXPECT_EQ(a.contacts, b.contacts);
+}
