@@ -3,6 +3,10 @@
 add_library(talus_dem
   particles.cpp
   packing.cpp
+  lattice.cpp
+  epb_ghosts.cpp
+  neighbour_list.cpp
+  contact/contact_laws.cpp
   rve.cpp
 )
 target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <vector>
 
-#include <Eigen/Core>
+#include <Eigen/Dense>  // Core + cross products + determinants
 
 namespace talus::dem {
 

@@ -1,18 +1,455 @@
-// Placeholder so the library links while the core is written.
 #include "dem/rve.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <utility>
+
+#include "dem/contact/dashpot.hpp"
+#include "dem/contact/normal_hertz.hpp"
+#include "dem/contact/normal_linear.hpp"
+#include "dem/contact/tangential_history.hpp"
+#include "dem/contact/tangential_none.hpp"
+
 namespace talus::dem {
+namespace {
+
+constexpr int drift_interval = 100;   // steps between removals of the fluctuation momentum
+constexpr double tilt_limit = 0.6;    // re-reduce the imaging basis past this tilt (flip hysteresis)
+constexpr const char* axis_name[3] = {"x", "y", "z"};
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("Rve: " + what);
+}
+
+template <class T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+
+std::size_t particle_bytes(const Particles& p) {
+  return bytes(p.x) + bytes(p.v) + bytes(p.omega) + bytes(p.force) + bytes(p.torque) + bytes(p.radius) +
+         bytes(p.mass) + bytes(p.inertia);
+}
+
+std::size_t pair_bytes(const PairList& p) {
+  return bytes(p.i) + bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
+}
+
+// Welford accumulation of a 3x3 tensor over the substeps.
+struct TensorStats {
+  Mat3 mean = Mat3::Zero(), m2 = Mat3::Zero();
+  int n = 0;
+  void add(const Mat3& x) {
+    ++n;
+    const Mat3 d = x - mean;
+    mean += d / n;
+    m2 += d.cwiseProduct(x - mean);
+  }
+  Mat3 deviation() const { return n > 0 ? Mat3((m2 / n).cwiseSqrt()) : Mat3::Zero(); }
+};
+
+}  // namespace
 
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
-    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()) {}
+    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()) {
+  const ContactParams& c = params_.contact;
+  normal_ = contact::normal_law(c.normal);
+  tangential_ = contact::tangential_law(c.tangential);
+  require(c.kn > 0 && std::isfinite(c.kn), "contact.kn must be positive");
+  require(c.kt >= 0 && std::isfinite(c.kt), "contact.kt must be >= 0");
+  require(c.friction >= 0 && std::isfinite(c.friction), "contact.friction must be >= 0");
+  require(c.normal_damping >= 0 && c.tangential_damping >= 0, "contact dashpots must be >= 0");
+  require(params_.damping >= 0 && std::isfinite(params_.damping), "damping must be >= 0");
+  require(params_.skin >= 0 && std::isfinite(params_.skin), "skin must be >= 0");
 
-StressAverage Rve::advance(const Mat3&, double, int) { throw RveError("Rve::advance: not implemented yet"); }
-double Rve::critical_time_step() const { return 0.0; }
-std::size_t Rve::contact_count() const { return 0; }
-double Rve::porosity() const { return 0.0; }
-double Rve::coordination() const { return 0.0; }
-std::size_t Rve::memory_bytes() const { return 0; }
-Rve::State Rve::state() const { return {}; }
-Rve Rve::restore(RveParams params, const State& s) { return Rve(std::move(params), s.particles, s.L); }
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  require(n > 0, "needs at least one particle");
+  require(n < std::numeric_limits<std::uint32_t>::max(), "too many particles");
+  require(p.v.size() == n && p.omega.size() == n && p.force.size() == n && p.torque.size() == n &&
+              p.radius.size() == n && p.mass.size() == n && p.inertia.size() == n,
+          "particle fields differ in length");
+  double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    require(p.radius[i] > 0 && p.mass[i] > 0 && p.inertia[i] > 0, "radius, mass and inertia must be positive");
+    require(p.x[i].allFinite() && p.v[i].allFinite() && p.omega[i].allFinite(), "non-finite particle state");
+    r_min = std::min(r_min, p.radius[i]);
+    r_max = std::max(r_max, p.radius[i]);
+  }
+  require(L_.allFinite() && L_(1, 0) == 0 && L_(2, 0) == 0 && L_(2, 1) == 0, "lattice L0 must be upper triangular");
+  require(L_(0, 0) > 0 && L_(1, 1) > 0 && L_(2, 2) > 0, "lattice L0 needs a positive diagonal");
+  skin_ = params_.skin > 0 ? params_.skin : 0.2 * r_min;
+  rc_ = 2.0 * r_max + skin_;
+  check_box(L_);
+
+  reduction_ = reduction_of(L_);
+  Lr_ = reduced_lattice(L_, reduction_);
+  // Bring every particle into the box (no velocity jump: no flow imposed yet).
+  for (auto& x : p.x)
+    for (int a = 2; a >= 0; --a) {
+      const double k = std::floor((x[a] + 0.5 * Lr_(a, a)) / Lr_(a, a));
+      if (k != 0) x -= k * Lr_.col(a);
+    }
+  wraps_.assign(n, Image::Zero());
+  x_build_ = p.x;
+  L_build_ = L_;
+  Lr_build_ = Lr_;
+
+  // Critical step (see the header): two lightest spheres, stiffest contact.
+  double m_min = std::numeric_limits<double>::infinity();
+  for (double m : p.mass) m_min = std::min(m_min, m);
+  const double m_star = 0.5 * m_min;
+  const double delta_ref = 0.05 * 2.0 * r_min;
+  const double k = normal_ == contact::NormalLaw::hertz ? contact::hertz_stiffness(c.kn, delta_ref) : c.kn;
+  const double omega_n = std::sqrt(k / m_star);
+  const double zeta = c.normal_damping / (2.0 * std::sqrt(k * m_star));
+  dt_critical_ = 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  if (tangential_ == contact::TangentialLaw::history && c.kt > 0)
+    dt_critical_ = std::min(dt_critical_, 2.0 / std::sqrt(7.0 * c.kt / m_min));
+}
+
+void Rve::check_box(const Mat3& L) const {
+  for (int a = 0; a < 3; ++a)
+    if (!(L(a, a) >= 2.0 * rc_))
+      throw RveError("RVE box too thin along " + std::string(axis_name[a]) + ": L" + axis_name[a] + axis_name[a] +
+                     " = " + std::to_string(L(a, a)) + " m < 2 r_c = " + std::to_string(2.0 * rc_) +
+                     " m (a pair could touch through two images)");
+}
+
+double Rve::critical_time_step() const { return dt_critical_; }
+
+void Rve::rebuild() {
+  reduction_ = reduction_of(L_);
+  Lr_ = reduced_lattice(L_, reduction_);
+  L_build_ = L_;
+  Lr_build_ = Lr_;
+  x_build_ = particles_.x;
+  std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
+  std::swap(pairs_, old_pairs_);
+  search_.build(particles_.x, particles_.radius, Lr_, rc_, skin_, pairs_);
+  // Carry the tangential springs over by particle pair (one image per pair).
+  if (built_ && !old_pairs_.first.empty()) {
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
+      for (std::uint32_t o = old_pairs_.first[i]; o < old_pairs_.first[i + 1]; ++o)
+        if (old_pairs_.j[o] == j) {
+          pairs_.spring[q] = old_pairs_.spring[o];
+          break;
+        }
+    }
+  }
+  built_ = true;
+  ++builds_;
+}
+
+bool Rve::wants_rebuild(double largest_displacement) const {
+  if (!built_ || largest_tilt(Lr_) > tilt_limit) return true;
+  // A pair's separation changes by at most Δx_i + Δx_j + |(Lr - Lr_build) n|:
+  // the image shift moves every step even when no particle does.
+  const Mat3 dL = Lr_ - Lr_build_;
+  double shift = 0.0;
+  for (int k = 0; k < 3; ++k) shift += pairs_.largest_image[k] * dL.col(k).norm();
+  return 2.0 * largest_displacement + shift > skin_;
+}
+
+void Rve::forces(double dt, Mat3& branch_force_sum) {
+  const ContactParams& c = params_.contact;
+  const contact::HistoryTangential history{c.kt, c.friction, c.tangential_damping};
+  if (normal_ == contact::NormalLaw::hertz) {
+    const contact::HertzNormal n{c.kn};
+    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
+    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
+  } else {
+    const contact::LinearNormal n{c.kn};
+    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
+    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
+  }
+}
+
+template <class Normal, class Tangential>
+void Rve::forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& lf) {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    p.force[i].setZero();
+    p.torque[i].setZero();
+  }
+  const double gamma_n = params_.contact.normal_damping;
+  lf.setZero();
+  std::size_t contacts = 0;
+  const std::size_t np = pairs_.size();
+  for (std::size_t q = 0; q < np; ++q) {
+    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
+    const Image e = pairs_.image[q] + wraps_[i] - wraps_[j];  // image of j as the particles stand now
+    const Vec3 s = image_shift(Lr_, e);
+    const Vec3 l = p.x[j] + s - p.x[i];  // branch vector through the image
+    const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
+    const double d2 = l.squaredNorm();
+    if (d2 >= reach * reach || d2 == 0.0) {
+      if constexpr (Tangential::has_history) pairs_.spring[q].setZero();
+      continue;
+    }
+    const double dist = std::sqrt(d2);
+    const Vec3 nrm = l / dist;  // from i to j
+    const double delta = reach - dist;
+    // Velocity of j's contact point relative to i's; the image moves at v_j + U s.
+    const Vec3 vrel = p.v[j] + U_ * s - p.v[i] - (ri * p.omega[i] + rj * p.omega[j]).cross(nrm);
+    const double vn = vrel.dot(nrm);
+    const double fn = std::max(0.0, normal.force(delta) + contact::normal_dashpot(gamma_n, vn));  // no attraction
+    const Vec3 vt = vrel - vn * nrm;
+    const Vec3 ft = tangential.force(pairs_.spring[q], nrm, vt, fn, dt);
+    const Vec3 fi = ft - fn * nrm;  // force on i from j
+    p.force[i] += fi;
+    p.force[j] -= fi;
+    const Vec3 tq = nrm.cross(ft);
+    p.torque[i] += ri * tq;
+    p.torque[j] += rj * tq;
+    lf.noalias() += l * fi.transpose();
+    ++contacts;
+  }
+  contacts_ = contacts;
+}
+
+std::size_t Rve::count_contacts() const {
+  if (!built_) return 0;
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
+    const Vec3 l = particles_.x[j] + image_shift(Lr_, pairs_.image[q] + wraps_[i] - wraps_[j]) - particles_.x[i];
+    const double reach = particles_.radius[i] + particles_.radius[j];
+    if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
+  }
+  return count;
+}
+
+std::size_t Rve::contact_count() const { return contacts_; }
+
+StressAverage Rve::measure(const Mat3& grad_v) {
+  require(grad_v.allFinite(), "measure: non-finite velocity gradient");
+  Mat3 W;
+  split_velocity_gradient(Q_.transpose() * grad_v * Q_, U_, W);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - x_build_[i]).norm());
+  if (wants_rebuild(largest)) rebuild();
+  Mat3 lf;
+  forces(0.0, lf);
+  const double V = volume();
+  Mat3 reynolds = Mat3::Zero();
+  double ke = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Vec3 u = particles_.v[i] - U_ * particles_.x[i];
+    reynolds.noalias() -= particles_.mass[i] * u * u.transpose();
+    ke += 0.5 * particles_.mass[i] * u.squaredNorm();
+  }
+  StressAverage out;
+  out.contact = Q_ * (lf / V) * Q_.transpose();
+  out.reynolds = Q_ * (reynolds / V) * Q_.transpose();
+  out.kinetic_energy = ke;
+  out.contacts = contacts_;
+  out.steps = 0;
+  return out;
+}
+
+StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
+  require(grad_v.allFinite(), "advance: non-finite velocity gradient");
+  require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
+  require(n_steps >= 0, "advance: n_steps must be >= 0");
+  if (dt > dt_critical_)
+    throw RveError("DEM time step " + std::to_string(dt) + " s exceeds the critical step " +
+                   std::to_string(dt_critical_) + " s of the stiffest contact");
+  StressAverage out;
+  if (n_steps == 0) return out;
+  save_state(rollback_);
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  const double c = params_.damping;
+  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
+  const double h = 0.5 * dt;
+  TensorStats total;
+  Mat3 contact_sum = Mat3::Zero(), reynolds_sum = Mat3::Zero();
+  double ke = 0.0;
+  if (!built_) rebuild();
+
+  for (int step = 0; step < n_steps; ++step) {
+    // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
+    Mat3 W;
+    split_velocity_gradient(Q_.transpose() * grad_v * Q_, U_, W);
+    const Mat3 L_next = (Mat3::Identity() + dt * U_) * L_;
+    check_box(L_next);  // throws before anything of this step changed
+    const Mat3 Lr_next = reduced_lattice(L_next, reduction_);
+    Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
+    for (int a = 0; a < 3; ++a) jump[a] = U_ * Lr_next.col(a);
+
+    // First half kick and drift (velocity Verlet), then wrap z, y, x.
+    double largest2 = 0.0, check = 0.0;
+    bool lost = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3& x = p.x[i];
+      Vec3& v = p.v[i];
+      const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
+      v += (h / p.mass[i]) * (p.force[i] - drag);
+      p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+      x += dt * v;
+      for (int a = 2; a >= 0; --a) {
+        const double half = 0.5 * Lr_next(a, a);
+        for (int guard = 0; x[a] >= half; ++guard) {
+          if (guard == 4) { lost = true; break; }
+          x -= Lr_next.col(a), v -= jump[a], wraps_[i][a] -= 1;
+        }
+        for (int guard = 0; x[a] < -half; ++guard) {
+          if (guard == 4) { lost = true; break; }
+          x += Lr_next.col(a), v += jump[a], wraps_[i][a] += 1;
+        }
+      }
+      const Vec3 moved = x - image_shift(Lr_next, wraps_[i]) - x_build_[i];
+      largest2 = std::max(largest2, moved.squaredNorm());
+      check += x.sum() + v.sum();
+    }
+    L_ = L_next;
+    Lr_ = Lr_next;
+    Q_ = Q_ * rotation_increment(W, dt);
+    time_ += dt;
+    ++steps_;
+    if (!lost && std::isfinite(check) && wants_rebuild(std::sqrt(largest2))) rebuild();
+
+    Mat3 lf;
+    if (!lost && std::isfinite(check)) forces(dt, lf);
+    if (lost || !std::isfinite(check) || !lf.allFinite()) {
+      const auto failed_at = steps_;
+      *this = restore(params_, rollback_);
+      throw RveError("RVE state turned non-finite or a particle escaped the box at step " +
+                     std::to_string(failed_at) + " (time step too large?); RVE reset to step " +
+                     std::to_string(steps_));
+    }
+
+    // Second half kick; the fluctuation momentum is removed now and then.
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3& v = p.v[i];
+      const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * p.x[i])) : Vec3(c * v);
+      v += (h / p.mass[i]) * (p.force[i] - drag);
+      p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+    }
+    if (steps_ % drift_interval == 0) {
+      Vec3 momentum = Vec3::Zero();
+      double mass = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        momentum += p.mass[i] * (p.v[i] - U_ * p.x[i]);
+        mass += p.mass[i];
+      }
+      const Vec3 drift = momentum / mass;
+      for (auto& v : p.v) v -= drift;
+    }
+    Mat3 reynolds = Mat3::Zero();
+    ke = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 u = p.v[i] - U_ * p.x[i];
+      reynolds.noalias() -= p.mass[i] * u * u.transpose();
+      ke += 0.5 * p.mass[i] * u.squaredNorm();
+    }
+    // Stress of this step, in the lab frame (paper Eqs. 20-21).
+    const double V = volume();
+    const Mat3 sc = Q_ * (lf / V) * Q_.transpose();
+    const Mat3 sr = Q_ * (reynolds / V) * Q_.transpose();
+    contact_sum += sc;
+    reynolds_sum += sr;
+    total.add(sc + sr);
+  }
+  out.contact = contact_sum / n_steps;
+  out.reynolds = reynolds_sum / n_steps;
+  out.scatter = total.deviation();
+  out.kinetic_energy = ke;
+  out.contacts = contacts_;
+  out.steps = n_steps;
+  return out;
+}
+
+double Rve::porosity() const {
+  double solid = 0.0;
+  for (double r : particles_.radius) solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  return 1.0 - solid / volume();
+}
+
+double Rve::coordination() const {
+  return particles_.size() > 0 ? 2.0 * static_cast<double>(contacts_) / static_cast<double>(particles_.size()) : 0.0;
+}
+
+std::size_t Rve::memory_bytes() const {
+  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_) +
+                  pair_bytes(old_pairs_);
+  b += bytes(search_.ghosts.owner) + bytes(search_.ghosts.image) + bytes(search_.ghosts.x);
+  b += bytes(search_.cell_start) + bytes(search_.cell_items) + bytes(search_.item_cell);
+  b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history);
+  b += params_.contact.normal.capacity() + params_.contact.tangential.capacity();
+  return b;
+}
+
+void Rve::save_state(State& s) const {
+  s.particles = particles_;
+  s.L = L_;
+  s.Q = Q_;
+  s.L_at_build = L_build_;
+  s.x_at_build = x_build_;
+  s.history.clear();
+  for (std::size_t q = 0; q < pairs_.size(); ++q)
+    if (!pairs_.spring[q].isZero(0.0)) s.history.push_back({pairs_.i[q], pairs_.j[q], pairs_.spring[q]});
+  s.time = time_;
+  s.steps = steps_;
+  s.neighbour_builds = builds_;
+}
+
+Rve::State Rve::state() const {
+  State s;
+  save_state(s);
+  return s;
+}
+
+void Rve::compute_wraps() {
+  // x = (trajectory since the build) + Lr w, the trajectory within skin/2 of
+  // x_at_build: back-substitution with rounding recovers w exactly.
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    Vec3 d = particles_.x[i] - x_build_[i];
+    Image w;
+    for (int a = 2; a >= 0; --a) {
+      w[a] = static_cast<int>(std::lround(d[a] / Lr_(a, a)));
+      d -= w[a] * Lr_.col(a);
+    }
+    wraps_[i] = w;
+  }
+}
+
+Rve Rve::restore(RveParams params, const State& s) {
+  require(s.x_at_build.size() == s.particles.size(), "restore: x_at_build does not match the particles");
+  Rve r(std::move(params), s.particles, s.L);
+  r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
+  r.Q_ = s.Q;
+  r.time_ = s.time;
+  r.steps_ = s.steps;
+  // The neighbour list is rebuilt as it was built: from x_at_build and L_at_build.
+  r.L_ = s.L_at_build;
+  r.particles_.x = s.x_at_build;
+  r.rebuild();
+  r.particles_.x = s.particles.x;
+  r.L_ = s.L;
+  r.Lr_ = reduced_lattice(r.L_, r.reduction_);
+  r.compute_wraps();
+  for (const auto& h : s.history) {
+    require(h.i < h.j && h.j < r.particles_.size(), "restore: history pair out of range");
+    bool found = false;
+    for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q)
+      if (r.pairs_.j[q] == h.j) {
+        r.pairs_.spring[q] = h.force;
+        found = true;
+        break;
+      }
+    require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
+                       ") is not a neighbour at the saved build");
+  }
+  r.builds_ = s.neighbour_builds;
+  r.contacts_ = r.count_contacts();
+  return r;
+}
 
 }  // namespace talus::dem

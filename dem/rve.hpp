@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact/contact_laws.hpp"
+#include "dem/lattice.hpp"
+#include "dem/neighbour_list.hpp"
 #include "dem/particles.hpp"
 
 namespace talus::dem {
@@ -64,20 +67,33 @@ class Rve {
   // the RVE is then left at its last good step.
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
 
-  // Largest stable Δt of the stiffest contact (s), for the start-up check.
+  // Contact forces and stress of the current configuration without advancing
+  // time (tests, diagnostics): fills particles().force/torque; tangential
+  // springs act but are not incremented. `grad_v` as in advance(), for the
+  // image velocities (dashpots) and σ_R. Returns steps = 0, scatter = 0.
+  StressAverage measure(const Mat3& grad_v);
+
+  // Largest stable Δt of the stiffest contact (s), for the start-up check:
+  // 2/ω (√(1+ζ²) − ζ) of two lightest spheres, normal ω² = k/m* (m* = m/2, Hertz
+  // k = 1.5 k_n √δ_ref at δ_ref = 5 % of the smallest diameter; ζ the normal
+  // dashpot ratio) and tangential ω² = 7 k_t / m (sliding + rolling). advance()
+  // refuses a larger dt.
   double critical_time_step() const;
 
   const RveParams& params() const { return params_; }
   const Particles& particles() const { return particles_; }
   const Mat3& lattice() const { return L_; }          // full deformation history
   const Mat3& rotation() const { return Q_; }         // RVE frame → lab frame
-  double volume() const { return L_.determinant(); }  // Lxx Lyy Lzz
+  double volume() const { return L_(0, 0) * L_(1, 1) * L_(2, 2); }  // det L (upper triangular), m^3
   double time() const { return time_; }
   std::uint64_t steps() const { return steps_; }
   std::size_t contact_count() const;
   double porosity() const;
   double coordination() const;     // 2 × contacts / particles
   std::size_t memory_bytes() const;  // heap footprint, for the benchmark report
+  double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
+  double skin() const { return skin_; }      // Verlet skin, m
+  std::uint64_t neighbour_builds() const { return builds_; }
 
   // Whole state for checkpoints: restoring it continues bitwise identically.
   struct State {
@@ -100,6 +116,32 @@ class Rve {
   Mat3 L_, Q_;
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
+
+  contact::NormalLaw normal_ = contact::NormalLaw::hertz;
+  contact::TangentialLaw tangential_ = contact::TangentialLaw::history;
+  double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0;
+  Mat3 U_ = Mat3::Zero();            // RVE-frame rate of the current step, 1/s
+  LatticeReduction reduction_;       // imaging basis chosen at the last build
+  Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
+  Mat3 L_build_ = Mat3::Identity(), Lr_build_ = Mat3::Identity();
+  std::vector<Vec3> x_build_;        // positions at the last build
+  std::vector<Image> wraps_;         // x = (continuous trajectory) + Lr wraps, since the build
+  PairList pairs_, old_pairs_;
+  NeighbourSearch search_;
+  bool built_ = false;
+  std::uint64_t builds_ = 0;
+  std::size_t contacts_ = 0;
+  State rollback_;                   // state at the start of advance(), for a NaN stop
+
+  void check_box(const Mat3& L) const;
+  void rebuild();
+  bool wants_rebuild(double largest_displacement) const;
+  void compute_wraps();
+  std::size_t count_contacts() const;
+  void save_state(State& s) const;
+  void forces(double dt, Mat3& branch_force_sum);
+  template <class Normal, class Tangential>
+  void forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& branch_force_sum);
 };
 
 class RveError : public std::runtime_error {

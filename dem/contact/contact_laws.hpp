@@ -1,0 +1,15 @@
+// The one table of contact laws, selected by plain name (normal and tangential slots).
+#pragma once
+
+#include <string>
+
+namespace talus::dem::contact {
+
+enum class NormalLaw { hertz, linear };
+enum class TangentialLaw { history, none };
+
+// Throw std::invalid_argument naming the unknown law and the known ones.
+NormalLaw normal_law(const std::string& name);
+TangentialLaw tangential_law(const std::string& name);
+
+}  // namespace talus::dem::contact

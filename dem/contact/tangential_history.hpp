@@ -1,0 +1,47 @@
+// Incremental tangential spring with Coulomb cap (paper Eq. 17, read as a
+// magnitude cap that keeps the direction, see design.md):
+//   f_t <- R f_t + k_t Δδ_t,   |f_t| <= μ |f_n|.
+#pragma once
+
+#include <cmath>
+
+#include "dem/contact/dashpot.hpp"
+
+namespace talus::dem::contact {
+
+// R f: the old spring force rotated onto the tangent plane of the current
+// normal n (unit), keeping its magnitude.
+inline Vec3 rotate_onto_plane(const Vec3& f, const Vec3& n) {
+  const Vec3 t = f - f.dot(n) * n;
+  const double tt = t.squaredNorm();
+  if (tt == 0.0) return Vec3::Zero();
+  return t * std::sqrt(f.squaredNorm() / tt);
+}
+
+// f scaled down to magnitude `limit` if it is longer (direction kept).
+inline Vec3 coulomb_cap(const Vec3& f, double limit) {
+  const double ff = f.squaredNorm();
+  if (ff <= limit * limit) return f;
+  return f * (limit / std::sqrt(ff));
+}
+
+struct HistoryTangential {
+  static constexpr bool has_history = true;
+  double kt;        // N/m
+  double friction;  // μ
+  double gamma_t;   // N s/m, tangential dashpot (0 = off)
+
+  // Tangential force on i (N). `spring` is the pair's history (force on i from
+  // j), updated in place when `dt` > 0; vt the tangential velocity of j's
+  // contact point relative to i's (m/s); fn >= 0 the normal force magnitude.
+  // While sliding the spring holds the capped force.
+  Vec3 force(Vec3& spring, const Vec3& n, const Vec3& vt, double fn, double dt) const {
+    const Vec3 trial = rotate_onto_plane(spring, n) + kt * dt * vt;
+    const Vec3 total = trial + tangential_dashpot(gamma_t, vt);
+    const Vec3 capped = coulomb_cap(total, friction * fn);
+    if (dt > 0.0) spring = capped.squaredNorm() < total.squaredNorm() ? capped : trial;
+    return capped;
+  }
+};
+
+}  // namespace talus::dem::contact
