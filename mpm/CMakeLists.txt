@@ -1,6 +1,24 @@
 # mpm/: the explicit MPM solver. Never includes dem/.
-# Core library (owned by the mpm core); placeholder until it has sources.
-add_library(talus_mpm INTERFACE)
+add_library(talus_mpm
+  material_points.cpp
+  grid.cpp
+  boundary.cpp
+  shape_function.cpp
+  shape/linear.cpp
+  shape/ugimp.cpp
+  shape/bspline2.cpp
+  scheme.cpp
+  material.cpp
+  materials/linear_elastic.cpp
+  materials/drucker_prager.cpp
+  solver.cpp
+  point_generation.cpp
+  scene_keys.cpp
+  build_solver.cpp
+)
+target_include_directories(talus_mpm PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(talus_mpm PUBLIC Eigen3::Eigen talus_scene)
+talus_warnings(talus_mpm)
 
 # Parallel distribution and I/O (VTK, HDF5): the only mpm files that see MPI-I/O, VTK and HDF5 headers.
 foreach(dir parallel io)

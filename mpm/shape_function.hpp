@@ -10,7 +10,7 @@
 
 namespace talus::mpm {
 
-inline constexpr int kMaxSupport = 4;  // most nodes per direction any kernel touches
+inline constexpr int kMaxSupport = 3;  // most nodes per direction any kernel touches
 
 class ShapeFunction {
  public:

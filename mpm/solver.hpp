@@ -13,6 +13,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -91,6 +92,9 @@ class Solver {
   // Mass and momentum (and, with forces, internal + gravity force) from points to nodes,
   // summed across ranks, then node velocity = momentum / mass with walls applied.
   void particles_to_grid(bool with_forces);
+  // USF: walls on the start-of-step node velocity (USL/MUSL leave it raw so that the
+  // FLIP increment at a wall node stops the points there).
+  void apply_walls_to_velocity();
   // Internal + gravity force only (USF, after the stress update), summed across ranks.
   void compute_grid_forces();
   // velocity_new = velocity + dt force / mass, local damping, walls.
@@ -104,8 +108,17 @@ class Solver {
   void update_stress(double dt, bool updated);
 
  private:
-  struct Stencil;  // node indices, weights and gradients of one point
+  // Node indices, weights and gradients of one point, computed once per step at the
+  // start-of-step positions (the grid is Lagrangian within a step).
+  struct Stencil {
+    static constexpr int kMax = D == 2 ? kMaxSupport * kMaxSupport : kMaxSupport * kMaxSupport * kMaxSupport;
+    int count = 0;
+    std::array<std::uint32_t, kMax> node{};
+    std::array<double, kMax> w{};
+    std::array<Vec, kMax> grad{};  // dN/dx, 1/m
+  };
   void stencil(std::size_t p, Stencil& s) const;
+  std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   Grid<D> grid_;
   MaterialPoints<D> points_;

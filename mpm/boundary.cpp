@@ -1,0 +1,64 @@
+#include "mpm/boundary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace talus::mpm {
+
+Wall::Kind wall_kind(const std::string& name) {
+  if (name == "free") return Wall::Kind::free;
+  if (name == "fixed") return Wall::Kind::fixed;
+  if (name == "slip") return Wall::Kind::slip;
+  if (name == "friction") return Wall::Kind::friction;
+  throw std::invalid_argument("unknown wall type '" + name + "' (known: free, fixed, slip, friction)");
+}
+
+const char* face_name(int face) {
+  static const char* names[] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+  return (face >= 0 && face < 6) ? names[face] : "?";
+}
+
+template <int D>
+void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v) {
+  for (std::uint32_t n : grid.active()) {
+    const auto ijk = grid.logical(n);
+    double* vn = v.data() + D * std::size_t(n);
+    for (int face = 0; face < 2 * D; ++face) {
+      const Wall& w = walls[std::size_t(face)];
+      if (w.kind == Wall::Kind::free) continue;
+      const int d = face / 2;
+      const bool upper = face % 2 == 1;
+      // The wall node layer and the ghosts behind it.
+      if (upper ? ijk[d] < grid.cells()[d] : ijk[d] > 0) continue;
+      const double outward = upper ? vn[d] : -vn[d];  // normal velocity into the wall
+      switch (w.kind) {
+        case Wall::Kind::fixed:
+          for (int e = 0; e < D; ++e) vn[e] = 0.0;
+          break;
+        case Wall::Kind::slip:
+          vn[d] = 0.0;
+          break;
+        case Wall::Kind::friction: {
+          if (outward <= 0) break;  // separating: the wall does not pull
+          vn[d] = 0.0;
+          double vt = 0;
+          for (int e = 0; e < D; ++e) vt += vn[e] * vn[e];
+          vt = std::sqrt(vt);
+          if (vt > 0) {
+            const double scale = std::max(0.0, vt - w.friction * outward) / vt;
+            for (int e = 0; e < D; ++e) vn[e] *= scale;
+          }
+          break;
+        }
+        case Wall::Kind::free:
+          break;
+      }
+    }
+  }
+}
+
+template void apply_walls<2>(const Walls<2>&, const Grid<2>&, std::span<double>);
+template void apply_walls<3>(const Walls<3>&, const Grid<3>&, std::span<double>);
+
+}  // namespace talus::mpm

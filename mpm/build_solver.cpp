@@ -1,0 +1,185 @@
+#include "mpm/build_solver.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "mpm/point_generation.hpp"
+
+namespace talus::mpm {
+
+namespace {
+
+template <int D>
+Eigen::Matrix<double, D, 1> vec_of(const scene::Scene& sc, const std::string& path) {
+  const auto v = sc.reals(path);
+  if (v.size() != std::size_t(D))
+    sc.fail(path, "expected " + std::to_string(D) + " values (grid.dimension = " + std::to_string(D) + "), got " +
+                      std::to_string(v.size()));
+  Eigen::Matrix<double, D, 1> out;
+  for (int d = 0; d < D; ++d) out[d] = v[std::size_t(d)];
+  return out;
+}
+
+template <int D>
+Grid<D> grid_of(const scene::Scene& sc) {
+  const auto origin = vec_of<D>(sc, "grid.origin");
+  Eigen::Matrix<double, D, 1> h;
+  const auto hs = sc.reals("grid.spacing");
+  if (hs.size() == 1) h.setConstant(hs[0]);
+  else h = vec_of<D>(sc, "grid.spacing");
+  const auto c = vec_of<D>(sc, "grid.cells");
+  typename Grid<D>::Index cells{};
+  for (int d = 0; d < D; ++d) {
+    if (c[d] != std::floor(c[d]) || c[d] > 1e6) sc.fail("grid.cells", "cell counts must be integers up to 1e6");
+    cells[d] = int(c[d]);
+  }
+  return Grid<D>(origin, h, cells);
+}
+
+template <int D>
+Walls<D> walls_of(const scene::Scene& sc) {
+  Walls<D> w;
+  for (int f = 0; f < 2 * D; ++f) {
+    const std::string p = std::string("boundary.") + face_name(f);
+    w[std::size_t(f)].kind = wall_kind(sc.string(p + ".type"));
+    w[std::size_t(f)].friction = sc.real(p + ".friction");
+  }
+  return w;
+}
+
+template <int D>
+void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable& materials, MaterialPoints<D>& pts) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  struct Placed {
+    std::function<bool(const Vec&)> inside;
+  };
+  std::vector<Placed> earlier;
+  std::uint64_t next_id = 0;
+  const std::size_t n = sc.count("bodies");
+  if (n == 0) sc.fail("bodies", "a scene needs at least one [[bodies]] entry");
+  for (std::size_t b = 0; b < n; ++b) {
+    const std::string p = "bodies." + std::to_string(b);
+    // Material by name.
+    const std::string mname = sc.string(p + ".material");
+    int mat = -1;
+    for (std::size_t m = 0; m < materials.size(); ++m)
+      if (materials[m]->name() == mname) mat = int(m);
+    if (mat < 0) sc.fail(p + ".material", "no [[materials]] entry is named '" + mname + "'");
+    // Geometry.
+    Vec lo, hi;
+    std::function<bool(const Vec&)> inside;
+    const std::string shape = sc.string(p + ".shape");
+    if (shape == "box") {
+      if (!sc.has(p + ".min") || !sc.has(p + ".max")) sc.fail(p + ".shape", "a box needs min and max");
+      lo = vec_of<D>(sc, p + ".min");
+      hi = vec_of<D>(sc, p + ".max");
+      for (int d = 0; d < D; ++d)
+        if (!(hi[d] > lo[d])) sc.fail(p + ".max", "max must exceed min in every direction");
+      inside = [](const Vec&) { return true; };
+    } else {
+      if (D != 2) sc.fail(p + ".shape", "polygons are 2D only; use boxes in 3D");
+      if (!sc.has(p + ".vertices")) sc.fail(p + ".shape", "a polygon needs vertices");
+      const auto v = sc.reals(p + ".vertices");
+      if (v.size() < 6 || v.size() % 2) sc.fail(p + ".vertices", "need at least 3 (x, y) pairs");
+      lo.setConstant(std::numeric_limits<double>::infinity());
+      hi = -lo;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        lo[int(i % 2)] = std::min(lo[int(i % 2)], v[i]);
+        hi[int(i % 2)] = std::max(hi[int(i % 2)], v[i]);
+      }
+      inside = [v](const Vec& x) { return inside_polygon(v, x[0], x[1]); };
+    }
+    for (int d = 0; d < D; ++d)
+      if (lo[d] < grid.origin()[d] || hi[d] > grid.upper()[d])
+        sc.fail(p + ".shape", "body extends outside the grid");
+    const int ppc = int(sc.integer(p + ".points_per_cell"));
+    const double rho = sc.real(p + ".density");
+    Vec v0 = Vec::Zero();
+    if (sc.has(p + ".velocity")) v0 = vec_of<D>(sc, p + ".velocity");
+    const bool sine = sc.string(p + ".velocity_profile") == "quarter_sine_x";
+    if (sine && shape != "box") sc.fail(p + ".velocity_profile", "quarter_sine_x needs a box");
+    double cell_volume = 1.0;
+    for (int d = 0; d < D; ++d) cell_volume *= grid.spacing()[d] / ppc;
+    std::size_t made = 0;
+    for (const Vec& x : lattice_points<D>(grid, lo, hi, ppc, inside)) {
+      bool taken = false;  // overlapping bodies: the first one owns the space
+      for (const Placed& e : earlier) taken = taken || e.inside(x);
+      if (taken) continue;
+      typename MaterialPoints<D>::Init init;
+      init.id = next_id++;
+      init.volume = cell_volume;
+      init.mass = rho * cell_volume;
+      init.position = x;
+      init.velocity = sine ? Vec(v0 * std::sin(0.5 * std::numbers::pi * (x[0] - lo[0]) / (hi[0] - lo[0]))) : v0;
+      init.material = mat;
+      pts.append(init, materials);
+      ++made;
+    }
+    if (made == 0) sc.fail(p + ".shape", "body holds no material points (smaller than a sub-cell?)");
+    earlier.push_back({[inside, lo, hi](const Vec& x) {
+      for (int d = 0; d < D; ++d)
+        if (!(x[d] > lo[d] && x[d] < hi[d])) return false;
+      return inside(x);
+    }});
+  }
+}
+
+}  // namespace
+
+int scene_dimension(const scene::Scene& sc) { return int(sc.integer("grid.dimension")); }
+
+template <int D>
+std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
+  if (scene_dimension(sc) != D) sc.fail("grid.dimension", "does not match the solver being built");
+  Grid<D> grid = grid_of<D>(sc);
+  MaterialTable materials;
+  const std::size_t nm = sc.count("materials");
+  if (nm == 0) sc.fail("materials", "a scene needs at least one [[materials]] entry");
+  for (std::size_t m = 0; m < nm; ++m) {
+    const std::string p = "materials." + std::to_string(m);
+    for (std::size_t k = 0; k < m; ++k)
+      if (materials[k]->name() == sc.string(p + ".name")) sc.fail(p + ".name", "material name used twice");
+    materials.push_back(make_material(sc, p));
+  }
+  MaterialPoints<D> points;
+  add_bodies<D>(sc, grid, materials, points);
+
+  SolverSettings st;
+  st.duration = sc.real("time.duration");
+  st.dt_max = sc.real("time.dt_max");
+  st.cfl = sc.real("time.cfl");
+  st.output_every = sc.real("output.every");
+  st.checkpoint_every = sc.real("output.checkpoint_every");
+  st.flip = sc.real("mpm.flip");
+  st.damping = sc.real("mpm.damping");
+  st.gravity.setZero();
+  if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
+  else st.gravity[D - 1] = -9.81;
+
+  return std::make_unique<Solver<D>>(std::move(grid), std::move(points), std::move(materials),
+                                     make_shape_function(sc.string("mpm.shape_function")),
+                                     make_scheme<D>(sc.string("mpm.scheme")), walls_of<D>(sc), st);
+}
+
+AnySolver build_solver(const scene::Scene& sc) {
+  if (scene_dimension(sc) == 2) return build_solver_of<2>(sc);
+  return build_solver_of<3>(sc);
+}
+
+template <int D>
+std::uint64_t run_serial(Solver<D>& solver, double until, std::uint64_t max_steps) {
+  std::uint64_t n = 0;
+  while (solver.time() < until && n < max_steps) {
+    solver.step();
+    ++n;
+  }
+  return n;
+}
+
+template std::unique_ptr<Solver<2>> build_solver_of<2>(const scene::Scene&);
+template std::unique_ptr<Solver<3>> build_solver_of<3>(const scene::Scene&);
+template std::uint64_t run_serial<2>(Solver<2>&, double, std::uint64_t);
+template std::uint64_t run_serial<3>(Solver<3>&, double, std::uint64_t);
+
+}  // namespace talus::mpm

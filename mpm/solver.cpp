@@ -1,0 +1,285 @@
+#include "mpm/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace talus::mpm {
+
+template <int D>
+Solver<D>::Solver(Grid<D> grid, MaterialPoints<D> points, MaterialTable materials, std::unique_ptr<ShapeFunction> shape,
+                  std::unique_ptr<Scheme<D>> scheme, Walls<D> walls, SolverSettings settings)
+    : grid_(std::move(grid)),
+      points_(std::move(points)),
+      materials_(std::move(materials)),
+      shape_(std::move(shape)),
+      scheme_(std::move(scheme)),
+      walls_(walls),
+      settings_(settings) {
+  if (!shape_ || !scheme_) throw std::invalid_argument("Solver needs a shape function and a scheme");
+  if (shape_->support() > kMaxSupport) throw std::invalid_argument("shape function support too wide");
+  for (std::size_t p = 0; p < points_.size(); ++p)
+    if (!grid_.contains(points_.x(p))) {
+      std::ostringstream m;
+      m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose() << ") m is outside the grid";
+      throw std::runtime_error(m.str());
+    }
+}
+
+// Tensor product of the 1-D kernel weights; uGIMP half-width from the initial volume
+// (square/cubic point domains).
+template <int D>
+void Solver<D>::stencil(std::size_t p, Stencil& s) const {
+  const int n = shape_->support();
+  std::array<int, D> first{};
+  double w1[D][kMaxSupport], dw1[D][kMaxSupport];
+  const double side = std::pow(points_.volume0[p], 1.0 / D);
+  const auto x = points_.x(p);
+  for (int d = 0; d < D; ++d) {
+    const double h = grid_.spacing()[d];
+    shape_->weights((x[d] - grid_.origin()[d]) / h, 0.5 * side / h, first[d], w1[d], dw1[d]);
+  }
+  s.count = 0;
+  std::array<int, D> k{};
+  const int total = D == 2 ? n * n : n * n * n;
+  for (int c = 0; c < total; ++c) {
+    int r = c;
+    for (int d = 0; d < D; ++d) { k[d] = r % n; r /= n; }
+    typename Grid<D>::Index ijk;
+    double w = 1.0;
+    for (int d = 0; d < D; ++d) { ijk[d] = first[d] + k[d]; w *= w1[d][k[d]]; }
+    Vec g;
+    for (int d = 0; d < D; ++d) {
+      double gd = dw1[d][k[d]] / grid_.spacing()[d];
+      for (int e = 0; e < D; ++e)
+        if (e != d) gd *= w1[e][k[e]];
+      g[d] = gd;
+    }
+    if (w == 0.0 && g.isZero(0.0)) continue;
+    s.node[std::size_t(s.count)] = std::uint32_t(grid_.node(ijk));
+    s.w[std::size_t(s.count)] = w;
+    s.grad[std::size_t(s.count)] = g;
+    ++s.count;
+  }
+}
+
+template <int D>
+double Solver<D>::stable_dt() const {
+  double h = grid_.spacing().minCoeff();
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const double rho = points_.mass[p] / points_.volume[p];
+    const double c = materials_[std::size_t(points_.material[p])]->wave_speed(rho) + points_.v(p).norm();
+    dt = std::min(dt, h / c);
+  }
+  return settings_.cfl * dt;
+}
+
+template <int D>
+void Solver<D>::step() {
+  double dt = stable_dt();
+  if (hooks.min_over_ranks) dt = hooks.min_over_ranks(dt);
+  const double stable = dt;
+  dt = std::min(dt, settings_.dt_max);
+  if (!std::isfinite(dt) || !(dt > 0))
+    throw std::runtime_error("cannot choose a time step (no material points, or a zero wave speed)");
+  dt_ = dt;
+  if (!dt_logged_) {
+    std::ostringstream m;
+    m << "mpm: dt = " << dt << " s (CFL " << settings_.cfl << " limit " << stable << " s, cap "
+      << settings_.dt_max << " s)";
+    if (hooks.log) hooks.log(m.str());
+    else std::cout << m.str() << std::endl;
+    dt_logged_ = true;
+  }
+  scheme_->advance(*this, dt);
+  time_ += dt;
+  ++steps_;
+}
+
+template <int D>
+void Solver<D>::particles_to_grid(bool with_forces) {
+  grid_.clear_transfer();
+  auto mass = grid_.mass();
+  auto mom = grid_.momentum();
+  auto force = grid_.force();
+  const Vec g = settings_.gravity.template head<D>();
+  if (stencils_.size() < points_.size()) stencils_.resize(points_.size());
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    Stencil& s = stencils_[p];
+    stencil(p, s);
+    const double m = points_.mass[p];
+    const auto v = points_.v(p);
+    const Eigen::Matrix<double, D, D> sig = points_.sigma(p).template topLeftCorner<D, D>();
+    const double V = points_.volume[p];
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      const double w = s.w[std::size_t(a)];
+      mass[n] += w * m;
+      for (int d = 0; d < D; ++d) mom[D * n + std::size_t(d)] += w * m * v[d];
+      if (with_forces) {
+        const Vec f = -V * (sig * s.grad[std::size_t(a)]) + w * m * g;
+        for (int d = 0; d < D; ++d) force[D * n + std::size_t(d)] += f[d];
+      }
+    }
+  }
+  if (hooks.sum_grid) {
+    auto block = grid_.transfer_block();
+    hooks.sum_grid(with_forces ? block : block.first((1 + D) * grid_.num_nodes()));
+  }
+  grid_.rebuild_active();
+  auto vel = grid_.velocity();
+  for (std::uint32_t n : grid_.active())
+    for (int d = 0; d < D; ++d) vel[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];
+}
+
+template <int D>
+void Solver<D>::apply_walls_to_velocity() {
+  apply_walls<D>(walls_, grid_, grid_.velocity());
+}
+
+template <int D>
+void Solver<D>::compute_grid_forces() {
+  auto force = grid_.force();
+  std::fill(force.begin(), force.end(), 0.0);
+  const Vec g = settings_.gravity.template head<D>();
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    const double m = points_.mass[p];
+    const Eigen::Matrix<double, D, D> sig = points_.sigma(p).template topLeftCorner<D, D>();
+    const double V = points_.volume[p];
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      const Vec f = -V * (sig * s.grad[std::size_t(a)]) + s.w[std::size_t(a)] * m * g;
+      for (int d = 0; d < D; ++d) force[D * n + std::size_t(d)] += f[d];
+    }
+  }
+  if (hooks.sum_grid) hooks.sum_grid(force);
+}
+
+template <int D>
+void Solver<D>::grid_update(double dt) {
+  auto mass = grid_.mass();
+  auto force = grid_.force();
+  auto v = grid_.velocity();
+  auto vn = grid_.velocity_new();
+  const double alpha = settings_.damping;
+  for (std::uint32_t n : grid_.active()) {
+    for (int d = 0; d < D; ++d) {
+      const std::size_t k = D * n + std::size_t(d);
+      double f = force[k];
+      // Local (Cundall) damping: a force opposing the node's motion, alpha times the unbalanced force.
+      if (alpha > 0 && v[k] != 0) f -= alpha * std::abs(f) * (v[k] > 0 ? 1.0 : -1.0);
+      vn[k] = v[k] + dt * f / mass[n];
+    }
+  }
+  apply_walls<D>(walls_, grid_, vn);
+}
+
+template <int D>
+void Solver<D>::grid_to_particles(double dt) {
+  const auto v = grid_.velocity();
+  const auto vn = grid_.velocity_new();
+  const double flip = settings_.flip;
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    Vec v_pic = Vec::Zero(), dv = Vec::Zero();
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      const double w = s.w[std::size_t(a)];
+      for (int d = 0; d < D; ++d) {
+        v_pic[d] += w * vn[D * n + std::size_t(d)];
+        dv[d] += w * (vn[D * n + std::size_t(d)] - v[D * n + std::size_t(d)]);
+      }
+    }
+    auto vp = points_.v(p);
+    vp = flip * (vp + dv) + (1.0 - flip) * v_pic;
+    auto x = points_.x(p);
+    x += dt * v_pic;
+    if (!grid_.contains(x)) {
+      std::ostringstream m;
+      m << "material point " << points_.id[p] << " left the grid: now at (" << x.transpose() << ") m, grid ["
+        << grid_.origin().transpose() << "] to [" << grid_.upper().transpose() << "] m, at t = " << time_ << " s";
+      throw std::runtime_error(m.str());
+    }
+  }
+}
+
+template <int D>
+void Solver<D>::remap_momentum() {
+  auto mass = grid_.mass();
+  auto mom = grid_.momentum();
+  std::fill(mom.begin(), mom.end(), 0.0);
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    const double m = points_.mass[p];
+    const auto vp = points_.v(p);
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      for (int d = 0; d < D; ++d) mom[D * n + std::size_t(d)] += s.w[std::size_t(a)] * m * vp[d];
+    }
+  }
+  if (hooks.sum_grid) hooks.sum_grid(mom);
+  auto vn = grid_.velocity_new();
+  for (std::uint32_t n : grid_.active())
+    for (int d = 0; d < D; ++d) vn[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];
+  apply_walls<D>(walls_, grid_, vn);
+}
+
+template <int D>
+void Solver<D>::update_stress(double dt, bool updated) {
+  const auto vel = updated ? grid_.velocity_new() : grid_.velocity();
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    Eigen::Matrix<double, D, D> G = Eigen::Matrix<double, D, D>::Zero();
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      const Eigen::Map<const Vec> vi(vel.data() + D * n);
+      G += vi * s.grad[std::size_t(a)].transpose();
+    }
+    auto F = points_.F(p);
+    F = (Eigen::Matrix<double, D, D>::Identity() + dt * G) * F;
+    const double J = F.determinant();
+    if (!(J > 0)) {
+      std::ostringstream m;
+      m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose()
+        << ") m: det F = " << J << " <= 0 at t = " << time_ << " s (time step too large or mesh tangling)";
+      throw std::runtime_error(m.str());
+    }
+    points_.volume[p] = J * points_.volume0[p];
+    Matrix3d G3 = Matrix3d::Zero();
+    G3.template topLeftCorner<D, D>() = G;
+    points_.grad_v(p) = G3;
+    const Material& mat = *materials_[std::size_t(points_.material[p])];
+    const Matrix3d sig = mat.update(G3, dt, points_.sigma(p), points_.state(p));
+    if (!sig.allFinite()) {
+      std::ostringstream m;
+      m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose() << ") m: stress is not finite at t = "
+        << time_ << " s";
+      throw std::runtime_error(m.str());
+    }
+    points_.sigma(p) = sig;
+    points_.cost[p] = mat.cost(points_.state(p));
+  }
+}
+
+template <int D>
+double Solver<D>::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t p = 0; p < points_.size(); ++p) e += 0.5 * points_.mass[p] * points_.v(p).squaredNorm();
+  return e;
+}
+
+template <int D>
+typename Solver<D>::Vec Solver<D>::momentum() const {
+  Vec m = Vec::Zero();
+  for (std::size_t p = 0; p < points_.size(); ++p) m += points_.mass[p] * points_.v(p);
+  return m;
+}
+
+template class Solver<2>;
+template class Solver<3>;
+
+}  // namespace talus::mpm
