@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Runs the seed 864-sphere simple shear (cases/rve/simple_shear_864.toml) for the
+# same number of steps in talus (bench_rve) and in LAMMPS (`lmp`), back to back on
+# the same packing, and prints both particle-step rates and their ratio.
+#
+#   bench/rve/compare_lammps.sh [BUILD_DIR]      (default: build)
+#   STEPS=20000 WARMUP=0 bench/rve/compare_lammps.sh build
+#
+# LAMMPS set-up (design.md, "Running the same RVE in LAMMPS"):
+#   pair_style granular, hertz K = kn / sqrt(R_eff) (LAMMPS multiplies by the contact
+#   radius sqrt(R_eff d)), tangential linear_history 2e6 0 0.3, damping velocity;
+#   prism (triclinic) box, fix deform 1 xz erate 0.5 remap v flip yes, fix nve/sphere;
+#   drag relative to the mean flow: fix langevin 0 0 (m/c) with temp/ramp as its temperature;
+#   neigh_modify every 10 check no (LAMMPS would never rebuild a static lattice otherwise).
+# Both codes run serially; LAMMPS's own "Loop time" of the timed run is used.
+set -euo pipefail
+
+build=${1:-build}
+steps=${STEPS:-20000}
+warmup=${WARMUP:-0}
+bench="$build/bench/rve/bench_rve"
+[ -x "$bench" ] || { echo "compare_lammps: $bench not built (cmake --build $build --target bench_rve)" >&2; exit 1; }
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/talus_vs_lammps.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+
+echo "== talus: bench_rve --steps $steps --warmup $warmup"
+"$bench" --steps "$steps" --warmup "$warmup" --lammps-data "$work/rve.data" | tee "$work/talus.out"
+talus_rate=$(awk '/^particle_steps_per_second/ {print $2}' "$work/talus.out")
+
+lmp_exe=${LMP:-lmp}
+if ! command -v "$lmp_exe" > /dev/null; then
+  echo "== LAMMPS: '$lmp_exe' not installed; talus alone: $talus_rate particle-steps/s"
+  exit 0
+fi
+
+# Seed material: kn = 2e7 N/m^1.5, d = 0.2 m (R_eff = 0.05 m), rho = 2650, c = 20 N s/m.
+read -r K damp <<< "$(awk 'BEGIN { kn = 2.0e7; r = 0.1; reff = r * r / (2 * r);
+  m = 2650 * 4.0 / 3.0 * 3.141592653589793 * r^3; printf "%.10g %.10g", kn / sqrt(reff), m / 20.0 }')"
+
+cat > "$work/in.rve" <<LMP
+# talus seed RVE: 864 spheres, simple shear dv_x/dz = 0.5 1/s
+units           si
+atom_style      sphere
+dimension       3
+boundary        p p p
+comm_modify     vel yes
+read_data       rve.data
+pair_style      granular
+pair_coeff      * * hertz $K 0.0 tangential linear_history 2.0e6 0.0 0.3 damping velocity
+neighbor        0.02 bin
+neigh_modify    every 10 delay 0 check no
+timestep        3.688e-5
+fix             integrate all nve/sphere
+fix             shear all deform 1 xz erate 0.5 remap v flip yes
+compute         stream all temp/ramp vx -0.5 0.5 z -1 1 units box
+fix             drag all langevin 0.0 0.0 $damp 12345
+fix_modify      drag temp stream
+compute         stress all pressure stream ke pair
+thermo_style    custom step time c_stress[1] c_stress[3] c_stress[5]
+thermo          5000
+run             $warmup
+run             $steps
+LMP
+echo "== LAMMPS: $("$lmp_exe" -h | sed -n 's/^Large-scale.*Simulator - //p' | head -1) (hertz K = $K, langevin damp = m/c = $damp s)"
+(cd "$work" && "$lmp_exe" -in in.rve -log log.lammps -screen none)
+loop=$(grep "^Loop time" "$work/log.lammps" | tail -1)
+echo "LAMMPS: $loop"
+lammps_seconds=$(awk '{print $4}' <<< "$loop")
+lammps_atoms=$(awk '{print $(NF-1)}' <<< "$loop")
+lammps_rate=$(awk -v s="$lammps_seconds" -v n="$lammps_atoms" -v k="$steps" 'BEGIN { printf "%.4g", n * k / s }')
+
+echo "== same case, $steps steps, same machine, back to back"
+printf "talus : %.4g particle-steps/s\n" "$talus_rate"
+printf "LAMMPS: %.4g particle-steps/s\n" "$lammps_rate"
+awk -v a="$talus_rate" -v b="$lammps_rate" 'BEGIN { printf "ratio talus/LAMMPS: %.2f\n", a / b }'

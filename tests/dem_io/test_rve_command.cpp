@@ -1,0 +1,262 @@
+// `talus rve` end to end: runs the real executable on the seed scenes (shortened
+// with --set) and checks what it wrote against the imposed kinematics; bad input
+// must fail naming the key and leave no output directory behind.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include <vtkDataArray.h>
+#include <vtkFieldData.h>
+#include <vtkNew.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#include "dem/io/rve_hdf5.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kHeader =
+    "t,Lxx,Lyy,Lzz,Lxy,Lxz,Lyz,particles,contacts,sc_xx,sc_yy,sc_zz,sc_xy,sc_xz,sc_yz,sc_yx,sc_zx,sc_zy,"
+    "sr_xx,sr_yy,sr_zz,sr_xy,sr_xz,sr_yz,kinetic_energy";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "talus_test_rve_command" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs `talus <args>` in `cwd`, capturing its output.
+Result run_talus(const std::string& args, const fs::path& cwd = fs::temp_directory_path()) {
+  const fs::path log = fs::temp_directory_path() / "talus_test_rve_command" / "last_run.log";
+  fs::create_directories(log.parent_path());
+  const std::string cmd = "cd '" + cwd.string() + "' && '" TALUS_EXE "' " + args + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(log)};
+}
+
+std::string scene(const std::string& name) { return std::string(TALUS_SOURCE_DIR) + "/cases/rve/" + name; }
+
+struct Csv {
+  std::vector<std::string> columns;
+  std::vector<std::map<std::string, double>> rows;
+  std::string header;
+};
+
+Csv read_csv(const fs::path& file) {
+  Csv csv;
+  std::ifstream in(file);
+  std::getline(in, csv.header);
+  std::stringstream h(csv.header);
+  for (std::string c; std::getline(h, c, ',');) csv.columns.push_back(c);
+  for (std::string line; std::getline(in, line);) {
+    std::stringstream l(line);
+    std::map<std::string, double> row;
+    std::size_t k = 0;
+    for (std::string v; std::getline(l, v, ','); ++k) row[csv.columns.at(k)] = std::stod(v);
+    EXPECT_EQ(k, csv.columns.size()) << line;
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+// Every .vtu listed in rve.pvd: `count` particles, all inside the adaptive box of that output.
+int check_particles_inside_box(const fs::path& dir, std::size_t count) {
+  const std::string pvd = text_of(dir / "rve.pvd");
+  const std::regex entry("file=\"([^\"]+)\"");
+  int outputs = 0;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName((dir / (*it)[1].str()).c_str());
+    reader->Update();
+    vtkUnstructuredGrid* grid = reader->GetOutput();
+    EXPECT_EQ(static_cast<std::size_t>(grid->GetNumberOfPoints()), count) << (*it)[1];
+    vtkDataArray* L = grid->GetFieldData()->GetArray("lattice");
+    if (L == nullptr) {
+      ADD_FAILURE() << "no lattice in " << (*it)[1];
+      continue;
+    }
+    const double half[3] = {0.5 * L->GetComponent(0, 0), 0.5 * L->GetComponent(0, 4), 0.5 * L->GetComponent(0, 8)};
+    int outside = 0;
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+      double x[3];
+      grid->GetPoint(i, x);
+      for (int a = 0; a < 3; ++a) {
+        // A wrap x -/+ L may round to within one ulp of the face: allow 1e-12 m.
+        if (!(x[a] >= -half[a] - 1e-12 && x[a] < half[a] + 1e-12)) ++outside;
+      }
+    }
+    EXPECT_EQ(outside, 0) << "particle coordinates outside the box in " << (*it)[1];
+    ++outputs;
+  }
+  return outputs;
+}
+
+void expect_rejected(const Result& r, const fs::path& out, const std::vector<std::string>& must_name) {
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  for (const auto& s : must_name) EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "bad input must not create " << out;
+}
+
+}  // namespace
+
+// Seed 864 simple shear, 0.5 s of the 20 s: dv_x/dz = 0.5 1/s.
+TEST(RveCommand, SimpleShear864) {
+  const fs::path out = fresh_dir("shear864");
+  const Result r = run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                         "' --set loading.duration=0.5 --set output.every=0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(out.string()), std::string::npos) << "must say where it wrote:\n" << r.output;
+
+  const Csv csv = read_csv(out / "stress.csv");
+  EXPECT_EQ(csv.header.substr(0, kHeader.size()), kHeader);
+  EXPECT_TRUE(csv.header.size() == kHeader.size() || csv.header[kHeader.size()] == ',');
+  ASSERT_EQ(csv.rows.size(), 10u);  // one per output interval; t = 0 has no interval to average
+  for (const auto& row : csv.rows) {
+    EXPECT_EQ(row.at("particles"), 864.0);
+    // Simple shear leaves the axial lengths exactly as they were.
+    EXPECT_EQ(row.at("Lxx"), 2.0);
+    EXPECT_EQ(row.at("Lyy"), 2.0);
+    EXPECT_EQ(row.at("Lzz"), 2.0);
+    EXPECT_EQ(row.at("Lxy"), 0.0);
+    EXPECT_EQ(row.at("Lyz"), 0.0);
+    // Lxz = gamma_dot t Lzz; summing 0.5 dt Lzz step by step rounds by ~n eps (1e-12 relative),
+    // the CSV keeps 15 digits: 1e-9 relative is ample and still far below one step (7e-5).
+    EXPECT_NEAR(row.at("Lxz"), 0.5 * row.at("t") * 2.0, 1e-9 * row.at("Lxz"));
+    for (const auto& [name, v] : row) EXPECT_TRUE(std::isfinite(v)) << name << " at t = " << row.at("t");
+  }
+  EXPECT_NEAR(csv.rows.back().at("t"), 0.5, 3.688e-5);  // within one step of the duration
+  EXPECT_EQ(check_particles_inside_box(out, 864), 11);   // t = 0 and the 10 outputs
+
+  const std::string summary = text_of(out / "summary.json");
+  for (const char* key : {"\"particles\": 864", "\"steps\": ", "\"wall_seconds\": ", "\"particle_steps_per_second\": ",
+                          "\"memory_bytes\": ", "\"critical_dt\": "})
+    EXPECT_NE(summary.find(key), std::string::npos) << key << " not in summary.json:\n" << summary;
+  // scene.toml is the full scene: defaults and --set values included.
+  const std::string toml = text_of(out / "scene.toml");
+  EXPECT_NE(toml.find("duration = 0.5"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("skin"), std::string::npos) << toml;
+}
+
+// 463 random spheres, dv_x/dx = -0.03 and dv_x/dz = 1.5 1/s: the box shrinks along x.
+TEST(RveCommand, ComplexLoading463) {
+  const fs::path out = fresh_dir("complex463");
+  const Result r = run_talus("rve '" + scene("complex_loading_463.toml") + "' --out '" + out.string() +
+                         "' --set loading.duration=0.5 --set output.every=0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Csv csv = read_csv(out / "stress.csv");
+  ASSERT_EQ(csv.rows.size(), 5u);
+  const double rate = -0.03, shear = 1.5;  // U_xx and U_xz = G_xz + G_zx
+  for (const auto& row : csv.rows) {
+    const double t = row.at("t");
+    EXPECT_EQ(row.at("particles"), 463.0);
+    // L <- (I + U dt) L gives Lxx0 (1 + rate dt)^n, which differs from exp(rate t) by
+    // n (rate dt)^2 / 2 ~ 1e-8 relative at t = 0.5 s: 1e-7 relative bounds it.
+    EXPECT_NEAR(row.at("Lxx"), 2.0 * std::exp(rate * t), 1e-7 * 2.0);
+    EXPECT_EQ(row.at("Lyy"), 2.0);
+    EXPECT_EQ(row.at("Lzz"), 2.0);
+    // dLxz/dt = U_xx Lxz + U_xz Lzz, so Lxz = U_xz Lzz (1 - e^{U_xx t}) / (-U_xx); same rounding argument.
+    EXPECT_NEAR(row.at("Lxz"), shear * 2.0 * (1.0 - std::exp(rate * t)) / (-rate), 1e-7 * row.at("Lxz"));
+    for (const auto& [name, v] : row) EXPECT_TRUE(std::isfinite(v)) << name;
+  }
+  EXPECT_EQ(check_particles_inside_box(out, 463), 6);
+}
+
+// `talus` with no arguments: the embedded (shortened) 864 simple shear into out/default.
+TEST(RveCommand, DefaultSceneSaysWhereItWrote) {
+  const fs::path cwd = fresh_dir("default_cwd");
+  fs::create_directories(cwd);
+  const Result r = run_talus("", cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("out/default"), std::string::npos) << r.output;
+  const Csv csv = read_csv(cwd / "out/default/stress.csv");
+  EXPECT_EQ(csv.rows.size(), 20u);  // 1 s, one row per 0.05 s
+  EXPECT_TRUE(fs::exists(cwd / "out/default/rve.pvd"));
+}
+
+// Compressing z at 3 1/s thins the box below 2 r_c near t = 0.5 s: clear error naming
+// the axis, non-zero exit, and the last good state on disk as a loadable checkpoint.
+TEST(RveCommand, TooThinBoxStopsWithCheckpoint) {
+  const fs::path out = fresh_dir("thin");
+  const Result r = run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                         "' --set packing.cells=2 --set loading.duration=1.0 --set output.vtk=false"
+                         " --set 'loading.velocity_gradient=[[0,0,0],[0,0,0],[0,0,-3.0]]'");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("checkpoint.h5"), std::string::npos) << r.output;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << r.output;
+  const auto snap = talus::dem::io::read_rve_file((out / "checkpoint.h5").string());
+  EXPECT_EQ(snap.state.particles.size(), 32u);
+  // Lzz = 2 exp(-3 t) shrank, but the saved state is a valid one: still above zero and below 2 m.
+  EXPECT_GT(snap.state.L(2, 2), 0.0);
+  EXPECT_LT(snap.state.L(2, 2), 2.0);
+  EXPECT_GT(snap.state.time, 0.0);
+}
+
+TEST(RveCommand, UnknownKeyInFileIsNamedWithLine) {
+  const fs::path out = fresh_dir("bad_unknown");
+  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "typo.toml";
+  std::ofstream(file) << "[packing]\ncells = 2\n\n[loading]\nduraton = 1.0\n";
+  expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
+                  {"loading.duraton", "typo.toml:5"});
+}
+
+TEST(RveCommand, WrongTypeIsNamedWithLine) {
+  const fs::path out = fresh_dir("bad_type");
+  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "wrong_type.toml";
+  std::ofstream(file) << "# comment\n[packing]\ncells = \"six\"\n";
+  expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
+                  {"packing.cells", "wrong_type.toml:3"});
+}
+
+TEST(RveCommand, OutOfRangeValueIsNamed) {
+  const fs::path out = fresh_dir("bad_range");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set contact.friction=-0.5"),
+                  out, {"contact.friction", "out of range"});
+}
+
+TEST(RveCommand, BadSetIsNamed) {
+  const fs::path out = fresh_dir("bad_set");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set loading.durashun=1"),
+                  out, {"loading.durashun"});
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set loading.duration=fast"),
+                  out, {"loading.duration"});
+}
+
+TEST(RveCommand, TimeStepAboveCriticalIsNamed) {
+  const fs::path out = fresh_dir("bad_dt");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set loading.dt=0.01"),
+                  out, {"loading.dt", "critical"});
+}
+
+TEST(RveCommand, OverlappingPackingIsNamed) {
+  const fs::path out = fresh_dir("bad_packing");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set packing.diameter=0.3"),
+                  out, {"packing.diameter"});
+}
