@@ -21,6 +21,7 @@ const char* face_name(int face) {
 
 template <int D>
 void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v) {
+  // Wall node layer first.
   for (std::uint32_t n : grid.active()) {
     const auto ijk = grid.logical(n);
     double* vn = v.data() + D * std::size_t(n);
@@ -29,8 +30,7 @@ void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v
       if (w.kind == Wall::Kind::free) continue;
       const int d = face / 2;
       const bool upper = face % 2 == 1;
-      // The wall node layer and the ghosts behind it.
-      if (upper ? ijk[d] < grid.cells()[d] : ijk[d] > 0) continue;
+      if (ijk[d] != (upper ? grid.cells()[d] : 0)) continue;
       const double outward = upper ? vn[d] : -vn[d];  // normal velocity into the wall
       switch (w.kind) {
         case Wall::Kind::fixed:
@@ -53,6 +53,39 @@ void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v
         }
         case Wall::Kind::free:
           break;
+      }
+    }
+  }
+  // Ghost nodes behind a wall mirror the node in front of it: the normal component
+  // reflected (odd), the tangential one copied (even) for slip/friction walls and
+  // reflected for fixed walls. The interpolated velocity then vanishes (fixed) or has
+  // zero normal component (slip) exactly on the wall plane, which a B-spline with plain
+  // zero ghosts does not give (its wall would sit ~h/3 behind the face).
+  for (std::uint32_t n : grid.active()) {
+    const auto ijk = grid.logical(n);
+    double* vg = v.data() + D * std::size_t(n);
+    for (int face = 0; face < 2 * D; ++face) {
+      const Wall& w = walls[std::size_t(face)];
+      if (w.kind == Wall::Kind::free) continue;
+      const int d = face / 2;
+      const bool upper = face % 2 == 1;
+      const int wall = upper ? grid.cells()[d] : 0;
+      const int depth = upper ? ijk[d] - wall : wall - ijk[d];
+      if (depth <= 0) continue;
+      auto mirror = ijk;
+      mirror[d] = upper ? wall - depth : wall + depth;
+      const double* vm = v.data() + D * grid.node(mirror);
+      for (int e = 0; e < D; ++e) {
+        const bool reflect = e == d || w.kind == Wall::Kind::fixed;
+        vg[e] = reflect ? -vm[e] : vm[e];
+      }
+      if (w.kind == Wall::Kind::friction) {
+        // Tangential motion of the ghost follows the wall node (friction acted there).
+        auto at_wall = ijk;
+        at_wall[d] = wall;
+        const double* vw = v.data() + D * grid.node(at_wall);
+        for (int e = 0; e < D; ++e)
+          if (e != d) vg[e] = vw[e];
       }
     }
   }

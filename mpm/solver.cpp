@@ -133,6 +133,9 @@ void Solver<D>::particles_to_grid(bool with_forces) {
   auto vel = grid_.velocity();
   for (std::uint32_t n : grid_.active())
     for (int d = 0; d < D; ++d) vel[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];
+  // Walls on the start-of-step velocity too, so that the FLIP increment v_new - v of a
+  // wall or ghost node is the change the step made, not the constraint itself.
+  apply_walls<D>(walls_, grid_, vel);
 }
 
 template <int D>

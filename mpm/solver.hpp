@@ -92,8 +92,8 @@ class Solver {
   // Mass and momentum (and, with forces, internal + gravity force) from points to nodes,
   // summed across ranks, then node velocity = momentum / mass with walls applied.
   void particles_to_grid(bool with_forces);
-  // USF: walls on the start-of-step node velocity (USL/MUSL leave it raw so that the
-  // FLIP increment at a wall node stops the points there).
+  // Walls on the start-of-step node velocity (particles_to_grid already does it; kept
+  // for schemes that change the velocity between phases).
   void apply_walls_to_velocity();
   // Internal + gravity force only (USF, after the stress update), summed across ranks.
   void compute_grid_forces();

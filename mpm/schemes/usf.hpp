@@ -12,7 +12,6 @@ class UpdateStressFirst final : public Scheme<D> {
   std::string_view name() const override { return "usf"; }
   void advance(Solver<D>& s, double dt) const override {
     s.particles_to_grid(/*with_forces=*/false);
-    s.apply_walls_to_velocity();
     s.update_stress(dt, /*updated=*/false);
     s.compute_grid_forces();
     s.grid_update(dt);

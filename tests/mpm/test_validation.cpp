@@ -1,0 +1,83 @@
+// The validation scenes of cases/validation as regression tests on their own (small) meshes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "mpm/build_solver.hpp"
+#include "mpm/scene_keys.hpp"
+
+using namespace talus;
+using namespace talus::mpm;
+
+namespace {
+scene::Scene load(const std::string& rel, const std::vector<std::string>& sets = {}) {
+  return scene::Scene::load(scene_schema(), std::string(TALUS_SOURCE_DIR) + "/" + rel, sets);
+}
+
+// Strain energy 1/2 sigma : eps V with eps from the isotropic compliance (independent of the
+// material's rate update): eps = ((1 + nu) sigma - nu tr(sigma) I) / E.
+double strain_energy(const Solver<2>& s, double E, double nu) {
+  const auto& pts = s.points();
+  double w = 0;
+  for (std::size_t p = 0; p < pts.size(); ++p) {
+    const Matrix3d sig = pts.sigma(p);
+    const Matrix3d eps = ((1 + nu) * sig - nu * sig.trace() * Matrix3d::Identity()) / E;
+    w += 0.5 * (sig.array() * eps.array()).sum() * pts.volume[p];
+  }
+  return w;
+}
+}  // namespace
+
+TEST(Validation, ElasticColumnSelfWeight) {
+  const scene::Scene sc = load("cases/validation/elastic_column_2d.toml");
+  auto solver = build_solver_of<2>(sc);
+  solver->hooks.log = [](const std::string&) {};
+  run_serial(*solver, sc.real("time.duration"));
+  const double rho = 1000, g = 9.81, H = 1.0;
+  const auto& pts = solver->points();
+  // The column has come to rest: kinetic energy tiny against the elastic energy.
+  EXPECT_LT(solver->kinetic_energy(), 1e-3 * strain_energy(*solver, 1e7, 0.3));
+  int checked = 0;
+  for (std::size_t p = 0; p < pts.size(); ++p) {
+    const double y = pts.x(p)[1];
+    if (y < 0.2) continue;  // "away from the base": the fixed base layer bends the stress field within ~2 cells
+    const double exact = -rho * g * (H - y);
+    // 2 % as the issue asks: of the local value up to 0.8 m; above, where the exact stress
+    // tends to zero at the free top, 2 % of the stress scale rho g H (the top row of points
+    // sees the free-surface error of the B-spline, ~0.7 % of rho g H).
+    const double tol = 0.02 * (y <= 0.8 ? std::abs(exact) : rho * g * H);
+    EXPECT_NEAR(pts.sigma(p)(1, 1), exact, tol) << "point " << pts.id[p] << " at y = " << y;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(Validation, ElasticBarPeriodAndEnergy) {
+  const scene::Scene sc = load("cases/validation/elastic_bar_1d.toml");
+  auto solver = build_solver_of<2>(sc);
+  solver->hooks.log = [](const std::string&) {};
+  const double E = 1e7, rho = 1000, L = 1.0, v0 = 0.01;
+  const double A = sc.reals("bodies.0.max")[1] - sc.reals("bodies.0.min")[1];  // m^2 per m
+  const double c = std::sqrt(E / rho), T = 4 * L / c;
+  // Energy of the first mode at rest strain: 1/2 rho A v0^2 int sin^2 = rho A v0^2 L / 4.
+  const double e0 = rho * A * v0 * v0 * L / 4;
+  std::vector<double> crossings;
+  double prev_t = 0, prev_p = solver->momentum()[0];
+  double worst = 0;
+  while (solver->time() < sc.real("time.duration")) {
+    solver->step();
+    const double p = solver->momentum()[0], t = solver->time();
+    if ((prev_p > 0) != (p > 0)) crossings.push_back(prev_t + (t - prev_t) * prev_p / (prev_p - p));
+    prev_t = t;
+    prev_p = p;
+    const double e = solver->kinetic_energy() + strain_energy(*solver, E, 0.0);
+    worst = std::max(worst, std::abs(e - e0) / e0);
+  }
+  ASSERT_GE(crossings.size(), 19u);
+  // Momentum crosses zero twice per period.
+  const double period = 2 * (crossings.back() - crossings.front()) / double(crossings.size() - 1);
+  EXPECT_NEAR(period, T, 0.01 * T);  // the issue's 1 %
+  EXPECT_LT(worst, 0.01);            // the issue's 1 % over ten periods
+  std::printf("bar: period %.6f s (analytic %.6f), worst energy error %.4f %%\n", period, T, 100 * worst);
+}
