@@ -50,7 +50,9 @@ struct Result {
 
 // Runs `talus <args>` in `cwd`, capturing its output.
 Result run_talus(const std::string& args, const fs::path& cwd = fs::temp_directory_path()) {
-  const fs::path log = fs::temp_directory_path() / "talus_test_rve_command" / "last_run.log";
+  // One log per test: ctest -j runs the tests of this file in parallel processes.
+  const fs::path log = fs::temp_directory_path() / "talus_test_rve_command" /
+                       (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
   fs::create_directories(log.parent_path());
   const std::string cmd = "cd '" + cwd.string() + "' && '" TALUS_EXE "' " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
