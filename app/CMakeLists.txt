@@ -5,6 +5,7 @@ add_executable(talus
   default_scene.cpp
   rve_command.cpp
   run_command.cpp
+  run_driver.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io CLI11::CLI11)

@@ -1,0 +1,390 @@
+#include "app/run_driver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+
+#include "mpm/io/vtk_output.hpp"
+#include "mpm/parallel/cost_partition.hpp"
+#include "mpm/parallel/grid_reduction.hpp"
+#include "mpm/parallel/point_distribution.hpp"
+#include "mpm/parallel/step_sync.hpp"
+
+namespace talus::app {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string first_error(MPI_Comm comm, const std::string& local_error) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const int mine = local_error.empty() ? size : rank;
+  int first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return "";
+  int length = static_cast<int>(local_error.size());
+  MPI_Bcast(&length, 1, MPI_INT, first, comm);
+  std::string message = rank == first ? local_error : std::string(static_cast<std::size_t>(length), ' ');
+  MPI_Bcast(message.data(), length, MPI_CHAR, first, comm);
+  return size > 1 && first != 0 ? "(rank " + std::to_string(first) + ") " + message : message;
+}
+
+namespace {
+
+std::string format_seconds(double s) {
+  std::ostringstream o;
+  if (!std::isfinite(s)) return "?";
+  if (s < 120) o << std::fixed << std::setprecision(0) << s << " s";
+  else if (s < 7200) o << std::fixed << std::setprecision(1) << s / 60 << " min";
+  else o << std::fixed << std::setprecision(1) << s / 3600 << " h";
+  return o.str();
+}
+
+// Index of the first output time k*every (k integer) strictly after `time`.
+std::uint64_t next_index_after(double time, double every) {
+  // The small relative slack keeps an output exactly at k*every from being repeated.
+  return static_cast<std::uint64_t>(std::floor(time / every * (1 + 1e-12) + 1e-12)) + 1;
+}
+
+template <int D>
+class Run {
+ public:
+  Run(mpm::Solver<D>& solver, const RunSetup& setup)
+      : solver_(solver), setup_(setup), sync_(MPI_COMM_WORLD), distribution_(MPI_COMM_WORLD, solver.grid()),
+        reducer_(MPI_COMM_WORLD, solver.grid().num_nodes(),
+                 {{0, 1},
+                  {solver.grid().num_nodes(), D},
+                  {(1 + D) * solver.grid().num_nodes(), D}}),
+        points_pvd_(setup.out / "scene.pvd"), grid_pvd_(setup.out / "grid.pvd") {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+
+  int run();
+
+ private:
+  void hook_up();
+  void start();
+  void write_output();
+  void write_checkpoint(const fs::path& file, const std::string& reason);
+  void progress(bool force);
+  void write_summary(const std::string& status, const std::string& message);
+  std::uint64_t total_points() const;
+  void say(const std::string& line) const {
+    if (rank_ == 0) std::cout << line << std::endl;
+  }
+
+  mpm::Solver<D>& solver_;
+  const RunSetup& setup_;
+  int rank_ = 0, size_ = 1;
+  mpm::parallel::StepSync sync_;
+  mpm::parallel::PointDistribution<D> distribution_;
+  mpm::parallel::ActiveNodeReducer reducer_;
+  mpm::io::VtkMpiSession vtk_;
+  mpm::io::PvdSeries points_pvd_, grid_pvd_;
+  std::uint64_t next_output_ = 0, next_checkpoint_ = 1;
+  std::uint64_t start_steps_ = 0, rebalances_ = 0, migrated_ = 0;
+  double start_time_ = 0, first_dt_ = 0;
+  Clock::time_point wall_start_, last_progress_;
+  std::string last_checkpoint_;
+  std::uint64_t points_total_ = 0;
+  double last_output_time_ = -1;
+};
+
+template <int D>
+std::uint64_t Run<D>::total_points() const {
+  std::uint64_t local = solver_.points().size(), total = 0;
+  MPI_Allreduce(&local, &total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+  return total;
+}
+
+template <int D>
+void Run<D>::hook_up() {
+  auto& grid = solver_.grid();
+  solver_.hooks.min_over_ranks = [this](double dt) { return sync_.min(dt); };
+  solver_.hooks.sum_grid = [this, &grid](std::span<double> values) {
+    sync_.check();  // a collective point: stop here if another rank failed
+    const std::size_t first = static_cast<std::size_t>(values.data() - grid.transfer_block().data());
+    reducer_.sum(values, first);
+  };
+  solver_.hooks.log = [this](const std::string& line) { say(line); };
+}
+
+template <int D>
+void Run<D>::start() {
+  auto& points = solver_.points();
+  if (setup_.restart) {
+    const auto& r = *setup_.restart;
+    solver_.restore_clock(r.header.time, r.header.steps);
+    next_output_ = r.header.next_output;
+    next_checkpoint_ = r.header.next_checkpoint;
+    points_pvd_.load_existing(r.header.time);
+    grid_pvd_.load_existing(r.header.time);
+    if (!r.same_ranks) {  // points arrive grouped by the writer's ranks: re-balance now
+      migrated_ += distribution_.rebalance(points, solver_.materials());
+      ++rebalances_;
+    }
+    std::ostringstream m;
+    m << "restart: " << setup_.restart_file << " (t = " << r.header.time << " s, step " << r.header.steps << ", "
+      << r.header.points << " points written by " << r.header.ranks << " rank(s)"
+      << (r.same_ranks ? "" : "; re-partitioned for " + std::to_string(size_) + " ranks") << ")";
+    say(m.str());
+  } else {
+    distribution_.keep_initial_share(points);
+  }
+  start_steps_ = solver_.steps();
+  start_time_ = solver_.time();
+}
+
+template <int D>
+void Run<D>::write_output() {
+  const auto& pts = solver_.points();
+  const std::size_t n = pts.size();
+  std::vector<double> pos(3 * n, 0.0), vel(3 * n, 0.0), stress(9 * n), pressure(n), cost(n);
+  std::vector<std::int32_t> rank(n, rank_), id(n), material(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int d = 0; d < D; ++d) {
+      pos[3 * p + d] = pts.x(p)[d];
+      vel[3 * p + d] = pts.v(p)[d];
+    }
+    const auto s = pts.sigma(p);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) stress[9 * p + 3 * i + j] = s(i, j);  // row-major, as VTK tensors
+    pressure[p] = -s.trace() / 3;
+    cost[p] = pts.cost[p];
+    id[p] = static_cast<std::int32_t>(pts.id[p]);
+    material[p] = pts.material[p];
+  }
+  std::ostringstream stem;
+  stem << "points_" << std::setw(5) << std::setfill('0') << next_output_;
+  mpm::io::write_points_pvtu(setup_.out / (stem.str() + ".pvtu"), pos,
+                             {{"stress", 9, stress},
+                              {"velocity", 3, vel},
+                              {"mass", 1, pts.mass},
+                              {"volume", 1, pts.volume},
+                              {"pressure", 1, pressure},
+                              {"cost", 1, cost}},
+                             {{"rank", rank}, {"id", id}, {"material", material}});
+  const double t = solver_.time();
+  std::ostringstream gstem;
+  gstem << "grid_" << std::setw(5) << std::setfill('0') << next_output_;
+  if (rank_ == 0) {
+    // The grid is replicated and already summed, so rank 0 holds all of it.
+    const auto& grid = solver_.grid();
+    const auto& npd = grid.nodes_per_dim();
+    std::array<double, 3> origin{0, 0, 0}, spacing{1, 1, 1};
+    std::array<int, 3> nodes{1, 1, 1};
+    for (int d = 0; d < D; ++d) {
+      origin[d] = grid.origin()[d] - mpm::Grid<D>::kGhost * grid.spacing()[d];
+      spacing[d] = grid.spacing()[d];
+      nodes[d] = npd[d];
+    }
+    const std::size_t nn = grid.num_nodes();
+    std::vector<double> gmass(grid.mass().begin(), grid.mass().end()), gvel(3 * nn, 0.0);
+    const auto vn = grid.velocity_new();
+    for (std::size_t k = 0; k < nn; ++k)
+      if (gmass[k] > 0)
+        for (int d = 0; d < D; ++d) gvel[3 * k + d] = vn[D * k + d];
+    mpm::io::write_grid_vtr(setup_.out / (gstem.str() + ".vtr"), origin, spacing, nodes,
+                            {{"mass", 1, gmass}, {"velocity", 3, gvel}});
+    points_pvd_.add(t, stem.str() + ".pvtu");
+    grid_pvd_.add(t, gstem.str() + ".vtr");
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  last_output_time_ = t;
+  const double every = solver_.settings().output_every;
+  next_output_ = every > 0 ? std::max(next_output_ + 1, next_index_after(t, every)) : next_output_ + 1;
+}
+
+template <int D>
+void Run<D>::write_checkpoint(const fs::path& file, const std::string& reason) {
+  const auto& pts = solver_.points();
+  std::vector<std::size_t> slots(pts.size());
+  std::iota(slots.begin(), slots.end(), std::size_t{0});
+  std::vector<std::byte> packed;
+  pts.pack(slots, packed);
+  mpm::io::CheckpointHeader h;
+  h.dimension = D;
+  h.time = solver_.time();
+  h.steps = solver_.steps();
+  h.dt = solver_.dt();
+  h.next_output = next_output_;
+  h.next_checkpoint = next_checkpoint_;
+  h.reason = reason;
+  h.scene = setup_.scene_toml;
+  mpm::io::CheckpointView view{pts.id, pts.mass, pts.volume, pts.position, pts.velocity, pts.stress};
+  mpm::io::write_checkpoint(MPI_COMM_WORLD, file, h, packed, pts.size(), view);
+  last_checkpoint_ = file.string();
+}
+
+template <int D>
+void Run<D>::progress(bool force) {
+  if (rank_ != 0) return;
+  const auto now = Clock::now();
+  if (!force && now - last_progress_ < std::chrono::seconds(2)) return;
+  last_progress_ = now;
+  const double wall = std::chrono::duration<double>(now - wall_start_).count();
+  const double done = solver_.time() - start_time_;
+  const double left = solver_.settings().duration - solver_.time();
+  const double steps = static_cast<double>(solver_.steps() - start_steps_);
+  const double pps = wall > 0 ? steps * static_cast<double>(points_total_) / wall : 0;
+  std::ostringstream o;
+  o << "step " << solver_.steps() << "  t = " << std::setprecision(4) << solver_.time() << " / "
+    << solver_.settings().duration << " s  dt = " << std::setprecision(3) << solver_.dt() << " s  "
+    << std::setprecision(3) << pps << " points/s  ETA " << format_seconds(done > 0 ? std::max(left, 0.0) * wall / done : NAN);
+  std::cout << o.str() << std::endl;
+}
+
+template <int D>
+void Run<D>::write_summary(const std::string& status, const std::string& message) {
+  const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  double local_cost = std::accumulate(solver_.points().cost.begin(), solver_.points().cost.end(), 0.0);
+  const double imbalance = mpm::parallel::imbalance(MPI_COMM_WORLD, local_cost);
+  double ke_local = solver_.kinetic_energy(), ke = 0;
+  MPI_Reduce(&ke_local, &ke, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  if (rank_ != 0) return;
+  const std::uint64_t steps = solver_.steps() - start_steps_;
+  auto json_string = [](const std::string& s) {
+    std::string o = "\"";
+    for (char c : s) {
+      if (c == '"' || c == '\\') o += '\\', o += c;
+      else if (c == '\n') o += "\\n";
+      else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
+      else o += c;
+    }
+    return o + "\"";
+  };
+  std::ofstream f(setup_.out / "summary.json");
+  f << std::setprecision(10);
+  f << "{\n"
+    << "  \"scene\": " << json_string(setup_.scene_name) << ",\n"
+    << "  \"status\": " << json_string(status) << ",\n"
+    << "  \"message\": " << json_string(message) << ",\n"
+    << "  \"dimension\": " << D << ",\n"
+    << "  \"material_points\": " << points_total_ << ",\n"
+    << "  \"ranks\": " << size_ << ",\n"
+    << "  \"steps\": " << steps << ",\n"
+    << "  \"total_steps\": " << solver_.steps() << ",\n"
+    << "  \"simulated_time\": " << solver_.time() << ",\n"
+    << "  \"start_time\": " << start_time_ << ",\n"
+    << "  \"wall_seconds\": " << wall << ",\n"
+    << "  \"points_per_second\": " << (wall > 0 ? static_cast<double>(steps * points_total_) / wall : 0) << ",\n"
+    << "  \"dt\": " << solver_.dt() << ",\n"
+    << "  \"first_dt\": " << first_dt_ << ",\n"
+    << "  \"kinetic_energy\": " << ke << ",\n"
+    << "  \"rebalances\": " << rebalances_ << ",\n"
+    << "  \"migrated_points\": " << migrated_ << ",\n"
+    << "  \"cost_imbalance\": " << imbalance << ",\n"
+    << "  \"restart_from\": " << json_string(setup_.restart_file) << ",\n"
+    << "  \"last_checkpoint\": " << json_string(last_checkpoint_) << "\n"
+    << "}\n";
+}
+
+template <int D>
+int Run<D>::run() {
+  hook_up();
+  start();
+  points_total_ = total_points();
+  wall_start_ = last_progress_ = Clock::now();
+  const auto& settings = solver_.settings();
+  const double duration = settings.duration;
+  const long every_steps = setup_.rebalance_every;
+  {
+    std::ostringstream m;
+    m << "talus run: " << setup_.scene_name << ": " << points_total_ << " material points on " << size_
+      << " rank(s), " << D << "D, t = " << solver_.time() << " .. " << duration << " s";
+    say(m.str());
+  }
+  if (!setup_.restart && settings.output_every > 0) write_output();
+  if (setup_.restart && settings.checkpoint_every > 0)
+    next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
+
+  std::string trouble;
+  while (solver_.time() < duration * (1 - 1e-12)) {
+    // Re-balance on a fixed step schedule, so a restarted run re-balances where the original did.
+    if (every_steps > 0 && solver_.steps() > 0 && solver_.steps() % static_cast<std::uint64_t>(every_steps) == 0) {
+      migrated_ += distribution_.rebalance(solver_.points(), solver_.materials());
+      ++rebalances_;
+    }
+    bool failed = false;
+    try {
+      solver_.step();
+      sync_.check();  // end of step: the collective point that meets a failure after the last hook
+    } catch (const mpm::parallel::RemoteTrouble&) {
+      failed = true;
+    } catch (const std::exception& e) {
+      sync_.report_trouble();
+      failed = true;
+      trouble = e.what();
+    }
+    if (failed) break;
+    if (first_dt_ == 0) first_dt_ = solver_.dt();
+    const double t = solver_.time();
+    if (settings.output_every > 0 && t >= static_cast<double>(next_output_) * settings.output_every * (1 - 1e-12))
+      write_output();
+    if (settings.checkpoint_every > 0 &&
+        t >= static_cast<double>(next_checkpoint_) * settings.checkpoint_every * (1 - 1e-12) &&
+        t < duration * (1 - 1e-12)) {
+      std::ostringstream name;
+      name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
+      next_checkpoint_ = std::max(next_checkpoint_ + 1, next_index_after(t, settings.checkpoint_every));
+      write_checkpoint(setup_.out / name.str(), "interval");
+    }
+    progress(false);
+  }
+
+  // Did any rank fail? (A RemoteTrouble rank has an empty message; the failing rank's wins.)
+  int failed_local = !trouble.empty() || solver_.time() < duration * (1 - 1e-12), failed_any = 0;
+  MPI_Allreduce(&failed_local, &failed_any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (failed_any) {
+    const std::string message = first_error(MPI_COMM_WORLD, trouble);
+    const fs::path file = setup_.out / "checkpoint_trouble.h5";
+    std::string written = file.string();
+    try {
+      write_checkpoint(file, "trouble: " + message);
+    } catch (const std::exception& e) {
+      written = std::string("(could not be written: ") + e.what() + ")";
+    }
+    write_summary("numerical trouble", message);
+    if (rank_ == 0)
+      std::cerr << "talus run: stopped at step " << solver_.steps() << ", t = " << solver_.time() << " s: " << message
+                << "\n  state at the failure: " << written
+                << (last_checkpoint_.empty() || last_checkpoint_ == written ? ""
+                                                                             : "\n  last good checkpoint: ")
+                << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";
+    return kExitTrouble;
+  }
+
+  progress(true);
+  if (settings.output_every > 0) {
+    // Final state, unless the last output is already at this time.
+    if (last_output_time_ != solver_.time()) write_output();
+  }
+  write_checkpoint(setup_.out / "checkpoint_final.h5", "final");
+  write_summary("finished", "");
+  std::ostringstream m;
+  m << "talus run: " << solver_.steps() - start_steps_ << " steps, dt = " << solver_.dt() << " s; results in "
+    << setup_.out.string() << "/ (scene.pvd, grid.pvd, summary.json, checkpoint_final.h5)";
+  say(m.str());
+  return kExitOk;
+}
+
+}  // namespace
+
+template <int D>
+int run_distributed(mpm::Solver<D>& solver, const RunSetup& setup) {
+  Run<D> run(solver, setup);
+  return run.run();
+}
+
+template int run_distributed<2>(mpm::Solver<2>&, const RunSetup&);
+template int run_distributed<3>(mpm::Solver<3>&, const RunSetup&);
+
+}  // namespace talus::app

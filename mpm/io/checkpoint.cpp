@@ -1,0 +1,327 @@
+#include "mpm/io/checkpoint.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <utility>
+
+#include <hdf5.h>
+
+namespace talus::mpm::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kFormat = "talus-mpm-checkpoint";
+constexpr int kVersion = 1;
+
+// Owns one HDF5 handle; closes it with the matching H5?close.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  operator hid_t() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+[[noreturn]] void fail(const fs::path& file, const std::string& what) {
+  throw CheckpointError("checkpoint " + file.string() + ": " + what);
+}
+
+void check(herr_t status, const fs::path& file, const std::string& what) {
+  if (status < 0) fail(file, what);
+}
+
+void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+// ---- attributes (collective in parallel HDF5: every rank writes the same value) ----
+template <typename T>
+void write_attr(hid_t loc, const char* name, hid_t type, const T& value, const fs::path& file) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) fail(file, std::string("cannot create attribute ") + name);
+  check(H5Awrite(attr, type, &value), file, std::string("cannot write attribute ") + name);
+}
+
+void write_attr_string(hid_t loc, const char* name, const std::string& value, const fs::path& file) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, std::max<std::size_t>(value.size(), 1));
+  H5Tset_strpad(type, H5T_STR_NULLPAD);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) fail(file, std::string("cannot create attribute ") + name);
+  std::string padded = value.empty() ? std::string(1, '\0') : value;
+  check(H5Awrite(attr, type, padded.data()), file, std::string("cannot write attribute ") + name);
+}
+
+template <typename T>
+T read_attr(hid_t loc, const char* name, hid_t type, const fs::path& file) {
+  if (H5Aexists(loc, name) <= 0) fail(file, std::string("attribute '") + name + "' is missing (not a talus checkpoint?)");
+  Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+  T value{};
+  check(H5Aread(attr, type, &value), file, std::string("cannot read attribute ") + name);
+  return value;
+}
+
+std::string read_attr_string(hid_t loc, const char* name, const fs::path& file) {
+  if (H5Aexists(loc, name) <= 0) fail(file, std::string("attribute '") + name + "' is missing (not a talus checkpoint?)");
+  Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr), H5Tclose);
+  if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) > 0)
+    fail(file, std::string("attribute '") + name + "' is not a fixed-length string");
+  const std::size_t n = H5Tget_size(type);
+  std::string value(n, '\0');
+  check(H5Aread(attr, type, value.data()), file, std::string("cannot read attribute ") + name);
+  value.resize(std::strlen(value.c_str()));
+  return value;
+}
+
+// ---- datasets: a global array of `rows` x cols, each rank writes its rows ----
+void write_rows(hid_t file_id, const char* name, hid_t type, std::uint64_t rows, std::uint64_t first_row,
+                std::uint64_t local_rows, std::vector<hsize_t> cols, const void* data, const fs::path& file) {
+  std::vector<hsize_t> dims{rows};
+  dims.insert(dims.end(), cols.begin(), cols.end());
+  const int rank = static_cast<int>(dims.size());
+  Handle filespace(H5Screate_simple(rank, dims.data(), nullptr), H5Sclose);
+  Handle dset(H5Dcreate2(file_id, name, type, filespace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!dset.ok()) fail(file, std::string("cannot create dataset ") + name);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = first_row;
+  count[0] = local_rows;
+  Handle memspace(H5Screate_simple(rank, count.data(), nullptr), H5Sclose);
+  if (local_rows == 0) {
+    H5Sselect_none(filespace);
+    H5Sselect_none(memspace);
+  } else {
+    check(H5Sselect_hyperslab(filespace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), file,
+          std::string("bad selection in ") + name);
+  }
+  Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
+  static const double dummy = 0;  // a valid pointer for ranks that write nothing
+  check(H5Dwrite(dset, type, memspace, filespace, dxpl, local_rows == 0 ? &dummy : data), file,
+        std::string("cannot write dataset ") + name);
+}
+
+// Size of the first dimension of dataset `name` (and its total element count).
+std::pair<hsize_t, hsize_t> dataset_extent(hid_t file_id, const char* name, const fs::path& file) {
+  if (H5Lexists(file_id, name, H5P_DEFAULT) <= 0) fail(file, std::string("dataset '") + name + "' is missing");
+  Handle dset(H5Dopen2(file_id, name, H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(dset), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 1) return {0, 0};
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  return {dims[0], total};
+}
+
+template <typename T>
+std::vector<T> read_all(hid_t file_id, const char* name, hid_t type, const fs::path& file) {
+  const auto [rows, total] = dataset_extent(file_id, name, file);
+  (void)rows;
+  std::vector<T> out(total);
+  Handle dset(H5Dopen2(file_id, name, H5P_DEFAULT), H5Dclose);
+  if (total > 0) check(H5Dread(dset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), file,
+                       std::string("cannot read dataset ") + name);
+  return out;
+}
+
+std::vector<std::byte> read_bytes(hid_t file_id, std::uint64_t first, std::uint64_t count, const fs::path& file) {
+  std::vector<std::byte> out(count);
+  Handle dset(H5Dopen2(file_id, "/packed/bytes", H5P_DEFAULT), H5Dclose);
+  Handle filespace(H5Dget_space(dset), H5Sclose);
+  hsize_t start = first, n = count;
+  Handle memspace(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  if (count == 0) return out;
+  check(H5Sselect_hyperslab(filespace, H5S_SELECT_SET, &start, nullptr, &n, nullptr), file, "bad selection in /packed/bytes");
+  check(H5Dread(dset, H5T_NATIVE_UINT8, memspace, filespace, H5P_DEFAULT, out.data()), file, "cannot read /packed/bytes");
+  return out;
+}
+
+CheckpointHeader read_header(hid_t file_id, const fs::path& file) {
+  if (H5Aexists(file_id, "format") <= 0 || read_attr_string(file_id, "format", file) != kFormat)
+    fail(file, "not a talus MPM checkpoint (root attribute format != \"talus-mpm-checkpoint\")");
+  const int version = read_attr<int>(file_id, "version", H5T_NATIVE_INT, file);
+  if (version != kVersion)
+    fail(file, "checkpoint format version " + std::to_string(version) + ", this talus reads version " +
+                   std::to_string(kVersion));
+  CheckpointHeader h;
+  h.dimension = read_attr<int>(file_id, "dimension", H5T_NATIVE_INT, file);
+  h.time = read_attr<double>(file_id, "time", H5T_NATIVE_DOUBLE, file);
+  h.steps = read_attr<std::uint64_t>(file_id, "steps", H5T_NATIVE_UINT64, file);
+  h.dt = read_attr<double>(file_id, "dt", H5T_NATIVE_DOUBLE, file);
+  h.next_output = read_attr<std::uint64_t>(file_id, "next_output", H5T_NATIVE_UINT64, file);
+  h.next_checkpoint = read_attr<std::uint64_t>(file_id, "next_checkpoint", H5T_NATIVE_UINT64, file);
+  h.ranks = read_attr<int>(file_id, "ranks", H5T_NATIVE_INT, file);
+  h.points = read_attr<std::uint64_t>(file_id, "points", H5T_NATIVE_UINT64, file);
+  h.reason = read_attr_string(file_id, "reason", file);
+  h.scene = read_attr_string(file_id, "scene", file);
+  if (h.dimension != 2 && h.dimension != 3) fail(file, "dimension " + std::to_string(h.dimension) + " is not 2 or 3");
+  if (h.ranks < 1) fail(file, "ranks attribute < 1");
+  return h;
+}
+
+void check_openable(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) fail(file, "no such file");
+  if (!fs::is_regular_file(file, ec)) fail(file, "not a regular file");
+  quiet_hdf5();
+  if (H5Fis_hdf5(file.string().c_str()) <= 0) fail(file, "not an HDF5 file (truncated or another format)");
+}
+
+}  // namespace
+
+void write_checkpoint(MPI_Comm comm, const fs::path& file, CheckpointHeader header, std::span<const std::byte> packed,
+                      std::uint64_t local_points, const CheckpointView& view) {
+  quiet_hdf5();
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const int D = header.dimension;
+  if (view.id.size() != local_points || view.position.size() != local_points * D ||
+      view.velocity.size() != local_points * D || view.stress.size() != local_points * 9 ||
+      view.mass.size() != local_points || view.volume.size() != local_points)
+    throw std::invalid_argument("write_checkpoint: view sizes do not match local_points");
+
+  // Global sizes and this rank's offsets (rank order).
+  const std::uint64_t local_bytes = packed.size();
+  std::vector<std::uint64_t> all_points(size), all_bytes(size);
+  MPI_Allgather(&local_points, 1, MPI_UINT64_T, all_points.data(), 1, MPI_UINT64_T, comm);
+  MPI_Allgather(&local_bytes, 1, MPI_UINT64_T, all_bytes.data(), 1, MPI_UINT64_T, comm);
+  std::vector<std::uint64_t> offsets(size + 1, 0);
+  for (int r = 0; r < size; ++r) offsets[r + 1] = offsets[r] + all_bytes[r];
+  const std::uint64_t first_point = std::accumulate(all_points.begin(), all_points.begin() + rank, std::uint64_t{0});
+  const std::uint64_t total_points = std::accumulate(all_points.begin(), all_points.end(), std::uint64_t{0});
+  header.ranks = size;
+  header.points = total_points;
+
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
+    Handle f(H5Fcreate(tmp.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+    if (!f.ok()) fail(tmp, "cannot create file");
+    write_attr_string(f, "format", kFormat, tmp);
+    write_attr(f, "version", H5T_NATIVE_INT, kVersion, tmp);
+    write_attr(f, "dimension", H5T_NATIVE_INT, header.dimension, tmp);
+    write_attr(f, "time", H5T_NATIVE_DOUBLE, header.time, tmp);
+    write_attr(f, "steps", H5T_NATIVE_UINT64, header.steps, tmp);
+    write_attr(f, "dt", H5T_NATIVE_DOUBLE, header.dt, tmp);
+    write_attr(f, "next_output", H5T_NATIVE_UINT64, header.next_output, tmp);
+    write_attr(f, "next_checkpoint", H5T_NATIVE_UINT64, header.next_checkpoint, tmp);
+    write_attr(f, "ranks", H5T_NATIVE_INT, header.ranks, tmp);
+    write_attr(f, "points", H5T_NATIVE_UINT64, header.points, tmp);
+    write_attr_string(f, "reason", header.reason, tmp);
+    write_attr_string(f, "scene", header.scene, tmp);
+
+    Handle packed_group(H5Gcreate2(f, "packed", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    Handle points_group(H5Gcreate2(f, "points", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    write_rows(f, "/packed/bytes", H5T_NATIVE_UINT8, offsets[size], offsets[rank], local_bytes, {}, packed.data(), tmp);
+    // Small tables: rank 0 writes them whole.
+    write_rows(f, "/packed/offsets", H5T_NATIVE_UINT64, size + 1, 0, rank == 0 ? size + 1 : 0, {}, offsets.data(), tmp);
+    write_rows(f, "/packed/counts", H5T_NATIVE_UINT64, size, 0, rank == 0 ? size : 0, {}, all_points.data(), tmp);
+
+    const hsize_t d = static_cast<hsize_t>(D);
+    std::vector<std::int32_t> ranks(local_points, rank);
+    write_rows(f, "/points/id", H5T_NATIVE_UINT64, total_points, first_point, local_points, {}, view.id.data(), tmp);
+    write_rows(f, "/points/rank", H5T_NATIVE_INT32, total_points, first_point, local_points, {}, ranks.data(), tmp);
+    write_rows(f, "/points/mass", H5T_NATIVE_DOUBLE, total_points, first_point, local_points, {}, view.mass.data(), tmp);
+    write_rows(f, "/points/volume", H5T_NATIVE_DOUBLE, total_points, first_point, local_points, {}, view.volume.data(), tmp);
+    write_rows(f, "/points/position", H5T_NATIVE_DOUBLE, total_points, first_point, local_points, {d},
+               view.position.data(), tmp);
+    write_rows(f, "/points/velocity", H5T_NATIVE_DOUBLE, total_points, first_point, local_points, {d},
+               view.velocity.data(), tmp);
+    // Column-major 3x3 stored as [i][j] = sigma(j, i): h5py sees f["points/stress"][p] as sigma^T;
+    // sigma is symmetric for every material here, so rows and columns agree.
+    write_rows(f, "/points/stress", H5T_NATIVE_DOUBLE, total_points, first_point, local_points, {3, 3},
+               view.stress.data(), tmp);
+  }
+  MPI_Barrier(comm);  // every rank has closed the file
+  int ok = 1;
+  std::string message;
+  if (rank == 0) {
+    std::error_code ec;
+    fs::rename(tmp, file, ec);
+    if (ec) {
+      ok = 0;
+      message = ec.message();
+    }
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, comm);
+  if (!ok) fail(file, "cannot rename from " + tmp.string() + (message.empty() ? "" : ": " + message));
+}
+
+RestartImages read_checkpoint(MPI_Comm comm, const fs::path& file) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  check_openable(file);
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
+  Handle f(H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, fapl), H5Fclose);
+  if (!f.ok()) fail(file, "HDF5 cannot open it (damaged file?)");
+  RestartImages out;
+  out.header = read_header(f, file);
+  const auto offsets = read_all<std::uint64_t>(f, "/packed/offsets", H5T_NATIVE_UINT64, file);
+  const auto counts = read_all<std::uint64_t>(f, "/packed/counts", H5T_NATIVE_UINT64, file);
+  const auto [bytes, bytes_total] = dataset_extent(f, "/packed/bytes", file);
+  (void)bytes_total;
+  const auto writers = static_cast<std::size_t>(out.header.ranks);
+  if (offsets.size() != writers + 1 || counts.size() != writers)
+    fail(file, "/packed/offsets or /packed/counts does not match ranks = " + std::to_string(writers));
+  if (offsets.front() != 0 || offsets.back() != bytes || !std::is_sorted(offsets.begin(), offsets.end()))
+    fail(file, "/packed/offsets is inconsistent with /packed/bytes (" + std::to_string(bytes) + " bytes)");
+  if (std::accumulate(counts.begin(), counts.end(), std::uint64_t{0}) != out.header.points)
+    fail(file, "/packed/counts does not sum to the points attribute");
+  out.same_ranks = static_cast<int>(writers) == size;
+  for (std::size_t j = static_cast<std::size_t>(rank); j < writers; j += static_cast<std::size_t>(size))
+    out.images.push_back(read_bytes(f, offsets[j], offsets[j + 1] - offsets[j], file));
+  return out;
+}
+
+CheckpointPoints read_checkpoint_points(const fs::path& file) {
+  check_openable(file);
+  Handle f(H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.ok()) fail(file, "HDF5 cannot open it (damaged file?)");
+  CheckpointPoints raw;
+  raw.header = read_header(f, file);
+  raw.id = read_all<std::uint64_t>(f, "/points/id", H5T_NATIVE_UINT64, file);
+  raw.rank = read_all<std::int32_t>(f, "/points/rank", H5T_NATIVE_INT32, file);
+  raw.mass = read_all<double>(f, "/points/mass", H5T_NATIVE_DOUBLE, file);
+  raw.volume = read_all<double>(f, "/points/volume", H5T_NATIVE_DOUBLE, file);
+  raw.position = read_all<double>(f, "/points/position", H5T_NATIVE_DOUBLE, file);
+  raw.velocity = read_all<double>(f, "/points/velocity", H5T_NATIVE_DOUBLE, file);
+  raw.stress = read_all<double>(f, "/points/stress", H5T_NATIVE_DOUBLE, file);
+  const std::size_t n = raw.id.size();
+  const std::size_t D = static_cast<std::size_t>(raw.header.dimension);
+  if (raw.mass.size() != n || raw.position.size() != n * D || raw.stress.size() != n * 9)
+    fail(file, "/points datasets have inconsistent lengths");
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return raw.id[a] < raw.id[b]; });
+  CheckpointPoints out;
+  out.header = raw.header;
+  for (std::size_t k : order) {
+    out.id.push_back(raw.id[k]);
+    out.rank.push_back(raw.rank[k]);
+    out.mass.push_back(raw.mass[k]);
+    out.volume.push_back(raw.volume[k]);
+    for (std::size_t d = 0; d < D; ++d) out.position.push_back(raw.position[k * D + d]);
+    for (std::size_t d = 0; d < D; ++d) out.velocity.push_back(raw.velocity[k * D + d]);
+    for (std::size_t c = 0; c < 9; ++c) out.stress.push_back(raw.stress[k * 9 + c]);
+  }
+  return out;
+}
+
+}  // namespace talus::mpm::io
