@@ -14,6 +14,21 @@ void split_velocity_gradient(const Mat3& G, Mat3& U, Mat3& W) {
   W = G - U;
 }
 
+void frame_rates(const Mat3& G, const Mat3& Q, Mat3& U, Mat3& W) {
+  const Mat3 D = Q.transpose() * (0.5 * (G + G.transpose())) * Q;
+  const Mat3 S = Q.transpose() * (0.5 * (G - G.transpose())) * Q;
+  U.setZero();
+  W.setZero();
+  for (int i = 0; i < 3; ++i) {
+    U(i, i) = D(i, i);
+    for (int j = i + 1; j < 3; ++j) {
+      U(i, j) = 2.0 * D(i, j);  // G'_ij + G'_ji
+      W(i, j) = 0.5 * (S(i, j) - S(j, i)) - D(i, j);  // G'_ij - U'_ij, exactly skew
+      W(j, i) = -W(i, j);
+    }
+  }
+}
+
 Mat3 rotation_increment(const Mat3& W, double dt) {
   const Vec3 w(W(2, 1), W(0, 2), W(1, 0));  // axial vector of the skew part
   const double theta = w.norm() * dt;

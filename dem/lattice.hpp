@@ -14,6 +14,11 @@ using Image = Eigen::Matrix<int, 3, 1>;  // integer lattice coordinates n of an 
 // G = U + W: U upper triangular with U_ii = G_ii, U_ij = G_ij + G_ji (i < j); W = G - U is skew.
 void split_velocity_gradient(const Mat3& G, Mat3& U, Mat3& W);
 
+// The RVE-frame rates of a lab gradient G for frame rotation Q (design.md):
+// G' = Qᵀ G Q split as above. U' is taken from the symmetric part QᵀDQ only
+// (D = (G + Gᵀ)/2), so a skew G gives U' = 0 exactly, not round-off.
+void frame_rates(const Mat3& G, const Mat3& Q, Mat3& U, Mat3& W);
+
 // exp(W dt) for skew W (Rodrigues): the exact, orthogonal frame increment of Q' = Q W.
 Mat3 rotation_increment(const Mat3& W, double dt);
 

@@ -80,6 +80,9 @@ void NeighbourSearch::build(const std::vector<Vec3>& x, const std::vector<double
         }
   }
   out.first[n] = static_cast<std::uint32_t>(out.i.size());
+  // Any image may slide into reach, not only listed pairs: bound over all ghosts (>= 1).
+  out.largest_image = out.largest_image.cwiseMax(Image::Ones());
+  for (const Image& img : ghosts.image) out.largest_image = out.largest_image.cwiseMax(img.cwiseAbs());
 }
 
 }  // namespace talus::dem

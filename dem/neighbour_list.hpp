@@ -15,7 +15,7 @@ struct PairList {
   std::vector<Image> image;
   std::vector<Vec3> spring;          // tangential history: force on i from j, N
   std::vector<std::uint32_t> first;  // pairs of particle i: [first[i], first[i+1])
-  Image largest_image = Image::Zero();  // max |n_k| over the pairs, for the rebuild test
+  Image largest_image = Image::Zero();  // max |n_k| over all ghosts (>= 1), for the rebuild test
   std::size_t size() const { return i.size(); }
 };
 

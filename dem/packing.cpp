@@ -144,8 +144,8 @@ Packing random_packing(std::size_t count, double box, double d_min, double d_max
         if (j <= i) return;
         Vec3 d = minimum_image(x[j] - x[i], box);
         const double dist = d.norm();
-        const double overlap = r[i] + r[j] + 2 * gap - dist;
-        if (overlap <= 0) return;
+        if (r[i] + r[j] + gap - dist <= 0) return;  // apart by the gap: done
+        const double overlap = r[i] + r[j] + 2 * gap - dist;  // push a little further (no ping-pong)
         any = true;
         const Vec3 n = dist > 0 ? Vec3(d / dist) : Vec3(1, 0, 0);
         x[i] -= 0.5 * overlap * n;

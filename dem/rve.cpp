@@ -229,7 +229,7 @@ std::size_t Rve::contact_count() const { return contacts_; }
 StressAverage Rve::measure(const Mat3& grad_v) {
   require(grad_v.allFinite(), "measure: non-finite velocity gradient");
   Mat3 W;
-  split_velocity_gradient(Q_.transpose() * grad_v * Q_, U_, W);
+  frame_rates(grad_v, Q_, U_, W);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - x_build_[i]).norm());
@@ -276,7 +276,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   for (int step = 0; step < n_steps; ++step) {
     // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
     Mat3 W;
-    split_velocity_gradient(Q_.transpose() * grad_v * Q_, U_, W);
+    frame_rates(grad_v, Q_, U_, W);
     const Mat3 L_next = (Mat3::Identity() + dt * U_) * L_;
     check_box(L_next);  // throws before anything of this step changed
     const Mat3 Lr_next = reduced_lattice(L_next, reduction_);

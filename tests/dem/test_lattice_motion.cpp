@@ -1,0 +1,108 @@
+// Lattice kinematics: rigid rotation, simple shear, axial stretching, and the
+// neighbour list noticing images that slide onto particles at rest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "dem/packing.hpp"
+#include "dem/rve.hpp"
+
+namespace talus::dem {
+namespace {
+
+// A small packing compressed more along z than x, y (anisotropic stress), linear springs.
+Rve compressed_rve() {
+  Packing pk = fcc_packing(3, 1.0, 0.235, 2650.0);  // d a bit less than a/√2 = 0.2357
+  for (auto& r : pk.particles.radius) r = 0.12;       // now overlapping: contacts everywhere
+  for (auto& x : pk.particles.x) x.z() *= 0.97;
+  pk.lattice(2, 2) = 0.97;
+  RveParams prm;
+  prm.contact.normal = "linear";
+  prm.contact.kn = 1e5;
+  return Rve(prm, pk.particles, pk.lattice);
+}
+
+TEST(LatticeMotion, RigidRotationLeavesTheRveUndeformedAndRotatesItsStress) {
+  const double w = 0.5;  // rad/s about y
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = w, G(2, 0) = -w;  // skew: dv_x/dz = w, dv_z/dx = −w
+  Rve turning = compressed_rve(), still = compressed_rve();
+  const Mat3 L0 = turning.lattice();
+  const double dt = 1e-4;
+  turning.advance(G, dt, 999);
+  still.advance(Mat3::Zero(), dt, 999);
+  const StressAverage st = turning.advance(G, dt, 1);
+  const StressAverage ss = still.advance(Mat3::Zero(), dt, 1);
+  // U' = 0 exactly for a skew G: the lattice and every particle are untouched by the spin.
+  EXPECT_EQ(turning.lattice(), L0);
+  for (std::size_t i = 0; i < turning.particles().size(); ++i)
+    EXPECT_EQ(turning.particles().x[i], still.particles().x[i]);
+  // Q = exp(W t): rotation by w t about y, to accumulated round-off of 1000 products.
+  const double t = 1000 * dt;
+  const Mat3 R = Eigen::AngleAxisd(w * t, Vec3::UnitY()).toRotationMatrix();
+  EXPECT_LT((turning.rotation() - R).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_GT(ss.contacts, 0u);
+  const Mat3 rotated = R * ss.contact * R.transpose();
+  EXPECT_LT((st.contact - rotated).cwiseAbs().maxCoeff(), 1e-9 * ss.contact.cwiseAbs().maxCoeff());
+  EXPECT_GT((rotated - ss.contact).cwiseAbs().maxCoeff(), 1e-3 * ss.contact.cwiseAbs().maxCoeff());  // it did turn
+}
+
+TEST(LatticeMotion, SimpleShearAndAxialRates) {
+  Packing pk = fcc_packing(2, 2.0, 0.2, 2650.0);
+  const double dt = 3.688e-5;
+  const int n = 27000;  // about 1 s
+  {
+    Rve rve(RveParams{}, pk.particles, pk.lattice);
+    Mat3 G = Mat3::Zero();
+    G(0, 2) = 0.5;
+    rve.advance(G, dt, n);
+    // Lzz is constant, so Lxz grows exactly linearly: round-off only.
+    EXPECT_NEAR(rve.lattice()(0, 2), 0.5 * n * dt * 2.0, 1e-10);
+    EXPECT_EQ(rve.lattice()(0, 0), 2.0);
+    EXPECT_EQ(rve.lattice()(1, 1), 2.0);
+    EXPECT_EQ(rve.lattice()(2, 2), 2.0);
+  }
+  {
+    Rve rve(RveParams{}, pk.particles, pk.lattice);
+    const double rate = -0.03;
+    Mat3 G = Mat3::Zero();
+    G(0, 0) = rate;
+    G(0, 2) = 1.5;  // the complex loading of the seed
+    rve.advance(G, dt, n);
+    const double t = n * dt;
+    // (1 + ε̇ dt)^n vs exp(ε̇ t): relative error ε̇² dt t / 2 (1.7e-8); allow twice.
+    EXPECT_NEAR(rve.lattice()(0, 0), 2.0 * std::exp(rate * t), 2.0 * 2.0 * rate * rate * dt * t);
+    EXPECT_EQ(rve.lattice()(2, 2), 2.0);
+  }
+}
+
+TEST(LatticeMotion, SlidingImagesAreFoundWhileEveryParticleRests) {
+  // A rests near the bottom, B near the top; B's image through −a3 slides
+  // towards A as Lxz grows, though nothing moves (no damping, no forces).
+  RveParams prm;
+  prm.damping = 0.0;
+  prm.damping_reference = DampingReference::rest;
+  Particles p;
+  p.add(Vec3(0.0, 0.0, -0.39), 0.1, 2650.0);
+  p.add(Vec3(0.4, 0.0, 0.42), 0.1, 2650.0);
+  Rve rve(prm, p, Mat3::Identity());
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 0.5;
+  const double dt = 1e-4;
+  bool touched = false;
+  for (int s = 0; s < 10000 && !touched; ++s) {
+    rve.advance(G, dt, 1);
+    // Brute force: B's image at x_B − a3 (full L) against A.
+    const Vec3 image = rve.particles().x[1] - rve.lattice().col(2);
+    const bool overlap = (image - rve.particles().x[0]).norm() < 0.2;
+    EXPECT_EQ(rve.contact_count(), overlap ? 1u : 0u) << "at step " << s;
+    touched = overlap;
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_GT(rve.neighbour_builds(), 1u);
+}
+
+}  // namespace
+}  // namespace talus::dem
