@@ -80,16 +80,21 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  auto run = [&](long n) {
+  Mat3 contact_sum = Mat3::Zero(), reynolds_sum = Mat3::Zero();  // step-weighted, over the timed run
+  auto run = [&](long n, bool timed) {
     for (long done = 0; done < n;) {
       const long k = std::min(chunk, n - done);
-      rve.advance(G, dt, static_cast<int>(k));
+      const StressAverage a = rve.advance(G, dt, static_cast<int>(k));
+      if (timed) {
+        contact_sum += static_cast<double>(k) * a.contact;
+        reynolds_sum += static_cast<double>(k) * a.reynolds;
+      }
       done += k;
     }
   };
-  run(warmup);
+  run(warmup, false);
   const auto t0 = std::chrono::steady_clock::now();
-  run(steps);
+  run(steps, true);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double n = static_cast<double>(rve.particles().size());
   const double rate = n * static_cast<double>(steps) / seconds;
@@ -98,6 +103,12 @@ int main(int argc, char** argv) {
   std::printf("bench_rve: contacts %zu, coordination %.3f, memory_bytes %zu\n", rve.contact_count(),
               rve.coordination(), rve.memory_bytes());
   std::printf("bench_rve: %.3f s for %ld steps: %.4g particle-steps/s\n", seconds, steps, rate);
-  std::printf("particle_steps_per_second %.6g\n", rate);  // machine-readable last line
+  // Mean stress over the timed steps (Pa, tension positive): xx yy zz xy xz yz, to set beside LAMMPS.
+  const Mat3 sc = contact_sum / static_cast<double>(steps), sr = reynolds_sum / static_cast<double>(steps);
+  std::printf("mean_contact_stress %.5g %.5g %.5g %.5g %.5g %.5g\n", sc(0, 0), sc(1, 1), sc(2, 2), sc(0, 1), sc(0, 2),
+              sc(1, 2));
+  std::printf("mean_reynolds_stress %.5g %.5g %.5g %.5g %.5g %.5g\n", sr(0, 0), sr(1, 1), sr(2, 2), sr(0, 1), sr(0, 2),
+              sr(1, 2));
+  std::printf("particle_steps_per_second %.6g\n", rate);  // machine-readable
   return 0;
 }

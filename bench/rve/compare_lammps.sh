@@ -56,10 +56,14 @@ fix             shear all deform 1 xz erate 0.5 remap v flip yes
 compute         stream all temp/ramp vx -0.5 0.5 z -1 1 units box
 fix             drag all langevin 0.0 0.0 $damp 12345
 fix_modify      drag temp stream
-compute         stress all pressure stream ke pair
-thermo_style    custom step time c_stress[1] c_stress[3] c_stress[5]
+compute         pc all pressure stream pair
+compute         pk all pressure stream ke
+thermo_style    custom step time c_pc[1] c_pc[3] c_pc[5]
 thermo          5000
 run             $warmup
+# mean over every timed step, as bench_rve does (LAMMPS pressure = -stress)
+fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] &
+                c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
 run             $steps
 LMP
 echo "== LAMMPS: $("$lmp_exe" -h | sed -n 's/^Large-scale.*Simulator - //p' | head -1) (hertz K = $K, langevin damp = m/c = $damp s)"
@@ -70,6 +74,11 @@ lammps_seconds=$(awk '{print $4}' <<< "$loop")
 lammps_atoms=$(awk '{print $(NF-1)}' <<< "$loop")
 lammps_rate=$(awk -v s="$lammps_seconds" -v n="$lammps_atoms" -v k="$steps" 'BEGIN { printf "%.4g", n * k / s }')
 
+echo "== mean stress over the timed steps, Pa, tension positive: xx yy zz xy xz yz"
+echo "talus  contact : $(awk '/^mean_contact_stress/ {$1=""; print}' "$work/talus.out")"
+echo "LAMMPS contact : $(awk '!/^#/ {printf " %.5g %.5g %.5g %.5g %.5g %.5g", -$2, -$3, -$4, -$5, -$6, -$7}' "$work/mean_stress.txt")"
+echo "talus  Reynolds: $(awk '/^mean_reynolds_stress/ {$1=""; print}' "$work/talus.out")"
+echo "LAMMPS Reynolds: $(awk '!/^#/ {printf " %.5g %.5g %.5g %.5g %.5g %.5g", -$8, -$9, -$10, -$11, -$12, -$13}' "$work/mean_stress.txt")"
 echo "== same case, $steps steps, same machine, back to back"
 printf "talus : %.4g particle-steps/s\n" "$talus_rate"
 printf "LAMMPS: %.4g particle-steps/s\n" "$lammps_rate"
