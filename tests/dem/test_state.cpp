@@ -88,3 +88,22 @@ TEST(RveState, RestoreContinuesBitwiseUnderComplexLoadingWithRotation) {
 
 }  // namespace
 }  // namespace talus::dem
+
+namespace talus::dem {
+namespace {
+
+TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
+  Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
+  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  rve.advance(Mat3::Zero(), 1e-4, 10);
+  const Rve::State before = rve.state();
+  Rve::State bad = before;
+  bad.particles.v[3] = Vec3(1e6, 0, 0);  // 100 m per step in a 1 m box: leaves the box
+  Rve broken = Rve::restore(RveParams{}, bad);
+  EXPECT_THROW(broken.advance(Mat3::Zero(), 1e-4, 5), RveError);
+  EXPECT_EQ(broken.steps(), before.steps);  // back at the start of the failed advance()
+  EXPECT_EQ(broken.particles().x, before.particles.x);
+}
+
+}  // namespace
+}  // namespace talus::dem
