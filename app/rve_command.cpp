@@ -267,7 +267,12 @@ int rve_command(const CommandArgs& args) {
                                  " s of the stiffest contact (contact.kn, smallest sphere); use at most " +
                                  number(critical_dt));
   const auto total_steps = static_cast<std::uint64_t>(std::max(1.0, std::round(duration / dt)));
-  const auto steps_per_output = static_cast<std::uint64_t>(std::max(1.0, std::round(every / dt)));
+  // Output k ends at the step nearest to t = k * every, so rows fall on round times
+  // (chunks of 2711 or 2712 steps for the seed's 0.1 s) and the last one at the duration.
+  auto output_step = [&](std::uint64_t k) {
+    return std::min(total_steps, std::max(k, static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * every / dt))));
+  };
+  const std::uint64_t steps_per_output = output_step(1);
 
   const fs::path dir = !args.out.empty()      ? fs::path(args.out)
                        : args.scene.empty()  ? fs::path("out/default")
@@ -284,7 +289,7 @@ int rve_command(const CommandArgs& args) {
 
   const std::size_t n = rve.particles().size();
   std::cerr << "talus rve: " << n << " particles, " << total_steps << " steps of " << number(dt)
-            << " s (critical " << number(critical_dt) << " s), output every " << steps_per_output << " steps -> "
+            << " s (critical " << number(critical_dt) << " s), output every " << steps_per_output << " steps (" << number(every) << " s) -> "
             << dir.string() << "\n";
 
   // 3. Time loop: one advance() per output interval.
@@ -292,7 +297,7 @@ int rve_command(const CommandArgs& args) {
   auto last_progress = Clock::now();
   const auto t_loop = Clock::now();
   while (run.steps < total_steps) {
-    const auto chunk = static_cast<int>(std::min(steps_per_output, total_steps - run.steps));
+    const auto chunk = static_cast<int>(output_step(static_cast<std::uint64_t>(run.outputs) + 1) - run.steps);
     const auto t0 = Clock::now();
     StressAverage avg;
     try {

@@ -179,8 +179,9 @@ TEST(RveCommand, ComplexLoading463) {
     EXPECT_NEAR(row.at("Lxx"), 2.0 * std::exp(rate * t), 1e-7 * 2.0);
     EXPECT_EQ(row.at("Lyy"), 2.0);
     EXPECT_EQ(row.at("Lzz"), 2.0);
-    // dLxz/dt = U_xx Lxz + U_xz Lzz, so Lxz = U_xz Lzz (1 - e^{U_xx t}) / (-U_xx); same rounding argument.
-    EXPECT_NEAR(row.at("Lxz"), shear * 2.0 * (1.0 - std::exp(rate * t)) / (-rate), 1e-7 * row.at("Lxz"));
+    // dLxz/dt = U_xx Lxz + U_xz Lzz, so Lxz = U_xz Lzz (1 - e^{U_xx t}) / (-U_xx). The explicit step
+    // sums (1 + U_xx dt)^k, which lags this by U_xx dt / 2 = 5.5e-7 relative: 2e-6 bounds it.
+    EXPECT_NEAR(row.at("Lxz"), shear * 2.0 * (1.0 - std::exp(rate * t)) / (-rate), 2e-6 * row.at("Lxz"));
     for (const auto& [name, v] : row) EXPECT_TRUE(std::isfinite(v)) << name;
   }
   EXPECT_EQ(check_particles_inside_box(out, 463), 6);
