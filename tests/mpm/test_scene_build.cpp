@@ -28,17 +28,65 @@ double front(const Solver<2>& s) {
 }
 }  // namespace
 
-TEST(SceneBuild, CollapseColumn) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const scene::Scene sc = load("cases/collapse/column_dp_2d.toml", {});
+TEST(SceneBuild, CollapseColumnCoarse) {
+  // Coarse mesh (h = 2 cm) version of cases/collapse/column_dp_2d.toml.
+  const scene::Scene sc = load("cases/collapse/column_dp_2d.toml",
+                               {"grid.spacing=[0.02]", "grid.cells=[50,23]", "time.duration=1.0"});
   auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string& m) { std::printf("%s\n", m.c_str()); };
+  s->hooks.log = [](const std::string&) {};
   const double m0 = total_mass(*s);
-  for (double t = 0.1; t <= 1.0001; t += 0.1) {
-    run_serial(*s, t);
-    std::printf("t %.2f front %.4f KE %.4e\n", s->time(), front(*s), s->kinetic_energy());
-  }
-  std::printf("points %zu steps %lu wall %.2f s\n", s->points().size(), (unsigned long)s->steps(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  EXPECT_DOUBLE_EQ(total_mass(*s), m0);
+  run_serial(*s, 1.0);
+  double top = 0;
+  for (std::size_t p = 0; p < s->points().size(); ++p) top = std::max(top, s->points().x(p)[1]);
+  std::printf("collapse: front %.3f m top %.3f m KE %.3e J/m steps %lu\n", front(*s), top, s->kinetic_energy(),
+              (unsigned long)s->steps());
+  EXPECT_DOUBLE_EQ(total_mass(*s), m0);  // points carry fixed masses: exact
+  // Deposit at rest: kinetic energy below 1e-4 of the potential energy released (~ m g H / 4).
+  EXPECT_LT(s->kinetic_energy(), 1e-4 * m0 * 9.81 * 0.1);
+  // Run-out (L_f - L0)/L0 against experiments, ~1.2 a = 2.4 for a = 2 (Lube et al. 2005,
+  // Lajeunesse et al. 2005); the band allows for the coarse mesh and a rate-independent model.
+  const double L0 = 0.2, runout = (front(*s) - L0) / L0;
+  EXPECT_GT(runout, 1.5);
+  EXPECT_LT(runout, 3.0);
+  EXPECT_LT(top, 0.8 * 0.4);  // the column has slumped
+}
+
+TEST(SceneBuild, SlopeFailsCoarse) {
+  const scene::Scene sc = load("cases/slope/slope_dp_2d.toml",
+                               {"grid.spacing=[0.05]", "grid.cells=[70,32]", "time.duration=0.6"});
+  auto s = build_solver_of<2>(sc);
+  s->hooks.log = [](const std::string&) {};
+  std::vector<double> x0 = s->points().position;
+  run_serial(*s, 0.6);
+  double worst = 0;
+  for (std::size_t k = 0; k < x0.size(); ++k) worst = std::max(worst, std::abs(s->points().position[k] - x0[k]));
+  std::printf("slope: largest displacement %.3f m after %.2f s\n", worst, s->time());
+  // An elastic slope would settle by ~ rho g H^2 / E ~ 4 mm; failure moves the crest by decimetres.
+  EXPECT_GT(worst, 0.1);
+}
+
+TEST(SceneBuild, BadInputNamesTheKey) {
+  auto err = [](const std::vector<std::string>& sets) {
+    try {
+      build_solver(load("cases/collapse/column_dp_2d.toml", sets));
+    } catch (const scene::SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err({"bodies.0.material=clay"}).find("bodies.0.material"), std::string::npos);
+  EXPECT_NE(err({"materials.0.type=hypoplastic"}).find("materials.0.type"), std::string::npos);
+  EXPECT_NE(err({"grid.origin=[0,0,0]"}).find("grid.origin"), std::string::npos);
+  EXPECT_NE(err({"bodies.0.max=[2.0,0.4]"}).find("bodies.0"), std::string::npos);
+}
+
+TEST(SceneBuild, BoxAndPolygonPointCounts) {
+  // A 0.2 x 0.4 box on 1 cm cells with 2x2 points per cell: 20 * 40 * 4 points, each of a quarter cell.
+  auto s = build_solver_of<2>(load("cases/collapse/column_dp_2d.toml"));
+  EXPECT_EQ(s->points().size(), 3200u);
+  EXPECT_NEAR(s->points().volume[0], 0.25e-4, 1e-18);
+  // The slope polygon's area: 3.5 * 0.5 + trapezoid (1.5 + 1.0) / 2 * 1.0 = 3.0 m^2; sub-cells of
+  // (0.0125 m)^2, so 19200 points up to the cut sub-cells along the slanted face (~ perimeter / sub-cell).
+  auto t = build_solver_of<2>(load("cases/slope/slope_dp_2d.toml"));
+  EXPECT_NEAR(double(t->points().size()), 3.0 / (0.0125 * 0.0125), 60.0);
 }
