@@ -124,7 +124,7 @@ int run_command(const CommandArgs& args) {
                                        std::to_string(setup.restart->header.dimension) +
                                        "D scene, but grid.dimension = " + std::to_string(dim));
     } catch (const std::exception& e) {
-      error = std::string("error: ") + e.what();
+      error = std::string("error: --restart: ") + e.what();
       code = 1;
     }
   }

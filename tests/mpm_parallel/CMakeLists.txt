@@ -1,0 +1,58 @@
+# MPI tests of the MPM distribution and I/O, each run under 1, 2 and 3 ranks, plus
+# end-to-end `talus run` checks: rank-count independence, restart continuity,
+# ParaView pieces, bad input.
+add_executable(test_mpm_parallel
+  mpi_test_main.cpp
+  test_distribution.cpp
+  test_output.cpp
+)
+target_link_libraries(test_mpm_parallel PRIVATE talus_mpm talus_mpm_parallel talus_mpm_io GTest::gtest
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML)
+talus_warnings(test_mpm_parallel)
+foreach(n 1 2 3)
+  add_test(NAME mpm_parallel_unit_np${n} COMMAND ${TALUS_MPIEXEC} -n ${n} $<TARGET_FILE:test_mpm_parallel>)
+  set_tests_properties(mpm_parallel_unit_np${n} PROPERTIES TIMEOUT 60 PROCESSORS ${n})
+endforeach()
+
+# ---- end-to-end runs of `talus run` on a small collapse (512 points, ~200 steps) ----
+set(scene ${CMAKE_CURRENT_SOURCE_DIR}/small_collapse.toml)
+set(runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
+function(talus_run_test name ranks)
+  add_test(NAME mpm_run_${name} COMMAND ${TALUS_MPIEXEC} -n ${ranks} $<TARGET_FILE:talus> run ${scene}
+           --out ${runs}/${name} ${ARGN})
+  set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS ${ranks} FIXTURES_SETUP run_${name})
+endfunction()
+talus_run_test(np1 1)
+talus_run_test(np2 2)
+talus_run_test(np3 3)
+# Restart from the mid-run checkpoint (t = 0.05 s) of the 2-rank run, on 2 and on 3 ranks.
+talus_run_test(restart_np2 2 --restart ${runs}/np2/checkpoint_00001.h5)
+talus_run_test(restart_np3_from_np2 3 --restart ${runs}/np2/checkpoint_00001.h5)
+set_tests_properties(mpm_run_restart_np2 mpm_run_restart_np3_from_np2 PROPERTIES FIXTURES_REQUIRED run_np2)
+# Numerical trouble: the column is thrown out through a free wall; every rank must stop (exit 3).
+add_test(NAME mpm_run_trouble_np2 COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\""
+  -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+set_tests_properties(mpm_run_trouble_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_trouble_np2)
+
+add_executable(test_mpm_run_compare test_run_compare.cpp)
+target_link_libraries(test_mpm_run_compare PRIVATE talus_mpm_io GTest::gtest_main
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML)
+target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}")
+talus_warnings(test_mpm_run_compare)
+add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
+set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
+  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_trouble_np2")
+
+# ---- bad input: non-zero exit, the key or file named, no output directory ----
+function(talus_bad_input_test name code regex)
+  add_test(NAME mpm_run_bad_${name} COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/bad_${name};${ARGN}"
+    -DEXPECT_CODE=${code} "-DEXPECT_STDERR=${regex}" -DOUT_DIR=${runs}/bad_${name} -DNO_OUTPUT=ON
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+  set_tests_properties(mpm_run_bad_${name} PROPERTIES TIMEOUT 60 PROCESSORS 2)
+endfunction()
+talus_bad_input_test(range 2 "time\\.duration" --set time.duration=-1)
+talus_bad_input_test(unknown_key 2 "parallel\\.rebalance_evry" --set parallel.rebalance_evry=3)
+talus_bad_input_test(missing_restart 1 "nowhere\\.h5: no such file" --restart ${runs}/nowhere.h5)
+talus_bad_input_test(garbage_restart 1 "small_collapse\\.toml: not an HDF5 file" --restart ${scene})

@@ -1,0 +1,152 @@
+// End-to-end checks on `talus run` outputs written by the CTest fixtures in
+// CMakeLists.txt (runs/<name>/): rank-count independence, restart continuity,
+// ParaView pieces read back by VTK's readers, the summary.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <vtkDataArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkRectilinearGrid.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPUnstructuredGridReader.h>
+#include <vtkXMLRectilinearGridReader.h>
+
+#include "mpm/io/checkpoint.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using talus::mpm::io::CheckpointPoints;
+using talus::mpm::io::read_checkpoint_points;
+
+const fs::path kRuns = TALUS_RUNS_DIR;
+
+CheckpointPoints final_state(const std::string& run) { return read_checkpoint_points(kRuns / run / "checkpoint_final.h5"); }
+
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Largest |a - b| over a field, relative to the field's largest magnitude.
+double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(a[i]));
+  }
+  return scale > 0 ? diff / scale : diff;
+}
+
+void expect_same_to_roundoff(const CheckpointPoints& a, const CheckpointPoints& b, const std::string& what) {
+  ASSERT_EQ(a.id, b.id) << what;
+  EXPECT_EQ(a.header.steps, b.header.steps) << what;  // dt is a global minimum: the same step sequence
+  EXPECT_EQ(a.mass, b.mass) << what;                   // mass is never summed across ranks
+  // Only the order of the grid sums over ranks differs (a few ulps per step); over
+  // ~200 plastic steps that grows to ~1e-12 of the field scale, so 1e-9 is round-off
+  // with three orders of margin, and far below any physical effect (a wrong sum or a
+  // lost point changes these fields at the 1e-3 level or more).
+  EXPECT_LT(relative_difference(a.position, b.position), 1e-9) << what;
+  EXPECT_LT(relative_difference(a.velocity, b.velocity), 1e-9) << what;
+  EXPECT_LT(relative_difference(a.stress, b.stress), 1e-9) << what;
+}
+
+TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
+  const auto one = final_state("np1"), two = final_state("np2"), three = final_state("np3");
+  EXPECT_EQ(one.header.ranks, 1);
+  EXPECT_EQ(two.header.ranks, 2);
+  EXPECT_EQ(three.header.ranks, 3);
+  // The collapse really happened (otherwise agreement would be trivial): points moved.
+  double max_speed = 0;
+  for (double v : one.velocity) max_speed = std::max(max_speed, std::abs(v));
+  EXPECT_GT(max_speed, 0.1);  // m/s; free fall alone reaches ~1 m/s in 0.1 s
+  expect_same_to_roundoff(one, two, "1 vs 2 ranks");
+  expect_same_to_roundoff(one, three, "1 vs 3 ranks");
+  // Ranks really shared the work: every rank owned points at the end.
+  std::vector<int> owned(3, 0);
+  for (int r : three.rank) ++owned.at(static_cast<std::size_t>(r));
+  for (int c : owned) EXPECT_GT(c, 0);
+}
+
+TEST(RunCompare, RestartFromCheckpointEndsBitwiseIdentical) {
+  const auto full = final_state("np2"), restarted = final_state("restart_np2");
+  ASSERT_EQ(full.id, restarted.id);
+  EXPECT_EQ(full.header.steps, restarted.header.steps);
+  EXPECT_EQ(full.header.time, restarted.header.time);
+  // Same rank count: same points on the same ranks in the same order, so every sum
+  // is repeated exactly; equality, not a tolerance.
+  EXPECT_EQ(full.position, restarted.position);
+  EXPECT_EQ(full.velocity, restarted.velocity);
+  EXPECT_EQ(full.stress, restarted.stress);
+  EXPECT_EQ(full.rank, restarted.rank);
+}
+
+TEST(RunCompare, RestartOnAnotherRankCountAgreesToRoundOff) {
+  expect_same_to_roundoff(final_state("np2"), final_state("restart_np3_from_np2"), "2-rank checkpoint on 3 ranks");
+}
+
+TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
+  const fs::path dir = kRuns / "np3";
+  const std::string pvd = read_text(dir / "scene.pvd");
+  const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
+  int outputs = 0;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    ++outputs;
+    const fs::path pvtu = dir / (*it)[1].str();
+    const std::string text = read_text(pvtu);
+    for (int r = 0; r < 3; ++r) {
+      const std::string piece = pvtu.stem().string() + "/" + pvtu.stem().string() + "_" + std::to_string(r) + ".vtu";
+      EXPECT_NE(text.find(piece), std::string::npos) << pvtu << " does not list " << piece;
+    }
+    vtkNew<vtkXMLPUnstructuredGridReader> reader;
+    reader->SetFileName(pvtu.string().c_str());
+    reader->Update();
+    auto* grid = reader->GetOutput();
+    EXPECT_EQ(grid->GetNumberOfPoints(), 512) << pvtu;  // all material points of the scene
+    EXPECT_EQ(grid->GetNumberOfCells(), 512) << pvtu;
+    for (const char* name : {"stress", "velocity", "mass", "volume", "rank"})
+      EXPECT_NE(grid->GetPointData()->GetArray(name), nullptr) << pvtu << " lacks " << name;
+    EXPECT_EQ(grid->GetPointData()->GetArray("stress")->GetNumberOfComponents(), 9);
+    // Total mass in the file equals the scene's: 1800 kg/m^3 x 0.4 m x 0.8 m (per metre).
+    double mass = 0;
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) mass += grid->GetPointData()->GetArray("mass")->GetTuple1(i);
+    EXPECT_NEAR(mass, 1800.0 * 0.4 * 0.8, 1e-9 * mass);  // sum of 512 doubles: round-off only
+  }
+  EXPECT_GE(outputs, 3);  // t = 0, 0.05, 0.1
+  // The grid series: every .vtr opens and holds the scene's mass on its nodes at t > 0.
+  vtkNew<vtkXMLRectilinearGridReader> grid_reader;
+  grid_reader->SetFileName((dir / "grid_00001.vtr").string().c_str());
+  grid_reader->Update();
+  auto* grid = grid_reader->GetOutput();
+  EXPECT_EQ(grid->GetNumberOfPoints(), (40 + 3) * (20 + 3));  // cells + 1 nodes, plus one ghost layer per side
+  double node_mass = 0;
+  for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) node_mass += grid->GetPointData()->GetArray("mass")->GetTuple1(i);
+  EXPECT_NEAR(node_mass, 1800.0 * 0.4 * 0.8, 1e-9 * node_mass);  // P2G conserves mass (partition of unity)
+}
+
+TEST(RunCompare, SummaryHasTheAgreedKeys) {
+  const std::string s = read_text(kRuns / "np2" / "summary.json");
+  for (const char* key : {"\"material_points\": 512", "\"ranks\": 2", "\"steps\": ", "\"wall_seconds\": ",
+                          "\"points_per_second\": ", "\"dt\": "})
+    EXPECT_NE(s.find(key), std::string::npos) << key << " missing in\n" << s;
+  EXPECT_TRUE(fs::exists(kRuns / "np2" / "scene.toml"));
+}
+
+TEST(RunCompare, NumericalTroubleStopsEveryRankWithACheckpoint) {
+  const fs::path dir = kRuns / "trouble_np2";
+  ASSERT_TRUE(fs::exists(dir / "checkpoint_trouble.h5"));
+  const auto state = read_checkpoint_points(dir / "checkpoint_trouble.h5");
+  EXPECT_EQ(state.id.size(), 512u);
+  EXPECT_NE(state.header.reason.find("left the grid"), std::string::npos) << state.header.reason;
+  EXPECT_NE(read_text(dir / "summary.json").find("numerical trouble"), std::string::npos);
+}
+
+}  // namespace
