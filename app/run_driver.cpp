@@ -96,6 +96,7 @@ class Run {
   std::string last_checkpoint_;
   std::uint64_t points_total_ = 0;
   double last_output_time_ = -1;
+  double comm_seconds_ = 0;  // this rank's time in grid sums and dt agreement
 };
 
 template <int D>
@@ -108,11 +109,19 @@ std::uint64_t Run<D>::total_points() const {
 template <int D>
 void Run<D>::hook_up() {
   auto& grid = solver_.grid();
-  solver_.hooks.min_over_ranks = [this](double dt) { return sync_.min(dt); };
+  // Time inside the hooks is communication plus waiting for the slowest rank.
+  solver_.hooks.min_over_ranks = [this](double dt) {
+    const auto t0 = Clock::now();
+    const double m = sync_.min(dt);
+    comm_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    return m;
+  };
   solver_.hooks.sum_grid = [this, &grid](std::span<double> values) {
+    const auto t0 = Clock::now();
     sync_.check();  // a collective point: stop here if another rank failed
     const std::size_t first = static_cast<std::size_t>(values.data() - grid.transfer_block().data());
     reducer_.sum(values, first);
+    comm_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
   };
   solver_.hooks.log = [this](const std::string& line) { say(line); };
 }
@@ -247,8 +256,9 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
   const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
   double local_cost = std::accumulate(solver_.points().cost.begin(), solver_.points().cost.end(), 0.0);
   const double imbalance = mpm::parallel::imbalance(MPI_COMM_WORLD, local_cost);
-  double ke_local = solver_.kinetic_energy(), ke = 0;
+  double ke_local = solver_.kinetic_energy(), ke = 0, comm_max = 0;
   MPI_Reduce(&ke_local, &ke, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&comm_seconds_, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   if (rank_ != 0) return;
   const std::uint64_t steps = solver_.steps() - start_steps_;
   auto json_string = [](const std::string& s) {
@@ -276,6 +286,7 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "  \"start_time\": " << start_time_ << ",\n"
     << "  \"wall_seconds\": " << wall << ",\n"
     << "  \"points_per_second\": " << (wall > 0 ? static_cast<double>(steps * points_total_) / wall : 0) << ",\n"
+    << "  \"communication_seconds\": " << comm_max << ",\n"
     << "  \"dt\": " << solver_.dt() << ",\n"
     << "  \"first_dt\": " << first_dt_ << ",\n"
     << "  \"kinetic_energy\": " << ke << ",\n"

@@ -56,3 +56,6 @@ talus_bad_input_test(range 2 "time\\.duration" --set time.duration=-1)
 talus_bad_input_test(unknown_key 2 "parallel\\.rebalance_evry" --set parallel.rebalance_evry=3)
 talus_bad_input_test(missing_restart 1 "nowhere\\.h5: no such file" --restart ${runs}/nowhere.h5)
 talus_bad_input_test(garbage_restart 1 "small_collapse\\.toml: not an HDF5 file" --restart ${scene})
+# One material point on two ranks: refused before anything is written (a rank without points would be a hole in the .pvtu).
+talus_bad_input_test(fewer_points_than_ranks 2 "1 material points, fewer than the 2 MPI ranks"
+  --set "bodies.0.max=[0.05, 0.05]" --set bodies.0.points_per_cell=1)

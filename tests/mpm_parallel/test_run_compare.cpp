@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -11,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <vtkDataArray.h>
 #include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkRectilinearGrid.h>
 #include <vtkUnstructuredGrid.h>
@@ -26,6 +29,20 @@ using talus::mpm::io::CheckpointPoints;
 using talus::mpm::io::read_checkpoint_points;
 
 const fs::path kRuns = TALUS_RUNS_DIR;
+
+// Counts every warning and error VTK reports while reading (ParaView uses the same
+// readers, so a clean read here is what "opens with no warnings" means for us).
+class CountingOutputWindow : public vtkOutputWindow {
+ public:
+  static CountingOutputWindow* New();
+  vtkTypeMacro(CountingOutputWindow, vtkOutputWindow)
+  void DisplayErrorText(const char* text) override { ++problems, last = text; }
+  void DisplayWarningText(const char* text) override { ++problems, last = text; }
+  void DisplayGenericWarningText(const char* text) override { ++problems, last = text; }
+  int problems = 0;
+  std::string last;
+};
+vtkStandardNewMacro(CountingOutputWindow)
 
 CheckpointPoints final_state(const std::string& run) { return read_checkpoint_points(kRuns / run / "checkpoint_final.h5"); }
 
@@ -54,6 +71,9 @@ void expect_same_to_roundoff(const CheckpointPoints& a, const CheckpointPoints& 
   // ~200 plastic steps that grows to ~1e-12 of the field scale, so 1e-9 is round-off
   // with three orders of margin, and far below any physical effect (a wrong sum or a
   // lost point changes these fields at the 1e-3 level or more).
+  std::cout << what << ": relative differences position " << relative_difference(a.position, b.position)
+            << ", velocity " << relative_difference(a.velocity, b.velocity) << ", stress "
+            << relative_difference(a.stress, b.stress) << "\n";
   EXPECT_LT(relative_difference(a.position, b.position), 1e-9) << what;
   EXPECT_LT(relative_difference(a.velocity, b.velocity), 1e-9) << what;
   EXPECT_LT(relative_difference(a.stress, b.stress), 1e-9) << what;
@@ -94,6 +114,8 @@ TEST(RunCompare, RestartOnAnotherRankCountAgreesToRoundOff) {
 }
 
 TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
+  vtkNew<CountingOutputWindow> messages;
+  vtkOutputWindow::SetInstance(messages);
   const fs::path dir = kRuns / "np3";
   const std::string pvd = read_text(dir / "scene.pvd");
   const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
@@ -130,6 +152,17 @@ TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
   double node_mass = 0;
   for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) node_mass += grid->GetPointData()->GetArray("mass")->GetTuple1(i);
   EXPECT_NEAR(node_mass, 1800.0 * 0.4 * 0.8, 1e-9 * node_mass);  // P2G conserves mass (partition of unity)
+  EXPECT_EQ(messages->problems, 0) << "VTK reported: " << messages->last;
+  // The counter works: a .pvtu naming a missing piece is reported.
+  const fs::path broken = kRuns / "np3" / "broken.pvtu";
+  std::string text = read_text(dir / "points_00001.pvtu");
+  text.replace(text.find("points_00001_2.vtu"), 18, "points_00001_9.vtu");
+  std::ofstream(broken) << text;
+  vtkNew<vtkXMLPUnstructuredGridReader> reader;
+  reader->SetFileName(broken.string().c_str());
+  reader->Update();
+  EXPECT_GT(messages->problems, 0);
+  vtkOutputWindow::SetInstance(nullptr);
 }
 
 TEST(RunCompare, SummaryHasTheAgreedKeys) {
