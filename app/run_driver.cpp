@@ -313,7 +313,8 @@ int Run<D>::run() {
       << " rank(s), " << D << "D, t = " << solver_.time() << " .. " << duration << " s";
     say(m.str());
   }
-  if (!setup_.restart && settings.output_every > 0) write_output();
+  // output.every = 0 still writes the first and the last state.
+  if (!setup_.restart) write_output();
   if (setup_.restart && settings.checkpoint_every > 0)
     next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
 
@@ -374,10 +375,7 @@ int Run<D>::run() {
   }
 
   progress(true);
-  if (settings.output_every > 0) {
-    // Final state, unless the last output is already at this time.
-    if (last_output_time_ != solver_.time()) write_output();
-  }
+  if (last_output_time_ != solver_.time()) write_output();  // the final state, once
   write_checkpoint(setup_.out / "checkpoint_final.h5", "final");
   write_summary("finished", "");
   std::ostringstream m;
