@@ -315,6 +315,9 @@ int Run<D>::run() {
   }
   // output.every = 0 still writes the first and the last state.
   if (!setup_.restart) write_output();
+  // A restart may change output.every / checkpoint_every: never schedule into the past.
+  if (setup_.restart && settings.output_every > 0)
+    next_output_ = std::max(next_output_, next_index_after(solver_.time(), settings.output_every));
   if (setup_.restart && settings.checkpoint_every > 0)
     next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
 
