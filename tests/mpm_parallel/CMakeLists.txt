@@ -29,6 +29,10 @@ talus_run_test(np3 3)
 talus_run_test(restart_np2 2 --restart ${runs}/np2/checkpoint_00001.h5)
 talus_run_test(restart_np3_from_np2 3 --restart ${runs}/np2/checkpoint_00001.h5)
 set_tests_properties(mpm_run_restart_np2 mpm_run_restart_np3_from_np2 PROPERTIES FIXTURES_REQUIRED run_np2)
+# A run stopped half-way (duration 0.05 s) and resumed from its final checkpoint to the scene's 0.1 s.
+talus_run_test(stopped_np2 2 --set time.duration=0.05)
+talus_run_test(resumed_np2 2 --restart ${runs}/stopped_np2/checkpoint_final.h5)
+set_tests_properties(mpm_run_resumed_np2 PROPERTIES FIXTURES_REQUIRED run_stopped_np2)
 # Numerical trouble: the column is thrown out through a free wall; every rank must stop (exit 3).
 add_test(NAME mpm_run_trouble_np2 COMMAND ${CMAKE_COMMAND}
   "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\""
@@ -42,7 +46,7 @@ target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}"
 talus_warnings(test_mpm_run_compare)
 add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
 set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
-  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_trouble_np2")
+  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_trouble_np2")
 
 # ---- bad input: non-zero exit, the key or file named, no output directory ----
 function(talus_bad_input_test name code regex)

@@ -109,6 +109,15 @@ TEST(RunCompare, RestartFromCheckpointEndsBitwiseIdentical) {
   EXPECT_EQ(full.rank, restarted.rank);
 }
 
+TEST(RunCompare, StoppedAndResumedRunEndsBitwiseIdentical) {
+  const auto full = final_state("np2"), resumed = final_state("resumed_np2");
+  ASSERT_EQ(full.id, resumed.id);
+  EXPECT_EQ(full.header.steps, resumed.header.steps);
+  EXPECT_EQ(full.position, resumed.position);  // exact, as above
+  EXPECT_EQ(full.velocity, resumed.velocity);
+  EXPECT_EQ(full.stress, resumed.stress);
+}
+
 TEST(RunCompare, RestartOnAnotherRankCountAgreesToRoundOff) {
   expect_same_to_roundoff(final_state("np2"), final_state("restart_np3_from_np2"), "2-rank checkpoint on 3 ranks");
 }
