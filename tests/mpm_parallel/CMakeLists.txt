@@ -38,6 +38,12 @@ add_test(NAME mpm_run_trouble_np2 COMMAND ${CMAKE_COMMAND}
   "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\""
   -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
 set_tests_properties(mpm_run_trouble_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_trouble_np2)
+# Same under USL: there the failure comes after the step's last grid sum, so the healthy rank
+# meets it at the end-of-step agreement instead of inside a hook.
+add_test(NAME mpm_run_trouble_usl_np2 COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_usl_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\";--set;mpm.scheme=\"usl\""
+  -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+set_tests_properties(mpm_run_trouble_usl_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2)
 
 add_executable(test_mpm_run_compare test_run_compare.cpp)
 target_link_libraries(test_mpm_run_compare PRIVATE talus_mpm_io GTest::gtest_main
