@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <variant>
 
 #include <mpi.h>
@@ -49,6 +51,36 @@ struct MpiSession {
   }
   bool owner = false;
 };
+
+// The points of a checkpoint only make sense on the grid and materials they were
+// computed with; time, output and parallel keys may change on restart.
+void check_restart_compatible(const scene::Scene& now, const std::string& stored_text, const std::string& file) {
+  std::optional<scene::Scene> stored;
+  try {
+    stored = scene::Scene::parse(run_schema(), stored_text, file + " (stored scene)");
+  } catch (const scene::SceneError&) {
+    return;  // written under other scene keys: nothing to compare against
+  }
+  auto differ = [&](const std::string& key, const std::string& was) {
+    throw mpm::io::CheckpointError("restart file " + file + " was written with " + key + " = " + was +
+                                   ", but the scene (" + now.origin(key) + ") changes it");
+  };
+  auto list = [](const std::vector<double>& v) {
+    std::ostringstream s;
+    s << "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+    s << "]";
+    return s.str();
+  };
+  for (const char* key : {"grid.origin", "grid.spacing", "grid.cells"})
+    if (stored->reals(key) != now.reals(key)) differ(key, list(stored->reals(key)));
+  if (stored->count("materials") != now.count("materials"))
+    differ("materials", std::to_string(stored->count("materials")) + " entries");
+  for (std::size_t m = 0; m < now.count("materials"); ++m) {
+    const std::string key = "materials." + std::to_string(m) + ".type";
+    if (stored->string(key) != now.string(key)) differ(key, stored->string(key));
+  }
+}
 
 template <int D>
 int run_solver(mpm::Solver<D>& solver, RunSetup& setup, const int rank) {
@@ -123,6 +155,7 @@ int run_command(const CommandArgs& args) {
         throw mpm::io::CheckpointError("restart file " + args.restart + ": written by a " +
                                        std::to_string(setup.restart->header.dimension) +
                                        "D scene, but grid.dimension = " + std::to_string(dim));
+      check_restart_compatible(*scene, setup.restart->header.scene, args.restart);
     } catch (const std::exception& e) {
       error = std::string("error: --restart: ") + e.what();
       code = 1;

@@ -69,3 +69,7 @@ talus_bad_input_test(garbage_restart 1 "small_collapse\\.toml: not an HDF5 file"
 # One material point on two ranks: refused before anything is written (a rank without points would be a hole in the .pvtu).
 talus_bad_input_test(fewer_points_than_ranks 2 "1 material points, fewer than the 2 MPI ranks"
   --set "bodies.0.max=[0.05, 0.05]" --set bodies.0.points_per_cell=1)
+# A checkpoint restarted on another grid is refused, naming the key.
+talus_bad_input_test(incompatible_restart 1 "was written with grid\\.cells = \\[40, 20\\]"
+  --restart ${runs}/np2/checkpoint_00001.h5 --set "grid.cells=[40, 21]")
+set_tests_properties(mpm_run_bad_incompatible_restart PROPERTIES FIXTURES_REQUIRED run_np2)
