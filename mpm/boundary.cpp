@@ -61,31 +61,35 @@ void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v
   // reflected for fixed walls. The interpolated velocity then vanishes (fixed) or has
   // zero normal component (slip) exactly on the wall plane, which a B-spline with plain
   // zero ghosts does not give (its wall would sit ~h/3 behind the face).
-  for (std::uint32_t n : grid.active()) {
-    const auto ijk = grid.logical(n);
-    double* vg = v.data() + D * std::size_t(n);
-    for (int face = 0; face < 2 * D; ++face) {
+  // One direction at a time, each pass over all nodes: a ghost behind two (or three)
+  // walls (an edge or corner ghost) is set again by the later pass from a mirror that an
+  // earlier pass already set, so it ends as the composed reflection whatever the node order.
+  for (int d = 0; d < D; ++d) {
+    for (int face = 2 * d; face < 2 * d + 2; ++face) {
       const Wall& w = walls[std::size_t(face)];
       if (w.kind == Wall::Kind::free) continue;
-      const int d = face / 2;
       const bool upper = face % 2 == 1;
       const int wall = upper ? grid.cells()[d] : 0;
-      const int depth = upper ? ijk[d] - wall : wall - ijk[d];
-      if (depth <= 0) continue;
-      auto mirror = ijk;
-      mirror[d] = upper ? wall - depth : wall + depth;
-      const double* vm = v.data() + D * grid.node(mirror);
-      for (int e = 0; e < D; ++e) {
-        const bool reflect = e == d || w.kind == Wall::Kind::fixed;
-        vg[e] = reflect ? -vm[e] : vm[e];
-      }
-      if (w.kind == Wall::Kind::friction) {
-        // Tangential motion of the ghost follows the wall node (friction acted there).
-        auto at_wall = ijk;
-        at_wall[d] = wall;
-        const double* vw = v.data() + D * grid.node(at_wall);
-        for (int e = 0; e < D; ++e)
-          if (e != d) vg[e] = vw[e];
+      for (std::uint32_t n : grid.active()) {
+        const auto ijk = grid.logical(n);
+        const int depth = upper ? ijk[d] - wall : wall - ijk[d];
+        if (depth <= 0) continue;
+        double* vg = v.data() + D * std::size_t(n);
+        auto mirror = ijk;
+        mirror[d] = upper ? wall - depth : wall + depth;
+        const double* vm = v.data() + D * grid.node(mirror);
+        for (int e = 0; e < D; ++e) {
+          const bool reflect = e == d || w.kind == Wall::Kind::fixed;
+          vg[e] = reflect ? -vm[e] : vm[e];
+        }
+        if (w.kind == Wall::Kind::friction) {
+          // Tangential motion of the ghost follows the wall node (friction acted there).
+          auto at_wall = ijk;
+          at_wall[d] = wall;
+          const double* vw = v.data() + D * grid.node(at_wall);
+          for (int e = 0; e < D; ++e)
+            if (e != d) vg[e] = vw[e];
+        }
       }
     }
   }

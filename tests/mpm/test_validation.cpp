@@ -17,7 +17,8 @@ scene::Scene load(const std::string& rel, const std::vector<std::string>& sets =
 
 // Strain energy 1/2 sigma : eps V with eps from the isotropic compliance (independent of the
 // material's rate update): eps = ((1 + nu) sigma - nu tr(sigma) I) / E.
-double strain_energy(const Solver<2>& s, double E, double nu) {
+template <int D>
+double strain_energy(const Solver<D>& s, double E, double nu) {
   const auto& pts = s.points();
   double w = 0;
   for (std::size_t p = 0; p < pts.size(); ++p) {
@@ -51,6 +52,35 @@ TEST(Validation, ElasticColumnSelfWeight) {
     ++checked;
   }
   EXPECT_GT(checked, 100);
+}
+
+TEST(Validation, ElasticColumnSelfWeight3D) {
+  const scene::Scene sc = load("cases/validation/elastic_column_3d.toml");
+  auto solver = build_solver_of<3>(sc);
+  solver->hooks.log = [](const std::string&) {};
+  run_serial(*solver, sc.real("time.duration"));
+  const double rho = 1000, g = 9.81, H = 1.0;
+  const auto& pts = solver->points();
+  // The column has come to rest: kinetic energy tiny against the elastic energy.
+  EXPECT_LT(solver->kinetic_energy(), 1e-3 * strain_energy(*solver, 1e7, 0.3));
+  int checked = 0;
+  double worst = 0;
+  for (std::size_t p = 0; p < pts.size(); ++p) {
+    const double z = pts.x(p)[2];
+    if (z < 0.2) continue;  // "away from the base", as in 2D: the fixed base bends the field within ~2 cells
+    const double exact = -rho * g * (H - z);
+    // 2 % as the issue asks, of the local value up to 0.8 m and of rho g H above (as in 2D).
+    const double tol = 0.02 * (z <= 0.8 ? std::abs(exact) : rho * g * H);
+    EXPECT_NEAR(pts.sigma(p)(2, 2), exact, tol) << "point " << pts.id[p] << " at z = " << z;
+    worst = std::max(worst, std::abs(pts.sigma(p)(2, 2) - exact) / (z <= 0.8 ? std::abs(exact) : rho * g * H));
+    // Lateral confinement of a laterally fixed elastic column: sigma_xx = sigma_yy = nu / (1 - nu) sigma_zz.
+    EXPECT_NEAR(pts.sigma(p)(0, 0), 0.3 / 0.7 * exact, tol) << "point " << pts.id[p];
+    EXPECT_NEAR(pts.sigma(p)(1, 1), 0.3 / 0.7 * exact, tol) << "point " << pts.id[p];
+    ++checked;
+  }
+  EXPECT_GT(checked, 400);
+  std::printf("column 3d: %d points checked, worst sigma_zz error %.3f %% (of the local value / rho g H)\n", checked,
+              100 * worst);
 }
 
 TEST(Validation, ElasticBarPeriodAndEnergy) {
