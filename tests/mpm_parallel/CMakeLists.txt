@@ -45,6 +45,13 @@ add_test(NAME mpm_run_trouble_usl_np2 COMMAND ${CMAKE_COMMAND}
   -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
 set_tests_properties(mpm_run_trouble_usl_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2)
 
+# A 3D scene through `talus run` on 2 ranks (the elastic column, a few hundred steps):
+# its .pvtu must list both pieces and read back whole (RunCompare.ThreeDimensionalRun).
+add_test(NAME mpm_run_column3d_np2 COMMAND ${TALUS_MPIEXEC} -n 2 $<TARGET_FILE:talus> run
+  ${PROJECT_SOURCE_DIR}/cases/validation/elastic_column_3d.toml --out ${runs}/column3d_np2
+  --set time.duration=0.05 --set output.every=0.025)
+set_tests_properties(mpm_run_column3d_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_column3d_np2)
+
 add_executable(test_mpm_run_compare test_run_compare.cpp)
 target_link_libraries(test_mpm_run_compare PRIVATE talus_mpm_io GTest::gtest_main
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML)
@@ -52,7 +59,7 @@ target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}"
 talus_warnings(test_mpm_run_compare)
 add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
 set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
-  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_trouble_np2")
+  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_trouble_np2;run_column3d_np2")
 
 # ---- bad input: non-zero exit, the key or file named, no output directory ----
 function(talus_bad_input_test name code regex)

@@ -174,6 +174,65 @@ TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
   vtkOutputWindow::SetInstance(nullptr);
 }
 
+TEST(RunCompare, ThreeDimensionalRunWritesPvtuOfBothRanks) {
+  // cases/validation/elastic_column_3d.toml on 2 ranks: 0.1 x 0.1 x 1 m of 1000 kg/m^3,
+  // 2 x 2 x 20 cells of 8 points.
+  vtkNew<CountingOutputWindow> messages;
+  vtkOutputWindow::SetInstance(messages);
+  const fs::path dir = kRuns / "column3d_np2";
+  const std::string pvd = read_text(dir / "scene.pvd");
+  const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
+  int outputs = 0;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    ++outputs;
+    const fs::path pvtu = dir / (*it)[1].str();
+    const std::string text = read_text(pvtu);
+    for (int r = 0; r < 2; ++r) {
+      const std::string piece = pvtu.stem().string() + "/" + pvtu.stem().string() + "_" + std::to_string(r) + ".vtu";
+      EXPECT_NE(text.find(piece), std::string::npos) << pvtu << " does not list " << piece;
+    }
+    vtkNew<vtkXMLPUnstructuredGridReader> reader;
+    reader->SetFileName(pvtu.string().c_str());
+    reader->Update();
+    auto* grid = reader->GetOutput();
+    ASSERT_EQ(grid->GetNumberOfPoints(), 640) << pvtu;
+    EXPECT_EQ(grid->GetNumberOfCells(), 640) << pvtu;
+    auto* pd = grid->GetPointData();
+    for (const char* name : {"stress", "velocity", "mass", "volume", "rank"})
+      ASSERT_NE(pd->GetArray(name), nullptr) << pvtu << " lacks " << name;
+    EXPECT_EQ(pd->GetArray("stress")->GetNumberOfComponents(), 9);
+    EXPECT_EQ(pd->GetArray("velocity")->GetNumberOfComponents(), 3);
+    double mass = 0, zmin = 1e9, zmax = -1e9, xmax = 0, ymax = 0;
+    int ranks_seen[2] = {0, 0};
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+      mass += pd->GetArray("mass")->GetTuple1(i);
+      const double* x = grid->GetPoint(i);
+      zmin = std::min(zmin, x[2]);
+      zmax = std::max(zmax, x[2]);
+      xmax = std::max(xmax, x[0]);
+      ymax = std::max(ymax, x[1]);
+      ++ranks_seen[static_cast<int>(pd->GetArray("rank")->GetTuple1(i)) == 1];
+    }
+    EXPECT_NEAR(mass, 1000.0 * 0.1 * 0.1 * 1.0, 1e-9 * mass);  // sum of 640 doubles: round-off only
+    // Real 3D coordinates: the points span the column in all three directions
+    // (sub-cell centres 1.25 cm inside the faces; the column shortens by < 1 mm).
+    EXPECT_NEAR(zmin, 0.0125, 1e-3);
+    EXPECT_NEAR(zmax, 0.9875, 1e-3);
+    EXPECT_NEAR(xmax, 0.0875, 1e-3);
+    EXPECT_NEAR(ymax, 0.0875, 1e-3);
+    EXPECT_GT(ranks_seen[0], 0);
+    EXPECT_GT(ranks_seen[1], 0);
+  }
+  EXPECT_GE(outputs, 3);  // t = 0, 0.025, 0.05
+  vtkNew<vtkXMLRectilinearGridReader> grid_reader;
+  grid_reader->SetFileName((dir / "grid_00001.vtr").string().c_str());
+  grid_reader->Update();
+  EXPECT_EQ(grid_reader->GetOutput()->GetNumberOfPoints(), (2 + 3) * (2 + 3) * (22 + 3));  // with ghost layers
+  EXPECT_EQ(messages->problems, 0) << "VTK reported: " << messages->last;
+  vtkOutputWindow::SetInstance(nullptr);
+  EXPECT_NE(read_text(dir / "summary.json").find("\"dimension\": 3"), std::string::npos);
+}
+
 TEST(RunCompare, SummaryHasTheAgreedKeys) {
   const std::string s = read_text(kRuns / "np2" / "summary.json");
   for (const char* key : {"\"material_points\": 512", "\"ranks\": 2", "\"steps\": ", "\"wall_seconds\": ",
