@@ -3,7 +3,10 @@
 // memory footprint. Optionally writes the same packing as a LAMMPS data file so
 // compare_lammps.sh runs LAMMPS on identical initial conditions.
 //
-//   bench_rve [--steps N] [--warmup N] [--chunk N] [--lammps-data FILE]
+//   bench_rve [--steps N] [--warmup N] [--chunk N] [--cells N] [--lammps-data FILE]
+//
+// --cells picks the seed packing: 6 (864, porosity 0.548, default), 5 (500, 0.738) or
+// 7 (1372, 0.282, dense: many more contacts per particle).
 //
 // --warmup steps run first, untimed (from rest the lattice has no contacts; after
 // ~1 s of shear, 27 116 steps, the packing is in its flowing regime).
@@ -43,7 +46,7 @@ void write_lammps_data(const std::string& file, const Packing& p, double density
 }  // namespace
 
 int main(int argc, char** argv) {
-  long steps = 20000, warmup = 0, chunk = 2712;  // chunk: the 0.1 s output interval of the scene
+  long steps = 20000, warmup = 0, chunk = 2712, cells = 6;  // chunk: the 0.1 s output interval of the scene
   std::string lammps_data;
   for (int a = 1; a < argc; ++a) {
     auto value = [&]() -> const char* {
@@ -56,20 +59,21 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--steps")) steps = std::atol(value());
     else if (!std::strcmp(argv[a], "--warmup")) warmup = std::atol(value());
     else if (!std::strcmp(argv[a], "--chunk")) chunk = std::atol(value());
+    else if (!std::strcmp(argv[a], "--cells")) cells = std::atol(value());
     else if (!std::strcmp(argv[a], "--lammps-data")) lammps_data = value();
     else {
-      std::cerr << "usage: bench_rve [--steps N] [--warmup N] [--chunk N] [--lammps-data FILE]\n";
+      std::cerr << "usage: bench_rve [--steps N] [--warmup N] [--chunk N] [--cells N] [--lammps-data FILE]\n";
       return 2;
     }
   }
-  if (steps < 1 || warmup < 0 || chunk < 1) {
-    std::cerr << "bench_rve: --steps and --chunk must be positive, --warmup not negative\n";
+  if (steps < 1 || warmup < 0 || chunk < 1 || cells < 5 || cells > 7) {
+    std::cerr << "bench_rve: --steps and --chunk must be positive, --warmup not negative, --cells 5..7\n";
     return 2;
   }
 
-  // The scene's values: FCC 6^3 in a 2 m box, d = 0.2 m, rho = 2650, kn = 2e7, kt = 2e6, mu = 0.3, c = 20.
+  // The scenes' values: FCC cells^3 in a 2 m box, d = 0.2 m, rho = 2650, kn = 2e7, kt = 2e6, mu = 0.3, c = 20.
   const double density = 2650.0, dt = 3.688e-5;
-  const Packing packing = fcc_packing(6, 2.0, 0.2, density);
+  const Packing packing = fcc_packing(static_cast<int>(cells), 2.0, 0.2, density);
   if (!lammps_data.empty()) write_lammps_data(lammps_data, packing, density);
   RveParams params;  // defaults are the seed's material
   Mat3 G = Mat3::Zero();

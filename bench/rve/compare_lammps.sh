@@ -5,6 +5,7 @@
 #
 #   bench/rve/compare_lammps.sh [BUILD_DIR]      (default: build)
 #   STEPS=20000 WARMUP=0 bench/rve/compare_lammps.sh build
+#   CELLS=7 bench/rve/compare_lammps.sh build     (the dense 1372 packing; 5 = loose 500)
 #
 # LAMMPS set-up (design.md, "Running the same RVE in LAMMPS"):
 #   pair_style granular, hertz K = kn / sqrt(R_eff) (LAMMPS multiplies by the contact
@@ -18,14 +19,15 @@ set -euo pipefail
 build=${1:-build}
 steps=${STEPS:-20000}
 warmup=${WARMUP:-0}
+cells=${CELLS:-6}
 bench="$build/bench/rve/bench_rve"
 [ -x "$bench" ] || { echo "compare_lammps: $bench not built (cmake --build $build --target bench_rve)" >&2; exit 1; }
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/talus_vs_lammps.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
-echo "== talus: bench_rve --steps $steps --warmup $warmup"
-"$bench" --steps "$steps" --warmup "$warmup" --lammps-data "$work/rve.data" | tee "$work/talus.out"
+echo "== talus: bench_rve --steps $steps --warmup $warmup --cells $cells"
+"$bench" --steps "$steps" --warmup "$warmup" --cells "$cells" --lammps-data "$work/rve.data" | tee "$work/talus.out"
 talus_rate=$(awk '/^particle_steps_per_second/ {print $2}' "$work/talus.out")
 
 lmp_exe=${LMP:-lmp}
@@ -39,7 +41,7 @@ read -r K damp <<< "$(awk 'BEGIN { kn = 2.0e7; r = 0.1; reff = r * r / (2 * r);
   m = 2650 * 4.0 / 3.0 * 3.141592653589793 * r^3; printf "%.10g %.10g", kn / sqrt(reff), m / 20.0 }')"
 
 cat > "$work/in.rve" <<LMP
-# talus seed RVE: 864 spheres, simple shear dv_x/dz = 0.5 1/s
+# talus seed RVE: FCC $cells^3 cells, simple shear dv_x/dz = 0.5 1/s
 units           si
 atom_style      sphere
 dimension       3
