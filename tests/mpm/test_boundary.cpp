@@ -70,3 +70,80 @@ TEST(Walls, EdgeAndCornerGhostsAreComposedReflections3D) {
   check_ghost_images<3>(Wall::Kind::slip);
   check_ghost_images<3>(Wall::Kind::fixed);
 }
+
+// ---- Coulomb-frictional base: a block sliding to rest ----
+#include <cmath>
+
+#include "mpm/build_solver.hpp"
+#include "mpm/scene_keys.hpp"
+
+namespace {
+// A stiff 0.2 m x 0.1 m elastic block launched along a friction base (mu = 0.3) at v0.
+const char* kSlidingBlock = R"(
+[time]
+duration = 0.9
+[grid]
+origin = [0.0, 0.0]
+spacing = [0.05]
+cells = [40, 6]
+[mpm]
+shape_function = "bspline2"
+scheme = "musl"
+[boundary]
+y_min = { type = "friction", friction = 0.3 }
+x_max = { type = "free" }
+[[materials]]
+name = "block"
+type = "linear_elastic"
+youngs_modulus = 1.0e6
+poisson_ratio = 0.3
+[[bodies]]
+min = [0.2, 0.0]
+max = [0.4, 0.1]
+material = "block"
+density = 1000.0
+velocity = [2.0, 0.0]
+)";
+
+struct Slide {
+  double mass = 0, x0 = 0;
+  std::unique_ptr<Solver<2>> s;
+  explicit Slide(const std::vector<std::string>& sets) {
+    const auto sc = talus::scene::Scene::parse(scene_schema(), kSlidingBlock, "sliding block", sets);
+    s = build_solver_of<2>(sc);
+    s->hooks.log = [](const std::string&) {};
+    for (double m : s->points().mass) mass += m;
+    x0 = centre();
+  }
+  double centre() const {
+    double x = 0;
+    for (std::size_t p = 0; p < s->points().size(); ++p) x += s->points().mass[p] * s->points().x(p)[0];
+    return x / mass;
+  }
+  double speed() const { return s->momentum()[0] / mass; }
+};
+}  // namespace
+
+TEST(Walls, FrictionBaseStopsASlidingBlockAtCoulombDistance) {
+  const double v0 = 2.0, mu = 0.3, g = 9.81;
+  const double stop_time = v0 / (mu * g), stop_distance = v0 * v0 / (2 * mu * g);  // 0.68 s, 0.68 m
+  for (const char* scheme : {"musl", "usf", "usl"}) {
+    for (const char* flip : {"0.99", "0.0"}) {
+      Slide b({std::string("mpm.scheme=\"") + scheme + "\"", std::string("mpm.flip=") + flip});
+      while (b.s->time() < 0.5 * stop_time) b.s->step();
+      // Mid-slide: speed v0 - mu g t. 3 %: measured 0.2-1.8 % (the elastic block rocks on
+      // the base, and the B-spline spreads the base traction over the first cells).
+      EXPECT_NEAR(b.speed(), v0 - mu * g * b.s->time(), 0.03 * v0) << scheme << " flip " << flip;
+      double stopped_at = 0;
+      while (b.s->time() < 0.9) {
+        b.s->step();
+        if (stopped_at == 0 && b.s->time() > stop_time + 0.05) stopped_at = b.centre();
+      }
+      // At rest where Coulomb's law puts it (same 3 %: measured 1.0-1.3 %).
+      EXPECT_NEAR(b.centre() - b.x0, stop_distance, 0.03 * stop_distance) << scheme << " flip " << flip;
+      // Friction only opposes motion: once stopped, the block stays (it rocks elastically
+      // on its stuck base by < 1 mm, but neither creeps on nor is pushed back).
+      EXPECT_NEAR(b.centre(), stopped_at, 1e-3) << scheme << " flip " << flip;
+    }
+  }
+}
