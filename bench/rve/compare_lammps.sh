@@ -63,6 +63,8 @@ compute         pk all pressure stream ke
 thermo_style    custom step time c_pc[1] c_pc[3] c_pc[5]
 thermo          5000
 run             $warmup
+# ave/time writes on multiples of its nfreq: count the timed steps from 0
+reset_timestep  0
 # mean over every timed step, as bench_rve does (LAMMPS pressure = -stress)
 fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] &
                 c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
