@@ -197,6 +197,9 @@ void Run<D>::write_output() {
     }
     const std::size_t nn = grid.num_nodes();
     std::vector<double> gmass(grid.mass().begin(), grid.mass().end()), gvel(3 * nn, 0.0);
+    // Ghosts behind slip/fixed walls hold images of mass already folded into their mirrors.
+    for (std::size_t k = 0; k < nn; ++k)
+      if (mpm::image_node<D>(solver_.walls(), grid, k)) gmass[k] = 0;
     const auto vn = grid.velocity_new();
     for (std::size_t k = 0; k < nn; ++k)
       if (gmass[k] > 0)

@@ -95,6 +95,47 @@ void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v
   }
 }
 
+template <int D>
+void fold_ghosts(const Walls<D>& walls, const Grid<D>& grid, std::span<double> mass, std::span<double> vec) {
+  for (int d = 0; d < D; ++d) {
+    for (int face = 2 * d; face < 2 * d + 2; ++face) {
+      const Wall& w = walls[std::size_t(face)];
+      if (w.kind != Wall::Kind::slip && w.kind != Wall::Kind::fixed) continue;
+      const bool upper = face % 2 == 1;
+      const int wall = upper ? grid.cells()[d] : 0;
+      for (std::size_t n = 0; n < grid.num_nodes(); ++n) {
+        const auto ijk = grid.logical(n);
+        const int depth = upper ? ijk[d] - wall : wall - ijk[d];
+        if (depth <= 0) continue;
+        auto mirror = ijk;
+        mirror[d] = upper ? wall - depth : wall + depth;
+        const std::size_t m = grid.node(mirror);
+        if (!mass.empty()) mass[m] += mass[n];
+        for (int e = 0; e < D; ++e) {
+          const bool reflect = e == d || w.kind == Wall::Kind::fixed;
+          vec[D * m + std::size_t(e)] += reflect ? -vec[D * n + std::size_t(e)] : vec[D * n + std::size_t(e)];
+        }
+      }
+    }
+  }
+}
+
+template <int D>
+bool image_node(const Walls<D>& walls, const Grid<D>& grid, std::size_t node) {
+  const auto ijk = grid.logical(node);
+  for (int face = 0; face < 2 * D; ++face) {
+    const Wall::Kind k = walls[std::size_t(face)].kind;
+    if (k != Wall::Kind::slip && k != Wall::Kind::fixed) continue;
+    const int d = face / 2;
+    if (face % 2 == 1 ? ijk[d] > grid.cells()[d] : ijk[d] < 0) return true;
+  }
+  return false;
+}
+
+template bool image_node<2>(const Walls<2>&, const Grid<2>&, std::size_t);
+template bool image_node<3>(const Walls<3>&, const Grid<3>&, std::size_t);
+template void fold_ghosts<2>(const Walls<2>&, const Grid<2>&, std::span<double>, std::span<double>);
+template void fold_ghosts<3>(const Walls<3>&, const Grid<3>&, std::span<double>, std::span<double>);
 template void apply_walls<2>(const Walls<2>&, const Grid<2>&, std::span<double>);
 template void apply_walls<3>(const Walls<3>&, const Grid<3>&, std::span<double>);
 

@@ -30,4 +30,20 @@ const char* face_name(int face);                // "x_min", "x_max", ...
 template <int D>
 void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v);
 
+// Method of images for slip and fixed walls: the ghost nodes' velocities are tied to
+// their mirrors (v_ghost = R v_mirror, R the reflection apply_walls uses), so what the
+// points send to a ghost belongs to the mirror's equation: adds the ghosts' `mass` (may
+// be empty) and R times their vector field `vec` (momentum or force, D per node) to the
+// mirror nodes, one direction at a time (edge/corner ghosts compose). The ghosts keep
+// their values (they stay active and get their velocity from apply_walls). Power stays
+// work-conjugate: sum_I v_I . f_I over the tied nodes equals the sum over all nodes.
+// Friction walls are contacts (no fixed tie): nothing is folded there.
+template <int D>
+void fold_ghosts(const Walls<D>& walls, const Grid<D>& grid, std::span<double> mass, std::span<double> vec);
+
+// True for a ghost node behind a slip or fixed wall: it holds the image of material that
+// fold_ghosts already added to its mirror (outputs leave its mass out of sums).
+template <int D>
+bool image_node(const Walls<D>& walls, const Grid<D>& grid, std::size_t node);
+
 }  // namespace talus::mpm

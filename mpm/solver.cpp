@@ -129,6 +129,10 @@ void Solver<D>::particles_to_grid(bool with_forces) {
     auto block = grid_.transfer_block();
     hooks.sum_grid(with_forces ? block : block.first((1 + D) * grid_.num_nodes()));
   }
+  if (settings_.fold_ghosts) {
+    fold_ghosts<D>(walls_, grid_, mass, mom);
+    if (with_forces) fold_ghosts<D>(walls_, grid_, {}, force);
+  }
   grid_.rebuild_active();
   auto vel = grid_.velocity();
   for (std::uint32_t n : grid_.active())
@@ -160,6 +164,7 @@ void Solver<D>::compute_grid_forces() {
     }
   }
   if (hooks.sum_grid) hooks.sum_grid(force);
+  if (settings_.fold_ghosts) fold_ghosts<D>(walls_, grid_, {}, force);
 }
 
 template <int D>
@@ -225,6 +230,7 @@ void Solver<D>::remap_momentum() {
     }
   }
   if (hooks.sum_grid) hooks.sum_grid(mom);
+  if (settings_.fold_ghosts) fold_ghosts<D>(walls_, grid_, {}, mom);
   auto vn = grid_.velocity_new();
   for (std::uint32_t n : grid_.active())
     for (int d = 0; d < D; ++d) vn[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];

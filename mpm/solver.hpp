@@ -32,6 +32,7 @@ struct SolverSettings {
   double flip = 0.99;          // FLIP fraction of the velocity update (1 = FLIP, 0 = PIC)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
   double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
+  bool fold_ghosts = true;     // slip/fixed walls by the method of images (boundary.hpp fold_ghosts)
   // Read by the run loop, not by step():
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mpm/boundary.hpp"
+#include "mpm/solver.hpp"
 
 using namespace talus::mpm;
 
@@ -146,4 +147,52 @@ TEST(Walls, FrictionBaseStopsASlidingBlockAtCoulombDistance) {
       EXPECT_NEAR(b.centre(), stopped_at, 1e-3) << scheme << " flip " << flip;
     }
   }
+}
+
+// ---- Method of images at slip/fixed walls ----
+#include "mpm/materials/linear_elastic.hpp"
+
+TEST(Walls, ImagesFoldedIntoMirrorsKeepMassAndTangentialMomentumOnTheDomainNodes) {
+  // Points everywhere up to the faces (B-splines reach the ghosts); slip walls on x,
+  // fixed on y. After P2G the nodes of the closed domain hold the whole mass (ghost
+  // shares folded in) and the momentum a slip wall leaves alone: the y-momentum (x walls
+  // fold it with + sign; y walls are fixed and fold it with - sign, so only points clear
+  // of the y walls' ghosts are given y-momentum here).
+  Grid<2> grid(Eigen::Vector2d::Zero(), Eigen::Vector2d::Constant(0.25), {8, 8});
+  MaterialTable mats;
+  mats.push_back(std::make_unique<LinearElastic>(1e6, 0.3));
+  MaterialPoints<2> pts;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> ux(0.0, 2.0), uy(0.4, 1.6), m(0.5, 2.0), vel(-1, 1);
+  double mass = 0, py = 0;
+  for (int p = 0; p < 300; ++p) {
+    MaterialPoints<2>::Init in;
+    in.id = std::uint64_t(p);
+    in.position << ux(rng), uy(rng);
+    in.velocity << vel(rng), vel(rng);
+    in.mass = m(rng);
+    in.volume = 0.01;
+    mass += in.mass;
+    py += in.mass * in.velocity[1];
+    pts.append(in, mats);
+  }
+  Walls<2> walls;
+  walls[0].kind = walls[1].kind = Wall::Kind::slip;
+  walls[2].kind = walls[3].kind = Wall::Kind::fixed;
+  Solver<2> s(std::move(grid), std::move(pts), std::move(mats), make_shape_function("bspline2"), make_scheme<2>("usl"),
+              walls, SolverSettings{});
+  s.particles_to_grid(false);
+  double mg = 0, pg = 0;
+  int images = 0;
+  for (std::size_t n = 0; n < s.grid().num_nodes(); ++n) {
+    if (image_node<2>(walls, s.grid(), n)) {
+      images += s.grid().mass()[n] > 0;
+      continue;
+    }
+    mg += s.grid().mass()[n];
+    pg += s.grid().momentum()[2 * n + 1];
+  }
+  EXPECT_GT(images, 0);                    // points did reach the ghosts
+  EXPECT_NEAR(mg, mass, 1e-13 * mass);     // partition of unity with the images: round-off
+  EXPECT_NEAR(pg, py, 1e-13 * mass);       // tangential momentum at slip walls: round-off
 }

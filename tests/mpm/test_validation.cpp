@@ -83,8 +83,10 @@ TEST(Validation, ElasticColumnSelfWeight3D) {
               100 * worst);
 }
 
-TEST(Validation, ElasticBarPeriodAndEnergy) {
-  const scene::Scene sc = load("cases/validation/elastic_bar_1d.toml");
+namespace {
+// Period (from the zero crossings of the momentum) and worst energy error of the bar scene.
+void check_bar(const std::vector<std::string>& sets) {
+  const scene::Scene sc = load("cases/validation/elastic_bar_1d.toml", sets);
   auto solver = build_solver_of<2>(sc);
   solver->hooks.log = [](const std::string&) {};
   const double E = 1e7, rho = 1000, L = 1.0, v0 = 0.01;
@@ -104,10 +106,24 @@ TEST(Validation, ElasticBarPeriodAndEnergy) {
     const double e = solver->kinetic_energy() + strain_energy(*solver, E, 0.0);
     worst = std::max(worst, std::abs(e - e0) / e0);
   }
-  ASSERT_GE(crossings.size(), 19u);
+  std::string what;
+  for (const auto& s : sets) what += s + " ";
+  ASSERT_GE(crossings.size(), 19u) << what;
   // Momentum crosses zero twice per period.
   const double period = 2 * (crossings.back() - crossings.front()) / double(crossings.size() - 1);
-  EXPECT_NEAR(period, T, 0.01 * T);  // the 1 %
-  EXPECT_LT(worst, 0.01);            // the 1 % over ten periods
-  std::printf("bar: period %.6f s (analytic %.6f), worst energy error %.4f %%\n", period, T, 100 * worst);
+  EXPECT_NEAR(period, T, 0.01 * T) << what;  // the 1 %
+  EXPECT_LT(worst, 0.01) << what;            // the 1 % over ten periods
+  std::printf("bar %s: period %.6f s (analytic %.6f, %+.3f %%), worst energy error %.4f %%\n", what.c_str(), period, T,
+              100 * (period - T) / T, 100 * worst);
+}
+}  // namespace
+
+TEST(Validation, ElasticBarPeriodAndEnergy) { check_bar({}); }
+
+TEST(Validation, ElasticBarTwoPointsPerCellNextToTheFixedWall) {
+  // With 2 points per cell the points next to the fixed end reach the ghost layer; the
+  // walls' method of images (fold_ghosts) keeps the 1 % there, for USL and MUSL.
+  // (Before it: period 0.42 % long, energy error 1.06 %.)
+  for (const char* scheme : {"mpm.scheme=\"musl\"", "mpm.scheme=\"usl\""})
+    check_bar({"bodies.0.points_per_cell=2", scheme});
 }
