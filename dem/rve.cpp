@@ -272,6 +272,14 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   Mat3 contact_sum = Mat3::Zero(), reynolds_sum = Mat3::Zero();
   double ke = 0.0;
   if (!built_) rebuild();
+  if (steps_ == 0) {
+    // The first half kick needs the forces of the starting configuration (a
+    // packing may start in contact); without them Verlet drops to first order.
+    // dt = 0: springs act but are not incremented, so this is idempotent.
+    Mat3 W, lf;
+    frame_rates(grad_v, Q_, U_, W);
+    forces(0.0, lf);
+  }
 
   for (int step = 0; step < n_steps; ++step) {
     // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
