@@ -4,6 +4,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
@@ -25,6 +28,34 @@ double front(const Solver<2>& s) {
   double x = 0;
   for (std::size_t p = 0; p < s.points().size(); ++p) x = std::max(x, s.points().x(p)[0]);
   return x;
+}
+
+// Golden summaries (style.md): a few rounded physical scalars of a regression scene,
+// one per line as `name value abs_tol rel_tol  # comment`, kept in tests/mpm/golden/.
+// A value passes when |measured - golden| <= max(abs_tol, rel_tol |golden|). The
+// measured values are printed in the same format so that a deliberate change of the
+// physics can be reviewed and written back.
+void compare_golden(const std::string& file, const std::map<std::string, double>& measured) {
+  const std::string path = std::string(TALUS_SOURCE_DIR) + "/tests/mpm/golden/" + file;
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << "cannot read " << path;
+  std::printf("measured for %s:\n", file.c_str());
+  for (const auto& [k, v] : measured) std::printf("  %s %.4g\n", k.c_str(), v);
+  std::string line;
+  std::size_t seen = 0;
+  while (std::getline(in, line)) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream row(line);
+    std::string name;
+    double value = 0, abs_tol = 0, rel_tol = 0;
+    if (!(row >> name)) continue;
+    ASSERT_TRUE(row >> value >> abs_tol >> rel_tol) << path << ": bad line '" << line << "'";
+    const auto it = measured.find(name);
+    ASSERT_NE(it, measured.end()) << path << " names '" << name << "', which the test does not measure";
+    ++seen;
+    EXPECT_NEAR(it->second, value, std::max(abs_tol, rel_tol * std::abs(value))) << file << ": " << name;
+  }
+  EXPECT_EQ(seen, measured.size()) << path << " misses some of the measured scalars";
 }
 }  // namespace
 
@@ -49,6 +80,10 @@ TEST(SceneBuild, CollapseColumnCoarse) {
   EXPECT_GT(runout, 1.5);
   EXPECT_LT(runout, 3.0);
   EXPECT_LT(top, 0.8 * 0.4);  // the column has slumped
+  compare_golden("column_dp_2d_coarse.txt", {{"runout_m", front(*s)},
+                                             {"final_height_m", top},
+                                             {"kinetic_energy_J_per_m", s->kinetic_energy()},
+                                             {"mass_kg_per_m", total_mass(*s)}});
 }
 
 TEST(SceneBuild, SlopeFailsCoarse) {
@@ -63,6 +98,23 @@ TEST(SceneBuild, SlopeFailsCoarse) {
   std::printf("slope: largest displacement %.3f m after %.2f s\n", worst, s->time());
   // An elastic slope would settle by ~ rho g H^2 / E ~ 4 mm; failure moves the crest by decimetres.
   EXPECT_GT(worst, 0.1);
+  // Then on to the scene's 1.5 s, by which the slide has stopped (kinetic energy < 1 % of
+  // its ~160 J/m peak), for the golden summary: crest height (highest point), toe (furthest
+  // point above the foundation, y > 0.5 m + half a cell), largest displacement.
+  run_serial(*s, 1.5);
+  worst = 0;
+  for (std::size_t k = 0; k < x0.size(); ++k) worst = std::max(worst, std::abs(s->points().position[k] - x0[k]));
+  double crest = 0, toe = 0;
+  for (std::size_t p = 0; p < s->points().size(); ++p) {
+    const auto x = s->points().x(p);
+    crest = std::max(crest, x[1]);
+    if (x[1] > 0.5 + 0.025) toe = std::max(toe, x[0]);
+  }
+  compare_golden("slope_dp_2d_coarse.txt", {{"largest_displacement_m", worst},
+                                            {"crest_height_m", crest},
+                                            {"toe_m", toe},
+                                            {"kinetic_energy_J_per_m", s->kinetic_energy()},
+                                            {"mass_kg_per_m", total_mass(*s)}});
 }
 
 TEST(SceneBuild, BadInputNamesTheKey) {
