@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
@@ -102,6 +103,50 @@ TEST(LatticeMotion, SlidingImagesAreFoundWhileEveryParticleRests) {
   }
   EXPECT_TRUE(touched);
   EXPECT_GT(rve.neighbour_builds(), 1u);
+}
+
+// ∂v_z/∂x is the mirror image (x ↔ z) of ∂v_x/∂z, and the FCC packing is
+// mirror symmetric: the lab-frame stress of the lower shear must be P σ P of
+// the upper one (same sign of σ_xz, σ_xx and σ_zz swapped). The RVE runs it in
+// a rotating frame: L stays the R and Q the rotation of the QR split of F L0.
+TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
+  const int cells = 3;
+  const double spacing = 1.0 / cells / std::sqrt(2.0);  // FCC nearest-neighbour distance in a 1 m box
+  Packing pk = fcc_packing(cells, 1.0, 0.99 * spacing, 2650.0);
+  for (auto& r : pk.particles.radius) r = 0.505 * spacing;  // δ = 1 % of d: 12 contacts per sphere
+  const RveParams prm;  // Hertz + history + friction, mean-flow damping
+  Rve upper(prm, pk.particles, pk.lattice), lower(prm, pk.particles, pk.lattice);
+  const double rate = 0.5, dt = 2e-5;
+  Mat3 Gu = Mat3::Zero(), Gl = Mat3::Zero();
+  Gu(0, 2) = rate;  // ∂v_x/∂z
+  Gl(2, 0) = rate;  // ∂v_z/∂x
+  Mat3 P = Mat3::Zero();
+  P(0, 2) = P(1, 1) = P(2, 0) = 1.0;  // x ↔ z
+  for (int k = 1; k <= 3; ++k) {  // γ = 0.05, 0.10, 0.15 (the perfect crystal buckles near γ = 0.2)
+    const StressAverage su = upper.advance(Gu, dt, 5000), sl = lower.advance(Gl, dt, 5000);
+    const Mat3 mirrored = P * (su.contact + su.reynolds) * P, s_lower = sl.contact + sl.reynolds;
+    ASSERT_EQ(su.contacts, sl.contacts);
+    // Both runs see the same stretching; they differ by the first-order lattice
+    // update in the turning frame and round-off through the contacts: measured 5e-4.
+    EXPECT_LT((s_lower - mirrored).norm(), 2e-3 * mirrored.norm()) << "at γ = " << rate * lower.time();
+    EXPECT_GT(sl.contact(0, 2), 0.0);  // shear stress has the sign of the shear rate, as for ∂v_x/∂z
+    EXPECT_GT(su.contact(0, 2), 0.0);
+    // The check has power: dropping the spin (Q = I) hands back σ of the upper
+    // shear unmirrored, by γ = 0.15 (σ_zz − σ_xx ≈ 0.1 MPa) 20 tolerances off.
+    if (k == 3) {
+      EXPECT_GT((su.contact + su.reynolds - mirrored).norm(), 20 * 2e-3 * mirrored.norm());
+    }
+
+    Mat3 F = Mat3::Identity();
+    F(2, 0) = rate * lower.time();
+    const Eigen::HouseholderQR<Mat3> qr(F * pk.lattice);
+    Mat3 R = qr.matrixQR().triangularView<Eigen::Upper>(), Q = qr.householderQ();
+    for (int i = 0; i < 3; ++i)
+      if (R(i, i) < 0) R.row(i) *= -1.0, Q.col(i) *= -1.0;
+    // L ← (I + U'dt) L with U' turning along: first order, |ΔL| ≲ t dt γ̇² L = 2e-6 m.
+    EXPECT_LT((lower.lattice() - R).cwiseAbs().maxCoeff(), 5e-6);
+    EXPECT_LT((lower.rotation() - Q).cwiseAbs().maxCoeff(), 5e-6);
+  }
 }
 
 }  // namespace
