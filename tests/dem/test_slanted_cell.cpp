@@ -86,6 +86,8 @@ TEST(SlantedCell, EpbForcesEqualBruteForceImages) {
   compare(L, G, 3);
   L(0, 2) = 10.0 * L(0, 0) + 0.77;  // strongly sheared: the reduced images are used
   compare(L, G, 4);
+  L(0, 2) = 100.0 * L(0, 0) + 0.77;  // γ = 100: the flip keeps the images precise
+  compare(L, G, 5);
 }
 
 }  // namespace
