@@ -100,12 +100,9 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
   // Critical step (see the header): two lightest spheres, stiffest contact.
   double m_min = std::numeric_limits<double>::infinity();
   for (double m : p.mass) m_min = std::min(m_min, m);
-  const double m_star = 0.5 * m_min;
-  const double delta_ref = 0.05 * 2.0 * r_min;
-  const double k = normal_ == contact::NormalLaw::hertz ? contact::hertz_stiffness(c.kn, delta_ref) : c.kn;
-  const double omega_n = std::sqrt(k / m_star);
-  const double zeta = c.normal_damping / (2.0 * std::sqrt(k * m_star));
-  dt_critical_ = 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  m_star_min_ = 0.5 * m_min;
+  delta_ref_ = 0.05 * 2.0 * r_min;
+  dt_critical_ = normal_critical_step(delta_ref_);
   if (tangential_ == contact::TangentialLaw::history && c.kt > 0)
     dt_critical_ = std::min(dt_critical_, 2.0 / std::sqrt(7.0 * c.kt / m_min));
 }
@@ -119,6 +116,14 @@ void Rve::check_box(const Mat3& L) const {
 }
 
 double Rve::critical_time_step() const { return dt_critical_; }
+
+double Rve::normal_critical_step(double delta) const {
+  const ContactParams& c = params_.contact;
+  const double k = normal_ == contact::NormalLaw::hertz ? contact::hertz_stiffness(c.kn, delta) : c.kn;
+  const double omega_n = std::sqrt(k / m_star_min_);
+  const double zeta = c.normal_damping / (2.0 * std::sqrt(k * m_star_min_));
+  return 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
+}
 
 void Rve::rebuild() {
   reduction_ = reduction_of(L_);
@@ -179,6 +184,7 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
   const double gamma_n = params_.contact.normal_damping;
   lf.setZero();
   std::size_t contacts = 0;
+  double deepest = 0.0;
   const std::size_t np = pairs_.size();
   for (std::size_t q = 0; q < np; ++q) {
     const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
@@ -194,6 +200,7 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     const double dist = std::sqrt(d2);
     const Vec3 nrm = l / dist;  // from i to j
     const double delta = reach - dist;
+    deepest = std::max(deepest, delta);
     // Velocity of j's contact point relative to i's; the image moves at v_j + U s.
     const Vec3 vrel = p.v[j] + U_ * s - p.v[i] - (ri * p.omega[i] + rj * p.omega[j]).cross(nrm);
     const double vn = vrel.dot(nrm);
@@ -210,6 +217,7 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     ++contacts;
   }
   contacts_ = contacts;
+  deepest_ = deepest;
 }
 
 std::size_t Rve::count_contacts() const {
@@ -331,6 +339,17 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       throw RveError("RVE state turned non-finite or a particle escaped the box at step " +
                      std::to_string(failed_at) + " (time step too large?); RVE reset to step " +
                      std::to_string(steps_));
+    }
+    // A Hertz contact stiffens with overlap: past the δ of the start-up check
+    // the step may no longer be stable for it (a hard collision would gain energy).
+    if (deepest_ > delta_ref_ && dt > normal_critical_step(deepest_)) {
+      const auto failed_at = steps_;
+      const double deepest = deepest_, limit = normal_critical_step(deepest_);
+      *this = restore(params_, rollback_);
+      throw RveError("DEM time step " + std::to_string(dt) + " s became unstable at step " +
+                     std::to_string(failed_at) + ": an overlap of " + std::to_string(deepest) +
+                     " m stiffens the Hertz contact to a critical step of " + std::to_string(limit) +
+                     " s (reduce the time step or the loading rate); RVE reset to step " + std::to_string(steps_));
     }
 
     // Second half kick; the fluctuation momentum is removed now and then.

@@ -63,8 +63,9 @@ class Rve {
 
   // Advances `n_steps` DEM steps of `dt` (s) under the lab-frame velocity
   // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). Throws RveError when the box
-  // becomes thinner than 2 r_c along an axis (naming it) or the state turns NaN;
-  // the RVE is then left at its last good step.
+  // becomes thinner than 2 r_c along an axis (naming it), the state turns NaN,
+  // or a Hertz overlap grows so deep that dt exceeds the critical step at that
+  // overlap (unstable); the RVE is then left at its last good step.
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
 
   // Contact forces and stress of the current configuration without advancing
@@ -77,7 +78,8 @@ class Rve {
   // 2/ω (√(1+ζ²) − ζ) of two lightest spheres, normal ω² = k/m* (m* = m/2, Hertz
   // k = 1.5 k_n √δ_ref at δ_ref = 5 % of the smallest diameter; ζ the normal
   // dashpot ratio) and tangential ω² = 7 k_t / m (sliding + rolling). advance()
-  // refuses a larger dt.
+  // refuses a larger dt, and stops once an overlap deeper than δ_ref makes dt
+  // exceed the critical step at that overlap.
   double critical_time_step() const;
 
   const RveParams& params() const { return params_; }
@@ -120,6 +122,8 @@ class Rve {
   contact::NormalLaw normal_ = contact::NormalLaw::hertz;
   contact::TangentialLaw tangential_ = contact::TangentialLaw::history;
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0;
+  double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
+  double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
   Mat3 U_ = Mat3::Zero();            // RVE-frame rate of the current step, 1/s
   LatticeReduction reduction_;       // imaging basis chosen at the last build
   Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
@@ -134,6 +138,7 @@ class Rve {
   State rollback_;                   // state at the start of advance(), for a NaN stop
 
   void check_box(const Mat3& L) const;
+  double normal_critical_step(double delta) const;  // of the lightest pair at overlap delta, s
   void rebuild();
   bool wants_rebuild(double largest_displacement) const;
   void compute_wraps();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "dem/rve.hpp"
 
@@ -96,6 +97,43 @@ TEST(TwoSpheres, TangentialHistorySurvivesAWrap) {
   for (int k = 0; k < 2; ++k) {
     EXPECT_LT((mid.particles().v[k] - face.particles().v[k]).norm(), 1e-9);
     EXPECT_LT((mid.particles().omega[k] - face.particles().omega[k]).norm(), 1e-7);
+  }
+}
+
+// The start-up check takes the Hertz stiffness at δ = 5 % of d. A 10 m/s
+// head-on collision overlaps 8 % (δ_max = (5 m* v²/4 k_n)^{2/5} = 16 mm), where
+// 0.9 of that step is unstable: unchecked, the spheres rebounded with 3000
+// times their kinetic energy. advance() must stop instead, and must not at a
+// step that resolves the collision.
+TEST(TwoSpheres, HardCollisionPastTheStartUpOverlapStopsInsteadOfGainingEnergy) {
+  const double v0 = 10.0;
+  Particles p;
+  p.add(Vec3(-0.15, 0, 0), 0.1, 2650.0);
+  p.add(Vec3(0.15, 0, 0), 0.1, 2650.0);
+  p.v[0] = Vec3(0.5 * v0, 0, 0);
+  p.v[1] = Vec3(-0.5 * v0, 0, 0);
+  const double ke0 = 0.25 * p.mass[0] * v0 * v0;
+  {
+    Rve rve(elastic_hertz(), p, Mat3::Identity() * 2.0);
+    const double dt = 0.9 * rve.critical_time_step();  // accepted at start
+    try {
+      rve.advance(Mat3::Zero(), dt, 200);
+      const auto& q = rve.particles();
+      const double ke = 0.5 * q.mass[0] * (q.v[0].squaredNorm() + q.v[1].squaredNorm());
+      ADD_FAILURE() << "no stop; kinetic energy after the collision / before = " << ke / ke0;
+    } catch (const RveError& e) {
+      EXPECT_NE(std::string(e.what()).find("unstable"), std::string::npos) << e.what();
+      EXPECT_EQ(rve.steps(), 0u);  // reset to the start of the advance
+    }
+  }
+  {
+    Rve rve(elastic_hertz(), p, Mat3::Identity() * 2.0);
+    const double dt = 0.05 * rve.critical_time_step();  // ~40 steps per contact
+    EXPECT_NO_THROW(rve.advance(Mat3::Zero(), dt, 600));  // 0.08 s: one collision, not the next through the images
+    const auto& q = rve.particles();
+    const double ke = 0.5 * q.mass[0] * (q.v[0].squaredNorm() + q.v[1].squaredNorm());
+    EXPECT_NEAR(ke / ke0, 1.0, 1e-2);  // elastic rebound, Verlet error O((dt/t_c)²) ~ 1e-3
+    EXPECT_LT(q.v[0].x(), 0.0);        // it did collide and rebound
   }
 }
 
