@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -273,6 +274,10 @@ int rve_command(const CommandArgs& args) {
     return std::min(total_steps, std::max(k, static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * every / dt))));
   };
   const std::uint64_t steps_per_output = output_step(1);
+  // Each output interval is one advance() call of int steps.
+  if (steps_per_output + 1 > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+    scene.fail("output.every", "spans " + std::to_string(steps_per_output) + " DEM steps of loading.dt, more than " +
+                                   std::to_string(std::numeric_limits<int>::max() - 1) + " per output; use a shorter interval");
 
   const fs::path dir = !args.out.empty()      ? fs::path(args.out)
                        : args.scene.empty()  ? fs::path("out/default")

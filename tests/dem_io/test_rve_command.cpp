@@ -257,6 +257,15 @@ TEST(RveCommand, TimeStepAboveCriticalIsNamed) {
                   out, {"loading.dt", "critical"});
 }
 
+// One output interval is one advance() of int steps: 1e5 s at the seed dt is
+// 2.7e9 steps. It must be refused up front, not overflow after writing files.
+TEST(RveCommand, OutputIntervalOfMoreStepsThanAnIntIsNamed) {
+  const fs::path out = fresh_dir("bad_every");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                        "' --set loading.duration=1e5 --set output.every=1e5"),
+                  out, {"output.every"});
+}
+
 TEST(RveCommand, OverlappingPackingIsNamed) {
   const fs::path out = fresh_dir("bad_packing");
   expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
