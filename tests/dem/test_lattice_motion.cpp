@@ -149,5 +149,33 @@ TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
   }
 }
 
+// The Verlet skin is a cost knob, not physics: with a skin that rebuilds the
+// list nearly every step and one that rebuilds every few hundred, a dense
+// frictional packing under shear + lower shear (turning frame) + compression
+// follows the same trajectory to round-off. A missed contact or a tangential
+// spring lost at a rebuild would show at once (springs ~ μ f_n).
+TEST(LatticeMotion, ResultsDoNotDependOnTheVerletSkin) {
+  Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
+  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 2.0, G(1, 0) = 0.7, G(2, 2) = -0.2;
+  RveParams thin, thick;
+  thin.skin = 0.0005;  // m
+  thick.skin = 0.05;
+  Rve a(thin, pk.particles, pk.lattice), b(thick, pk.particles, pk.lattice);
+  for (int k = 0; k < 5; ++k) {
+    const StressAverage sa = a.advance(G, 2e-5, 1000), sb = b.advance(G, 2e-5, 1000);
+    ASSERT_GT(sa.contacts, 50u);
+    EXPECT_EQ(sa.contacts, sb.contacts);
+    // Pair order differs, so sums round differently; chaos grows that from 1e-16
+    // to ~1e-14 over 0.1 s (measured); 1e-10 leaves room and still catches any slip.
+    EXPECT_LT((sa.contact - sb.contact).norm(), 1e-10 * sa.contact.norm()) << "at t = " << a.time();
+    for (std::size_t i = 0; i < a.particles().size(); ++i)
+      ASSERT_LT((a.particles().x[i] - b.particles().x[i]).norm(), 1e-10) << "particle " << i;
+    EXPECT_EQ(a.state().history.size(), b.state().history.size());
+  }
+  EXPECT_GT(a.neighbour_builds(), 20 * b.neighbour_builds());  // the two really differ
+}
+
 }  // namespace
 }  // namespace talus::dem
