@@ -207,6 +207,7 @@ TEST(RveCommand, TooThinBoxStopsWithCheckpoint) {
                          "' --set packing.cells=2 --set loading.duration=1.0 --set output.vtk=false"
                          " --set 'loading.velocity_gradient=[[0,0,0],[0,0,0],[0,0,-3.0]]'");
   EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("along z"), std::string::npos) << r.output;  // names the axis
   EXPECT_NE(r.output.find("checkpoint.h5"), std::string::npos) << r.output;
   ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << r.output;
   const auto snap = talus::dem::io::read_rve_file((out / "checkpoint.h5").string());
@@ -215,6 +216,9 @@ TEST(RveCommand, TooThinBoxStopsWithCheckpoint) {
   EXPECT_GT(snap.state.L(2, 2), 0.0);
   EXPECT_LT(snap.state.L(2, 2), 2.0);
   EXPECT_GT(snap.state.time, 0.0);
+  // The last good state: still at least 2 r_c thick, and loadable.
+  const talus::dem::Rve restored = talus::dem::Rve::restore(snap.params, snap.state);
+  EXPECT_GE(snap.state.L(2, 2), 2.0 * restored.cutoff());
 }
 
 TEST(RveCommand, UnknownKeyInFileIsNamedWithLine) {
