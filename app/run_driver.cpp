@@ -331,9 +331,10 @@ int Run<D>::run() {
       migrated_ += distribution_.rebalance(solver_.points(), solver_.materials());
       ++rebalances_;
     }
-    bool failed = false;
+    bool failed = false, stepped = false;
     try {
       solver_.step();
+      stepped = true;
       sync_.check();  // end of step: the collective point that meets a failure after the last hook
     } catch (const mpm::parallel::RemoteTrouble&) {
       failed = true;
@@ -342,7 +343,13 @@ int Run<D>::run() {
       failed = true;
       trouble = e.what();
     }
-    if (failed) break;
+    if (failed) {
+      // A step() that threw has restored its start itself; a rank whose step completed
+      // before it learnt of the failure elsewhere undoes it, so that every rank holds the
+      // state at the start of the failing step (the trouble checkpoint restarts into it).
+      if (stepped) solver_.undo_step();
+      break;
+    }
     if (first_dt_ == 0) first_dt_ = solver_.dt();
     const double t = solver_.time();
     if (settings.output_every > 0 && t >= static_cast<double>(next_output_) * settings.output_every * (1 - 1e-12))
@@ -372,8 +379,9 @@ int Run<D>::run() {
     }
     write_summary("numerical trouble", message);
     if (rank_ == 0)
-      std::cerr << "talus run: stopped at step " << solver_.steps() << ", t = " << solver_.time() << " s: " << message
-                << "\n  state at the failure: " << written
+      std::cerr << "talus run: stopped in step " << solver_.steps() + 1 << " (from t = " << solver_.time()
+                << " s): " << message << "\n  state at the start of that step: " << written
+                << "\n  (continue it with --restart and a smaller time.cfl or time.dt_max via --set)"
                 << (last_checkpoint_.empty() || last_checkpoint_ == written ? ""
                                                                              : "\n  last good checkpoint: ")
                 << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";

@@ -32,6 +32,10 @@ class MaterialState {
  public:
   virtual ~MaterialState() = default;
   virtual std::unique_ptr<MaterialState> clone() const = 0;
+  // Copies `other`'s content into this state without allocating, when both are of the
+  // same type; returns false when not supported (the solver's start-of-step backup then
+  // falls back to clone()).
+  virtual bool copy_from(const MaterialState& /*other*/) { return false; }
   // Appends a self-contained byte image of the state to `out`.
   virtual void pack(std::vector<std::byte>& out) const = 0;
   // Reads the image written by pack() from the front of `in`, advancing `in` past it.

@@ -85,6 +85,7 @@ void Solver<D>::step() {
   dt = std::min(dt, settings_.dt_max);
   if (!std::isfinite(dt) || !(dt > 0))
     throw std::runtime_error("cannot choose a time step (no material points, or a zero wave speed)");
+  save_backup();
   dt_ = dt;
   if (!dt_logged_) {
     std::ostringstream m;
@@ -94,9 +95,69 @@ void Solver<D>::step() {
     else std::cout << m.str() << std::endl;
     dt_logged_ = true;
   }
-  scheme_->advance(*this, dt);
+  try {
+    scheme_->advance(*this, dt);
+  } catch (...) {
+    // The phases update the points one by one: undo the part of the step already done.
+    restore_backup();
+    throw;
+  }
   time_ += dt;
   ++steps_;
+}
+
+template <int D>
+void Solver<D>::undo_step() {
+  if (!backup_.valid) throw std::logic_error("Solver::undo_step: no step to undo");
+  restore_backup();
+}
+
+template <int D>
+void Solver<D>::save_backup() {
+  auto& P = points_;
+  Backup& b = backup_;
+  b.id.assign(P.id.begin(), P.id.end());
+  b.position.assign(P.position.begin(), P.position.end());
+  b.velocity.assign(P.velocity.begin(), P.velocity.end());
+  b.deformation_gradient.assign(P.deformation_gradient.begin(), P.deformation_gradient.end());
+  b.velocity_gradient.assign(P.velocity_gradient.begin(), P.velocity_gradient.end());
+  b.stress.assign(P.stress.begin(), P.stress.end());
+  b.volume.assign(P.volume.begin(), P.volume.end());
+  b.cost.assign(P.cost.begin(), P.cost.end());
+  b.state_values.assign(P.state_values.begin(), P.state_values.end());
+  b.state_object.resize(P.size());
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    const MaterialState* o = P.state_object[p].get();
+    if (!o) b.state_object[p].reset();
+    else if (!b.state_object[p] || !b.state_object[p]->copy_from(*o)) b.state_object[p] = o->clone();
+  }
+  b.time = time_;
+  b.dt = dt_;
+  b.steps = steps_;
+  b.valid = true;
+}
+
+template <int D>
+void Solver<D>::restore_backup() {
+  auto& P = points_;
+  Backup& b = backup_;
+  if (!b.valid || b.id != P.id)
+    throw std::logic_error("Solver: the points changed since the step began; cannot restore its start");
+  std::copy(b.position.begin(), b.position.end(), P.position.begin());
+  std::copy(b.velocity.begin(), b.velocity.end(), P.velocity.begin());
+  std::copy(b.deformation_gradient.begin(), b.deformation_gradient.end(), P.deformation_gradient.begin());
+  std::copy(b.velocity_gradient.begin(), b.velocity_gradient.end(), P.velocity_gradient.begin());
+  std::copy(b.stress.begin(), b.stress.end(), P.stress.begin());
+  std::copy(b.volume.begin(), b.volume.end(), P.volume.begin());
+  std::copy(b.cost.begin(), b.cost.end(), P.cost.begin());
+  std::copy(b.state_values.begin(), b.state_values.end(), P.state_values.begin());
+  // Swap, not copy: the backup's object becomes the point's (the changed one is dropped next save).
+  for (std::size_t p = 0; p < P.size(); ++p)
+    if (P.state_object[p]) std::swap(P.state_object[p], b.state_object[p]);
+  time_ = b.time;
+  dt_ = b.dt;
+  steps_ = b.steps;
+  b.valid = false;  // restored once; a second restore would be a programming error
 }
 
 template <int D>

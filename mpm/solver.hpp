@@ -61,8 +61,15 @@ class Solver {
   // One step of length dt() chosen from the CFL limit (capped by dt_max). Points may
   // be added, removed or reordered between steps (rebalancing): the solver keeps no
   // per-point data of its own across steps. Throws std::runtime_error naming the point
-  // when a point leaves the grid or its stress is not finite.
+  // when a point leaves the grid, det F <= 0 or its stress is not finite. A step that
+  // throws (also from a hook) leaves the points and the clock as they were at its start
+  // (restored from a backup of the fields a step changes), so what is then written is
+  // a consistent state from which the same step fails again.
   void step();
+  // Restores the points and the clock to the start of the last step(), which completed
+  // here while another rank failed in it. Only right after that step (no points added,
+  // removed or reordered since); throws std::logic_error otherwise or when called twice.
+  void undo_step();
   // Local stable step: cfl * min over points of h_min / (c_p + |v_p|), s (infinity with no points).
   double stable_dt() const;
 
@@ -120,6 +127,22 @@ class Solver {
   };
   void stencil(std::size_t p, Stencil& s) const;
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
+
+  // The per-point fields a step changes (all others are fixed per point), copied at the
+  // start of each step: ~30 doubles per point, no allocation once sized. Heavy states
+  // are copied with MaterialState::copy_from (clone() when unsupported).
+  struct Backup {
+    bool valid = false;
+    std::vector<std::uint64_t> id;  // to check that the points are the same ones
+    std::vector<double> position, velocity, deformation_gradient, velocity_gradient, stress, volume, cost,
+        state_values;
+    std::vector<std::unique_ptr<MaterialState>> state_object;
+    double time = 0, dt = 0;
+    std::uint64_t steps = 0;
+  };
+  void save_backup();
+  void restore_backup();
+  Backup backup_;
 
   Grid<D> grid_;
   MaterialPoints<D> points_;

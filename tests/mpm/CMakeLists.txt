@@ -7,6 +7,7 @@ add_executable(test_mpm
   test_scene_build.cpp
   test_validation.cpp
   test_boundary.cpp
+  test_step_failure.cpp
 )
 target_link_libraries(test_mpm PRIVATE talus_mpm GTest::gtest_main)
 target_compile_definitions(test_mpm PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,17 +33,29 @@ set_tests_properties(mpm_run_restart_np2 mpm_run_restart_np3_from_np2 PROPERTIES
 talus_run_test(stopped_np2 2 --set time.duration=0.05)
 talus_run_test(resumed_np2 2 --restart ${runs}/stopped_np2/checkpoint_final.h5)
 set_tests_properties(mpm_run_resumed_np2 PROPERTIES FIXTURES_REQUIRED run_stopped_np2)
-# Numerical trouble: the column is thrown out through a free wall; every rank must stop (exit 3).
-add_test(NAME mpm_run_trouble_np2 COMMAND ${CMAKE_COMMAND}
-  "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\""
-  -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
-set_tests_properties(mpm_run_trouble_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_trouble_np2)
-# Same under USL: there the failure comes after the step's last grid sum, so the healthy rank
-# meets it at the end-of-step agreement instead of inside a hook.
-add_test(NAME mpm_run_trouble_usl_np2 COMMAND ${CMAKE_COMMAND}
-  "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/trouble_usl_np2;--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\";--set;mpm.scheme=\"usl\""
-  -DEXPECT_CODE=3 "-DEXPECT_STDERR=left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
-set_tests_properties(mpm_run_trouble_usl_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2)
+# Numerical trouble: the column, placed near x_max, is thrown out through that free wall at
+# step 31 (just after the re-balance of step 30); every rank must stop (exit 3). Under MUSL the
+# healthy rank meets the failure inside a grid-sum hook of the step, under USL (the failure
+# comes after the step's last grid sum) at the end-of-step agreement, after completing the step.
+# For each: the same run with an interval checkpoint after every step (its last one is the
+# state at the start of the failing step, which the trouble checkpoint must equal), and a
+# restart from the trouble checkpoint (must fail again at the same step with the same message).
+set(throw_out "--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"free\";--set;bodies.0.min=[1.3, 0.0];--set;bodies.0.max=[1.7, 0.8]")
+function(talus_trouble_test name args)
+  add_test(NAME mpm_run_${name} COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/${name};${args}"
+    -DEXPECT_CODE=3 "-DEXPECT_STDERR=stopped in step 31 .*left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+  set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_${name} ${ARGN})
+endfunction()
+talus_trouble_test(trouble_np2 "${throw_out}")
+talus_trouble_test(trouble_usl_np2 "${throw_out};--set;mpm.scheme=\"usl\"")
+talus_trouble_test(trouble_every_step_np2 "${throw_out};--set;output.checkpoint_every=1e-9")
+talus_trouble_test(trouble_usl_every_step_np2 "${throw_out};--set;mpm.scheme=\"usl\";--set;output.checkpoint_every=1e-9")
+talus_trouble_test(trouble_restart_np2 "${throw_out};--restart;${runs}/trouble_np2/checkpoint_trouble.h5"
+  FIXTURES_REQUIRED run_trouble_np2)
+talus_trouble_test(trouble_usl_restart_np2
+  "${throw_out};--set;mpm.scheme=\"usl\";--restart;${runs}/trouble_usl_np2/checkpoint_trouble.h5"
+  FIXTURES_REQUIRED run_trouble_usl_np2)
 
 # A 3D scene through `talus run` on 2 ranks (the elastic column, a few hundred steps):
 # its .pvtu must list both pieces and read back whole (RunCompare.ThreeDimensionalRun).
@@ -59,7 +71,7 @@ target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}"
 talus_warnings(test_mpm_run_compare)
 add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
 set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
-  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_trouble_np2;run_column3d_np2")
+  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_column3d_np2;run_trouble_np2;run_trouble_usl_np2;run_trouble_every_step_np2;run_trouble_usl_every_step_np2;run_trouble_restart_np2;run_trouble_usl_restart_np2")
 
 # ---- bad input: non-zero exit, the key or file named, no output directory ----
 function(talus_bad_input_test name code regex)

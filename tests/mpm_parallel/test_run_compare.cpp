@@ -250,4 +250,63 @@ TEST(RunCompare, NumericalTroubleStopsEveryRankWithACheckpoint) {
   EXPECT_NE(read_text(dir / "summary.json").find("numerical trouble"), std::string::npos);
 }
 
+namespace {
+// Bitwise equality of two checkpoints' clock and points (same rank count and scene).
+void expect_identical(const CheckpointPoints& a, const CheckpointPoints& b, const std::string& what) {
+  EXPECT_EQ(a.header.steps, b.header.steps) << what;
+  EXPECT_EQ(a.header.time, b.header.time) << what;
+  ASSERT_EQ(a.id, b.id) << what;
+  EXPECT_EQ(a.position, b.position) << what;
+  EXPECT_EQ(a.velocity, b.velocity) << what;
+  EXPECT_EQ(a.stress, b.stress) << what;
+  EXPECT_EQ(a.volume, b.volume) << what;
+}
+
+// The "message" of a summary.json.
+std::string summary_message(const fs::path& dir) {
+  const std::string s = read_text(dir / "summary.json");
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(s, m, std::regex(R"re("message": "([^"]*)")re"))) << s;
+  return m.size() > 1 ? m[1].str() : "";
+}
+}  // namespace
+
+TEST(RunCompare, TroubleCheckpointIsTheStartOfTheFailingStep) {
+  // The failing run, the same run writing an interval checkpoint after every step, and a
+  // restart from the failing run's trouble checkpoint; MUSL and USL (see CMakeLists.txt).
+  for (const std::string scheme : {"", "usl_"}) {
+    const fs::path failed = kRuns / ("trouble_" + scheme + "np2");
+    const fs::path every_step = kRuns / ("trouble_" + scheme + "every_step_np2");
+    const fs::path restarted = kRuns / ("trouble_" + scheme + "restart_np2");
+    const auto trouble = read_checkpoint_points(failed / "checkpoint_trouble.h5");
+    // The last interval checkpoint of the every-step run: the end of the last good step.
+    CheckpointPoints last_good;
+    int interval = 0;
+    for (const auto& e : fs::directory_iterator(every_step)) {
+      const std::string name = e.path().filename().string();
+      if (!std::regex_match(name, std::regex(R"(checkpoint_[0-9]+\.h5)"))) continue;
+      ++interval;
+      auto c = read_checkpoint_points(e.path());
+      if (interval == 1 || c.header.steps > last_good.header.steps) last_good = std::move(c);
+    }
+    ASSERT_GT(interval, 20) << every_step;  // one per good step (30 of them)
+    EXPECT_EQ(last_good.header.reason, "interval");
+    EXPECT_EQ(trouble.header.steps, 30u) << scheme;  // step 31 failed: the state after step 30
+    // Same clock and every point's state bit for bit: nothing of the failing step is in it
+    // (before the fix, the points processed before the failing one had moved).
+    expect_identical(trouble, last_good, scheme + "trouble checkpoint vs the interval checkpoint of the step before");
+    // Writing checkpoints does not change the run: the every-step run failed identically.
+    expect_identical(read_checkpoint_points(every_step / "checkpoint_trouble.h5"), trouble, scheme + "every-step run");
+    EXPECT_EQ(summary_message(every_step), summary_message(failed));
+    // Restarted from the trouble checkpoint, the run fails again in the same step with the same
+    // message, and leaves the same trouble checkpoint.
+    const std::string message = summary_message(failed);
+    EXPECT_NE(message.find("left the grid"), std::string::npos) << message;
+    EXPECT_EQ(summary_message(restarted), message) << scheme;
+    const auto again = read_checkpoint_points(restarted / "checkpoint_trouble.h5");
+    EXPECT_EQ(again.header.reason, trouble.header.reason);
+    expect_identical(again, trouble, scheme + "restart from the trouble checkpoint");
+  }
+}
+
 }  // namespace
