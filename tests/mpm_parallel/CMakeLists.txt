@@ -44,7 +44,8 @@ set(throw_out "--set;bodies.0.velocity=[40.0, 0.0];--set;boundary.x_max.type=\"f
 function(talus_trouble_test name args)
   add_test(NAME mpm_run_${name} COMMAND ${CMAKE_COMMAND}
     "-DCOMMAND=${TALUS_MPIEXEC};-n;2;$<TARGET_FILE:talus>;run;${scene};--out;${runs}/${name};${args}"
-    -DEXPECT_CODE=3 "-DEXPECT_STDERR=stopped in step 31 .*left the grid" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+    -DEXPECT_CODE=3 "-DEXPECT_STDERR=stopped in step 31 .*left the grid" -DOUT_DIR=${runs}/${name}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)  # OUT_DIR: removed first (no stale checkpoints)
   set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_${name} ${ARGN})
 endfunction()
 talus_trouble_test(trouble_np2 "${throw_out}")
