@@ -24,9 +24,17 @@ Wall::Kind wall_kind(const std::string& name);  // "free" | "fixed" | "slip" | "
 const char* face_name(int face);                // "x_min", "x_max", ...
 
 // Applies the walls to the node velocities `v` (D per node, m/s) of `grid`'s active
-// nodes. Friction walls (Bardenhagen et al. 2001 contact): a node moving into the wall
-// loses its normal velocity component v_n and its tangential speed drops by mu |v_n|
-// (not below zero); a node moving away is left free. Slip walls zero v_n both ways.
+// nodes (grid.mass() must hold the masses the velocities were computed with).
+// Slip walls zero the normal component v_n on the wall nodes, fixed walls all of v; the
+// ghosts behind them mirror the nodes in front (see fold_ghosts).
+// Friction walls are unilateral Coulomb contacts, decided per wall column (the wall node,
+// the ghosts behind it and their mirrors): the normal impulse N the wall would give the
+// column's material is the wall node's m v_n plus what tying each ghost to its mirror as
+// at a slip wall takes (the method of images, the same as fold_ghosts, here on velocities
+// with raw masses: the ghosts' share of the normal support counts). N > 0 (contact): the
+// ties and v_n = 0 are applied and the wall node's tangential momentum drops by at most
+// mu N (Bardenhagen et al. 2001 with the whole normal impulse). N <= 0 (the column is
+// separating): no normal constraint and no friction, the nodes move freely.
 template <int D>
 void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v);
 
@@ -37,7 +45,8 @@ void apply_walls(const Walls<D>& walls, const Grid<D>& grid, std::span<double> v
 // mirror nodes, one direction at a time (edge/corner ghosts compose). The ghosts keep
 // their values (they stay active and get their velocity from apply_walls). Power stays
 // work-conjugate: sum_I v_I . f_I over the tied nodes equals the sum over all nodes.
-// Friction walls are contacts (no fixed tie): nothing is folded there.
+// Friction walls are unilateral contacts (tied only while pressed, decided after the
+// update): nothing is folded there; apply_walls ties their ghosts' velocities instead.
 template <int D>
 void fold_ghosts(const Walls<D>& walls, const Grid<D>& grid, std::span<double> mass, std::span<double> vec);
 

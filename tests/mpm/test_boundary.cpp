@@ -2,6 +2,7 @@
 // edges and corners where two or three walls meet).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "mpm/boundary.hpp"
@@ -132,20 +133,155 @@ TEST(Walls, FrictionBaseStopsASlidingBlockAtCoulombDistance) {
     for (const char* flip : {"0.99", "0.0"}) {
       Slide b({std::string("mpm.scheme=\"") + scheme + "\"", std::string("mpm.flip=") + flip});
       while (b.s->time() < 0.5 * stop_time) b.s->step();
-      // Mid-slide: speed v0 - mu g t. 3 %: measured 0.2-1.8 % (the elastic block rocks on
-      // the base, and the B-spline spreads the base traction over the first cells).
-      EXPECT_NEAR(b.speed(), v0 - mu * g * b.s->time(), 0.03 * v0) << scheme << " flip " << flip;
+      // Mid-slide: speed v0 - mu g t. 0.5 % of v0: measured 0.00-0.22 % (FLIP: the elastic
+      // block rocks on the base). Before the Coulomb limit counted the normal support that
+      // comes through the ghosts, 0.35-0.6 %; with ghosts tied only in contact and not
+      // counted, 2-6 %.
+      EXPECT_NEAR(b.speed(), v0 - mu * g * b.s->time(), 0.005 * v0) << scheme << " flip " << flip;
+      std::printf("sliding block %s flip %s: mid-slide speed %+.2f %% of v0 off v0 - mu g t\n", scheme, flip,
+                  100 * (b.speed() - (v0 - mu * g * b.s->time())) / v0);
       double stopped_at = 0;
       while (b.s->time() < 0.9) {
         b.s->step();
         if (stopped_at == 0 && b.s->time() > stop_time + 0.05) stopped_at = b.centre();
       }
-      // At rest where Coulomb's law puts it (same 3 %: measured 1.0-1.3 %).
-      EXPECT_NEAR(b.centre() - b.x0, stop_distance, 0.03 * stop_distance) << scheme << " flip " << flip;
+      // At rest where Coulomb's law puts it. 0.5 %: measured 0.11-0.13 % (before the whole
+      // normal impulse was counted: 1.0-1.3 %, so this fails then).
+      EXPECT_NEAR(b.centre() - b.x0, stop_distance, 0.005 * stop_distance) << scheme << " flip " << flip;
+      std::printf("sliding block %s flip %s: stop distance %+.2f %% of v0^2/2 mu g\n", scheme, flip,
+                  100 * (b.centre() - b.x0 - stop_distance) / stop_distance);
       // Friction only opposes motion: once stopped, the block stays (it rocks elastically
       // on its stuck base by < 1 mm, but neither creeps on nor is pushed back).
       EXPECT_NEAR(b.centre(), stopped_at, 1e-3) << scheme << " flip " << flip;
     }
+  }
+}
+
+TEST(Walls, FrictionBaseLetsALiftingBlockGo) {
+  // Gravity reversed: the block sliding at v0 on the friction base accelerates away from
+  // it at g. The wall must neither hold it back (no normal constraint on separating
+  // nodes) nor brake it (no friction without normal load): with a uniform velocity field
+  // and zero stress P2G/G2P are exact, so the block falls upward as a rigid body.
+  // (Before: ghosts mirrored regardless of contact; the block rose 3.1 mm of the 12.3 mm
+  // in 0.05 s and lost 0.08 % of its horizontal momentum.)
+  const double v0 = 2.0, g = 9.81;
+  for (const char* scheme : {"musl", "usf", "usl"}) {
+    for (const char* flip : {"0.99", "0.0"}) {
+      Slide b({std::string("mpm.scheme=\"") + scheme + "\"", std::string("mpm.flip=") + flip, "mpm.gravity=[0.0, 9.81]"});
+      const double y0 = [&] {
+        double y = 0;
+        for (std::size_t p = 0; p < b.s->points().size(); ++p) y += b.s->points().mass[p] * b.s->points().x(p)[1];
+        return y / b.mass;
+      }();
+      double rise = 0;  // the points' own integration x += dt v_new of a free fall (dt follows the CFL limit)
+      while (b.s->time() < 0.05) {
+        b.s->step();
+        rise += b.s->dt() * g * b.s->time();
+      }
+      const double t = b.s->time();
+      double y = 0;
+      for (std::size_t p = 0; p < b.s->points().size(); ++p) y += b.s->points().mass[p] * b.s->points().x(p)[1];
+      y /= b.mass;
+      const std::string what = std::string(scheme) + " flip " + flip;
+      // Round-off only: ~80 steps of sums over ~30 nodes per point (1e-12 relative).
+      EXPECT_NEAR(b.speed(), v0, 1e-12 * v0) << what;
+      EXPECT_NEAR(b.s->momentum()[1] / b.mass, g * t, 1e-12 * g * t) << what;
+      // The centre rises 1/2 g t^2 = 12.3 mm (+0.3 mm from the explicit position update):
+      // round-off of positions ~0.1 m only.
+      EXPECT_NEAR(y - y0, rise, 1e-12) << what;
+      EXPECT_NEAR(rise, 0.5 * g * t * t, 0.05 * 0.5 * g * t * t) << what;  // the update is O(dt) off 1/2 g t^2
+    }
+  }
+}
+
+namespace {
+// 3D: a 0.2 m cube-ish block (0.2 x 0.2 x 0.1 m) launched at v0 = 2 m/s along (0.6, 0.8)
+// on a friction base z_min (mu = 0.3); the other faces free, the grid wide enough.
+const char* kSlidingBlock3D = R"(
+[time]
+duration = 0.9
+[grid]
+dimension = 3
+origin = [0.0, 0.0, 0.0]
+spacing = [0.05]
+cells = [16, 20, 4]
+[mpm]
+shape_function = "bspline2"
+scheme = "musl"
+[boundary]
+x_min = { type = "free" }
+x_max = { type = "free" }
+y_min = { type = "free" }
+y_max = { type = "free" }
+z_min = { type = "friction", friction = 0.3 }
+z_max = { type = "free" }
+[[materials]]
+name = "block"
+type = "linear_elastic"
+youngs_modulus = 1.0e6
+poisson_ratio = 0.3
+[[bodies]]
+min = [0.1, 0.1, 0.0]
+max = [0.3, 0.3, 0.1]
+material = "block"
+density = 1000.0
+velocity = [1.2, 1.6, 0.0]
+)";
+
+struct Slide3D {
+  double mass = 0;
+  std::unique_ptr<Solver<3>> s;
+  explicit Slide3D(const std::vector<std::string>& sets) {
+    const auto sc = talus::scene::Scene::parse(scene_schema(), kSlidingBlock3D, "sliding block 3D", sets);
+    s = build_solver_of<3>(sc);
+    s->hooks.log = [](const std::string&) {};
+    for (double m : s->points().mass) mass += m;
+  }
+  Eigen::Vector3d centre() const {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (std::size_t p = 0; p < s->points().size(); ++p) x += s->points().mass[p] * s->points().x(p);
+    return x / mass;
+  }
+};
+}  // namespace
+
+TEST(Walls, FrictionBase3DStopsAnObliqueSlideAndLetsALiftingBlockGo) {
+  const double v0 = 2.0, mu = 0.3, g = 9.81;
+  const Eigen::Vector3d dir(0.6, 0.8, 0.0);
+  {
+    Slide3D b({});
+    const Eigen::Vector3d x0 = b.centre();
+    Eigen::Vector3d stopped_at = Eigen::Vector3d::Zero();
+    while (b.s->time() < 0.9) {
+      b.s->step();
+      if (stopped_at.isZero() && b.s->time() > v0 / (mu * g) + 0.05) stopped_at = b.centre();
+    }
+    const Eigen::Vector3d moved = b.centre() - x0;
+    const double stop_distance = v0 * v0 / (2 * mu * g);
+    std::printf("sliding block 3D: stop distance %+.2f %% of v0^2/2 mu g, %.2e m off the launch line\n",
+                100 * (moved.dot(dir) - stop_distance) / stop_distance, (moved - moved.dot(dir) * dir).head<2>().norm());
+    // As in 2D (0.5 %, measured 0.1 %): the Coulomb cap acts on the tangential speed, whatever its direction ...
+    EXPECT_NEAR(moved.dot(dir), stop_distance, 0.005 * stop_distance);
+    // ... and keeps that direction: the block stops on its launch line. 1 mm: measured 0.06 mm
+    // (the square footprint is not symmetric about the oblique line on the grid); a cap per
+    // component would stop the x motion first and end 65 mm off the line.
+    EXPECT_LT((moved - moved.dot(dir) * dir).head<2>().norm(), 1e-3);
+    // No creep once stopped (as in 2D: < 1 mm of elastic rocking).
+    EXPECT_LT((b.centre() - stopped_at).norm(), 1e-3);
+  }
+  {
+    Slide3D b({"mpm.gravity=[0.0, 0.0, 9.81]", "time.duration=0.05"});
+    const Eigen::Vector3d p0 = b.s->momentum();
+    double rise = 0;  // free fall upward, integrated as the points do (x += dt v_new)
+    const double z0 = b.centre()[2];
+    while (b.s->time() < 0.05) {
+      b.s->step();
+      rise += b.s->dt() * g * b.s->time();
+    }
+    // Rigid-body free fall to round-off (~80 steps of 27-node sums).
+    EXPECT_LT((b.s->momentum() - p0).head<2>().norm(), 1e-12 * p0.norm());
+    EXPECT_NEAR(b.s->momentum()[2], b.mass * g * b.s->time(), 1e-12 * b.mass * g * b.s->time());
+    EXPECT_NEAR(b.centre()[2] - z0, rise, 1e-12);
   }
 }
 
