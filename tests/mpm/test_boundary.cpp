@@ -162,8 +162,8 @@ TEST(Walls, FrictionBaseLetsALiftingBlockGo) {
   // it at g. The wall must neither hold it back (no normal constraint on separating
   // nodes) nor brake it (no friction without normal load): with a uniform velocity field
   // and zero stress P2G/G2P are exact, so the block falls upward as a rigid body.
-  // (Before: ghosts mirrored regardless of contact; the block rose 3.1 mm of the 12.3 mm
-  // in 0.05 s and lost 0.08 % of its horizontal momentum.)
+  // (Before: ghosts mirrored regardless of contact; the block rose 1.7-3.0 mm of the 12.5 mm
+  // in 0.05 s and lost 0.08-0.22 % of its horizontal momentum.)
   const double v0 = 2.0, g = 9.81;
   for (const char* scheme : {"musl", "usf", "usl"}) {
     for (const char* flip : {"0.99", "0.0"}) {
