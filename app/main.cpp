@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   rve->add_option("scene", rve_args.scene, "Scene file (TOML)")->required();
   rve->add_option("--out", rve_args.out, "Output directory (default: out/<scene name>)");
   rve->add_option("--set", rve_args.sets, "Override a scene key: --set loading.duration=2.0")->take_all();
+  rve->add_option("--restart", rve_args.restart,
+                  "Continue from a checkpoint.h5 written by talus rve (output into its directory unless --out; "
+                  "--set loading.duration=... extends the run)");
 
   auto* run = cli.add_subcommand("run", "Run an MPM scene, MPI-parallel under mpirun (scene type: run)");
   run->add_option("scene", run_args.scene, "Scene file (TOML)")->required();

@@ -89,6 +89,11 @@ const scene::Schema& rve_schema() {
            .default_value = "0.1", .min = 0.0, .min_exclusive = true});
     s.add({.path = "output.vtk", .kind = Kind::boolean, .help = "write ParaView files (rve.pvd, box.pvd, .vtu)",
            .default_value = "true"});
+    s.add({.path = "output.checkpoint_every", .kind = Kind::real, .unit = "s",
+           .help = "simulated time between checkpoints DIR/checkpoint.h5, taken at the first output at or after each "
+                   "multiple (0 = only at the end and when the run stops on trouble); continue a run with "
+                   "talus rve SCENE --restart DIR/checkpoint.h5",
+           .default_value = "1.0", .min = 0.0});
     return s;
   }();
   return schema;
@@ -202,11 +207,13 @@ std::string stress_row(const Rve& rve, const StressAverage& a) {
 }
 
 struct RunTotals {
-  std::uint64_t steps = 0;
+  std::uint64_t steps = 0;  // DEM steps of this invocation (a restart counts from the checkpoint)
   double dem_seconds = 0.0;
   double wall_seconds = 0.0;
-  int outputs = 0;
+  int outputs = 0;          // stress.csv rows of this invocation
   std::optional<StressAverage> last;
+  std::string restarted_from;   // --restart FILE, "" for a run from the start
+  double checkpoint_time = -1;  // simulated time of the last checkpoint written, s (< 0: none)
 };
 
 void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, double dt, double critical_dt,
@@ -217,8 +224,9 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
   j << "{\n"
     << "  \"status\": \"" << status << "\",\n"
     << "  \"particles\": " << rve.particles().size() << ",\n"
-    << "  \"steps\": " << run.steps << ",\n"
-    << "  \"outputs\": " << run.outputs << ",\n"
+    << "  \"steps\": " << rve.steps() << ",\n"
+    << "  \"steps_this_run\": " << run.steps << ",\n"
+    << "  \"outputs_this_run\": " << run.outputs << ",\n"
     << "  \"time\": " << json_number(rve.time()) << ",\n"
     << "  \"dt\": " << json_number(dt) << ",\n"
     << "  \"critical_dt\": " << json_number(critical_dt) << ",\n"
@@ -229,6 +237,8 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
     << "  \"lattice\": " << json_matrix(rve.lattice()) << ",\n"
     << "  \"porosity\": " << json_number(rve.porosity()) << ",\n"
     << "  \"coordination\": " << json_number(rve.coordination()) << ",\n";
+  if (!run.restarted_from.empty()) j << "  \"restarted_from\": \"" << run.restarted_from << "\",\n";
+  if (run.checkpoint_time >= 0) j << "  \"checkpoint_time\": " << json_number(run.checkpoint_time) << ",\n";
   if (run.last) {
     const StressAverage& a = *run.last;
     j << "  \"contacts\": " << a.contacts << ",\n"
@@ -241,10 +251,95 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
   std::ofstream(file) << j.str();
 }
 
+// Keys that define the RVE itself (its particles and laws): a restart must see
+// the values of the run it continues. loading.* and output.* may change.
+bool defines_the_rve(const std::string& path) {
+  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour."})
+    if (path.rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
+// Value of a key as text, for messages; `equal` compares two scenes exactly.
+std::string value_text(const scene::Scene& s, const scene::Key& k) {
+  switch (k.kind) {
+    case Kind::real: return number(s.real(k.path));
+    case Kind::integer: return std::to_string(s.integer(k.path));
+    case Kind::boolean: return s.boolean(k.path) ? "true" : "false";
+    case Kind::string: return "\"" + s.string(k.path) + "\"";
+    case Kind::real_list: {
+      std::string t = "[";
+      for (double v : s.reals(k.path)) t += (t.size() > 1 ? ", " : "") + number(v);
+      return t + "]";
+    }
+    case Kind::matrix3: {
+      std::string t = "[";
+      for (const auto& row : s.matrix3(k.path)) {
+        t += t.size() > 1 ? ", [" : "[";
+        for (std::size_t c = 0; c < 3; ++c) t += (c ? ", " : "") + number(row[c]);
+        t += "]";
+      }
+      return t + "]";
+    }
+  }
+  return "?";
+}
+
+bool equal(const scene::Scene& a, const scene::Scene& b, const scene::Key& k) {
+  if (a.has(k.path) != b.has(k.path)) return false;
+  if (!a.has(k.path)) return true;
+  switch (k.kind) {
+    case Kind::real: return a.real(k.path) == b.real(k.path);
+    case Kind::integer: return a.integer(k.path) == b.integer(k.path);
+    case Kind::boolean: return a.boolean(k.path) == b.boolean(k.path);
+    case Kind::string: return a.string(k.path) == b.string(k.path);
+    case Kind::real_list: return a.reals(k.path) == b.reals(k.path);
+    case Kind::matrix3: return a.matrix3(k.path) == b.matrix3(k.path);
+  }
+  return false;
+}
+
+// Output k (checkpoint k) ends at the DEM step nearest to k output.every
+// (k output.checkpoint_every) after the schedule origin; the last output ends
+// exactly at the duration.
+struct Schedule {
+  std::uint64_t step0 = 0;  // origin: 0 for a run from the start, the checkpoint for a restart that changes dt
+  double time0 = 0.0;       // s
+  double dt = 0.0;
+  std::uint64_t total = 0;  // the last step (of the whole run, restarts included)
+
+  std::uint64_t step_of(std::uint64_t k, double period) const {
+    return step0 + static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * period / dt));
+  }
+  // Smallest k >= 1 whose step lies past `step`.
+  std::uint64_t first_after(double period, std::uint64_t step) const {
+    const double since = static_cast<double>(step - step0) * dt;
+    auto k = static_cast<std::uint64_t>(std::max(1.0, std::floor(since / period) - 1.0));
+    while (step_of(k, period) <= step) ++k;
+    return k;
+  }
+};
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read '" + file.string() + "'");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// What a restart found of the run it continues, read before anything is written.
+struct Continuation {
+  dem::io::RveRunRecord record;
+  std::string csv_kept;  // header + rows with t <= checkpoint time ("" = no stress.csv yet)
+  dem::io::RveVtkWriter::Entries particle_files, box_files;  // .pvd entries kept
+  std::vector<fs::path> dropped_files;                        // .vtu files past the checkpoint
+};
+
 }  // namespace
 
 int rve_command(const CommandArgs& args) {
   const auto t_start = Clock::now();
+  const bool restart = !args.restart.empty();
   // 1. Validate everything before writing anything.
   const scene::Scene scene = args.scene.empty()
                                  ? scene::Scene::parse(rve_schema(), args.scene_text, "default scene", args.sets)
@@ -252,71 +347,186 @@ int rve_command(const CommandArgs& args) {
   const double dt = scene.real("loading.dt");
   const double duration = scene.real("loading.duration");
   const double every = scene.real("output.every");
+  const double checkpoint_every = scene.real("output.checkpoint_every");
   if (every < dt) scene.fail("output.every", "is shorter than loading.dt (" + number(dt) + " s)");
   const Mat3 G = velocity_gradient(scene);
-  dem::Packing packing = build_packing(scene);
-  Rve rve = [&] {
+
+  std::optional<Rve> loaded;
+  Continuation cont;
+  if (restart) {
+    // The checkpoint: the RVE's whole state and the record of the run it belongs to.
+    dem::io::RveCheckpoint ckpt = dem::io::read_rve_checkpoint(args.restart);
+    std::optional<scene::Scene> before;
     try {
-      return Rve(rve_params(scene), std::move(packing.particles), packing.lattice);
+      before = scene::Scene::parse(rve_schema(), ckpt.run.scene_toml, "scene stored in '" + args.restart + "'");
+    } catch (const scene::SceneError& e) {
+      throw std::runtime_error("restart file '" + args.restart + "' holds a scene this talus cannot read:\n" +
+                               e.what());
+    }
+    for (const scene::Key& k : rve_schema().keys())
+      if (defines_the_rve(k.path) && !equal(scene, *before, k))
+        scene.fail(k.path, "is " + value_text(scene, k) + " but " + value_text(*before, k) +
+                               " in the run being continued ('" + args.restart +
+                               "'): packing, material, contact, damping and neighbour keys must match it");
+    try {
+      loaded.emplace(Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("restart file '" + args.restart + "' holds an invalid RVE state: " + e.what());
+    }
+    cont.record = std::move(ckpt.run);
+    // Same dt: the original schedule goes on (bitwise the uninterrupted run);
+    // a new dt counts its outputs (and checkpoints) from the checkpoint time.
+    if (before->real("loading.dt") != dt) {
+      cont.record.schedule_step = loaded->steps();
+      cont.record.schedule_time = cont.record.scheduled_time;  // a round time, not the time rounded to old steps
+    }
+  } else {
+    dem::Packing packing = build_packing(scene);
+    try {
+      loaded.emplace(rve_params(scene), std::move(packing.particles), packing.lattice);
     } catch (const std::invalid_argument& e) {
       scene.fail("contact.normal", e.what());
     }
-  }();
+  }
+  Rve& rve = *loaded;
   const double critical_dt = rve.critical_time_step();
   if (!(dt <= critical_dt))
     scene.fail("loading.dt", number(dt) + " s exceeds the critical time step " + number(critical_dt) +
                                  " s of the stiffest contact (contact.kn, smallest sphere); use at most " +
                                  number(critical_dt));
-  const auto total_steps = static_cast<std::uint64_t>(std::max(1.0, std::round(duration / dt)));
-  // Output k ends at the step nearest to t = k * every, so rows fall on round times
-  // (chunks of 2711 or 2712 steps for the seed's 0.1 s) and the last one at the duration.
-  auto output_step = [&](std::uint64_t k) {
-    return std::min(total_steps, std::max(k, static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * every / dt))));
-  };
-  const std::uint64_t steps_per_output = output_step(1);
+  Schedule plan;
+  plan.step0 = cont.record.schedule_step;
+  plan.time0 = cont.record.schedule_time;
+  plan.dt = dt;
+  const double remaining = std::round((duration - plan.time0) / dt);
+  plan.total = plan.step0 + static_cast<std::uint64_t>(std::max(1.0, remaining));
+  if (restart && (remaining < 1.0 || plan.total <= rve.steps()))
+    scene.fail("loading.duration", number(duration) + " s does not extend past the checkpoint time " +
+                                       number(rve.time()) + " s of '" + args.restart +
+                                       "': nothing to continue (--set loading.duration=... to extend the run)");
+  const std::uint64_t start_step = rve.steps();
   // Each output interval is one advance() call of int steps.
-  if (steps_per_output + 1 > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
-    scene.fail("output.every", "spans " + std::to_string(steps_per_output) + " DEM steps of loading.dt, more than " +
-                                   std::to_string(std::numeric_limits<int>::max() - 1) + " per output; use a shorter interval");
+  if (std::min(static_cast<double>(plan.total - start_step), every / dt + 1.0) + 1.0 >
+      static_cast<double>(std::numeric_limits<int>::max()))
+    scene.fail("output.every", "spans " + number(std::round(every / dt)) + " DEM steps of loading.dt, more than " +
+                                   std::to_string(std::numeric_limits<int>::max() - 1) +
+                                   " per output; use a shorter interval");
+  auto output_step = [&](std::uint64_t k) { return std::min(plan.total, plan.step_of(k, every)); };
 
-  const fs::path dir = !args.out.empty()      ? fs::path(args.out)
+  const fs::path dir = !args.out.empty()     ? fs::path(args.out)
+                       : restart             ? fs::absolute(fs::path(args.restart)).parent_path()
                        : args.scene.empty()  ? fs::path("out/default")
                                              : fs::path("out") / fs::path(args.scene).stem();
+  const bool vtk = scene.boolean("output.vtk");
+  if (restart) {
+    // Rows and ParaView entries after the checkpoint (from a run that went on
+    // and died later) are dropped; the rest is kept and extended.
+    const std::string t_ckpt = number(rve.time());
+    const double t_ckpt_row = std::stod(t_ckpt);  // what a row at the checkpoint reads back as
+    if (fs::exists(dir / "stress.csv")) {
+      const fs::path file = dir / "stress.csv";
+      std::istringstream in(read_text(file));
+      std::string line, last_kept_t;
+      if (!std::getline(in, line) || line != kStressHeader)
+        throw std::runtime_error("'" + file.string() + "' does not start with the stress.csv header of talus rve");
+      cont.csv_kept = line + "\n";
+      while (std::getline(in, line)) {
+        if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
+        const std::string t = line.substr(0, line.find(','));
+        double value = 0.0;
+        try {
+          value = std::stod(t);
+        } catch (const std::exception&) {
+          throw std::runtime_error("'" + file.string() + "' has a row without a time: '" + line + "'");
+        }
+        if (value > t_ckpt_row) break;  // rows are in time order
+        cont.csv_kept += line + "\n";
+        last_kept_t = t;
+      }
+      if (!last_kept_t.empty() && last_kept_t != t_ckpt)
+        throw std::runtime_error("'" + file.string() + "' has no row at the checkpoint time t = " + t_ckpt +
+                                 " s of '" + args.restart + "' (its last row before is t = " + last_kept_t +
+                                 " s): it belongs to another run; continue into a new directory with --out");
+    }
+    if (vtk) {
+      auto keep = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& kept) {
+        if (!fs::exists(pvd)) return;
+        for (auto& e : dem::io::RveVtkWriter::read_collection(pvd.string())) {
+          if (e.first <= rve.time()) kept.push_back(std::move(e));
+          else cont.dropped_files.push_back(dir / e.second);
+        }
+      };
+      keep(dir / "rve.pvd", cont.particle_files);
+      keep(dir / "box.pvd", cont.box_files);
+      if (cont.particle_files.size() != cont.box_files.size()) {
+        cont.particle_files.clear(), cont.box_files.clear();  // inconsistent pair: start both afresh
+      }
+    }
+  }
 
   // 2. Outputs.
   fs::create_directories(dir);
-  std::ofstream(dir / "scene.toml") << "# Full scene as run by talus rve, defaults included\n" << scene.to_toml();
-  std::ofstream csv(dir / "stress.csv");
-  csv << kStressHeader << "\n" << std::flush;
-  const bool vtk = scene.boolean("output.vtk");
+  {
+    std::ofstream toml(dir / "scene.toml");
+    toml << "# Full scene as run by talus rve, defaults included\n";
+    if (restart) toml << "# continued from " << args.restart << " at t = " << number(rve.time()) << " s\n";
+    toml << scene.to_toml();
+  }
+  if (restart && !cont.csv_kept.empty()) {
+    const fs::path tmp = dir / "stress.csv.tmp";
+    std::ofstream(tmp) << cont.csv_kept;
+    fs::rename(tmp, dir / "stress.csv");
+  } else {
+    std::ofstream(dir / "stress.csv") << kStressHeader << "\n";
+  }
+  std::ofstream csv(dir / "stress.csv", std::ios::app);
   dem::io::RveVtkWriter vtk_writer(dir.string());
-  if (vtk) vtk_writer.write(rve);  // t = 0: the initial packing
+  if (vtk) {
+    for (const fs::path& f : cont.dropped_files) fs::remove(f);
+    const bool at_checkpoint = !cont.particle_files.empty() && cont.particle_files.back().first == rve.time();
+    vtk_writer.resume(std::move(cont.particle_files), std::move(cont.box_files));
+    if (!at_checkpoint) vtk_writer.write(rve);  // the starting state: t = 0 or the checkpoint
+  }
 
   const std::size_t n = rve.particles().size();
-  std::cerr << "talus rve: " << n << " particles, " << total_steps << " steps of " << number(dt)
-            << " s (critical " << number(critical_dt) << " s), output every " << steps_per_output << " steps (" << number(every) << " s) -> "
-            << dir.string() << "\n";
+  const fs::path ckpt_file = dir / "checkpoint.h5";
+  if (restart)
+    std::cerr << "talus rve: continuing " << args.restart << " from t = " << number(rve.time()) << " s (step "
+              << start_step << ")\n";
+  std::cerr << "talus rve: " << n << " particles, " << plan.total << " steps of " << number(dt) << " s (critical "
+            << number(critical_dt) << " s), output every " << number(std::round(every / dt)) << " steps ("
+            << number(every) << " s), checkpoint "
+            << (checkpoint_every > 0 ? "every " + number(checkpoint_every) + " s" : std::string("at the end"))
+            << " -> " << dir.string() << "\n";
 
   // 3. Time loop: one advance() per output interval.
   RunTotals run;
+  run.restarted_from = args.restart;
+  dem::io::RveRunRecord record = cont.record;
+  record.scene_toml = scene.to_toml();
+  auto write_checkpoint = [&] {
+    dem::io::write_rve_checkpoint(ckpt_file.string(), rve.params(), rve.state(), record);
+    run.checkpoint_time = rve.time();
+  };
+  std::uint64_t next_output = plan.first_after(every, rve.steps());
+  std::uint64_t next_checkpoint = checkpoint_every > 0 ? plan.first_after(checkpoint_every, rve.steps()) : 0;
   auto last_progress = Clock::now();
   const auto t_loop = Clock::now();
-  while (run.steps < total_steps) {
-    const auto chunk = static_cast<int>(output_step(static_cast<std::uint64_t>(run.outputs) + 1) - run.steps);
+  while (rve.steps() < plan.total) {
+    const auto chunk = static_cast<int>(output_step(next_output) - rve.steps());
     const auto t0 = Clock::now();
     StressAverage avg;
     try {
       avg = rve.advance(G, dt, chunk);
     } catch (const dem::RveError& e) {
+      // advance() left the RVE at the start of this interval: the last good state.
       run.dem_seconds += seconds_since(t0);
-      run.steps = rve.steps();
       run.wall_seconds = seconds_since(t_loop);
-      const fs::path ckpt = dir / "checkpoint.h5";
-      dem::io::save_rve(ckpt.string(), rve);
+      write_checkpoint();
       write_summary(dir / "summary.json", rve, run, dt, critical_dt, "failed");
       std::cerr << "talus rve: stopped at t = " << number(rve.time()) << " s (step " << rve.steps()
                 << "): " << e.what() << "\n"
-                << "talus rve: last good state written to " << ckpt.string() << "; results so far in "
+                << "talus rve: last good state written to " << ckpt_file.string() << "; results so far in "
                 << dir.string() << "\n";
       return 3;
     }
@@ -324,28 +534,42 @@ int rve_command(const CommandArgs& args) {
     run.steps += static_cast<std::uint64_t>(chunk);
     run.last = avg;
     ++run.outputs;
+    ++record.outputs;
+    record.scheduled_time = rve.steps() == plan.total ? duration : plan.time0 + static_cast<double>(next_output) * every;
+    next_output = plan.first_after(every, rve.steps());
     csv << stress_row(rve, avg) << std::flush;
     if (vtk) vtk_writer.write(rve);
+    if (checkpoint_every > 0 && rve.steps() >= plan.step_of(next_checkpoint, checkpoint_every)) {
+      if (rve.steps() < plan.total) write_checkpoint();  // the end writes its own
+      next_checkpoint = plan.first_after(checkpoint_every, rve.steps());
+    }
 
-    if (seconds_since(last_progress) >= 2.0 || run.steps == total_steps) {
+    if (seconds_since(last_progress) >= 2.0 || rve.steps() == plan.total) {
       last_progress = Clock::now();
       const double rate = static_cast<double>(n) * static_cast<double>(run.steps) / run.dem_seconds;
       const double elapsed = seconds_since(t_loop);
-      const double eta = elapsed / static_cast<double>(run.steps) * static_cast<double>(total_steps - run.steps);
-      char line[200];
-      std::snprintf(line, sizeof line, "talus rve: step %llu/%llu (%.1f%%)  t = %.4g s  %.3g particle-steps/s  ETA %s\n",
-                    static_cast<unsigned long long>(run.steps), static_cast<unsigned long long>(total_steps),
-                    100.0 * static_cast<double>(run.steps) / static_cast<double>(total_steps), rve.time(), rate,
-                    duration_text(eta).c_str());
+      const double eta =
+          elapsed / static_cast<double>(run.steps) * static_cast<double>(plan.total - rve.steps());
+      char line[240];
+      std::snprintf(line, sizeof line,
+                    "talus rve: step %llu/%llu (%.1f%%)  t = %.4g s  %.3g particle-steps/s  ETA %s%s\n",
+                    static_cast<unsigned long long>(rve.steps()), static_cast<unsigned long long>(plan.total),
+                    100.0 * static_cast<double>(rve.steps()) / static_cast<double>(plan.total), rve.time(), rate,
+                    duration_text(eta).c_str(),
+                    run.checkpoint_time >= 0 ? ("  checkpoint t = " + number(run.checkpoint_time) + " s").c_str()
+                                             : "");
       std::cerr << line;
     }
   }
+  write_checkpoint();
   run.wall_seconds = seconds_since(t_loop);
   write_summary(dir / "summary.json", rve, run, dt, critical_dt, "completed");
   std::cout << "talus rve: " << run.steps << " steps of " << n << " particles in " << number(run.wall_seconds)
             << " s (" << number(seconds_since(t_start)) << " s in all)\n"
-            << "talus rve: results written to " << dir.string() << "/ (stress.csv, summary.json, scene.toml"
-            << (vtk ? ", rve.pvd + box.pvd for ParaView" : "") << ")\n";
+            << "talus rve: results written to " << dir.string() << "/ (stress.csv, summary.json, scene.toml, "
+            << "checkpoint.h5" << (vtk ? ", rve.pvd + box.pvd for ParaView" : "") << ")\n"
+            << "talus rve: continue with --restart " << ckpt_file.string()
+            << " --set loading.duration=<longer>\n";
   return 0;
 }
 

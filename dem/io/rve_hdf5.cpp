@@ -356,27 +356,75 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   return out;
 }
 
-void write_rve_file(const std::string& path, const RveParams& params, const Rve::State& state) {
+namespace {
+
+// Creates path + ".tmp", lets `fill` write into its root group, then renames it
+// over `path`: a crash never leaves a half-written file under the real name.
+template <class Fill>
+void write_atomically(const std::string& path, const Fill& fill) {
   const std::string tmp = path + ".tmp";
   {
     QuietErrors quiet;
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file.ok()) throw RveStateError("cannot create RVE state file '" + tmp + "'");
-    write_rve_state(file.get(), params, state, "'" + path + "'");
+    fill(file.get());
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw RveStateError("cannot write RVE state file '" + tmp + "'");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw RveStateError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
 }
 
-RveSnapshot read_rve_file(const std::string& path) {
+// Opens an existing HDF5 file read-only, or throws naming it.
+hid_t open_state_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw RveStateError("RVE state file '" + path + "' does not exist");
-  QuietErrors quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw RveStateError("RVE state file '" + path + "' is not an HDF5 file (corrupt or truncated?)");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw RveStateError("cannot open RVE state file '" + path + "' (corrupt or truncated?)");
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw RveStateError("cannot open RVE state file '" + path + "' (corrupt or truncated?)");
+  return file;
+}
+
+}  // namespace
+
+void write_rve_file(const std::string& path, const RveParams& params, const Rve::State& state) {
+  write_atomically(path, [&](hid_t file) { write_rve_state(file, params, state, "'" + path + "'"); });
+}
+
+RveSnapshot read_rve_file(const std::string& path) {
+  QuietErrors quiet;
+  Handle file(open_state_file(path), H5Fclose);
   return read_rve_state(file.get(), "'" + path + "'");
+}
+
+void write_rve_checkpoint(const std::string& path, const RveParams& params, const Rve::State& state,
+                          const RveRunRecord& run) {
+  const std::string where = "'" + path + "'";
+  write_atomically(path, [&](hid_t file) {
+    write_rve_state(file, params, state, where);
+    Handle g(make_group(file, "run", where), H5Gclose);
+    write_string(g.get(), "scene", run.scene_toml, where);
+    write_u64(g.get(), "outputs", run.outputs, where);
+    write_u64(g.get(), "schedule_step", run.schedule_step, where);
+    write_double(g.get(), "schedule_time", run.schedule_time, where);
+    write_double(g.get(), "scheduled_time", run.scheduled_time, where);
+  });
+}
+
+RveCheckpoint read_rve_checkpoint(const std::string& path) {
+  QuietErrors quiet;
+  Handle file(open_state_file(path), H5Fclose);
+  const std::string where = "'" + path + "'";
+  RveCheckpoint out;
+  out.rve = read_rve_state(file.get(), where);
+  if (H5Lexists(file.get(), "run", H5P_DEFAULT) <= 0)
+    fail(where, "missing group 'run' (an RVE state, but not a checkpoint written by talus rve)");
+  out.run.scene_toml = read_string(file.get(), "run/scene", where);
+  out.run.outputs = read_u64(file.get(), "run/outputs", where);
+  out.run.schedule_step = read_u64(file.get(), "run/schedule_step", where);
+  out.run.schedule_time = read_double(file.get(), "run/schedule_time", where);
+  out.run.scheduled_time = read_double(file.get(), "run/scheduled_time", where);
+  return out;
 }
 
 }  // namespace talus::dem::io

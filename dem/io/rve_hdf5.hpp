@@ -45,6 +45,32 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where);
 void write_rve_file(const std::string& path, const RveParams& params, const Rve::State& state);
 RveSnapshot read_rve_file(const std::string& path);
 
+// What `talus rve` needs beyond the RVE to continue a run: group run/ of its
+// checkpoint file (run/scene string, run/outputs uint64, run/schedule_step
+// uint64, run/schedule_time and run/scheduled_time double). Output k of the
+// run ends at DEM step schedule_step + round(k every / dt), aimed at time
+// schedule_time + k every: (0, 0) for a run from the start, moved to the
+// restart point when a restart changes dt.
+struct RveRunRecord {
+  std::string scene_toml;           // the full scene as run (defaults included)
+  std::uint64_t outputs = 0;        // stress.csv rows written up to this state
+  std::uint64_t schedule_step = 0;  // origin of the output schedule, DEM steps
+  double schedule_time = 0.0;       // and s
+  double scheduled_time = 0.0;      // the time the schedule aimed at for this state (its last output), s
+};
+
+struct RveCheckpoint {
+  RveSnapshot rve;
+  RveRunRecord run;
+};
+
+// One RVE at the root group plus the run record, written atomically like
+// write_rve_file (read_rve_file reads such a file too, ignoring run/).
+void write_rve_checkpoint(const std::string& path, const RveParams& params, const Rve::State& state,
+                          const RveRunRecord& run);
+// Throws RveStateError naming `path` (missing, corrupt, no run/ group...).
+RveCheckpoint read_rve_checkpoint(const std::string& path);
+
 // Convenience on a live Rve.
 inline void save_rve(const std::string& path, const Rve& rve) {
   write_rve_file(path, rve.params(), rve.state());

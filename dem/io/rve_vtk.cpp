@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <stdexcept>
 
 #include <vtkCellArray.h>
@@ -82,6 +84,36 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
 }  // namespace
 
 RveVtkWriter::RveVtkWriter(std::string dir) : dir_(std::move(dir)) {}
+
+RveVtkWriter::Entries RveVtkWriter::read_collection(const std::string& pvd_path) {
+  std::ifstream in(pvd_path);
+  if (!in) throw std::runtime_error("cannot read ParaView collection '" + pvd_path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  if (s.find("<VTKFile type=\"Collection\"") == std::string::npos || s.find("</VTKFile>") == std::string::npos)
+    throw std::runtime_error("'" + pvd_path + "' is not a complete ParaView collection (.pvd)");
+  // The lines write_pvd() writes: timestep printed with %.17g, so it reads back exactly.
+  static const std::regex entry(R"re(<DataSet timestep="([^"]+)" group="" part="0" file="([^"]+)"/>)re");
+  Entries out;
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), entry); it != std::sregex_iterator(); ++it) {
+    std::size_t used = 0;
+    double t = 0.0;
+    try {
+      t = std::stod((*it)[1].str(), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != (*it)[1].str().size()) throw std::runtime_error("bad timestep '" + (*it)[1].str() + "' in '" + pvd_path + "'");
+    out.emplace_back(t, (*it)[2].str());
+  }
+  return out;
+}
+
+void RveVtkWriter::resume(Entries particle_files, Entries box_files) {
+  particle_files_ = std::move(particle_files);
+  box_files_ = std::move(box_files);
+}
 
 void RveVtkWriter::write(double time, const Particles& particles, const Mat3& L) {
   char index[16];

@@ -23,6 +23,17 @@ class RveVtkWriter {
   void write(double time, const Particles& particles, const Mat3& L);
   void write(const Rve& rve) { write(rve.time(), rve.particles(), rve.lattice()); }
 
+  // The (time, file) entries of a collection written by write() (DIR/rve.pvd or
+  // DIR/box.pvd). Throws std::runtime_error naming the file if it cannot be read
+  // or is not such a collection.
+  using Entries = std::vector<std::pair<double, std::string>>;
+  static Entries read_collection(const std::string& pvd_path);
+
+  // Continues a series (a restart): the collections start from these entries
+  // and the next write() gets index particle_files.size(). Files are untouched
+  // until that write().
+  void resume(Entries particle_files, Entries box_files);
+
   // File names (relative to dir) written so far, in order.
   const std::vector<std::pair<double, std::string>>& particle_files() const { return particle_files_; }
   int outputs() const { return static_cast<int>(particle_files_.size()); }

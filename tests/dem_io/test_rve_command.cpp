@@ -3,7 +3,9 @@
 // must fail naming the key and leave no output directory behind.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -275,4 +277,174 @@ TEST(RveCommand, OverlappingPackingIsNamed) {
   expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
                         "' --set packing.diameter=0.3"),
                   out, {"packing.diameter"});
+}
+
+// ---- checkpoints and --restart ----
+
+namespace {
+
+std::string rows_text(const fs::path& csv) { return text_of(csv); }
+
+// A dense 32-sphere FCC (2 x 2 x 2 cells in a 0.6 m box, porosity 0.38) whose
+// contacts carry tangential springs within a few seconds of the seed shear.
+const std::string kSmallDense = " --set packing.cells=2 --set packing.box=0.6 --set output.vtk=false";
+
+}  // namespace
+
+// The seed 864 shear run to t = 1.2 s (144 contacts with loaded springs then),
+// continued once past the checkpoint to 1.4 s (as a run that went on and died),
+// then restarted from the 1.2 s checkpoint to 1.6 s: stress.csv, rve.pvd and the
+// last .vtu are byte for byte those of one uninterrupted 1.6 s run.
+TEST(RveRestart, HalfwayRestartReproducesTheUninterruptedRunBitwise) {
+  const std::string shear = "rve '" + scene("simple_shear_864.toml") + "' --set output.every=0.1";
+  const fs::path ref = fresh_dir("restart_ref"), part = fresh_dir("restart_part");
+  const Result r0 = run_talus(shear + " --out '" + ref.string() + "' --set loading.duration=1.6");
+  ASSERT_EQ(r0.exit_code, 0) << r0.output;
+  const Result r1 = run_talus(shear + " --out '" + part.string() + "' --set loading.duration=1.2");
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  const fs::path saved = part.parent_path() / "restart_part_1.2.h5";
+  fs::copy_file(part / "checkpoint.h5", saved, fs::copy_options::overwrite_existing);
+  const auto ckpt = talus::dem::io::read_rve_checkpoint(saved.string());
+  EXPECT_EQ(ckpt.run.outputs, 12u);
+  EXPECT_NEAR(ckpt.rve.state.time, 1.2, 3.688e-5);
+  ASSERT_GT(ckpt.rve.state.history.size(), 0u) << "the checkpoint should hold loaded tangential springs";
+  EXPECT_NE(ckpt.run.scene_toml.find("duration = 1.2"), std::string::npos) << ckpt.run.scene_toml;
+
+  // Default output directory of a restart: the checkpoint's own.
+  const Result r2 = run_talus(shear + " --restart '" + (part / "checkpoint.h5").string() + "' --set loading.duration=1.4");
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_EQ(read_csv(part / "stress.csv").rows.size(), 14u);
+  const Result r3 = run_talus(shear + " --restart '" + saved.string() + "' --out '" + part.string() +
+                              "' --set loading.duration=1.6");
+  ASSERT_EQ(r3.exit_code, 0) << r3.output;
+  EXPECT_EQ(rows_text(part / "stress.csv"), rows_text(ref / "stress.csv"));
+  EXPECT_EQ(text_of(part / "rve.pvd"), text_of(ref / "rve.pvd"));
+  EXPECT_EQ(text_of(part / "box.pvd"), text_of(ref / "box.pvd"));
+  EXPECT_EQ(text_of(part / "rve_000016.vtu"), text_of(ref / "rve_000016.vtu"));
+  EXPECT_EQ(check_particles_inside_box(part, 864), 17);
+  const auto end = talus::dem::io::read_rve_checkpoint((part / "checkpoint.h5").string());
+  EXPECT_EQ(end.run.outputs, 16u);
+  EXPECT_EQ(end.rve.state.steps, talus::dem::io::read_rve_checkpoint((ref / "checkpoint.h5").string()).rve.state.steps);
+}
+
+// A long run killed (SIGKILL) after a few periodic checkpoints: its stress.csv
+// holds rows past the last checkpoint, maybe a cut-off line. Restarting from the
+// checkpoint to a later duration gives the stress.csv of one uninterrupted run.
+TEST(RveRestart, KilledRunContinuesFromItsLastPeriodicCheckpoint) {
+  const fs::path killed = fresh_dir("killed"), ref = fresh_dir("killed_ref");
+  const std::string shear = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense +
+                            " --set output.every=0.1 --set output.checkpoint_every=1.0";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (std::freopen("/dev/null", "w", stdout) == nullptr || std::freopen("/dev/null", "w", stderr) == nullptr) _exit(99);
+    const std::string scene_file = scene("simple_shear_864.toml");
+    execl(TALUS_EXE, TALUS_EXE, "rve", scene_file.c_str(), "--out", killed.c_str(), "--set", "packing.cells=2",
+          "--set", "packing.box=0.6", "--set", "output.vtk=false", "--set", "output.every=0.1", "--set",
+          "output.checkpoint_every=1.0", "--set", "loading.duration=10000", static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  // Wait for a checkpoint at t >= 4 s (contacts with springs by then), then kill.
+  double t_ckpt = 0.0;
+  for (int k = 0; k < 3000 && t_ckpt < 4.0; ++k) {
+    usleep(20000);
+    if (fs::exists(killed / "checkpoint.h5")) t_ckpt = talus::dem::io::read_rve_file((killed / "checkpoint.h5").string()).state.time;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(t_ckpt, 4.0) << "no checkpoint past t = 4 s within 60 s";
+  const auto ckpt = talus::dem::io::read_rve_checkpoint((killed / "checkpoint.h5").string());
+  EXPECT_GT(ckpt.rve.state.history.size(), 0u);
+  const double duration = std::ceil(ckpt.rve.state.time) + 1.5;
+  const std::string set_duration = " --set loading.duration=" + std::to_string(duration);
+  const Result r = run_talus(shear + " --restart '" + (killed / "checkpoint.h5").string() + "'" + set_duration);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Result r0 = run_talus(shear + " --out '" + ref.string() + "'" + set_duration);
+  ASSERT_EQ(r0.exit_code, 0) << r0.output;
+  EXPECT_EQ(text_of(killed / "stress.csv"), text_of(ref / "stress.csv"));
+}
+
+// A restart with another dt is allowed: outputs go on every output.every from the
+// checkpoint, itself within half a step of a multiple of output.every.
+TEST(RveRestart, NewTimeStepKeepsOutputsOnRoundTimes) {
+  const fs::path out = fresh_dir("restart_dt");
+  const std::string shear = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set output.every=0.1";
+  ASSERT_EQ(run_talus(shear + " --out '" + out.string() + "' --set loading.duration=0.5").exit_code, 0);
+  const Result r = run_talus(shear + " --restart '" + (out / "checkpoint.h5").string() +
+                             "' --set loading.duration=1.0 --set loading.dt=2.5e-5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Csv csv = read_csv(out / "stress.csv");
+  ASSERT_EQ(csv.rows.size(), 10u);
+  // Before: within half a step of (k + 1) 0.1 s; after: half a new step of the
+  // checkpoint time + j 0.1 s, so within half an old plus half a new step.
+  for (std::size_t k = 0; k < csv.rows.size(); ++k)
+    EXPECT_NEAR(csv.rows[k].at("t"), 0.1 * static_cast<double>(k + 1), 0.5 * 3.688e-5 + (k < 5 ? 0.0 : 0.5 * 2.5e-5))
+        << k;
+  // The last output is the duration's, not an extra one-step interval beside it.
+  EXPECT_NEAR(csv.rows.back().at("t"), 1.0, 0.5 * 3.688e-5 + 0.5 * 2.5e-5);
+  EXPECT_LT(csv.rows.back().at("t") - csv.rows[8].at("t"), 0.1 + 3.688e-5);
+}
+
+namespace {
+
+// A finished small run whose checkpoint the bad-restart tests try to continue.
+fs::path small_run(const std::string& name) {
+  const fs::path out = fresh_dir(name);
+  const Result r = run_talus("rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --out '" + out.string() +
+                             "' --set loading.duration=0.2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return out;
+}
+
+// Refused: non-zero exit, the messages named, the run's files untouched and no new directory.
+void expect_restart_refused(const fs::path& run, const std::string& restart_args, const std::vector<std::string>& must_name) {
+  const std::string csv_before = text_of(run / "stress.csv"), summary_before = text_of(run / "summary.json");
+  const fs::path fresh = fresh_dir("restart_refused_out");
+  const std::string base = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.4 ";
+  expect_rejected(run_talus(base + restart_args + " --out '" + fresh.string() + "'"), fresh, must_name);
+  const Result r = run_talus(base + restart_args);  // into the checkpoint's own directory
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_EQ(text_of(run / "stress.csv"), csv_before);
+  EXPECT_EQ(text_of(run / "summary.json"), summary_before);
+}
+
+}  // namespace
+
+TEST(RveRestart, DifferentPackingIsRefusedNamingTheKey) {
+  const fs::path run = small_run("refuse_packing");
+  expect_restart_refused(run, "--restart '" + (run / "checkpoint.h5").string() + "' --set packing.cells=3",
+                         {"packing.cells", "checkpoint.h5"});
+}
+
+TEST(RveRestart, DifferentMaterialIsRefusedNamingTheKey) {
+  const fs::path run = small_run("refuse_material");
+  expect_restart_refused(run, "--restart '" + (run / "checkpoint.h5").string() + "' --set material.density=2000",
+                         {"material.density"});
+  expect_restart_refused(run, "--restart '" + (run / "checkpoint.h5").string() + "' --set contact.friction=0.5",
+                         {"contact.friction"});
+}
+
+TEST(RveRestart, MissingOrCorruptFileIsRefusedNamingIt) {
+  const fs::path run = small_run("refuse_file");
+  const fs::path missing = run / "no_such_checkpoint.h5";
+  expect_restart_refused(run, "--restart '" + missing.string()+ "'",
+                         {"no_such_checkpoint.h5", "does not exist"});
+  const fs::path garbage = run / "garbage.h5";
+  std::ofstream(garbage) << "this is not HDF5\n";
+  expect_restart_refused(run, "--restart '" + garbage.string() + "'", {"garbage.h5"});
+  // A truncated checkpoint (a copy cut in half).
+  const std::string whole = text_of(run / "checkpoint.h5");
+  const fs::path cut = run / "cut.h5";
+  std::ofstream(cut, std::ios::binary) << whole.substr(0, whole.size() / 2);
+  expect_restart_refused(run, "--restart '" + cut.string() + "'", {"cut.h5"});
+}
+
+TEST(RveRestart, DurationNotPastTheCheckpointIsRefused) {
+  const fs::path run = small_run("refuse_duration");
+  const fs::path fresh = fresh_dir("refuse_duration_out");
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --restart '" +
+                            (run / "checkpoint.h5").string() + "' --set loading.duration=0.2 --out '" +
+                            fresh.string() + "'"),
+                  fresh, {"loading.duration", "nothing to continue"});
 }

@@ -253,3 +253,36 @@ TEST(RveHdf5, RestoredRveContinuesBitwise) {
   EXPECT_TRUE(same_bits(a.reynolds, b.reynolds));
   EXPECT_EQ(a.contacts, b.contacts);
 }
+
+// The checkpoint of `talus rve`: the RVE state plus the run record, exactly.
+TEST(RveHdf5, CheckpointRecordRoundTripsAndAStateAloneIsNotACheckpoint) {
+  const fs::path file = scratch("checkpoint.h5");
+  const Rve::State s = hand_made_state(12, 4);
+  io::RveRunRecord run;
+  run.scene_toml = "[loading]\nduration = 1.0\n# a long scene text " + std::string(5000, 'x') + "\n";
+  run.outputs = 1234567890123ULL;
+  run.schedule_step = 987654321ULL;
+  run.schedule_time = 1.0 / 3.0;
+  run.scheduled_time = 2.0 / 3.0;
+  io::write_rve_checkpoint(file.string(), odd_params(), s, run);
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  const io::RveCheckpoint c = io::read_rve_checkpoint(file.string());
+  expect_same_state(s, c.rve.state);
+  EXPECT_EQ(c.rve.params.damping, odd_params().damping);
+  EXPECT_EQ(c.run.scene_toml, run.scene_toml);
+  EXPECT_EQ(c.run.outputs, run.outputs);
+  EXPECT_EQ(c.run.schedule_step, run.schedule_step);
+  EXPECT_EQ(c.run.schedule_time, run.schedule_time);
+  EXPECT_EQ(c.run.scheduled_time, run.scheduled_time);
+  expect_same_state(s, io::read_rve_file(file.string()).state);  // still an RVE state file
+
+  const fs::path plain = scratch("state_only.h5");
+  io::write_rve_file(plain.string(), RveParams{}, s);
+  try {
+    io::read_rve_checkpoint(plain.string());
+    FAIL() << "a state without a run record read as a checkpoint";
+  } catch (const io::RveStateError& e) {
+    EXPECT_NE(std::string(e.what()).find("state_only.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'run'"), std::string::npos) << e.what();
+  }
+}
