@@ -251,6 +251,14 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
   std::ofstream(file) << j.str();
 }
 
+// "  checkpoint t = 3 s" for the progress line ("" before the first one).
+std::string checkpoint_note(double t) {
+  if (t < 0) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "  checkpoint t = %.4g s", t);
+  return buf;
+}
+
 // Keys that define the RVE itself (its particles and laws): a restart must see
 // the values of the run it continues. loading.* and output.* may change.
 bool defines_the_rve(const std::string& path) {
@@ -377,8 +385,13 @@ int rve_command(const CommandArgs& args) {
     // Same dt: the original schedule goes on (bitwise the uninterrupted run);
     // a new dt counts its outputs (and checkpoints) from the checkpoint time.
     if (before->real("loading.dt") != dt) {
+      // At an output the schedule goes on from the round time it aimed at, not
+      // that time rounded to the old steps; inside an interval (a box-too-thin stop) from the state's time.
+      const bool at_output = cont.record.last_row_time >= 0 ? loaded->time() == cont.record.last_row_time
+                                                            : loaded->steps() == cont.record.schedule_step;
       cont.record.schedule_step = loaded->steps();
-      cont.record.schedule_time = cont.record.scheduled_time;  // a round time, not the time rounded to old steps
+      cont.record.schedule_time = at_output ? cont.record.scheduled_time : loaded->time();
+      cont.record.scheduled_time = cont.record.schedule_time;
     }
   } else {
     dem::Packing packing = build_packing(scene);
@@ -421,7 +434,10 @@ int rve_command(const CommandArgs& args) {
   if (restart) {
     // Rows and ParaView entries after the checkpoint (from a run that went on
     // and died later) are dropped; the rest is kept and extended.
+    // A trouble checkpoint may lie inside an output interval: the last row
+    // belonging to it is the record's last_row_time.
     const std::string t_ckpt = number(rve.time());
+    const std::string t_last = cont.record.last_row_time >= 0 ? number(cont.record.last_row_time) : "";
     const double t_ckpt_row = std::stod(t_ckpt);  // what a row at the checkpoint reads back as
     if (fs::exists(dir / "stress.csv")) {
       const fs::path file = dir / "stress.csv";
@@ -443,10 +459,11 @@ int rve_command(const CommandArgs& args) {
         cont.csv_kept += line + "\n";
         last_kept_t = t;
       }
-      if (!last_kept_t.empty() && last_kept_t != t_ckpt)
-        throw std::runtime_error("'" + file.string() + "' has no row at the checkpoint time t = " + t_ckpt +
-                                 " s of '" + args.restart + "' (its last row before is t = " + last_kept_t +
-                                 " s): it belongs to another run; continue into a new directory with --out");
+      if (!last_kept_t.empty() && last_kept_t != t_last)
+        throw std::runtime_error("'" + file.string() + "' does not belong to the run of '" + args.restart +
+                                 "' (its last row up to the checkpoint time " + t_ckpt + " s is t = " + last_kept_t +
+                                 " s, the run's is " + (t_last.empty() ? std::string("none") : "t = " + t_last + " s") +
+                                 "); continue into a new directory with --out");
     }
     if (vtk) {
       auto keep = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& kept) {
@@ -535,6 +552,7 @@ int rve_command(const CommandArgs& args) {
     run.last = avg;
     ++run.outputs;
     ++record.outputs;
+    record.last_row_time = rve.time();
     record.scheduled_time = rve.steps() == plan.total ? duration : plan.time0 + static_cast<double>(next_output) * every;
     next_output = plan.first_after(every, rve.steps());
     csv << stress_row(rve, avg) << std::flush;
@@ -556,8 +574,7 @@ int rve_command(const CommandArgs& args) {
                     static_cast<unsigned long long>(rve.steps()), static_cast<unsigned long long>(plan.total),
                     100.0 * static_cast<double>(rve.steps()) / static_cast<double>(plan.total), rve.time(), rate,
                     duration_text(eta).c_str(),
-                    run.checkpoint_time >= 0 ? ("  checkpoint t = " + number(run.checkpoint_time) + " s").c_str()
-                                             : "");
+                    checkpoint_note(run.checkpoint_time).c_str());
       std::cerr << line;
     }
   }

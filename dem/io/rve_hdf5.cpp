@@ -408,6 +408,7 @@ void write_rve_checkpoint(const std::string& path, const RveParams& params, cons
     write_u64(g.get(), "schedule_step", run.schedule_step, where);
     write_double(g.get(), "schedule_time", run.schedule_time, where);
     write_double(g.get(), "scheduled_time", run.scheduled_time, where);
+    write_double(g.get(), "last_row_time", run.last_row_time, where);
   });
 }
 
@@ -424,6 +425,7 @@ RveCheckpoint read_rve_checkpoint(const std::string& path) {
   out.run.schedule_step = read_u64(file.get(), "run/schedule_step", where);
   out.run.schedule_time = read_double(file.get(), "run/schedule_time", where);
   out.run.scheduled_time = read_double(file.get(), "run/scheduled_time", where);
+  out.run.last_row_time = read_double(file.get(), "run/last_row_time", where);
   return out;
 }
 

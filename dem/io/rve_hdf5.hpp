@@ -47,7 +47,7 @@ RveSnapshot read_rve_file(const std::string& path);
 
 // What `talus rve` needs beyond the RVE to continue a run: group run/ of its
 // checkpoint file (run/scene string, run/outputs uint64, run/schedule_step
-// uint64, run/schedule_time and run/scheduled_time double). Output k of the
+// uint64, run/schedule_time, run/scheduled_time, run/last_row_time double). Output k of the
 // run ends at DEM step schedule_step + round(k every / dt), aimed at time
 // schedule_time + k every: (0, 0) for a run from the start, moved to the
 // restart point when a restart changes dt.
@@ -56,7 +56,8 @@ struct RveRunRecord {
   std::uint64_t outputs = 0;        // stress.csv rows written up to this state
   std::uint64_t schedule_step = 0;  // origin of the output schedule, DEM steps
   double schedule_time = 0.0;       // and s
-  double scheduled_time = 0.0;      // the time the schedule aimed at for this state (its last output), s
+  double scheduled_time = 0.0;      // the time the schedule aimed at for the last output, s
+  double last_row_time = -1.0;      // time of the last stress.csv row, s (< 0: none yet)
 };
 
 struct RveCheckpoint {

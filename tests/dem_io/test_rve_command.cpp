@@ -448,3 +448,27 @@ TEST(RveRestart, DurationNotPastTheCheckpointIsRefused) {
                             fresh.string() + "'"),
                   fresh, {"loading.duration", "nothing to continue"});
 }
+
+// The too-thin-box stop keeps the state of the last good step, inside an output
+// interval: a restart with a gentler loading continues from it, keeping the rows
+// written before and adding rows in time order.
+TEST(RveRestart, ContinuesFromAStopInsideAnOutputInterval) {
+  const fs::path out = fresh_dir("thin_restart");
+  const std::string base = "rve '" + scene("simple_shear_864.toml") + "' --set packing.cells=2 --set output.vtk=false";
+  const Result r = run_talus(base + " --out '" + out.string() + "' --set loading.duration=1.0"
+                             " --set 'loading.velocity_gradient=[[0,0,0],[0,0,0],[0,0,-3.0]]'");
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  const std::string rows_before = text_of(out / "stress.csv");
+  const auto ckpt = talus::dem::io::read_rve_checkpoint((out / "checkpoint.h5").string());
+  ASSERT_GT(ckpt.run.last_row_time, 0.0);
+  EXPECT_GT(ckpt.rve.state.time, ckpt.run.last_row_time);  // stopped inside the next interval
+  const Result r2 = run_talus(base + " --restart '" + (out / "checkpoint.h5").string() +
+                              "' --set loading.duration=1.0 --set 'loading.velocity_gradient=[[0,0,0],[0,0,0],[0,0,0]]'");
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  const std::string rows_after = text_of(out / "stress.csv");
+  EXPECT_EQ(rows_after.substr(0, rows_before.size()), rows_before);
+  const Csv csv = read_csv(out / "stress.csv");
+  for (std::size_t k = 1; k < csv.rows.size(); ++k) EXPECT_GT(csv.rows[k].at("t"), csv.rows[k - 1].at("t"));
+  EXPECT_NEAR(csv.rows.back().at("t"), 1.0, 3.688e-5);
+  EXPECT_EQ(csv.rows.size(), 10u);  // the outputs at 0.1 ... 1.0 s, the interrupted one completed after the restart
+}

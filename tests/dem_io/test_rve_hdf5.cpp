@@ -264,6 +264,7 @@ TEST(RveHdf5, CheckpointRecordRoundTripsAndAStateAloneIsNotACheckpoint) {
   run.schedule_step = 987654321ULL;
   run.schedule_time = 1.0 / 3.0;
   run.scheduled_time = 2.0 / 3.0;
+  run.last_row_time = 0.6;
   io::write_rve_checkpoint(file.string(), odd_params(), s, run);
   EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
   const io::RveCheckpoint c = io::read_rve_checkpoint(file.string());
@@ -274,6 +275,7 @@ TEST(RveHdf5, CheckpointRecordRoundTripsAndAStateAloneIsNotACheckpoint) {
   EXPECT_EQ(c.run.schedule_step, run.schedule_step);
   EXPECT_EQ(c.run.schedule_time, run.schedule_time);
   EXPECT_EQ(c.run.scheduled_time, run.scheduled_time);
+  EXPECT_EQ(c.run.last_row_time, run.last_row_time);
   expect_same_state(s, io::read_rve_file(file.string()).state);  // still an RVE state file
 
   const fs::path plain = scratch("state_only.h5");
