@@ -212,6 +212,7 @@ struct RunTotals {
   double wall_seconds = 0.0;
   int outputs = 0;          // stress.csv rows of this invocation
   std::optional<StressAverage> last;
+  double largest_flow_step = 0.0;  // m, largest |v - U x| dt of this invocation (high-rate guard margin)
   std::string restarted_from;   // --restart FILE, "" for a run from the start
   double checkpoint_time = -1;  // simulated time of the last checkpoint written, s (< 0: none)
 };
@@ -237,6 +238,11 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
     << "  \"lattice\": " << json_matrix(rve.lattice()) << ",\n"
     << "  \"porosity\": " << json_number(rve.porosity()) << ",\n"
     << "  \"coordination\": " << json_number(rve.coordination()) << ",\n";
+  double r_min = std::numeric_limits<double>::infinity();
+  for (double r : rve.particles().radius) r_min = std::min(r_min, r);
+  j << "  \"largest_flow_step\": " << json_number(run.largest_flow_step) << ",\n"
+    << "  \"largest_flow_step_over_r_min\": " << json_number(run.largest_flow_step / r_min) << ",\n"
+    << "  \"flow_step_limit_over_r_min\": " << json_number(Rve::flow_step_limit) << ",\n";
   if (!run.restarted_from.empty()) j << "  \"restarted_from\": \"" << run.restarted_from << "\",\n";
   if (run.checkpoint_time >= 0) j << "  \"checkpoint_time\": " << json_number(run.checkpoint_time) << ",\n";
   if (run.last) {
@@ -550,6 +556,7 @@ int rve_command(const CommandArgs& args) {
     run.dem_seconds += seconds_since(t0);
     run.steps += static_cast<std::uint64_t>(chunk);
     run.last = avg;
+    run.largest_flow_step = std::max(run.largest_flow_step, avg.largest_flow_step);
     ++run.outputs;
     ++record.outputs;
     record.last_row_time = rve.time();

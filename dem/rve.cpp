@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -18,6 +19,13 @@ namespace {
 constexpr int drift_interval = 100;   // steps between removals of the fluctuation momentum
 constexpr double tilt_limit = 0.6;    // re-reduce the imaging basis past this tilt (flip hysteresis)
 constexpr const char* axis_name[3] = {"x", "y", "z"};
+
+// %.4g: enough to read a message by.
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Rve: " + what);
@@ -80,6 +88,7 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
   }
   require(L_.allFinite() && L_(1, 0) == 0 && L_(2, 0) == 0 && L_(2, 1) == 0, "lattice L0 must be upper triangular");
   require(L_(0, 0) > 0 && L_(1, 1) > 0 && L_(2, 2) > 0, "lattice L0 needs a positive diagonal");
+  r_min_ = r_min;
   skin_ = params_.skin > 0 ? params_.skin : 0.2 * r_min;
   rc_ = 2.0 * r_max + skin_;
   check_box(L_);
@@ -278,7 +287,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   const double h = 0.5 * dt;
   TensorStats total;
   Mat3 contact_sum = Mat3::Zero(), reynolds_sum = Mat3::Zero();
-  double ke = 0.0;
+  double ke = 0.0, largest_flow_step = 0.0;
   if (!built_) rebuild();
   if (steps_ == 0) {
     // The first half kick needs the forces of the starting configuration (a
@@ -301,6 +310,8 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
 
     // First half kick and drift (velocity Verlet), then wrap z, y, x.
     double largest2 = 0.0, check = 0.0;
+    double fastest2 = 0.0;  // largest |v − U x|², (m/s)², for the high-rate guard
+    std::size_t fastest = 0;
     bool lost = false;
     for (std::size_t i = 0; i < n; ++i) {
       Vec3& x = p.x[i];
@@ -308,6 +319,8 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
       v += (h / p.mass[i]) * (p.force[i] - drag);
       p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+      const double u2 = (v - U_ * x).squaredNorm();  // this drift moves i by dt (v − U x) relative to the flow
+      if (u2 > fastest2) fastest2 = u2, fastest = i;
       x += dt * v;
       for (int a = 2; a >= 0; --a) {
         const double half = 0.5 * Lr_next(a, a);
@@ -324,6 +337,22 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       largest2 = std::max(largest2, moved.squaredNorm());
       check += x.sum() + v.sum();
     }
+    // High-rate guard: past flow_step_limit r_min per step relative to the flow,
+    // spheres can pass through each other within a step (energy from nothing).
+    const double flow_step = std::sqrt(fastest2) * dt;
+    if (flow_step > flow_step_limit * r_min_ && std::isfinite(check) && !lost) {
+      const auto failed_at = steps_ + 1;
+      const double speed = std::sqrt(fastest2), limit = flow_step_limit * r_min_;
+      *this = restore(params_, rollback_);
+      throw RveError("particle " + std::to_string(fastest) + " moved " + number(flow_step) +
+                     " m relative to the imposed flow in one step of " + number(dt) + " s at step " +
+                     std::to_string(failed_at) + " (speed |v - U x| = " + number(speed) + " m/s), more than " +
+                     number(flow_step_limit) + " r_min = " + number(limit) +
+                     " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
+                     number(0.5 * limit / speed) + " s or a lower loading rate; RVE reset to step " +
+                     std::to_string(steps_));
+    }
+    largest_flow_step = std::max(largest_flow_step, flow_step);
     L_ = L_next;
     Lr_ = Lr_next;
     Q_ = Q_ * rotation_increment(W, dt);
@@ -390,6 +419,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   out.kinetic_energy = ke;
   out.contacts = contacts_;
   out.steps = n_steps;
+  out.largest_flow_step = largest_flow_step;
   return out;
 }
 

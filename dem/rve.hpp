@@ -53,6 +53,10 @@ struct StressAverage {
   double kinetic_energy = 0.0;   // J, of fluctuations about U x, at the last step
   std::size_t contacts = 0;      // at the last step
   int steps = 0;
+  // Largest displacement of a particle relative to the imposed flow in one
+  // step, |v − U x| dt, over the substeps, m (advance() stops past
+  // Rve::flow_step_limit r_min).
+  double largest_flow_step = 0.0;
 };
 
 class Rve {
@@ -64,9 +68,19 @@ class Rve {
   // Advances `n_steps` DEM steps of `dt` (s) under the lab-frame velocity
   // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). Throws RveError when the box
   // becomes thinner than 2 r_c along an axis (naming it), the state turns NaN,
-  // or a Hertz overlap grows so deep that dt exceeds the critical step at that
-  // overlap (unstable); the RVE is then left at its last good step.
+  // a Hertz overlap grows so deep that dt exceeds the critical step at that
+  // overlap (unstable), or a particle moves more than flow_step_limit r_min
+  // relative to the imposed flow U x in one step (naming it, its speed and a
+  // time step that would resolve it). Only the box check leaves the RVE at its
+  // last good step; the others reset it to the start of this advance() call.
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
+
+  // Largest displacement relative to the imposed flow in one step, as a
+  // fraction of the smallest radius. Two neighbours then close by at most
+  // 0.5 r_min per step (plus the affine |U| |l| dt), so a contact lasts several
+  // steps before the spheres could pass through each other. The four seed
+  // cases, full duration, peak at 3.4e-3 r_min (simple_shear_1372): 1/74 of it.
+  static constexpr double flow_step_limit = 0.25;
 
   // Contact forces and stress of the current configuration without advancing
   // time (tests, diagnostics): fills particles().force/torque; tangential
@@ -121,7 +135,7 @@ class Rve {
 
   contact::NormalLaw normal_ = contact::NormalLaw::hertz;
   contact::TangentialLaw tangential_ = contact::TangentialLaw::history;
-  double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0;
+  double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
   double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
   double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
   Mat3 U_ = Mat3::Zero();            // RVE-frame rate of the current step, 1/s

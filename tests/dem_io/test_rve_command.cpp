@@ -472,3 +472,30 @@ TEST(RveRestart, ContinuesFromAStopInsideAnOutputInterval) {
   EXPECT_NEAR(csv.rows.back().at("t"), 1.0, 3.688e-5);
   EXPECT_EQ(csv.rows.size(), 10u);  // the outputs at 0.1 ... 1.0 s, the interrupted one completed after the restart
 }
+
+// dv_x/dz = 5000 1/s at the seed dt: the high-rate guard stops the run (exit 3)
+// naming the particle and a time step, with checkpoint.h5 of the last good state
+// (here the start); with the suggested time step the same scene runs.
+TEST(RveCommand, AbsurdShearRateStopsWithCheckpoint) {
+  const fs::path out = fresh_dir("absurd_rate");
+  const std::string absurd = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense +
+                             " --set loading.duration=0.01 --set output.every=0.001"
+                             " --set 'loading.velocity_gradient=[[0,0,5000],[0,0,0],[0,0,0]]'";
+  const Result r = run_talus(absurd + " --out '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  for (const char* s : {"particle ", "relative to the imposed flow", "m/s", "time step of at most", "checkpoint.h5"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;
+  const auto ckpt = talus::dem::io::read_rve_checkpoint((out / "checkpoint.h5").string());
+  EXPECT_EQ(ckpt.rve.state.steps, 0u);
+  EXPECT_EQ(ckpt.run.outputs, 0u);
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"failed\""), std::string::npos);
+  const std::smatch m = [&] {
+    std::smatch found;
+    std::regex_search(r.output, found, std::regex("time step of at most ([0-9.e+-]+) s"));
+    return found;
+  }();
+  ASSERT_EQ(m.size(), 2u) << r.output;
+  const fs::path ok = fresh_dir("absurd_rate_small_dt");
+  const Result r2 = run_talus(absurd + " --out '" + ok.string() + "' --set loading.dt=" + m[1].str());
+  EXPECT_EQ(r2.exit_code, 0) << r2.output;
+}
