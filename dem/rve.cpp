@@ -356,6 +356,10 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     L_ = L_next;
     Lr_ = Lr_next;
     Q_ = Q_ * rotation_increment(W, dt);
+    // Round-off makes the product drift from orthonormal (7e-11 after 2e6
+    // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
+    // squares the error. W = 0 skips it: Q stays exactly what it was.
+    if ((steps_ + 1) % drift_interval == 0 && !W.isZero(0.0)) Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
     time_ += dt;
     ++steps_;
     if (!lost && std::isfinite(check) && wants_rebuild(std::sqrt(largest2))) rebuild();
@@ -477,8 +481,57 @@ void Rve::compute_wraps() {
   }
 }
 
+namespace {
+
+void require_finite(const std::vector<Vec3>& field, const char* name) {
+  for (std::size_t i = 0; i < field.size(); ++i)
+    require(field[i].allFinite(), std::string("restore: ") + name + " of particle " + std::to_string(i) +
+                                      " is not finite");
+}
+
+void require_lattice(const Mat3& L, const char* name) {
+  require(L.allFinite(), std::string("restore: ") + name + " is not finite");
+  require(L(1, 0) == 0 && L(2, 0) == 0 && L(2, 1) == 0, std::string("restore: ") + name + " is not upper triangular");
+  require(L(0, 0) > 0 && L(1, 1) > 0 && L(2, 2) > 0, std::string("restore: ") + name + " has a diagonal entry <= 0");
+}
+
+}  // namespace
+
 Rve Rve::restore(RveParams params, const State& s) {
-  require(s.x_at_build.size() == s.particles.size(), "restore: x_at_build does not match the particles");
+  // A checkpoint is outside input: check every invariant the RVE relies on, so
+  // a corrupt one gives a message rather than garbage physics.
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  require(p.v.size() == n && p.omega.size() == n && p.force.size() == n && p.torque.size() == n &&
+              p.radius.size() == n && p.mass.size() == n && p.inertia.size() == n,
+          "restore: particle fields differ in length");
+  require(s.x_at_build.size() == n, "restore: x_at_build does not match the particles");
+  require_finite(p.x, "position x");
+  require_finite(p.v, "velocity v");
+  require_finite(p.omega, "angular velocity omega");
+  require_finite(p.force, "force");
+  require_finite(p.torque, "torque");
+  require_finite(s.x_at_build, "x_at_build");
+  require_lattice(s.L, "lattice L");
+  require_lattice(s.L_at_build, "L_at_build");
+  // Orthonormal to 1e-12: advance() keeps |QᵀQ − I| near 1e-15 (Newton-Schulz).
+  require(s.Q.allFinite() && (s.Q.transpose() * s.Q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12,
+          "restore: frame rotation Q is not orthonormal (|QᵀQ − I| > 1e-12)");
+  require(s.Q.determinant() > 0, "restore: frame rotation Q is a reflection (det Q < 0)");
+  require(std::isfinite(s.time) && s.time >= 0, "restore: time is not a finite time >= 0");
+  for (std::size_t k = 0; k < s.history.size(); ++k) {
+    const TangentialHistory& h = s.history[k];
+    require(h.i < h.j && h.j < n, "restore: history entry " + std::to_string(k) + " names the pair (" +
+                                      std::to_string(h.i) + ", " + std::to_string(h.j) + "), not i < j < " +
+                                      std::to_string(n));
+    require(h.force.allFinite(), "restore: history entry " + std::to_string(k) + " has a non-finite force");
+  }
+  // Inside the box of L (a wrap may land within round-off of a face).
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a)
+      require(std::abs(p.x[i][a]) <= 0.5 * s.L(a, a) * (1.0 + 1e-9),
+              "restore: particle " + std::to_string(i) + " lies outside the box along " + axis_name[a]);
+
   Rve r(std::move(params), s.particles, s.L);
   r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
   r.Q_ = s.Q;
@@ -492,8 +545,13 @@ Rve Rve::restore(RveParams params, const State& s) {
   r.L_ = s.L;
   r.Lr_ = reduced_lattice(r.L_, r.reduction_);
   r.compute_wraps();
+  // advance() rebuilds once a particle has moved skin/2 since the build, so a
+  // saved state lies within skin/2 of its x_at_build (modulo wraps).
+  for (std::size_t i = 0; i < n; ++i)
+    require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.x_build_[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
+            "restore: particle " + std::to_string(i) + " is farther than skin/2 from its x_at_build "
+            "(x_at_build does not belong to this state)");
   for (const auto& h : s.history) {
-    require(h.i < h.j && h.j < r.particles_.size(), "restore: history pair out of range");
     bool found = false;
     for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q)
       if (r.pairs_.j[q] == h.j) {

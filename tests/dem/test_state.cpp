@@ -1,7 +1,9 @@
 // Too-thin boxes stop with a named axis; state()/restore() and copies continue bitwise.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
+#include <utility>
 
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
@@ -103,6 +105,93 @@ TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
   EXPECT_THROW(broken.advance(Mat3::Zero(), 1e-4, 5), RveError);
   EXPECT_EQ(broken.steps(), before.steps);  // back at the start of the failed advance()
   EXPECT_EQ(broken.particles().x, before.particles.x);
+}
+
+}  // namespace
+}  // namespace talus::dem
+
+namespace talus::dem {
+namespace {
+
+// restore() checks a state before using it: each corruption is refused with a
+// message naming what is wrong; the intact state and one perturbed by far less
+// than the tolerances are accepted.
+TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
+  Packing pk = fcc_packing(2, 0.6, 0.2, 2650.0);  // dense: springs loaded within a second of shear
+  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 0.5, G(2, 0) = 0.3;  // with a lower shear, so the frame Q rotates
+  for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, 3.688e-5, 500);
+  const Rve::State good = rve.state();
+  ASSERT_FALSE(good.history.empty());
+  ASSERT_FALSE(good.Q.isIdentity(1e-6));
+  EXPECT_NO_THROW(Rve::restore(RveParams{}, good));
+  Rve::State nudged = good;  // 1e-14: round-off of a legitimate long run, well inside 1e-12
+  nudged.Q *= 1.0 + 1e-14;
+  EXPECT_NO_THROW(Rve::restore(RveParams{}, nudged));
+
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* what;
+    void (*corrupt)(Rve::State&);
+  };
+  static double bad_value;
+  bad_value = nan;
+  const Case cases[] = {
+      {"Q is not orthonormal", [](Rve::State& s) { s.Q *= 1.0 + 1e-9; }},
+      {"Q is a reflection", [](Rve::State& s) { s.Q.col(2) *= -1.0; }},
+      {"Q is not orthonormal", [](Rve::State& s) { s.Q(0, 0) = bad_value; }},
+      {"lattice L is not upper triangular", [](Rve::State& s) { s.L(2, 0) = 1e-3; }},
+      {"lattice L has a diagonal entry <= 0", [](Rve::State& s) { s.L(1, 1) = -s.L(1, 1); }},
+      {"L_at_build is not upper triangular", [](Rve::State& s) { s.L_at_build(1, 0) = 0.1; }},
+      {"lattice L is not finite", [](Rve::State& s) { s.L(0, 2) = bad_value; }},
+      {"position x of particle 3 is not finite", [](Rve::State& s) { s.particles.x[3].y() = bad_value; }},
+      {"velocity v of particle 5 is not finite", [](Rve::State& s) { s.particles.v[5].x() = bad_value; }},
+      {"angular velocity omega of particle 2", [](Rve::State& s) { s.particles.omega[2].z() = bad_value; }},
+      {"x_at_build of particle 1 is not finite", [](Rve::State& s) { s.x_at_build[1].x() = bad_value; }},
+      {"x_at_build does not match", [](Rve::State& s) { s.x_at_build.pop_back(); }},
+      {"history entry 0", [](Rve::State& s) { s.history[0].j = static_cast<std::uint32_t>(s.particles.size()); }},
+      {"history entry 0", [](Rve::State& s) { std::swap(s.history[0].i, s.history[0].j); }},
+      {"history entry 0 has a non-finite force", [](Rve::State& s) { s.history[0].force.x() = bad_value; }},
+      {"particle 4 lies outside the box along z", [](Rve::State& s) { s.particles.x[4].z() = 0.9 * s.L(2, 2); }},
+      {"particle 6 is farther than skin/2 from its x_at_build", [](Rve::State& s) { s.x_at_build[6].x() += 0.05; }},
+      {"time", [](Rve::State& s) { s.time = bad_value; }},
+  };
+  for (double value : {nan, inf})
+    for (const Case& c : cases) {
+      bad_value = value;
+      Rve::State s = good;
+      c.corrupt(s);
+      try {
+        Rve::restore(RveParams{}, s);
+        ADD_FAILURE() << "accepted a state with: " << c.what;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << "expected '" << c.what << "' in: " << e.what();
+      }
+    }
+}
+
+}  // namespace
+}  // namespace talus::dem
+
+namespace talus::dem {
+namespace {
+
+// A frame turning for 2e6 steps: the product of exact rotation increments
+// drifts from orthonormal by round-off (7e-11 here without the correction,
+// measured), past restore()'s 1e-12; advance() re-orthonormalises Q, so the
+// state stays restorable.
+TEST(RveState, LongRotationKeepsTheFrameOrthonormal) {
+  Particles p;
+  p.add(Vec3::Zero(), 0.1, 2650.0);
+  Rve rve(RveParams{}, p, Mat3(Vec3(1.0, 1.0, 1.0).asDiagonal()));
+  Mat3 G = Mat3::Zero();
+  G(0, 1) = -0.4, G(1, 0) = 0.4, G(0, 2) = 0.2, G(2, 0) = -0.2, G(1, 2) = -0.1, G(2, 1) = 0.1;  // rigid rotation
+  for (int k = 0; k < 20; ++k) rve.advance(G, 3.688e-5, 100000);
+  const Mat3& Q = rve.rotation();
+  // Newton-Schulz leaves |QᵀQ − I| at a few ulp: 1e-14 is 50 ulp.
+  EXPECT_LT((Q.transpose() * Q - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_NO_THROW(Rve::restore(RveParams{}, rve.state()));
 }
 
 }  // namespace

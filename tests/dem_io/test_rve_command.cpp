@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -498,4 +499,15 @@ TEST(RveCommand, AbsurdShearRateStopsWithCheckpoint) {
   const fs::path ok = fresh_dir("absurd_rate_small_dt");
   const Result r2 = run_talus(absurd + " --out '" + ok.string() + "' --set loading.dt=" + m[1].str());
   EXPECT_EQ(r2.exit_code, 0) << r2.output;
+}
+
+// A checkpoint that reads as HDF5 but holds an invalid state (a position set
+// to NaN): refused naming the file and what is wrong, nothing written.
+TEST(RveRestart, InvalidStateInTheCheckpointIsRefusedNamingIt) {
+  const fs::path run = small_run("refuse_state");
+  auto ckpt = talus::dem::io::read_rve_checkpoint((run / "checkpoint.h5").string());
+  ckpt.rve.state.particles.x[7].x() = std::numeric_limits<double>::quiet_NaN();
+  const fs::path bad = run / "nan_state.h5";
+  talus::dem::io::write_rve_checkpoint(bad.string(), ckpt.rve.params, ckpt.rve.state, ckpt.run);
+  expect_restart_refused(run, "--restart '" + bad.string() + "'", {"nan_state.h5", "position x of particle 7"});
 }

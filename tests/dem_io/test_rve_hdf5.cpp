@@ -288,3 +288,28 @@ TEST(RveHdf5, CheckpointRecordRoundTripsAndAStateAloneIsNotACheckpoint) {
     EXPECT_NE(std::string(e.what()).find("'run'"), std::string::npos) << e.what();
   }
 }
+
+// A file that reads fine but holds a corrupt value (here Q overwritten with a
+// non-rotation in place, as a flipped bit would): load_rve refuses it by name.
+TEST(RveHdf5, CorruptValueInAStateFileIsRefusedByRestore) {
+  Packing pack = fcc_packing(2, 0.6, 0.2, 2650.0);
+  Rve rve(RveParams{}, pack.particles, pack.lattice);
+  rve.advance(Mat3::Zero(), 3.688e-5, 10);
+  const fs::path file = scratch("corrupt_q.h5");
+  io::save_rve(file.string(), rve);
+  EXPECT_NO_THROW(io::load_rve(file.string()));
+  {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t set = H5Dopen2(f, "Q", H5P_DEFAULT);
+    const double q[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1.5};
+    H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, q);
+    H5Dclose(set);
+    H5Fclose(f);
+  }
+  try {
+    io::load_rve(file.string());
+    FAIL() << "a state with Q = diag(1, 1, 1.5) was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("Q is not orthonormal"), std::string::npos) << e.what();
+  }
+}
