@@ -14,7 +14,7 @@ struct CommandArgs {
   std::string scene_text;            // embedded scene text, used when scene is empty
   std::string out;                   // output directory ("" = out/<scene stem>)
   std::vector<std::string> sets;     // --set key=value overrides
-  std::string restart;               // --restart FILE (talus run only)
+  std::string restart;               // --restart FILE: a checkpoint to continue from
   int argc = 0;                      // for MPI_Init (talus run)
   char** argv = nullptr;
 };
