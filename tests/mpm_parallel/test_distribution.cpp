@@ -19,21 +19,12 @@
 #include "mpm/parallel/space_filling_curve.hpp"
 #include "mpm/parallel/step_sync.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/mpm_parallel/mpi_world.hpp"
 
 namespace {
 
 using namespace talus;
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
 
 std::uint64_t parallel_key_2d(int x, int y) {
   const int c[2] = {x, y};

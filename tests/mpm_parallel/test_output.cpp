@@ -20,22 +20,13 @@
 
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/io/vtk_output.hpp"
+#include "tests/mpm_parallel/mpi_world.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace talus::mpm;
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
 
 // A fresh directory shared by all ranks, named after the test and the rank count.
 fs::path shared_dir(const std::string& name) {

@@ -53,6 +53,30 @@ std::string read_text(const fs::path& f) {
   return s.str();
 }
 
+// Walks the .pvtu files that DIR/scene.pvd lists: checks each names the piece of
+// every one of `ranks` ranks, reads it with VTK's parallel reader and hands the
+// grid to `check`. Returns the number of outputs.
+template <class Check>
+int for_each_pvtu(const fs::path& dir, int ranks, Check check) {
+  const std::string pvd = read_text(dir / "scene.pvd");
+  const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
+  int outputs = 0;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    ++outputs;
+    const fs::path pvtu = dir / (*it)[1].str();
+    const std::string text = read_text(pvtu);
+    for (int r = 0; r < ranks; ++r) {
+      const std::string piece = pvtu.stem().string() + "/" + pvtu.stem().string() + "_" + std::to_string(r) + ".vtu";
+      EXPECT_NE(text.find(piece), std::string::npos) << pvtu << " does not list " << piece;
+    }
+    vtkNew<vtkXMLPUnstructuredGridReader> reader;
+    reader->SetFileName(pvtu.string().c_str());
+    reader->Update();
+    check(reader->GetOutput(), pvtu);
+  }
+  return outputs;
+}
+
 // Largest |a - b| over a field, relative to the field's largest magnitude.
 double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
   double diff = 0, scale = 0;
@@ -126,21 +150,7 @@ TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
   vtkNew<CountingOutputWindow> messages;
   vtkOutputWindow::SetInstance(messages);
   const fs::path dir = kRuns / "np3";
-  const std::string pvd = read_text(dir / "scene.pvd");
-  const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
-  int outputs = 0;
-  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
-    ++outputs;
-    const fs::path pvtu = dir / (*it)[1].str();
-    const std::string text = read_text(pvtu);
-    for (int r = 0; r < 3; ++r) {
-      const std::string piece = pvtu.stem().string() + "/" + pvtu.stem().string() + "_" + std::to_string(r) + ".vtu";
-      EXPECT_NE(text.find(piece), std::string::npos) << pvtu << " does not list " << piece;
-    }
-    vtkNew<vtkXMLPUnstructuredGridReader> reader;
-    reader->SetFileName(pvtu.string().c_str());
-    reader->Update();
-    auto* grid = reader->GetOutput();
+  const int outputs = for_each_pvtu(dir, 3, [](vtkUnstructuredGrid* grid, const fs::path& pvtu) {
     EXPECT_EQ(grid->GetNumberOfPoints(), 512) << pvtu;  // all material points of the scene
     EXPECT_EQ(grid->GetNumberOfCells(), 512) << pvtu;
     for (const char* name : {"stress", "velocity", "mass", "volume", "rank"})
@@ -150,7 +160,7 @@ TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
     double mass = 0;
     for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) mass += grid->GetPointData()->GetArray("mass")->GetTuple1(i);
     EXPECT_NEAR(mass, 1800.0 * 0.4 * 0.8, 1e-9 * mass);  // sum of 512 doubles: round-off only
-  }
+  });
   EXPECT_GE(outputs, 3);  // t = 0, 0.05, 0.1
   // The grid series: every .vtr opens and holds the scene's mass on its nodes at t > 0.
   vtkNew<vtkXMLRectilinearGridReader> grid_reader;
@@ -180,21 +190,7 @@ TEST(RunCompare, ThreeDimensionalRunWritesPvtuOfBothRanks) {
   vtkNew<CountingOutputWindow> messages;
   vtkOutputWindow::SetInstance(messages);
   const fs::path dir = kRuns / "column3d_np2";
-  const std::string pvd = read_text(dir / "scene.pvd");
-  const std::regex entry(R"re(file="([^"]+\.pvtu)")re");
-  int outputs = 0;
-  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
-    ++outputs;
-    const fs::path pvtu = dir / (*it)[1].str();
-    const std::string text = read_text(pvtu);
-    for (int r = 0; r < 2; ++r) {
-      const std::string piece = pvtu.stem().string() + "/" + pvtu.stem().string() + "_" + std::to_string(r) + ".vtu";
-      EXPECT_NE(text.find(piece), std::string::npos) << pvtu << " does not list " << piece;
-    }
-    vtkNew<vtkXMLPUnstructuredGridReader> reader;
-    reader->SetFileName(pvtu.string().c_str());
-    reader->Update();
-    auto* grid = reader->GetOutput();
+  const int outputs = for_each_pvtu(dir, 2, [](vtkUnstructuredGrid* grid, const fs::path& pvtu) {
     ASSERT_EQ(grid->GetNumberOfPoints(), 640) << pvtu;
     EXPECT_EQ(grid->GetNumberOfCells(), 640) << pvtu;
     auto* pd = grid->GetPointData();
@@ -222,7 +218,7 @@ TEST(RunCompare, ThreeDimensionalRunWritesPvtuOfBothRanks) {
     EXPECT_NEAR(ymax, 0.0875, 1e-3);
     EXPECT_GT(ranks_seen[0], 0);
     EXPECT_GT(ranks_seen[1], 0);
-  }
+  });
   EXPECT_GE(outputs, 3);  // t = 0, 0.025, 0.05
   vtkNew<vtkXMLRectilinearGridReader> grid_reader;
   grid_reader->SetFileName((dir / "grid_00001.vtr").string().c_str());
