@@ -1,5 +1,6 @@
 #include "scene/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -33,6 +34,33 @@ std::string where(const toml::node& node) {
   return "default";
 }
 
+// Edit distance between two key paths, for "did you mean" hints on typos.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean 'x.y'?)" when a declared key is within two edits of `schema_path`.
+std::string suggestion(const Schema& schema, const std::string& schema_path) {
+  const Key* best = nullptr;
+  std::size_t best_distance = 3;
+  for (const Key& k : schema.keys()) {
+    const std::size_t d = edit_distance(k.path, schema_path);
+    if (d < best_distance) best_distance = d, best = &k;
+  }
+  return best ? " (did you mean '" + best->path + "'?)" : "";
+}
+
 struct Checker {
   const Schema& schema;
   const std::vector<std::string>& set_paths;
@@ -59,7 +87,8 @@ struct Checker {
           walk(*arr[i].as_table(), cpath + "." + std::to_string(i), apath + "[]");
         continue;
       }
-      error(cpath, v, "unknown key (see docs/scene-keys.md for the keys this scene type takes)");
+      error(cpath, v, "unknown key" + suggestion(schema, apath) +
+                          " (see docs/scene-keys.md for the keys this scene type takes)");
     }
   }
 
@@ -167,7 +196,8 @@ void apply_override(const Schema& schema, toml::table& root, const std::string& 
     throw SceneError("--set '" + item + "': expected key=value, e.g. --set loading.duration=2.0");
   const std::string path = item.substr(0, eq), literal = item.substr(eq + 1);
   if (!schema.find(abstract_path(path)))
-    throw SceneError("--set: unknown key '" + path + "' (see docs/scene-keys.md)");
+    throw SceneError("--set: unknown key '" + path + "'" + suggestion(schema, abstract_path(path)) +
+                     " (see docs/scene-keys.md)");
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + literal, std::string("--set"));

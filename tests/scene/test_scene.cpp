@@ -48,6 +48,15 @@ TEST(Scene, UnknownKeyNamesKeyAndLine) {
   EXPECT_NE(e.find("loading.duraton"), std::string::npos) << e;
 }
 
+TEST(Scene, UnknownKeySuggestsTheNearestDeclaredKey) {
+  EXPECT_NE(error_of("[packing]\ncells = 6\n\n[loading]\nduraton = 2.0\n").find("did you mean 'loading.duration'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[packing]\ncells = 6\n", {"loading.durations=1"}).find("did you mean 'loading.duration'"),
+            std::string::npos);
+  // Nothing near: no hint rather than a wrong one.
+  EXPECT_EQ(error_of("[packing]\ncells = 6\nwhatever = 1\n").find("did you mean"), std::string::npos);
+}
+
 TEST(Scene, WrongTypeAndRangeAreErrors) {
   EXPECT_NE(error_of("[packing]\ncells = 6.5\n").find("expected an integer"), std::string::npos);
   const auto e = error_of("[packing]\ncells = 6\n[loading]\nduration = -1.0\n");
