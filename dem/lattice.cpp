@@ -1,7 +1,11 @@
 #include "dem/lattice.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
 
 namespace talus::dem {
 
@@ -59,6 +63,99 @@ Mat3 reduced_lattice(const Mat3& L, const LatticeReduction& r) {
 
 double largest_tilt(const Mat3& Lr) {
   return std::max({std::abs(Lr(0, 1)) / Lr(0, 0), std::abs(Lr(0, 2)) / Lr(0, 0), std::abs(Lr(1, 2)) / Lr(1, 1)});
+}
+
+void positive_qr(const Mat3& A, Mat3& Q, Mat3& R) {
+  const Eigen::HouseholderQR<Mat3> qr(A);
+  R = qr.matrixQR().triangularView<Eigen::Upper>();
+  Q = qr.householderQ();
+  for (int i = 0; i < 3; ++i)
+    if (R(i, i) < 0) R.row(i) *= -1.0, Q.col(i) *= -1.0;
+  R(1, 0) = R(2, 0) = R(2, 1) = 0.0;
+}
+
+Mat3 matrix_exponential(const Mat3& A) {
+  // |A / 2^s| <= 1/4: the 16-term series then errs by < 4^-17/17! (far below round-off).
+  const double norm = A.cwiseAbs().rowwise().sum().maxCoeff();
+  int s = 0;
+  while (norm / std::ldexp(1.0, s) > 0.25 && s < 60) ++s;
+  const Mat3 a = A / std::ldexp(1.0, s);
+  Mat3 term = Mat3::Identity(), sum = Mat3::Identity();
+  for (int k = 1; k <= 16; ++k) {
+    term = term * a / k;
+    sum += term;
+  }
+  for (int k = 0; k < s; ++k) sum = sum * sum;
+  return sum;
+}
+
+void exact_frame_step(const Mat3& Q, const Mat3& L, const Mat3& W, double dt, Mat3& U, Mat3& Q_next,
+                      Mat3& L_next) {
+  const Mat3 E = matrix_exponential((U + W) * dt);  // exp(G' dt)
+  Mat3 R;
+  positive_qr(E * L, R, L_next);
+  Q_next = Q * R;
+  // U = (L_next − L) L⁻¹: X L = D ⇔ Lᵀ Xᵀ = Dᵀ (forward substitution).
+  const Mat3 D = L_next - L;
+  U = L.transpose().triangularView<Eigen::Lower>().solve(D.transpose()).transpose() / dt;
+  U(1, 0) = U(2, 0) = U(2, 1) = 0.0;  // upper triangular up to round-off: exactly
+}
+
+bool find_rebasis(const Mat3& L, double gain, Rebasis& out) {
+  // Pairwise Lagrange-Gauss reduction b_j -= round(b_j·b_i / |b_i|²) b_i until
+  // no pair shortens: in 3D a nearly orthogonal basis. B tracks the integers.
+  Mat3 b = L;
+  IMat3 B = IMat3::Identity();
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    bool changed = false;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        if (i == j) continue;
+        const double k = std::round(b.col(j).dot(b.col(i)) / b.col(i).squaredNorm());
+        if (k == 0.0) continue;
+        const Vec3 shorter = b.col(j) - k * b.col(i);
+        if (shorter.squaredNorm() >= b.col(j).squaredNorm() * (1.0 - 1e-12)) continue;
+        b.col(j) = shorter;
+        B.col(j) -= static_cast<std::int64_t>(k) * B.col(i);
+        changed = true;
+      }
+    if (!changed) break;
+  }
+  // Best ordering: QR keeps the first vector along x, so the order decides the diagonal.
+  const double current = std::min({L(0, 0), L(1, 1), L(2, 2)});
+  double best = current * gain;
+  bool found = false;
+  std::array<int, 3> perm{0, 1, 2};
+  do {
+    IMat3 P;
+    for (int c = 0; c < 3; ++c) P.col(c) = B.col(perm[static_cast<std::size_t>(c)]);
+    // det B = +1, so that R is a rotation (det L B = det L > 0).
+    const Mat3 Pd = P.cast<double>();
+    if (Pd.determinant() < 0) P.col(2) *= -1;
+    Mat3 A = L * P.cast<double>(), Q, R;
+    positive_qr(A, Q, R);
+    const double m = std::min({R(0, 0), R(1, 1), R(2, 2)});
+    if (m > best) {
+      best = m;
+      found = true;
+      out.B = P;
+      out.R = Q;
+      out.L = R;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  if (found) out.L(1, 0) = out.L(2, 0) = out.L(2, 1) = 0.0;
+  return found;
+}
+
+Mat3 unimodular_inverse(const IMat3& B) {
+  IMat3 adj;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      adj(r, c) = B(r1, c1) * B(r2, c2) - B(r1, c2) * B(r2, c1);  // cofactor of (c, r)
+    }
+  const std::int64_t det = B.row(0).dot(adj.col(0));
+  return (adj / det).cast<double>();
 }
 
 }  // namespace talus::dem

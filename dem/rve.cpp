@@ -61,7 +61,7 @@ struct TensorStats {
 }  // namespace
 
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
-    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()) {
+    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()), L0_(L0) {
   const ContactParams& c = params_.contact;
   normal_ = contact::normal_law(c.normal);
   tangential_ = contact::tangential_law(c.tangential);
@@ -156,6 +156,53 @@ void Rve::rebuild() {
   }
   built_ = true;
   ++builds_;
+}
+
+Mat3 Rve::deformation_gradient() const {
+  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting basis F L0, carried along
+  // A L0⁻¹ by back-substitution (L0 upper triangular): F L0 = A ⇔ L0ᵀ Fᵀ = Aᵀ.
+  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose();
+}
+
+bool Rve::rebase(const Mat3& grad_v, double gain) {
+  require(grad_v.allFinite(), "rebase: non-finite velocity gradient");
+  require(gain >= 1.0, "rebase: gain must be >= 1");
+  Rebasis nb;
+  if (!find_rebasis(L_, gain, nb)) return false;
+  // L B = R L_new: R turns new-frame components into old-frame ones.
+  const Mat3 Rt = nb.R.transpose();
+  Mat3 U_old, W_old, U_new, W_new;
+  frame_rates(grad_v, Q_, U_old, W_old);
+  const Mat3 Q_new = Q_ * nb.R;
+  frame_rates(grad_v, Q_new, U_new, W_new);
+  // Velocities are relative to a frame turning at W; the new frame turns at
+  // W'', so keep the lab velocity Q (W x + v) (and likewise the spin).
+  const Vec3 w_old(W_old(2, 1), W_old(0, 2), W_old(1, 0)), w_new(W_new(2, 1), W_new(0, 2), W_new(1, 0));
+  const Mat3 Lr = reduced_lattice(nb.L, reduction_of(nb.L));
+  Particles& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3 x = Rt * p.x[i];
+    Vec3 v = Rt * (p.v[i] + W_old * p.x[i]) - W_new * x;
+    p.omega[i] = Rt * (p.omega[i] + w_old) - w_new;
+    p.force[i] = Rt * p.force[i];
+    p.torque[i] = Rt * p.torque[i];
+    // Into the new box, z, y, x; an image by a moves at v + U'' a.
+    for (int a = 2; a >= 0; --a) {
+      const double k = std::floor((x[a] + 0.5 * Lr(a, a)) / Lr(a, a));
+      if (k != 0) x -= k * Lr.col(a), v -= k * (U_new * Lr.col(a));
+    }
+    p.x[i] = x;
+    p.v[i] = v;
+  }
+  for (auto& f : pairs_.spring) f = Rt * f;  // carried over by pair in rebuild()
+  Q_ = Q_new;
+  L_ = nb.L;
+  B_ = B_ * nb.B;
+  U_ = U_new;
+  ++rebases_;
+  rebuild();
+  contacts_ = count_contacts();
+  return true;
 }
 
 bool Rve::wants_rebuild(double largest_displacement) const {
@@ -299,10 +346,24 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   }
 
   for (int step = 0; step < n_steps; ++step) {
+    // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
+    // re-express the RVE in a reduced basis before the step. Upper shear keeps
+    // min L_ii = V^(1/3) and never gets here.
+    const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
+    if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
     // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
     Mat3 W;
     frame_rates(grad_v, Q_, U_, W);
-    const Mat3 L_next = (Mat3::Identity() + dt * U_) * L_;
+    // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
+    // update is exact (simple shear) or leaves L untouched; otherwise step the
+    // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
+    Mat3 L_next, Q_next;
+    if (W.isZero(0.0) || U_.isZero(0.0)) {
+      L_next = (Mat3::Identity() + dt * U_) * L_;
+      Q_next = Q_ * rotation_increment(W, dt);
+    } else {
+      exact_frame_step(Q_, L_, W, dt, U_, Q_next, L_next);
+    }
     check_box(L_next);  // throws before anything of this step changed
     const Mat3 Lr_next = reduced_lattice(L_next, reduction_);
     Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
@@ -355,7 +416,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     largest_flow_step = std::max(largest_flow_step, flow_step);
     L_ = L_next;
     Lr_ = Lr_next;
-    Q_ = Q_ * rotation_increment(W, dt);
+    Q_ = Q_next;
     // Round-off makes the product drift from orthonormal (7e-11 after 2e6
     // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
     // squares the error. W = 0 skips it: Q stays exactly what it was.
@@ -451,6 +512,9 @@ void Rve::save_state(State& s) const {
   s.particles = particles_;
   s.L = L_;
   s.Q = Q_;
+  s.L0 = L0_;
+  s.basis = B_;
+  s.rebases = rebases_;
   s.L_at_build = L_build_;
   s.x_at_build = x_build_;
   s.history.clear();
@@ -514,6 +578,8 @@ Rve Rve::restore(RveParams params, const State& s) {
   require_finite(s.x_at_build, "x_at_build");
   require_lattice(s.L, "lattice L");
   require_lattice(s.L_at_build, "L_at_build");
+  require_lattice(s.L0, "reference lattice L0");
+  require(s.basis.determinant() == 1, "restore: basis change B does not have det B = 1");
   // Orthonormal to 1e-12: advance() keeps |QᵀQ − I| near 1e-15 (Newton-Schulz).
   require(s.Q.allFinite() && (s.Q.transpose() * s.Q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12,
           "restore: frame rotation Q is not orthonormal (|QᵀQ − I| > 1e-12)");
@@ -535,6 +601,9 @@ Rve Rve::restore(RveParams params, const State& s) {
   Rve r(std::move(params), s.particles, s.L);
   r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
   r.Q_ = s.Q;
+  r.L0_ = s.L0;
+  r.B_ = s.basis;
+  r.rebases_ = s.rebases;
   r.time_ = s.time;
   r.steps_ = s.steps;
   // The neighbour list is rebuilt as it was built: from x_at_build and L_at_build.

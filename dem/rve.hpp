@@ -98,8 +98,30 @@ class Rve {
 
   const RveParams& params() const { return params_; }
   const Particles& particles() const { return particles_; }
-  const Mat3& lattice() const { return L_; }          // full deformation history
+  const Mat3& lattice() const { return L_; }          // current basis (deformation history: deformation_gradient())
   const Mat3& rotation() const { return Q_; }         // RVE frame → lab frame
+  // F of the lab frame since the start (dimensionless): F = Q L B⁻¹ L0⁻¹, with B
+  // the product of the re-bases so far (A_lab = Q L = F L0 B).
+  Mat3 deformation_gradient() const;
+  const IMat3& basis_change() const { return B_; }    // B, integer, det +1
+  const Mat3& reference_lattice() const { return L0_; }  // L0 of the constructor
+  std::uint64_t rebases() const { return rebases_; }
+
+  // Re-basis of a thin box (LAMMPS UEF style; design.md Conventions): when the
+  // QR of a reduced basis L B of the same lattice has a smallest diagonal more
+  // than `gain` × min(Lxx, Lyy, Lzz), the RVE is re-expressed in the frame of
+  // that basis: positions, velocities (frame-relative: the frame rate changes),
+  // angular velocities, forces and tangential springs rotated, positions
+  // re-wrapped into the new box with the velocity jump U''·a of each wrap, the
+  // neighbour list rebuilt. Physics unchanged (lab stress, contacts). `grad_v`
+  // as in advance() (1/s), for the frame rates. Returns whether it re-based.
+  // advance() calls it before a step once min L_ii < rebase_gate V^(1/3), with rebase_gain.
+  bool rebase(const Mat3& grad_v, double gain = rebase_gain);
+  // A box thinner than 0.75 of a cube of its volume is worth checking; a gain of
+  // 25 % keeps the re-basis from flickering between two near-equal bases.
+  static constexpr double rebase_gate = 0.75;
+  static constexpr double rebase_gain = 1.25;
+
   double volume() const { return L_(0, 0) * L_(1, 1) * L_(2, 2); }  // det L (upper triangular), m^3
   double time() const { return time_; }
   std::uint64_t steps() const { return steps_; }
@@ -115,6 +137,9 @@ class Rve {
   struct State {
     Particles particles;
     Mat3 L, Q;
+    Mat3 L0 = Mat3::Identity();          // lattice at the start (constructor)
+    IMat3 basis = IMat3::Identity();     // B of deformation_gradient(): product of the re-bases
+    std::uint64_t rebases = 0;
     Mat3 L_at_build;                     // lattice when the neighbour list was built
     std::vector<Vec3> x_at_build;        // positions when the neighbour list was built
     std::vector<TangentialHistory> history;
@@ -130,6 +155,9 @@ class Rve {
   RveParams params_;
   Particles particles_;
   Mat3 L_, Q_;
+  Mat3 L0_;
+  IMat3 B_ = IMat3::Identity();
+  std::uint64_t rebases_ = 0;
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
 

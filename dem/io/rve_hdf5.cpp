@@ -16,7 +16,9 @@ static_assert(sizeof(hid_t) == sizeof(std::int64_t), "hid_t is passed as int64_t
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
 constexpr const char* kFormat = "talus.rve_state";
-constexpr int kVersion = 1;
+// Version 2 added L0, basis and rebases (the deformation history across
+// re-bases); a version-1 file lacks L0, so F could not be recovered: refused.
+constexpr int kVersion = 2;
 
 // Closes an HDF5 identifier on scope exit.
 class Handle {
@@ -279,6 +281,14 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
   }
   write_mat3(g, "L", state.L, where);
   write_mat3(g, "Q", state.Q, where);
+  write_mat3(g, "L0", state.L0, where);
+  {
+    std::array<std::int64_t, 9> rows{};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) rows[static_cast<std::size_t>(3 * r + c)] = state.basis(r, c);
+    write_array(g, "basis", H5T_NATIVE_INT64, H5T_STD_I64LE, rows.data(), {3, 3}, where);
+  }
+  write_u64(g, "rebases", state.rebases, where);
   write_mat3(g, "L_at_build", state.L_at_build, where);
   write_vec3s(g, "x_at_build", state.x_at_build, where);
   {
@@ -335,6 +345,14 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   s.particles.inertia = read_doubles(g, "particles/inertia", n, where);
   s.L = read_mat3(g, "L", where);
   s.Q = read_mat3(g, "Q", where);
+  s.L0 = read_mat3(g, "L0", where);
+  {
+    std::array<std::int64_t, 9> rows{};
+    read_array(g, "basis", H5T_INTEGER, H5T_NATIVE_INT64, rows.data(), {3, 3}, where);
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) s.basis(r, k) = rows[static_cast<std::size_t>(3 * r + k)];
+  }
+  s.rebases = read_u64(g, "rebases", where);
   s.L_at_build = read_mat3(g, "L_at_build", where);
   s.x_at_build = read_vec3s(g, "x_at_build", leading_length(g, "x_at_build", where), where);
 
