@@ -10,6 +10,7 @@ add_executable(test_dem
   test_simple_shear.cpp
   test_energy.cpp
   test_high_rate_guard.cpp
+  test_lattice_rebase.cpp
 )
 target_link_libraries(test_dem PRIVATE talus_dem GTest::gtest_main)
 talus_warnings(test_dem)
