@@ -43,6 +43,9 @@ Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
   s.L << 2.0, awkward(rng), 17.0 + awkward(rng), 0.0, 2.0, awkward(rng), 0.0, 0.0, 1.9;
   s.Q = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   s.L_at_build = s.L * (1.0 + 1e-3 * awkward(rng));
+  s.L0 << 2.0 + awkward(rng), awkward(rng), 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.5;
+  s.basis << 0, 0, -1, 0, 1, 0, 1, 0, -3000000000LL;  // det 1; an entry past 32 bits
+  s.rebases = 12;
   for (std::size_t k = 0; k < contacts; ++k)
     s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec()});
   s.time = 1.0 / 3.0;
@@ -90,6 +93,9 @@ void expect_same_state(const Rve::State& a, const Rve::State& b) {
   EXPECT_TRUE(same_bits(a.L, b.L));
   EXPECT_TRUE(same_bits(a.Q, b.Q));
   EXPECT_TRUE(same_bits(a.L_at_build, b.L_at_build));
+  EXPECT_TRUE(same_bits(a.L0, b.L0));
+  EXPECT_EQ(a.basis, b.basis);
+  EXPECT_EQ(a.rebases, b.rebases);
   EXPECT_TRUE(same_bits(a.x_at_build, b.x_at_build));
   ASSERT_EQ(a.history.size(), b.history.size());
   for (std::size_t k = 0; k < a.history.size(); ++k) {
@@ -252,6 +258,51 @@ TEST(RveHdf5, RestoredRveContinuesBitwise) {
   EXPECT_TRUE(same_bits(a.contact, b.contact));
   EXPECT_TRUE(same_bits(a.reynolds, b.reynolds));
   EXPECT_EQ(a.contacts, b.contacts);
+}
+
+// Lower-triangle shear re-bases the box (at γ ≈ 0.88): a checkpoint taken just
+// before continues through the re-basis bit for bit, and one taken after keeps
+// the deformation history F = Q L B⁻¹ L0⁻¹.
+TEST(RveHdf5, RestoredRveContinuesBitwiseAcrossARebase) {
+  Packing pack = fcc_packing(6, 2.0, 0.2, 2650.0);
+  Mat3 G = Mat3::Zero();
+  G(2, 0) = 50.0;  // ∂v_z/∂x, 1/s: γ = 0.88 at step 477
+  const double dt = 3.688e-5;
+  Rve uninterrupted(RveParams{}, pack.particles, pack.lattice);
+  uninterrupted.advance(G, dt, 460);
+  ASSERT_EQ(uninterrupted.rebases(), 0u);
+  const fs::path before = scratch("before_rebase.h5"), after = scratch("after_rebase.h5");
+  io::save_rve(before.string(), uninterrupted);
+  Rve from_before = io::load_rve(before.string());
+  uninterrupted.advance(G, dt, 100);
+  from_before.advance(G, dt, 100);
+  ASSERT_EQ(uninterrupted.rebases(), 1u);
+  io::save_rve(after.string(), uninterrupted);
+  Rve from_after = io::load_rve(after.string());
+  EXPECT_EQ(from_after.deformation_gradient(), uninterrupted.deformation_gradient());
+  EXPECT_NE(from_after.basis_change(), talus::dem::IMat3::Identity());
+  const StressAverage a = uninterrupted.advance(G, dt, 200);
+  const StressAverage b = from_before.advance(G, dt, 200);
+  const StressAverage c = from_after.advance(G, dt, 200);
+  expect_same_state(uninterrupted.state(), from_before.state());
+  expect_same_state(uninterrupted.state(), from_after.state());
+  EXPECT_TRUE(same_bits(a.contact, b.contact));
+  EXPECT_TRUE(same_bits(a.contact, c.contact));
+  EXPECT_GT(a.contacts, 0u);
+}
+
+// Version 1 files (before the re-basis) lack L0, so F could not be recovered: refused by name.
+TEST(RveHdf5, VersionOneFileIsRefused) {
+  const fs::path file = scratch("version1.h5");
+  io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t attr = H5Aopen(f, "version", H5P_DEFAULT);
+  const int one = 1;
+  H5Awrite(attr, H5T_NATIVE_INT, &one);
+  H5Aclose(attr);
+  H5Fclose(f);
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("format version 1 (this talus reads version 2)"), std::string::npos) << e;
 }
 
 // The checkpoint of `talus rve`: the RVE state plus the run record, exactly.
