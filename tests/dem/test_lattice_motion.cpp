@@ -126,8 +126,10 @@ TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
     const StressAverage su = upper.advance(Gu, dt, 5000), sl = lower.advance(Gl, dt, 5000);
     const Mat3 mirrored = P * (su.contact + su.reynolds) * P, s_lower = sl.contact + sl.reynolds;
     ASSERT_EQ(su.contacts, sl.contacts);
-    // Both runs see the same stretching; they differ by the first-order lattice
-    // update in the turning frame and round-off through the contacts: measured 5e-4.
+    // Both runs see the same stretching (the lattice step is exact); they differ
+    // because the turning frame's particle dynamics leave out the Coriolis and
+    // centrifugal terms (frame-relative velocities), plus round-off through the
+    // contacts: measured 5.6e-4 (unchanged from the first-order lattice step).
     EXPECT_LT((s_lower - mirrored).norm(), 2e-3 * mirrored.norm()) << "at γ = " << rate * lower.time();
     EXPECT_GT(sl.contact(0, 2), 0.0);  // shear stress has the sign of the shear rate, as for ∂v_x/∂z
     EXPECT_GT(su.contact(0, 2), 0.0);
@@ -143,9 +145,10 @@ TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
     Mat3 R = qr.matrixQR().triangularView<Eigen::Upper>(), Q = qr.householderQ();
     for (int i = 0; i < 3; ++i)
       if (R(i, i) < 0) R.row(i) *= -1.0, Q.col(i) *= -1.0;
-    // L ← (I + U'dt) L with U' turning along: first order, |ΔL| ≲ t dt γ̇² L = 2e-6 m.
-    EXPECT_LT((lower.lattice() - R).cwiseAbs().maxCoeff(), 5e-6);
-    EXPECT_LT((lower.rotation() - Q).cwiseAbs().maxCoeff(), 5e-6);
+    // Q L ← exp(G dt) Q L (exact_frame_step): round-off of 15000 steps, measured 1e-14
+    // (the first-order (I + U'dt) L of before drifted t dt γ̇² L = 2e-6 m).
+    EXPECT_LT((lower.lattice() - R).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((lower.rotation() - Q).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
 
