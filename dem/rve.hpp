@@ -66,8 +66,10 @@ class Rve {
   Rve(RveParams params, Particles particles, const Mat3& L0);
 
   // Advances `n_steps` DEM steps of `dt` (s) under the lab-frame velocity
-  // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). Throws RveError when the box
-  // becomes thinner than 2 r_c along an axis (naming it), the state turns NaN,
+  // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). A box grown thin is first
+  // re-based (rebase() below; lower-triangle shear needs it near γ = 0.88).
+  // Throws RveError when the box becomes thinner than 2 r_c along an axis
+  // even so (naming it; e.g. extreme compression), the state turns NaN,
   // a Hertz overlap grows so deep that dt exceeds the critical step at that
   // overlap (unstable), or a particle moves more than flow_step_limit r_min
   // relative to the imposed flow U x in one step (naming it, its speed and a
