@@ -187,7 +187,10 @@ constexpr const char* kStressHeader =
     "t,Lxx,Lyy,Lzz,Lxy,Lxz,Lyz,particles,contacts,"
     "sc_xx,sc_yy,sc_zz,sc_xy,sc_xz,sc_yz,sc_yx,sc_zx,sc_zy,"
     "sr_xx,sr_yy,sr_zz,sr_xy,sr_xz,sr_yz,kinetic_energy,"
-    "pressure,porosity,coordination,scatter_xx,scatter_yy,scatter_zz,scatter_xy,scatter_xz,scatter_yz";
+    "pressure,porosity,coordination,scatter_xx,scatter_yy,scatter_zz,scatter_xy,scatter_xz,scatter_yz,"
+    // The deformation gradient since the start (lab frame), which the L columns stop being
+    // once a thinning box has been re-based, and the number of re-bases so far.
+    "F_xx,F_xy,F_xz,F_yx,F_yy,F_yz,F_zx,F_zy,F_zz,rebases";
 
 std::string stress_row(const Rve& rve, const StressAverage& a) {
   const Mat3& L = rve.lattice();
@@ -203,7 +206,10 @@ std::string stress_row(const Rve& rve, const StressAverage& a) {
                    r(2, 2), r(0, 1), r(0, 2), r(1, 2), a.kinetic_energy, pressure, rve.porosity(), rve.coordination(),
                    d(0, 0), d(1, 1), d(2, 2), d(0, 1), d(0, 2), d(1, 2)})
     row += "," + number(v);
-  return row + "\n";
+  const Mat3 F = rve.deformation_gradient();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) row += "," + number(F(i, j));
+  return row + "," + std::to_string(rve.rebases()) + "\n";
 }
 
 struct RunTotals {
@@ -236,6 +242,8 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
     << "  \"particle_steps_per_second\": " << json_number(rate) << ",\n"
     << "  \"memory_bytes\": " << rve.memory_bytes() << ",\n"
     << "  \"lattice\": " << json_matrix(rve.lattice()) << ",\n"
+    << "  \"deformation_gradient\": " << json_matrix(rve.deformation_gradient()) << ",\n"
+    << "  \"rebases\": " << rve.rebases() << ",\n"
     << "  \"porosity\": " << json_number(rve.porosity()) << ",\n"
     << "  \"coordination\": " << json_number(rve.coordination()) << ",\n";
   double r_min = std::numeric_limits<double>::infinity();

@@ -165,6 +165,30 @@ TEST(RveCommand, SimpleShear864) {
   EXPECT_NE(toml.find("skin"), std::string::npos) << toml;
 }
 
+// Lower-triangle shear dv_z/dx = 5 1/s of the 864 packing to gamma = 6: the box would thin below
+// 2 r_c at gamma ~ 4.4 without the re-basis; the F columns carry the deformation history.
+TEST(RveCommand, LowerShearRebasesAndReportsTheDeformationGradient) {
+  const fs::path out = fresh_dir("lower_shear864");
+  const Result r = run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() +
+                             "' --set loading.duration=1.2 --set output.every=0.1 --set output.vtk=false" +
+                             " --set 'loading.velocity_gradient=[[0,0,0],[0,0,0],[5.0,0,0]]'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Csv csv = read_csv(out / "stress.csv");
+  ASSERT_EQ(csv.rows.size(), 12u);
+  for (const auto& row : csv.rows) {
+    EXPECT_EQ(row.at("particles"), 864.0);
+    // F = I + gamma e_z (x) e_x with gamma = 5 t: the lattice step is exact for this flow
+    // (exp(G dt)); 1e-9 covers round-off over 3e4 steps and the CSV's 15 digits.
+    EXPECT_NEAR(row.at("F_zx"), 5.0 * row.at("t"), 1e-9 * (1.0 + 5.0 * row.at("t")));
+    for (const char* c : {"F_xx", "F_yy", "F_zz"}) EXPECT_NEAR(row.at(c), 1.0, 1e-9) << c;
+    for (const char* c : {"F_xy", "F_xz", "F_yx", "F_yz", "F_zy"}) EXPECT_NEAR(row.at(c), 0.0, 1e-9) << c;
+    // The box never gets thinner than 2 r_c = 2 (2 r + skin) = 0.88 m.
+    for (const char* c : {"Lxx", "Lyy", "Lzz"}) EXPECT_GE(row.at(c), 0.88) << c;
+  }
+  EXPECT_GE(csv.rows.back().at("rebases"), 1.0);
+  EXPECT_EQ(csv.rows.front().at("rebases"), 0.0);  // gamma = 0.5 at the first row: nothing to re-base yet
+}
+
 // 463 random spheres, dv_x/dx = -0.03 and dv_x/dz = 1.5 1/s: the box shrinks along x.
 TEST(RveCommand, ComplexLoading463) {
   const fs::path out = fresh_dir("complex463");
