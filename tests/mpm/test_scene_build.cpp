@@ -10,14 +10,12 @@
 
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/mpm/load_case.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
 
 namespace {
-scene::Scene load(const std::string& rel, const std::vector<std::string>& sets = {}) {
-  return scene::Scene::load(scene_schema(), std::string(TALUS_SOURCE_DIR) + "/" + rel, sets);
-}
 template <int D>
 double total_mass(const Solver<D>& s) {
   double m = 0;
@@ -61,7 +59,7 @@ void compare_golden(const std::string& file, const std::map<std::string, double>
 
 TEST(SceneBuild, CollapseColumnCoarse) {
   // Coarse mesh (h = 2 cm) version of cases/collapse/column_dp_2d.toml.
-  const scene::Scene sc = load("cases/collapse/column_dp_2d.toml",
+  const scene::Scene sc = load_case("cases/collapse/column_dp_2d.toml",
                                {"grid.spacing=[0.02]", "grid.cells=[50,23]", "time.duration=1.0"});
   auto s = build_solver_of<2>(sc);
   s->hooks.log = [](const std::string&) {};
@@ -87,7 +85,7 @@ TEST(SceneBuild, CollapseColumnCoarse) {
 }
 
 TEST(SceneBuild, SlopeFailsCoarse) {
-  const scene::Scene sc = load("cases/slope/slope_dp_2d.toml",
+  const scene::Scene sc = load_case("cases/slope/slope_dp_2d.toml",
                                {"grid.spacing=[0.05]", "grid.cells=[70,32]", "time.duration=0.6"});
   auto s = build_solver_of<2>(sc);
   s->hooks.log = [](const std::string&) {};
@@ -120,7 +118,7 @@ TEST(SceneBuild, SlopeFailsCoarse) {
 TEST(SceneBuild, BadInputNamesTheKey) {
   auto err = [](const std::vector<std::string>& sets) {
     try {
-      build_solver(load("cases/collapse/column_dp_2d.toml", sets));
+      build_solver(load_case("cases/collapse/column_dp_2d.toml", sets));
     } catch (const scene::SceneError& e) {
       return std::string(e.what());
     }
@@ -134,11 +132,11 @@ TEST(SceneBuild, BadInputNamesTheKey) {
 
 TEST(SceneBuild, BoxAndPolygonPointCounts) {
   // A 0.2 x 0.4 box on 1 cm cells with 2x2 points per cell: 20 * 40 * 4 points, each of a quarter cell.
-  auto s = build_solver_of<2>(load("cases/collapse/column_dp_2d.toml"));
+  auto s = build_solver_of<2>(load_case("cases/collapse/column_dp_2d.toml"));
   EXPECT_EQ(s->points().size(), 3200u);
   EXPECT_NEAR(s->points().volume[0], 0.25e-4, 1e-18);
   // The slope polygon's area: 3.5 * 0.5 + trapezoid (1.5 + 1.0) / 2 * 1.0 = 3.0 m^2; sub-cells of
   // (0.0125 m)^2, so 19200 points up to the cut sub-cells along the slanted face (~ perimeter / sub-cell).
-  auto t = build_solver_of<2>(load("cases/slope/slope_dp_2d.toml"));
+  auto t = build_solver_of<2>(load_case("cases/slope/slope_dp_2d.toml"));
   EXPECT_NEAR(double(t->points().size()), 3.0 / (0.0125 * 0.0125), 60.0);
 }

@@ -6,14 +6,12 @@
 
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/mpm/load_case.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
 
 namespace {
-scene::Scene load(const std::string& rel, const std::vector<std::string>& sets = {}) {
-  return scene::Scene::load(scene_schema(), std::string(TALUS_SOURCE_DIR) + "/" + rel, sets);
-}
 
 // Strain energy 1/2 sigma : eps V with eps from the isotropic compliance (independent of the
 // material's rate update): eps = ((1 + nu) sigma - nu tr(sigma) I) / E.
@@ -31,7 +29,7 @@ double strain_energy(const Solver<D>& s, double E, double nu) {
 }  // namespace
 
 TEST(Validation, ElasticColumnSelfWeight) {
-  const scene::Scene sc = load("cases/validation/elastic_column_2d.toml");
+  const scene::Scene sc = load_case("cases/validation/elastic_column_2d.toml");
   auto solver = build_solver_of<2>(sc);
   solver->hooks.log = [](const std::string&) {};
   run_serial(*solver, sc.real("time.duration"));
@@ -55,7 +53,7 @@ TEST(Validation, ElasticColumnSelfWeight) {
 }
 
 TEST(Validation, ElasticColumnSelfWeight3D) {
-  const scene::Scene sc = load("cases/validation/elastic_column_3d.toml");
+  const scene::Scene sc = load_case("cases/validation/elastic_column_3d.toml");
   auto solver = build_solver_of<3>(sc);
   solver->hooks.log = [](const std::string&) {};
   run_serial(*solver, sc.real("time.duration"));
@@ -86,7 +84,7 @@ TEST(Validation, ElasticColumnSelfWeight3D) {
 namespace {
 // Period (from the zero crossings of the momentum) and worst energy error of the bar scene.
 void check_bar(const std::vector<std::string>& sets) {
-  const scene::Scene sc = load("cases/validation/elastic_bar_1d.toml", sets);
+  const scene::Scene sc = load_case("cases/validation/elastic_bar_1d.toml", sets);
   auto solver = build_solver_of<2>(sc);
   solver->hooks.log = [](const std::string&) {};
   const double E = 1e7, rho = 1000, L = 1.0, v0 = 0.01;
