@@ -8,5 +8,5 @@ add_executable(talus
   run_driver.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io CLI11::CLI11)
+target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling CLI11::CLI11)
 talus_warnings(talus)

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "coupling/rve_keys.hpp"
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/io/rve_vtk.hpp"
 #include "dem/packing.hpp"
@@ -27,53 +28,7 @@ using scene::Kind;
 const scene::Schema& rve_schema() {
   static const scene::Schema schema = [] {
     scene::Schema s("RVE scenes (`talus rve`)");
-    // packing
-    s.add({.path = "packing.type", .kind = Kind::string, .help = "initial packing: FCC lattice or random polydisperse",
-           .default_value = "\"fcc\"", .choices = {"fcc", "random"}});
-    s.add({.path = "packing.box", .kind = Kind::real, .unit = "m", .help = "side of the initial cubic box",
-           .default_value = "2.0", .min = 0.0, .min_exclusive = true});
-    s.add({.path = "packing.cells", .kind = Kind::integer, .help = "fcc: unit cells per side (4 spheres each)",
-           .default_value = "6", .min = 1, .max = 100});
-    s.add({.path = "packing.diameter", .kind = Kind::real, .unit = "m", .help = "fcc: sphere diameter",
-           .default_value = "0.2", .min = 0.0, .min_exclusive = true});
-    s.add({.path = "packing.count", .kind = Kind::integer, .help = "random: number of spheres",
-           .default_value = "463", .min = 1, .max = 10000000});
-    s.add({.path = "packing.diameter_min", .kind = Kind::real, .unit = "m",
-           .help = "random: smallest diameter (uniform in [min, max])", .default_value = "0.19", .min = 0.0,
-           .min_exclusive = true});
-    s.add({.path = "packing.diameter_max", .kind = Kind::real, .unit = "m", .help = "random: largest diameter",
-           .default_value = "0.28", .min = 0.0, .min_exclusive = true});
-    s.add({.path = "packing.seed", .kind = Kind::integer, .help = "random: generator seed (same seed, same packing)",
-           .default_value = "1", .min = 0});
-    // material
-    s.add({.path = "material.density", .kind = Kind::real, .unit = "kg/m3", .help = "solid density of the spheres",
-           .default_value = "2650.0", .min = 0.0, .min_exclusive = true});
-    // contact law (paper Eqs. 10-17)
-    s.add({.path = "contact.normal", .kind = Kind::string,
-           .help = "normal law: hertz f_n = kn d^1.5 (paper), linear f_n = kn d", .default_value = "\"hertz\"",
-           .choices = {"hertz", "linear"}});
-    s.add({.path = "contact.kn", .kind = Kind::real, .unit = "N/m^1.5 (hertz), N/m (linear)",
-           .help = "normal stiffness", .default_value = "2.0e7", .min = 0.0, .min_exclusive = true});
-    s.add({.path = "contact.tangential", .kind = Kind::string,
-           .help = "tangential law: incremental spring with history and Coulomb cap, or none",
-           .default_value = "\"history\"", .choices = {"history", "none"}});
-    s.add({.path = "contact.kt", .kind = Kind::real, .unit = "N/m", .help = "tangential stiffness",
-           .default_value = "2.0e6", .min = 0.0});
-    s.add({.path = "contact.friction", .kind = Kind::real, .help = "Coulomb friction coefficient mu: tangential force capped at mu f_n",
-           .default_value = "0.3", .min = 0.0});
-    s.add({.path = "contact.normal_damping", .kind = Kind::real, .unit = "N s/m",
-           .help = "normal dashpot (0 = none)", .default_value = "0.0", .min = 0.0});
-    s.add({.path = "contact.tangential_damping", .kind = Kind::real, .unit = "N s/m",
-           .help = "tangential dashpot (0 = none)", .default_value = "0.0", .min = 0.0});
-    // global damping (paper Eq. 14)
-    s.add({.path = "damping.coefficient", .kind = Kind::real, .unit = "N s/m",
-           .help = "global viscous damping c in m a + c (v - v_ref) = f", .default_value = "20.0", .min = 0.0});
-    s.add({.path = "damping.reference", .kind = Kind::string,
-           .help = "v_ref: mean_flow = U x (imposed flow), rest = 0 (paper's literal Eq. 14)",
-           .default_value = "\"mean_flow\"", .choices = {"mean_flow", "rest"}});
-    // neighbour search
-    s.add({.path = "neighbour.skin", .kind = Kind::real, .unit = "m",
-           .help = "Verlet skin; 0 = 0.1 x smallest diameter", .default_value = "0.0", .min = 0.0});
+    coupling::add_rve_keys(s, {});
     // loading
     s.add({.path = "loading.velocity_gradient", .kind = Kind::matrix3, .unit = "1/s",
            .help = "imposed lab-frame velocity gradient, row i holds dv_i/dx_j",
@@ -109,42 +64,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-dem::RveParams rve_params(const scene::Scene& s) {
-  dem::RveParams p;
-  p.contact.normal = s.string("contact.normal");
-  p.contact.kn = s.real("contact.kn");
-  p.contact.tangential = s.string("contact.tangential");
-  p.contact.kt = s.real("contact.kt");
-  p.contact.friction = s.real("contact.friction");
-  p.contact.normal_damping = s.real("contact.normal_damping");
-  p.contact.tangential_damping = s.real("contact.tangential_damping");
-  p.damping = s.real("damping.coefficient");
-  p.damping_reference =
-      s.string("damping.reference") == "rest" ? dem::DampingReference::rest : dem::DampingReference::mean_flow;
-  p.skin = s.real("neighbour.skin");
-  return p;
-}
-
-// Generator errors (overlapping spheres, unplaceable packing) name the key that caused them.
-dem::Packing build_packing(const scene::Scene& s) {
-  const double box = s.real("packing.box"), density = s.real("material.density");
-  if (s.string("packing.type") == "fcc") {
-    try {
-      return dem::fcc_packing(static_cast<int>(s.integer("packing.cells")), box, s.real("packing.diameter"), density);
-    } catch (const std::invalid_argument& e) {
-      s.fail("packing.diameter", e.what());
-    }
-  }
-  const double d_min = s.real("packing.diameter_min"), d_max = s.real("packing.diameter_max");
-  if (d_min > d_max) s.fail("packing.diameter_max", "is smaller than packing.diameter_min");
-  try {
-    return dem::random_packing(static_cast<std::size_t>(s.integer("packing.count")), box, d_min, d_max, density,
-                               static_cast<std::uint64_t>(s.integer("packing.seed")));
-  } catch (const std::invalid_argument& e) {
-    s.fail("packing.count", e.what());
-  }
 }
 
 Mat3 velocity_gradient(const scene::Scene& s) {
@@ -273,14 +192,6 @@ std::string checkpoint_note(double t) {
   return buf;
 }
 
-// Keys that define the RVE itself (its particles and laws): a restart must see
-// the values of the run it continues. loading.* and output.* may change.
-bool defines_the_rve(const std::string& path) {
-  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour."})
-    if (path.rfind(prefix, 0) == 0) return true;
-  return false;
-}
-
 // Value of a key as text, for messages; `equal` compares two scenes exactly.
 std::string value_text(const scene::Scene& s, const scene::Key& k) {
   switch (k.kind) {
@@ -386,7 +297,7 @@ int rve_command(const CommandArgs& args) {
                                e.what());
     }
     for (const scene::Key& k : rve_schema().keys())
-      if (defines_the_rve(k.path) && !equal(scene, *before, k))
+      if (coupling::defines_the_rve(k.path) && !equal(scene, *before, k))
         scene.fail(k.path, "is " + value_text(scene, k) + " but " + value_text(*before, k) +
                                " in the run being continued ('" + args.restart +
                                "'): packing, material, contact, damping and neighbour keys must match it");
@@ -408,9 +319,9 @@ int rve_command(const CommandArgs& args) {
       cont.record.scheduled_time = cont.record.schedule_time;
     }
   } else {
-    dem::Packing packing = build_packing(scene);
+    dem::Packing packing = coupling::read_packing(scene, "");
     try {
-      loaded.emplace(rve_params(scene), std::move(packing.particles), packing.lattice);
+      loaded.emplace(coupling::read_rve_params(scene, ""), std::move(packing.particles), packing.lattice);
     } catch (const std::invalid_argument& e) {
       scene.fail("contact.normal", e.what());
     }

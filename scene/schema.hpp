@@ -35,6 +35,10 @@ struct Key {
   bool min_exclusive = false;  // range is (min, max] instead of [min, max]
   std::vector<std::string> choices;  // allowed strings; empty = any
   std::size_t length = 0;            // real_list: required length, 0 = any
+  // Per-type keys: the key belongs only to elements whose sibling key `type_key`
+  // (e.g. "type" of a materials[] element) is one of `for_types`; empty = every type.
+  std::string type_key;
+  std::vector<std::string> for_types;
 };
 
 // An ordered collection of keys; the order is the order of the docs.

@@ -1,0 +1,110 @@
+#include "coupling/rve_keys.hpp"
+
+#include <stdexcept>
+
+namespace talus::coupling {
+
+using scene::Kind;
+
+void add_rve_keys(scene::Schema& s, const KeyScope& scope) {
+  auto add = [&](scene::Key k) {
+    k.path = scope.prefix + k.path;
+    k.type_key = scope.type_key;
+    k.for_types = scope.for_types;
+    s.add(std::move(k));
+  };
+  // packing
+  add({.path = "packing.type", .kind = Kind::string, .help = "initial packing: FCC lattice or random polydisperse",
+       .default_value = "\"fcc\"", .choices = {"fcc", "random"}});
+  add({.path = "packing.box", .kind = Kind::real, .unit = "m", .help = "side of the initial cubic box",
+       .default_value = "2.0", .min = 0.0, .min_exclusive = true});
+  add({.path = "packing.cells", .kind = Kind::integer, .help = "fcc: unit cells per side (4 spheres each)",
+       .default_value = "6", .min = 1, .max = 100});
+  add({.path = "packing.diameter", .kind = Kind::real, .unit = "m", .help = "fcc: sphere diameter",
+       .default_value = "0.2", .min = 0.0, .min_exclusive = true});
+  add({.path = "packing.count", .kind = Kind::integer, .help = "random: number of spheres",
+       .default_value = "463", .min = 1, .max = 10000000});
+  add({.path = "packing.diameter_min", .kind = Kind::real, .unit = "m",
+       .help = "random: smallest diameter (uniform in [min, max])", .default_value = "0.19", .min = 0.0,
+       .min_exclusive = true});
+  add({.path = "packing.diameter_max", .kind = Kind::real, .unit = "m", .help = "random: largest diameter",
+       .default_value = "0.28", .min = 0.0, .min_exclusive = true});
+  add({.path = "packing.seed", .kind = Kind::integer, .help = "random: generator seed (same seed, same packing)",
+       .default_value = "1", .min = 0});
+  // material
+  add({.path = "material.density", .kind = Kind::real, .unit = "kg/m3", .help = "solid density of the spheres",
+       .default_value = "2650.0", .min = 0.0, .min_exclusive = true});
+  // contact law (paper Eqs. 10-17)
+  add({.path = "contact.normal", .kind = Kind::string,
+       .help = "normal law: hertz f_n = kn d^1.5 (paper), linear f_n = kn d", .default_value = "\"hertz\"",
+       .choices = {"hertz", "linear"}});
+  add({.path = "contact.kn", .kind = Kind::real, .unit = "N/m^1.5 (hertz), N/m (linear)",
+       .help = "normal stiffness", .default_value = "2.0e7", .min = 0.0, .min_exclusive = true});
+  add({.path = "contact.tangential", .kind = Kind::string,
+       .help = "tangential law: incremental spring with history and Coulomb cap, or none",
+       .default_value = "\"history\"", .choices = {"history", "none"}});
+  add({.path = "contact.kt", .kind = Kind::real, .unit = "N/m", .help = "tangential stiffness",
+       .default_value = "2.0e6", .min = 0.0});
+  add({.path = "contact.friction", .kind = Kind::real,
+       .help = "Coulomb friction coefficient mu: tangential force capped at mu f_n", .default_value = "0.3",
+       .min = 0.0});
+  add({.path = "contact.normal_damping", .kind = Kind::real, .unit = "N s/m", .help = "normal dashpot (0 = none)",
+       .default_value = "0.0", .min = 0.0});
+  add({.path = "contact.tangential_damping", .kind = Kind::real, .unit = "N s/m",
+       .help = "tangential dashpot (0 = none)", .default_value = "0.0", .min = 0.0});
+  // global damping (paper Eq. 14)
+  add({.path = "damping.coefficient", .kind = Kind::real, .unit = "N s/m",
+       .help = "global viscous damping c in m a + c (v - v_ref) = f", .default_value = "20.0", .min = 0.0});
+  add({.path = "damping.reference", .kind = Kind::string,
+       .help = "v_ref: mean_flow = U x (imposed flow), rest = 0 (paper's literal Eq. 14)",
+       .default_value = "\"mean_flow\"", .choices = {"mean_flow", "rest"}});
+  // neighbour search
+  add({.path = "neighbour.skin", .kind = Kind::real, .unit = "m",
+       .help = "Verlet skin; 0 = 0.1 x smallest diameter", .default_value = "0.0", .min = 0.0});
+}
+
+dem::RveParams read_rve_params(const scene::Scene& s, const std::string& prefix) {
+  auto key = [&](const char* k) { return prefix + k; };
+  dem::RveParams p;
+  p.contact.normal = s.string(key("contact.normal"));
+  p.contact.kn = s.real(key("contact.kn"));
+  p.contact.tangential = s.string(key("contact.tangential"));
+  p.contact.kt = s.real(key("contact.kt"));
+  p.contact.friction = s.real(key("contact.friction"));
+  p.contact.normal_damping = s.real(key("contact.normal_damping"));
+  p.contact.tangential_damping = s.real(key("contact.tangential_damping"));
+  p.damping = s.real(key("damping.coefficient"));
+  p.damping_reference = s.string(key("damping.reference")) == "rest" ? dem::DampingReference::rest
+                                                                      : dem::DampingReference::mean_flow;
+  p.skin = s.real(key("neighbour.skin"));
+  return p;
+}
+
+dem::Packing read_packing(const scene::Scene& s, const std::string& prefix) {
+  auto key = [&](const char* k) { return prefix + k; };
+  const double box = s.real(key("packing.box")), density = s.real(key("material.density"));
+  if (s.string(key("packing.type")) == "fcc") {
+    try {
+      return dem::fcc_packing(static_cast<int>(s.integer(key("packing.cells"))), box, s.real(key("packing.diameter")),
+                              density);
+    } catch (const std::invalid_argument& e) {
+      s.fail(key("packing.diameter"), e.what());
+    }
+  }
+  const double d_min = s.real(key("packing.diameter_min")), d_max = s.real(key("packing.diameter_max"));
+  if (d_min > d_max) s.fail(key("packing.diameter_max"), "is smaller than " + key("packing.diameter_min"));
+  try {
+    return dem::random_packing(static_cast<std::size_t>(s.integer(key("packing.count"))), box, d_min, d_max,
+                               density, static_cast<std::uint64_t>(s.integer(key("packing.seed"))));
+  } catch (const std::invalid_argument& e) {
+    s.fail(key("packing.count"), e.what());
+  }
+}
+
+bool defines_the_rve(const std::string& path) {
+  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour."})
+    if (path.rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
+}  // namespace talus::coupling
