@@ -26,7 +26,11 @@ struct PreparedPacking {
   // their values as TOML text, as prepared: a run must match every one of them.
   std::vector<std::pair<std::string, std::string>> keys;
 
-  double mean_diameter() const;   // m
+  double mean_diameter() const {  // m
+    double sum = 0.0;
+    for (double r : state.particles.radius) sum += 2.0 * r;
+    return state.particles.radius.empty() ? 0.0 : sum / static_cast<double>(state.particles.radius.size());
+  }
   double bulk_density() const { return solid_density * (1.0 - porosity); }  // ρ_s (1 − n0), kg/m^3
 };
 

@@ -153,6 +153,14 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
   st.checkpoint_every = sc.real("output.checkpoint_every");
   st.flip = sc.real("mpm.flip");
   st.damping = sc.real("mpm.damping");
+  st.release_time = sc.real("geostatic.duration");
+  st.geostatic_damping = sc.real("geostatic.damping");
+  if (sc.has("geostatic.gate_x")) {
+    st.gate_x = sc.real("geostatic.gate_x");
+    if (!(st.gate_x > grid.origin()[0] && st.gate_x < grid.upper()[0]))
+      sc.fail("geostatic.gate_x", "lies outside the grid's x range");
+    if (!(st.release_time > 0)) sc.fail("geostatic.gate_x", "a gate needs geostatic.duration > 0");
+  }
   st.gravity.setZero();
   if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;

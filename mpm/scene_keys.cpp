@@ -45,6 +45,16 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, });
+  // geostatic stage: the material settles under gravity behind a gate, then is released
+  s.add({.path = "geostatic.duration", .kind = Kind::real, .unit = "s",
+         .help = "length of the geostatic stage from t = 0: the gate holds the material and mpm.damping is replaced "
+                 "by geostatic.damping; the release is at t = geostatic.duration (0 = no stage)",
+         .default_value = "0.0", .min = 0});
+  s.add({.path = "geostatic.gate_x", .kind = Kind::real, .unit = "m",
+         .help = "position of a frictionless vertical gate during the stage (material on the low-x side; "
+                 "absent = no gate)"});
+  s.add({.path = "geostatic.damping", .kind = Kind::real,
+         .help = "local (Cundall) damping coefficient during the stage", .default_value = "0.0", .min = 0, .max = 1});
   // boundary conditions, one table per face
   for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) {
     const std::string f = face;

@@ -200,12 +200,22 @@ void Solver<D>::particles_to_grid(bool with_forces) {
     for (int d = 0; d < D; ++d) vel[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];
   // Walls on the start-of-step velocity too, so that the FLIP increment v_new - v of a
   // wall or ghost node is the change the step made, not the constraint itself.
-  apply_walls<D>(walls_, grid_, vel);
+  constrain(vel);
 }
 
 template <int D>
 void Solver<D>::apply_walls_to_velocity() {
-  apply_walls<D>(walls_, grid_, grid_.velocity());
+  constrain(grid_.velocity());
+}
+
+template <int D>
+void Solver<D>::constrain(std::span<double> v) const {
+  apply_walls<D>(walls_, grid_, v);
+  if (!geostatic() || std::isnan(settings_.gate_x)) return;
+  // A frictionless gate: the nodes on or past it may not move through it.
+  const double tol = 1e-9 * grid_.spacing()[0];
+  for (std::uint32_t n : grid_.active())
+    if (grid_.node_position(n)[0] >= settings_.gate_x - tol) v[D * n] = std::min(v[D * n], 0.0);
 }
 
 template <int D>
@@ -234,7 +244,7 @@ void Solver<D>::grid_update(double dt) {
   auto force = grid_.force();
   auto v = grid_.velocity();
   auto vn = grid_.velocity_new();
-  const double alpha = settings_.damping;
+  const double alpha = geostatic() ? settings_.geostatic_damping : settings_.damping;
   for (std::uint32_t n : grid_.active()) {
     for (int d = 0; d < D; ++d) {
       const std::size_t k = D * n + std::size_t(d);
@@ -244,7 +254,7 @@ void Solver<D>::grid_update(double dt) {
       vn[k] = v[k] + dt * f / mass[n];
     }
   }
-  apply_walls<D>(walls_, grid_, vn);
+  constrain(vn);
 }
 
 template <int D>
@@ -295,7 +305,7 @@ void Solver<D>::remap_momentum() {
   auto vn = grid_.velocity_new();
   for (std::uint32_t n : grid_.active())
     for (int d = 0; d < D; ++d) vn[D * n + std::size_t(d)] = mom[D * n + std::size_t(d)] / mass[n];
-  apply_walls<D>(walls_, grid_, vn);
+  constrain(vn);
 }
 
 template <int D>

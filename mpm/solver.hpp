@@ -33,6 +33,12 @@ struct SolverSettings {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
   double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
   bool fold_ghosts = true;     // slip/fixed walls by the method of images (boundary.hpp fold_ghosts)
+  // Geostatic stage: until `release_time` (s) a frictionless gate holds the material
+  // on the low side of x = gate_x (m; NaN = no gate: nodes at x >= gate_x get
+  // v_x <= 0) and the local damping is `geostatic_damping` instead of `damping`.
+  double release_time = 0.0;
+  double gate_x = std::numeric_limits<double>::quiet_NaN();
+  double geostatic_damping = 0.0;
   // Read by the run loop, not by step():
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output
@@ -126,6 +132,9 @@ class Solver {
     std::array<Vec, kMax> grad{};  // dN/dx, 1/m
   };
   void stencil(std::size_t p, Stencil& s) const;
+  // Walls, and the gate while the geostatic stage lasts, on node velocities (D per node).
+  void constrain(std::span<double> v) const;
+  bool geostatic() const { return time_ < settings_.release_time * (1 - 1e-12); }
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   // The per-point fields a step changes (all others are fixed per point), copied at the

@@ -1,0 +1,42 @@
+#include "coupling/dem_rve_keys.hpp"
+
+#include "coupling/rve_keys.hpp"
+
+namespace talus::coupling {
+
+using scene::Kind;
+
+void add_dem_rve_keys(scene::Schema& s) {
+  const KeyScope scope{kDemRvePrefix, "type", {"dem_rve"}};
+  auto add = [&](scene::Key k) {
+    k.path = scope.prefix + k.path;
+    k.type_key = scope.type_key;
+    k.for_types = scope.for_types;
+    s.add(std::move(k));
+  };
+  add({.path = "packing_file", .kind = Kind::string,
+       .help = "prepared packing (talus prepare) every point starts from; \"\" = prepare it at start-up from "
+               "the packing, contact and preparation keys",
+       .default_value = "\"\""});
+  add({.path = "dt", .kind = Kind::real, .unit = "s",
+       .help = "DEM time step; 0 = dt_fraction x the packing's critical step", .default_value = "0.0", .min = 0.0});
+  add({.path = "dt_fraction", .kind = Kind::real,
+       .help = "DEM time step as a fraction of the packing's critical step (used when dt = 0)",
+       .default_value = "0.3", .min = 0.0, .max = 1.0, .min_exclusive = true});
+  add({.path = "time_scale", .kind = Kind::real,
+       .help = "shortcut s >= 1: in an MPM step dt the RVE advances dt/s under s grad v (same strain increment, "
+               "s times fewer substeps, s times the inertial number); 1 = same rate at both scales",
+       .default_value = "1.0", .min = 1.0, .max = 1e6});
+  add({.path = "random_rotation", .kind = Kind::boolean,
+       .help = "start each point's RVE in a random frame (seeded by the point id), so the body is not one crystal",
+       .default_value = "false"});
+  add_rve_keys(s, scope);
+  // Looking inside material points: their RVE particles as a .vtu series.
+  s.add({.path = "output.rve_points", .kind = Kind::real_list,
+         .help = "ids of RVE-backed points whose RVE particles are written (DIR/rve_point_<id>/rve.pvd)",
+         .min = 0});
+  s.add({.path = "output.rve_near", .kind = Kind::real_list, .unit = "m",
+         .help = "positions (D values each): the RVE-backed point nearest to each at the start is written too"});
+}
+
+}  // namespace talus::coupling

@@ -1,0 +1,164 @@
+#include "coupling/dem_rve_material.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include "coupling/rve_state_bytes.hpp"
+
+namespace talus::coupling {
+
+using dem::Mat3;
+
+// ---- per-point state ----
+
+RvePointState::RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve)
+    : packing_(std::move(packing)), rve_(std::move(rve)) {}
+
+std::unique_ptr<mpm::MaterialState> RvePointState::clone() const { return std::make_unique<RvePointState>(*this); }
+
+bool RvePointState::copy_from(const mpm::MaterialState& other) {
+  const auto* o = dynamic_cast<const RvePointState*>(&other);
+  if (!o) return false;
+  *this = *o;
+  return true;
+}
+
+namespace {
+// The per-point counters that travel with the RVE (migration, checkpoints).
+struct Counters {
+  double inertial_number, pressure, particle_steps;
+  std::int64_t substeps;
+  double scatter[9];
+};
+}  // namespace
+
+void RvePointState::pack(std::vector<std::byte>& out) const {
+  pack_rve_state(rve_.state(), out);
+  Counters c{inertial_number, pressure, particle_steps, substeps, {}};
+  Eigen::Map<Mat3>(c.scatter) = scatter;
+  const auto* b = reinterpret_cast<const std::byte*>(&c);
+  out.insert(out.end(), b, b + sizeof c);
+}
+
+void RvePointState::unpack(std::span<const std::byte>& in) {
+  dem::Rve::State s = unpack_rve_state(in);
+  if (s.particles.size() != packing_->state.particles.size())
+    throw std::runtime_error("RVE image holds " + std::to_string(s.particles.size()) +
+                             " particles, the material's packing " +
+                             std::to_string(packing_->state.particles.size()));
+  try {
+    rve_ = dem::Rve::restore(packing_->params, s);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("RVE image: ") + e.what());
+  }
+  Counters c;
+  if (in.size() < sizeof c) throw std::runtime_error("RVE image ends before its counters");
+  std::memcpy(&c, in.data(), sizeof c);
+  in = in.subspan(sizeof c);
+  inertial_number = c.inertial_number, pressure = c.pressure, particle_steps = c.particle_steps;
+  substeps = static_cast<int>(c.substeps);
+  scatter = Eigen::Map<const Mat3>(c.scatter);
+  step_start_.reset();
+}
+
+void RvePointState::mark_step_start() { step_start_ = rve_.state(); }
+
+void RvePointState::roll_back_step() {
+  if (step_start_) rve_ = dem::Rve::restore(packing_->params, *step_start_);
+}
+
+// ---- material ----
+
+DemRve::DemRve(std::shared_ptr<const PreparedPacking> packing, const DemRveSettings& settings)
+    : packing_(std::move(packing)), settings_(settings) {
+  if (!packing_ || packing_->state.particles.size() == 0) throw std::invalid_argument("dem_rve: empty packing");
+  if (!(settings_.dt_dem > 0) || !std::isfinite(settings_.dt_dem))
+    throw std::invalid_argument("dem_rve: the DEM time step must be positive");
+  if (!(settings_.time_scale >= 1) || !std::isfinite(settings_.time_scale))
+    throw std::invalid_argument("dem_rve: time_scale must be >= 1");
+  if (!(packing_->constrained_modulus > 0)) throw std::invalid_argument("dem_rve: the packing has no measured modulus");
+  mean_diameter_ = packing_->mean_diameter();
+}
+
+int DemRve::substeps(double dt) const {
+  const double n = std::ceil(dt / settings_.time_scale / settings_.dt_dem * (1 - 1e-12));
+  if (!(n < static_cast<double>(std::numeric_limits<int>::max())))
+    throw std::runtime_error("dem_rve: an MPM step of " + std::to_string(dt) + " s needs more DEM substeps than an int holds");
+  return std::max(1, static_cast<int>(n));
+}
+
+mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d&, mpm::StateRef ref) const {
+  auto& s = static_cast<RvePointState&>(*ref.object);
+  const double scale = settings_.time_scale;
+  const int n = substeps(dt);
+  const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
+  dem::StressAverage a;
+  try {
+    a = s.rve().advance(G, dt / scale / n, n);
+  } catch (const dem::RveError& e) {
+    throw std::runtime_error(std::string("its RVE stopped: ") + e.what());
+  }
+  const Mat3 sigma = a.contact + a.reynolds;
+  s.substeps = n;
+  s.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
+  s.scatter = a.scatter;
+  s.pressure = -sigma.trace() / 3.0;
+  // Inertial number of the RVE's own flow (design.md): γ̇ = sqrt(2) |dev D|.
+  const Mat3 D = 0.5 * (G + G.transpose());
+  const Mat3 dev = D - D.trace() / 3.0 * Mat3::Identity();
+  const double rate = std::sqrt(2.0) * dev.norm();
+  s.inertial_number = rate == 0.0 ? 0.0
+                      : s.pressure > 0 ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
+                                       : std::numeric_limits<double>::infinity();
+  return sigma;
+}
+
+double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
+  double M = packing_->constrained_modulus;
+  if (ref.object && packing_->params.contact.normal == "hertz" && packing_->pressure > 0) {
+    const double p = static_cast<const RvePointState&>(*ref.object).pressure;
+    if (p > packing_->pressure) M *= std::cbrt(p / packing_->pressure);
+  }
+  return std::sqrt(M / density);
+}
+
+double DemRve::cost(const mpm::StateRef& ref) const {
+  if (!ref.object) return 1.0;
+  const auto& s = static_cast<const RvePointState&>(*ref.object);
+  // Measured cost model (issue 7): (45 + 20 Z) ns per particle-step; a phenomenological point ~100 ns.
+  const double per_step = static_cast<double>(s.rve().particles().size()) * (45.0 + 20.0 * s.rve().coordination());
+  return std::max(1.0, std::max(1, s.substeps) * per_step / 100.0);
+}
+
+std::unique_ptr<mpm::MaterialState> DemRve::make_state() const {
+  // Every point starts from a copy of the prepared packing.
+  return std::make_unique<RvePointState>(packing_, dem::Rve::restore(packing_->params, packing_->state));
+}
+
+std::vector<mpm::OutputField> DemRve::output_fields() const {
+  return {{"porosity", 1},        {"coordination", 1}, {"inertial_number", 1},
+          {"rve_substeps", 1},    {"rve_cost", 1},     {"stress_scatter", 9}};
+}
+
+void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) const {
+  const auto& s = static_cast<const RvePointState&>(*ref.object);
+  out[0] = s.rve().porosity();
+  out[1] = s.rve().coordination();
+  out[2] = s.inertial_number;
+  out[3] = s.substeps;
+  out[4] = s.particle_steps;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[5 + 3 * i + j] = s.scatter(i, j);  // row-major, as VTK tensors
+}
+
+mpm::Matrix3d DemRve::initial_stress(const mpm::StateRef& ref) const {
+  auto& s = static_cast<RvePointState&>(*ref.object);
+  const dem::StressAverage a = s.rve().measure(Mat3::Zero());
+  s.pressure = -(a.contact + a.reynolds).trace() / 3.0;
+  return a.contact + a.reynolds;
+}
+
+}  // namespace talus::coupling

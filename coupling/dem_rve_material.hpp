@@ -1,0 +1,90 @@
+// The RVE-backed MPM material "dem_rve": each material point owns a periodic DEM
+// RVE (dem::Rve) that turns the point's velocity gradient into its Cauchy stress
+// (design.md, Coupling conventions). In an MPM step of dt the RVE advances dt/s of
+// its own time under s ∇v (s = time_scale >= 1; s = 1 is the same rate at both
+// scales) in n_sub = ceil(dt / (s Δt_DEM)) equal substeps, and hands back the
+// lab stress Q (σ_c + σ_R) Qᵀ averaged over them.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "coupling/prepared_packing.hpp"
+#include "dem/rve.hpp"
+#include "mpm/material.hpp"
+
+namespace talus::coupling {
+
+struct DemRveSettings {
+  double dt_dem = 0.0;          // DEM step, s (> 0; checked against the packing's critical step)
+  double time_scale = 1.0;      // s >= 1: the RVE runs s times faster than the MPM (same strain increments)
+  bool random_rotation = false; // each point's RVE starts in a random frame Q0 (seeded by the point id)
+};
+
+// One point's heavy state: its RVE and what the last update measured.
+class RvePointState final : public mpm::MaterialState {
+ public:
+  RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve);
+
+  std::unique_ptr<mpm::MaterialState> clone() const override;
+  bool copy_from(const mpm::MaterialState& other) override;
+  void pack(std::vector<std::byte>& out) const override;
+  void unpack(std::span<const std::byte>& in) override;
+  // The RVE keeps the one rollback copy of a step itself (no clone by the solver).
+  bool rolls_back_itself() const override { return true; }
+  void mark_step_start() override;
+  void roll_back_step() override;
+
+  const dem::Rve& rve() const { return rve_; }
+  dem::Rve& rve() { return rve_; }
+
+  // Of the last update (per-point output):
+  double inertial_number = 0.0;   // I = γ̇ d̄ sqrt(ρ_s / p) with the RVE's rate s γ̇
+  double pressure = 0.0;          // Pa, substep average
+  int substeps = 0;               // DEM substeps of the last MPM step
+  double particle_steps = 0.0;    // particle-steps spent since the run started (cumulative)
+  dem::Mat3 scatter = dem::Mat3::Zero();  // standard deviation of σ over the substeps, Pa
+
+ private:
+  std::shared_ptr<const PreparedPacking> packing_;
+  dem::Rve rve_;
+  std::optional<dem::Rve::State> step_start_;  // until the RVE offers its own rollback mark
+};
+
+class DemRve final : public mpm::Material {
+ public:
+  DemRve(std::shared_ptr<const PreparedPacking> packing, const DemRveSettings& settings);
+  // Reads materials.N.rve.* (loads rve.packing_file, or prepares the packing).
+  static std::unique_ptr<mpm::Material> from_scene(const scene::Scene& scene, const std::string& path);
+
+  std::string_view type() const override { return "dem_rve"; }
+  mpm::Matrix3d update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d& stress,
+                       mpm::StateRef state) const override;
+  // c_p = sqrt(M / ρ), M the packing's measured constrained modulus, stiffened
+  // with the RVE's pressure as p^(1/3) for Hertz contacts (never below M0).
+  double wave_speed(double density, const mpm::StateRef& state) const override;
+  // Measured work: particle-steps of the last MPM step weighted by the contact
+  // count, in units of a phenomenological point (~100 ns).
+  double cost(const mpm::StateRef& state) const override;
+  std::unique_ptr<mpm::MaterialState> make_state() const override;
+  std::vector<mpm::OutputField> output_fields() const override;
+  void output_values(const mpm::StateRef& state, std::span<double> out) const override;
+  mpm::Matrix3d initial_stress(const mpm::StateRef& state) const override;
+  std::optional<double> bulk_density() const override { return packing_->bulk_density(); }
+
+  const PreparedPacking& packing() const { return *packing_; }
+  const DemRveSettings& settings() const { return settings_; }
+  // Substeps of one MPM step of dt (s).
+  int substeps(double dt) const;
+
+ private:
+  std::shared_ptr<const PreparedPacking> packing_;
+  DemRveSettings settings_;
+  double mean_diameter_ = 0.0;
+};
+
+// Adds "dem_rve" to mpm's material factory (mpm/ never sees dem/). Idempotent.
+void register_dem_rve();
+
+}  // namespace talus::coupling
