@@ -15,6 +15,7 @@
 #include "mpm/parallel/grid_reduction.hpp"
 #include "mpm/parallel/point_distribution.hpp"
 #include "mpm/parallel/step_sync.hpp"
+#include "mpm/point_output.hpp"
 
 namespace talus::app {
 
@@ -171,16 +172,22 @@ void Run<D>::write_output() {
     id[p] = static_cast<std::int32_t>(pts.id[p]);
     material[p] = pts.material[p];
   }
+  std::vector<mpm::io::Field> fields = {{"stress", 9, stress},    {"velocity", 3, vel},
+                                       {"mass", 1, pts.mass},     {"volume", 1, pts.volume},
+                                       {"pressure", 1, pressure}, {"cost", 1, cost}};
+  const std::vector<mpm::io::IntField> int_fields = {{"rank", rank}, {"id", id}, {"material", material}};
+  // Then the fields the materials declare (the same list on every rank: the table is).
+  const auto declared = mpm::output_fields(solver_.materials());
+  const auto declared_values = mpm::output_field_values(pts, solver_.materials(), declared);
+  for (std::size_t k = 0; k < declared.size(); ++k) {
+    const auto clash = [&](const auto& f) { return f.name == declared[k].name; };
+    if (std::any_of(fields.begin(), fields.end(), clash) || std::any_of(int_fields.begin(), int_fields.end(), clash))
+      throw std::logic_error("material output field '" + declared[k].name + "' has the name of a fixed point field");
+    fields.push_back({declared[k].name, declared[k].components, declared_values[k]});
+  }
   std::ostringstream stem;
   stem << "points_" << std::setw(5) << std::setfill('0') << next_output_;
-  mpm::io::write_points_pvtu(setup_.out / (stem.str() + ".pvtu"), pos,
-                             {{"stress", 9, stress},
-                              {"velocity", 3, vel},
-                              {"mass", 1, pts.mass},
-                              {"volume", 1, pts.volume},
-                              {"pressure", 1, pressure},
-                              {"cost", 1, cost}},
-                             {{"rank", rank}, {"id", id}, {"material", material}});
+  mpm::io::write_points_pvtu(setup_.out / (stem.str() + ".pvtu"), pos, fields, int_fields);
   const double t = solver_.time();
   std::ostringstream gstem;
   gstem << "grid_" << std::setw(5) << std::setfill('0') << next_output_;

@@ -9,6 +9,7 @@ add_library(talus_mpm
   shape/bspline2.cpp
   scheme.cpp
   material.cpp
+  point_output.cpp
   materials/linear_elastic.cpp
   materials/drucker_prager.cpp
   solver.cpp

@@ -40,6 +40,13 @@ class MaterialState {
   virtual void pack(std::vector<std::byte>& out) const = 0;
   // Reads the image written by pack() from the front of `in`, advancing `in` past it.
   virtual void unpack(std::span<const std::byte>& in) = 0;
+
+  // A state that keeps its own start-of-step copy (an RVE's rollback buffer) answers
+  // true: the solver's step backup then calls mark_step_start() instead of cloning it,
+  // and roll_back_step() when the step is undone (failed here or on another rank).
+  virtual bool rolls_back_itself() const { return false; }
+  virtual void mark_step_start() {}
+  virtual void roll_back_step() {}
 };
 
 // What update() sees of one point's state.
@@ -47,6 +54,12 @@ struct StateRef {
   std::span<double, kStateValues> values;  // inline state, zero-initialised by init_state()
   MaterialState* object = nullptr;         // heavy state, null unless make_state() returns one
   std::uint64_t point_id = 0;              // global id (messages, RVE seeds)
+};
+
+// A named per-point output field a material declares (written to the .pvtu).
+struct OutputField {
+  std::string name;
+  int components = 1;
 };
 
 class Material {
@@ -57,10 +70,13 @@ class Material {
   virtual std::string_view type() const = 0;
   // Cauchy stress (Pa, tension positive) at the end of a step of length dt (s) under
   // the full velocity gradient grad_v (1/s, G_ij = dv_i/dx_j; plane strain has a zero
-  // third row and column), starting from `stress`. May modify `state`.
+  // third row and column), starting from `stress`. May modify `state`. Throws
+  // std::runtime_error to report that this point failed (the solver names the point,
+  // stops the step after its point loop and restores the step's start).
   virtual Matrix3d update(const Matrix3d& grad_v, double dt, const Matrix3d& stress, StateRef state) const = 0;
-  // Fastest elastic (P-) wave speed (m/s) at mass density `density` (kg/m^3), for the CFL limit.
-  virtual double wave_speed(double density) const = 0;
+  // Fastest elastic (P-) wave speed (m/s) of a point at mass density `density`
+  // (kg/m^3) in state `state`, for the CFL limit (phenomenological materials ignore the state).
+  virtual double wave_speed(double density, const StateRef& state) const = 0;
   // Relative computational cost of one point per step (1 = a phenomenological point);
   // used for load balancing.
   virtual double cost(const StateRef&) const { return 1.0; }
@@ -68,6 +84,10 @@ class Material {
   virtual std::unique_ptr<MaterialState> make_state() const { return nullptr; }
   // Initialises the inline state of a new point (default: zeros are already set).
   virtual void init_state(StateRef) const {}
+  // Named per-point output fields of this material (beside the solver's fixed ones).
+  virtual std::vector<OutputField> output_fields() const { return {}; }
+  // Writes the values of output_fields() for one point into `out` (sum of components doubles, in order).
+  virtual void output_values(const StateRef& /*state*/, std::span<double> /*out*/) const {}
 
   // User-given name from the scene ([[materials]] name = ...).
   const std::string& name() const { return name_; }

@@ -76,6 +76,9 @@ class MaterialPoints {
     return {std::span<double, kStateValues>(state_values.data() + kStateValues * p, kStateValues),
             state_object[p].get(), id[p]};
   }
+  // For the material's read-only queries (wave_speed, cost, output_values take a
+  // const StateRef&); StateRef itself has no const form, hence the cast.
+  StateRef state(std::size_t p) const { return const_cast<MaterialPoints*>(this)->state(p); }
 
   // Fields (one entry, or a fixed block of doubles, per point; slot order).
   std::vector<std::uint64_t> id;

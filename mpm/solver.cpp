@@ -71,7 +71,8 @@ double Solver<D>::stable_dt() const {
   double dt = std::numeric_limits<double>::infinity();
   for (std::size_t p = 0; p < points_.size(); ++p) {
     const double rho = points_.mass[p] / points_.volume[p];
-    const double c = materials_[std::size_t(points_.material[p])]->wave_speed(rho) + points_.v(p).norm();
+    const Material& mat = *materials_[std::size_t(points_.material[p])];
+    const double c = mat.wave_speed(rho, points_.state(p)) + points_.v(p).norm();
     dt = std::min(dt, h / c);
   }
   return settings_.cfl * dt;
@@ -127,9 +128,11 @@ void Solver<D>::save_backup() {
   b.state_values.assign(P.state_values.begin(), P.state_values.end());
   b.state_object.resize(P.size());
   for (std::size_t p = 0; p < P.size(); ++p) {
-    const MaterialState* o = P.state_object[p].get();
-    if (!o) b.state_object[p].reset();
-    else if (!b.state_object[p] || !b.state_object[p]->copy_from(*o)) b.state_object[p] = o->clone();
+    MaterialState* o = P.state_object[p].get();
+    const bool own_copy = o && o->rolls_back_itself();
+    if (!o || own_copy) b.state_object[p].reset();
+    if (own_copy) o->mark_step_start();
+    else if (o && (!b.state_object[p] || !b.state_object[p]->copy_from(*o))) b.state_object[p] = o->clone();
   }
   b.time = time_;
   b.dt = dt_;
@@ -152,8 +155,11 @@ void Solver<D>::restore_backup() {
   std::copy(b.cost.begin(), b.cost.end(), P.cost.begin());
   std::copy(b.state_values.begin(), b.state_values.end(), P.state_values.begin());
   // Swap, not copy: the backup's object becomes the point's (the changed one is dropped next save).
-  for (std::size_t p = 0; p < P.size(); ++p)
-    if (P.state_object[p]) std::swap(P.state_object[p], b.state_object[p]);
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    MaterialState* o = P.state_object[p].get();
+    if (o && o->rolls_back_itself()) o->roll_back_step();
+    else if (o) std::swap(P.state_object[p], b.state_object[p]);
+  }
   time_ = b.time;
   dt_ = b.dt;
   steps_ = b.steps;
@@ -309,30 +315,58 @@ void Solver<D>::update_stress(double dt, bool updated) {
       const Eigen::Map<const Vec> vi(vel.data() + D * n);
       G += vi * s.grad[std::size_t(a)].transpose();
     }
-    auto F = points_.F(p);
-    F = (Eigen::Matrix<double, D, D>::Identity() + dt * G) * F;
-    const double J = F.determinant();
-    if (!(J > 0)) {
-      std::ostringstream m;
-      m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose()
-        << ") m: det F = " << J << " <= 0 at t = " << time_ << " s (time step too large or mesh tangling)";
-      throw std::runtime_error(m.str());
-    }
-    points_.volume[p] = J * points_.volume0[p];
-    Matrix3d G3 = Matrix3d::Zero();
+    auto G3 = points_.grad_v(p);
+    G3.setZero();
     G3.template topLeftCorner<D, D>() = G;
-    points_.grad_v(p) = G3;
-    const Material& mat = *materials_[std::size_t(points_.material[p])];
-    const Matrix3d sig = mat.update(G3, dt, points_.sigma(p), points_.state(p));
-    if (!sig.allFinite()) {
-      std::ostringstream m;
-      m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose() << ") m: stress is not finite at t = "
-        << time_ << " s";
-      throw std::runtime_error(m.str());
-    }
-    points_.sigma(p) = sig;
-    points_.cost[p] = mat.cost(points_.state(p));
   }
+  // Failures are collected and reported after the loop (the first by point order, so
+  // the message does not depend on how the loop is split); the step is then restored.
+  std::size_t failed = 0;
+  std::string first;
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    std::string why = update_point(p, dt);
+    if (!why.empty() && failed++ == 0) first = std::move(why);
+  }
+  if (failed > 1) first += " (and " + std::to_string(failed - 1) + " more points failed in this step)";
+  if (failed > 0) throw std::runtime_error(first);
+}
+
+template <int D>
+std::string Solver<D>::describe(std::size_t p) const {
+  std::ostringstream m;
+  m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose() << ") m";
+  return m.str();
+}
+
+template <int D>
+std::string Solver<D>::update_point(std::size_t p, double dt) {
+  const Matrix3d G3 = points_.grad_v(p);
+  auto F = points_.F(p);
+  F = (Eigen::Matrix<double, D, D>::Identity() + dt * G3.template topLeftCorner<D, D>()) * F;
+  const double J = F.determinant();
+  if (!(J > 0)) {
+    std::ostringstream m;
+    m << describe(p) << ": det F = " << J << " <= 0 at t = " << time_ << " s (time step too large or mesh tangling)";
+    return m.str();
+  }
+  points_.volume[p] = J * points_.volume0[p];
+  const Material& mat = *materials_[std::size_t(points_.material[p])];
+  Matrix3d sig;
+  try {
+    sig = mat.update(G3, dt, points_.sigma(p), points_.state(p));
+  } catch (const std::runtime_error& e) {
+    std::ostringstream m;
+    m << describe(p) << ": " << e.what() << " (at t = " << time_ << " s)";
+    return m.str();
+  }
+  if (!sig.allFinite()) {
+    std::ostringstream m;
+    m << describe(p) << ": stress is not finite at t = " << time_ << " s";
+    return m.str();
+  }
+  points_.sigma(p) = sig;
+  points_.cost[p] = mat.cost(points_.state(p));
+  return {};
 }
 
 template <int D>

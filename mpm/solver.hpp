@@ -113,6 +113,9 @@ class Solver {
   void remap_momentum();
   // grad v from node velocities (`updated` = velocity_new, else velocity), then F,
   // volume, and stress through the material. Plane strain keeps grad v's z row/column zero.
+  // Every point is updated; the points that failed (det F <= 0, a material's
+  // std::runtime_error, a non-finite stress) are reported after the loop in one
+  // std::runtime_error naming the first of them (id and position) and their count.
   void update_stress(double dt, bool updated);
 
  private:
@@ -126,6 +129,10 @@ class Solver {
     std::array<Vec, kMax> grad{};  // dN/dx, 1/m
   };
   void stencil(std::size_t p, Stencil& s) const;
+  // F, volume, stress and cost of point p from its grad_v; returns why it failed ("" when it did not).
+  std::string update_point(std::size_t p, double dt);
+  // "material point <id> at (<x>) m", for messages.
+  std::string describe(std::size_t p) const;
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   // The per-point fields a step changes (all others are fixed per point), copied at the

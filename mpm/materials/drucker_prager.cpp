@@ -116,6 +116,18 @@ Matrix3d DruckerPrager::update(const Matrix3d& grad_v, double dt, const Matrix3d
   return out;
 }
 
-double DruckerPrager::wave_speed(double density) const { return std::sqrt((K_ + 4.0 * G_ / 3.0) / density); }
+double DruckerPrager::wave_speed(double density, const StateRef&) const {
+  return std::sqrt((K_ + 4.0 * G_ / 3.0) / density);
+}
+
+std::vector<OutputField> DruckerPrager::output_fields() const {
+  return {{"plastic_shear_strain", 1}, {"plastic_volumetric_strain", 1}, {"plastic_return", 1}};
+}
+
+void DruckerPrager::output_values(const StateRef& state, std::span<double> out) const {
+  out[0] = state.values[kPlasticShear];
+  out[1] = state.values[kPlasticVolume];
+  out[2] = state.values[kReturn];
+}
 
 }  // namespace talus::mpm

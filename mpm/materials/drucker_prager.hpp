@@ -38,7 +38,10 @@ class DruckerPrager final : public Material {
 
   std::string_view type() const override { return "drucker_prager"; }
   Matrix3d update(const Matrix3d& grad_v, double dt, const Matrix3d& stress, StateRef state) const override;
-  double wave_speed(double density) const override;
+  double wave_speed(double density, const StateRef& state) const override;
+  // plastic_shear_strain, plastic_volumetric_strain, plastic_return (the StateSlot values).
+  std::vector<OutputField> output_fields() const override;
+  void output_values(const StateRef& state, std::span<double> out) const override;
 
   // Yield function value f (Pa) of a stress; <= 0 inside.
   double yield(const Matrix3d& stress) const;

@@ -24,6 +24,8 @@ Matrix3d LinearElastic::update(const Matrix3d& grad_v, double dt, const Matrix3d
   return jaumann_rotate(stress, grad_v, dt) + elastic_increment(strain_increment(grad_v, dt), K_, G_);
 }
 
-double LinearElastic::wave_speed(double density) const { return std::sqrt((K_ + 4.0 * G_ / 3.0) / density); }
+double LinearElastic::wave_speed(double density, const StateRef&) const {
+  return std::sqrt((K_ + 4.0 * G_ / 3.0) / density);
+}
 
 }  // namespace talus::mpm

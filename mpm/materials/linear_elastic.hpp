@@ -17,7 +17,7 @@ class LinearElastic final : public Material {
   std::string_view type() const override { return "linear_elastic"; }
   Matrix3d update(const Matrix3d& grad_v, double dt, const Matrix3d& stress, StateRef state) const override;
   // P-wave speed sqrt((K + 4G/3) / rho), m/s.
-  double wave_speed(double density) const override;
+  double wave_speed(double density, const StateRef& state) const override;
 
   double bulk_modulus() const { return K_; }
   double shear_modulus() const { return G_; }

@@ -34,7 +34,7 @@ class WithHistory final : public Material {
  public:
   std::string_view type() const override { return "test_history"; }
   Matrix3d update(const Matrix3d&, double, const Matrix3d& s, StateRef) const override { return s; }
-  double wave_speed(double) const override { return 1.0; }
+  double wave_speed(double, const StateRef&) const override { return 1.0; }
   std::unique_ptr<MaterialState> make_state() const override { return std::make_unique<History>(); }
 };
 

@@ -40,7 +40,7 @@ TEST(LinearElastic, UniaxialStrainMatchesConstrainedModulus) {
   EXPECT_NEAR(s(1, 1), lambda * eps, 1e-9 * E);
   EXPECT_NEAR(s(2, 2), lambda * eps, 1e-9 * E);
   EXPECT_NEAR(s(0, 1), 0.0, 1e-9 * E);
-  EXPECT_NEAR(m.wave_speed(2000), std::sqrt((lambda + 2 * mu) / 2000), 1e-12);
+  EXPECT_NEAR(m.wave_speed(2000, st.ref()), std::sqrt((lambda + 2 * mu) / 2000), 1e-12);
 }
 
 TEST(LinearElastic, RigidSpinRotatesPrestressAndKeepsInvariants) {

@@ -156,6 +156,12 @@ TEST(RunCompare, PvtuNamesEveryPieceAndVtkReadsAllPoints) {
     for (const char* name : {"stress", "velocity", "mass", "volume", "rank"})
       EXPECT_NE(grid->GetPointData()->GetArray(name), nullptr) << pvtu << " lacks " << name;
     EXPECT_EQ(grid->GetPointData()->GetArray("stress")->GetNumberOfComponents(), 9);
+    // Drucker-Prager's declared fields, for every point (all are of that material).
+    for (const char* name : {"plastic_shear_strain", "plastic_volumetric_strain", "plastic_return"}) {
+      vtkDataArray* a = grid->GetPointData()->GetArray(name);
+      ASSERT_NE(a, nullptr) << pvtu << " lacks " << name;
+      for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i) ASSERT_TRUE(std::isfinite(a->GetTuple1(i))) << name;
+    }
     // Total mass in the file equals the scene's: 1800 kg/m^3 x 0.4 m x 0.8 m (per metre).
     double mass = 0;
     for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) mass += grid->GetPointData()->GetArray("mass")->GetTuple1(i);
@@ -196,6 +202,7 @@ TEST(RunCompare, ThreeDimensionalRunWritesPvtuOfBothRanks) {
     auto* pd = grid->GetPointData();
     for (const char* name : {"stress", "velocity", "mass", "volume", "rank"})
       ASSERT_NE(pd->GetArray(name), nullptr) << pvtu << " lacks " << name;
+    EXPECT_EQ(pd->GetArray("plastic_shear_strain"), nullptr);  // linear elastic declares no fields
     EXPECT_EQ(pd->GetArray("stress")->GetNumberOfComponents(), 9);
     EXPECT_EQ(pd->GetArray("velocity")->GetNumberOfComponents(), 3);
     double mass = 0, zmin = 1e9, zmax = -1e9, xmax = 0, ymax = 0;
