@@ -119,6 +119,9 @@ class Solver {
   void remap_momentum();
   // grad v from node velocities (`updated` = velocity_new, else velocity), then F,
   // volume, and stress through the material. Plane strain keeps grad v's z row/column zero.
+  // Every point is updated; the points that failed (det F <= 0, a material's
+  // std::runtime_error, a non-finite stress) are reported after the loop in one
+  // std::runtime_error naming the first of them (id and position) and their count.
   void update_stress(double dt, bool updated);
 
  private:
@@ -135,6 +138,10 @@ class Solver {
   // Walls, and the gate while the geostatic stage lasts, on node velocities (D per node).
   void constrain(std::span<double> v) const;
   bool geostatic() const { return time_ < settings_.release_time * (1 - 1e-12); }
+  // F, volume, stress and cost of point p from its grad_v; returns why it failed ("" when it did not).
+  std::string update_point(std::size_t p, double dt);
+  // "material point <id> at (<x>) m", for messages.
+  std::string describe(std::size_t p) const;
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   // The per-point fields a step changes (all others are fixed per point), copied at the
