@@ -4,6 +4,7 @@ add_library(talus_coupling
   rve_keys.cpp
   rve_state_bytes.cpp
   dem_rve_keys.cpp
+  dem_rve_material.cpp
 )
 target_include_directories(talus_coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_coupling PUBLIC talus_dem talus_mpm talus_scene)

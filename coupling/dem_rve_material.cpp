@@ -1,6 +1,7 @@
 #include "coupling/dem_rve_material.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -96,11 +97,13 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const int n = substeps(dt);
   const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
   dem::StressAverage a;
+  const auto t0 = std::chrono::steady_clock::now();
   try {
     a = s.rve().advance(G, dt / scale / n, n);
   } catch (const dem::RveError& e) {
     throw std::runtime_error(std::string("its RVE stopped: ") + e.what());
   }
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Mat3 sigma = a.contact + a.reynolds;
   s.substeps = n;
   s.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
@@ -113,6 +116,9 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   s.inertial_number = rate == 0.0 ? 0.0
                       : s.pressure > 0 ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
                                        : std::numeric_limits<double>::infinity();
+  stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
+  ++stats_.updates;
+  stats_.add_inertial_number(s.inertial_number);
   return sigma;
 }
 
@@ -154,7 +160,7 @@ void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) cons
     for (int j = 0; j < 3; ++j) out[5 + 3 * i + j] = s.scatter(i, j);  // row-major, as VTK tensors
 }
 
-mpm::Matrix3d DemRve::initial_stress(const mpm::StateRef& ref) const {
+std::optional<mpm::Matrix3d> DemRve::initial_stress(const mpm::StateRef& ref) const {
   auto& s = static_cast<RvePointState&>(*ref.object);
   const dem::StressAverage a = s.rve().measure(Mat3::Zero());
   s.pressure = -(a.contact + a.reynolds).trace() / 3.0;

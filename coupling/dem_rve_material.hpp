@@ -11,6 +11,7 @@
 #include <string>
 
 #include "coupling/prepared_packing.hpp"
+#include "coupling/rve_statistics.hpp"
 #include "dem/rve.hpp"
 #include "mpm/material.hpp"
 
@@ -70,18 +71,23 @@ class DemRve final : public mpm::Material {
   std::unique_ptr<mpm::MaterialState> make_state() const override;
   std::vector<mpm::OutputField> output_fields() const override;
   void output_values(const mpm::StateRef& state, std::span<double> out) const override;
-  mpm::Matrix3d initial_stress(const mpm::StateRef& state) const override;
+  std::optional<mpm::Matrix3d> initial_stress(const mpm::StateRef& state) const override;
   std::optional<double> bulk_density() const override { return packing_->bulk_density(); }
 
   const PreparedPacking& packing() const { return *packing_; }
   const DemRveSettings& settings() const { return settings_; }
   // Substeps of one MPM step of dt (s).
   int substeps(double dt) const;
+  // Of this rank's points since the material was built (the material table is per rank).
+  const RveStatistics& statistics() const { return stats_; }
 
  private:
   std::shared_ptr<const PreparedPacking> packing_;
   DemRveSettings settings_;
   double mean_diameter_ = 0.0;
+  // Counted by update(), which is const to the solver; one writer per rank (not
+  // yet threaded: a threaded point loop needs one per thread).
+  mutable RveStatistics stats_;
 };
 
 // Adds "dem_rve" to mpm's material factory (mpm/ never sees dem/). Idempotent.

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "mpm/point_generation.hpp"
+#include "scene/number_text.hpp"
 
 namespace talus::mpm {
 
@@ -94,7 +96,13 @@ void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable
       if (lo[d] < grid.origin()[d] || hi[d] > grid.upper()[d])
         sc.fail(p + ".shape", "body extends outside the grid");
     const int ppc = int(sc.integer(p + ".points_per_cell"));
-    const double rho = sc.real(p + ".density");
+    // A material that implies its density (an RVE: ρ_s (1 − n0)) sets it; the key would be ignored.
+    const std::optional<double> implied = materials[std::size_t(mat)]->bulk_density();
+    if (implied && sc.has(p + ".density"))
+      sc.fail(p + ".density", "material '" + mname + "' sets the bulk density itself (" + scene::number_text(*implied) +
+                                  " kg/m^3); remove this key");
+    if (!implied && !sc.has(p + ".density")) sc.fail(p + ".material", "material '" + mname + "' needs " + p + ".density");
+    const double rho = implied ? *implied : sc.real(p + ".density");
     Vec v0 = Vec::Zero();
     if (sc.has(p + ".velocity")) v0 = vec_of<D>(sc, p + ".velocity");
     const bool sine = sc.string(p + ".velocity_profile") == "quarter_sine_x";

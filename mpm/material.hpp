@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -84,6 +85,12 @@ class Material {
   virtual std::unique_ptr<MaterialState> make_state() const { return nullptr; }
   // Initialises the inline state of a new point (default: zeros are already set).
   virtual void init_state(StateRef) const {}
+  // Stress a new point starts with when the material knows it (an RVE's measured
+  // stress); nullopt = the point's given initial stress (zero).
+  virtual std::optional<Matrix3d> initial_stress(const StateRef&) const { return std::nullopt; }
+  // Mass density (kg/m^3) the material itself implies (an RVE: ρ_s (1 − n0));
+  // nullopt = the body's `density` key gives it.
+  virtual std::optional<double> bulk_density() const { return std::nullopt; }
   // Named per-point output fields of this material (beside the solver's fixed ones).
   virtual std::vector<OutputField> output_fields() const { return {}; }
   // Writes the values of output_fields() for one point into `out` (sum of components doubles, in order).

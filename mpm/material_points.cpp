@@ -60,6 +60,7 @@ std::size_t MaterialPoints<D>::append(const Init& init, const MaterialTable& mat
   const Material& m = *materials[std::size_t(init.material)];
   state_object.push_back(m.make_state());
   m.init_state(state(p));
+  if (const auto s0 = m.initial_stress(state(p))) sigma(p) = *s0;
   cost.push_back(m.cost(state(p)));
   return p;
 }

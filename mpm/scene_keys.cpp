@@ -68,7 +68,7 @@ void add_scene_keys(scene::Schema& s) {
   // materials
   s.add({.path = "materials[].name", .kind = Kind::string, .help = "name bodies refer to", .required = true});
   s.add({.path = "materials[].type", .kind = Kind::string,
-         .help = "constitutive model: linear_elastic, drucker_prager", .required = true});
+         .help = "constitutive model: linear_elastic, drucker_prager, dem_rve (an RVE-backed point)", .required = true});
   s.add({.path = "materials[].youngs_modulus", .kind = Kind::real, .unit = "Pa", .help = "Young's modulus E",
          .min = 0, .min_exclusive = true});
   s.add({.path = "materials[].poisson_ratio", .kind = Kind::real, .help = "Poisson's ratio", .min = -0.999,
@@ -94,8 +94,9 @@ void add_scene_keys(scene::Schema& s) {
          .help = "polygon: vertices x0, y0, x1, y1, ... in order (either sense)"});
   s.add({.path = "bodies[].material", .kind = Kind::string, .help = "name of a [[materials]] entry",
          .required = true});
-  s.add({.path = "bodies[].density", .kind = Kind::real, .unit = "kg/m^3", .help = "mass density",
-         .required = true, .min = 0, .min_exclusive = true});
+  s.add({.path = "bodies[].density", .kind = Kind::real, .unit = "kg/m^3",
+         .help = "mass density (required, except for a material that sets it: dem_rve uses rho_s (1 - n0))",
+         .min = 0, .min_exclusive = true});
   s.add({.path = "bodies[].points_per_cell", .kind = Kind::integer,
          .help = "material points per grid cell per direction", .default_value = "2", .min = 1, .max = 8});
   s.add({.path = "bodies[].velocity", .kind = Kind::real_list, .unit = "m/s",

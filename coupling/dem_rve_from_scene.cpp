@@ -1,0 +1,60 @@
+// Building a dem_rve material from its [materials.rve] table: the packing every
+// point starts from (a prepared file, or prepared now), the DEM step, the shortcuts.
+#include <cmath>
+#include <memory>
+
+#include "coupling/dem_rve_material.hpp"
+#include "coupling/io/prepared_packing_hdf5.hpp"
+#include "coupling/preparation_keys.hpp"
+#include "coupling/rve_keys.hpp"
+#include "coupling/rve_preparation.hpp"
+#include "scene/number_text.hpp"
+
+namespace talus::coupling {
+
+namespace {
+
+std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const std::string& prefix) {
+  const std::string file = sc.string(prefix + "packing_file");
+  if (!file.empty()) {
+    PreparedPacking p;
+    try {
+      p = read_prepared_packing(file);
+    } catch (const std::exception& e) {
+      sc.fail(prefix + "packing_file", e.what());
+    }
+    check_packing_matches(p, sc, prefix, file);
+    return std::make_shared<const PreparedPacking>(std::move(p));
+  }
+  try {
+    return std::make_shared<const PreparedPacking>(prepare_packing(
+        read_packing(sc, prefix), read_rve_params(sc, prefix), read_preparation(sc, prefix), [](const std::string&) {}));
+  } catch (const std::invalid_argument& e) {
+    sc.fail(prefix + "packing.count", std::string("cannot prepare the packing: ") + e.what());
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<mpm::Material> DemRve::from_scene(const scene::Scene& sc, const std::string& path) {
+  const std::string prefix = path + ".rve.";
+  std::shared_ptr<const PreparedPacking> packing = packing_of(sc, prefix);
+  const double critical = dem::Rve::restore(packing->params, packing->state).critical_time_step();
+  DemRveSettings s;
+  s.dt_dem = sc.real(prefix + "dt");
+  if (s.dt_dem == 0) s.dt_dem = sc.real(prefix + "dt_fraction") * critical;
+  else if (s.dt_dem > critical)
+    sc.fail(prefix + "dt", scene::number_text(s.dt_dem) + " s exceeds the packing's critical step " +
+                               scene::upper_limit_text(critical) + " s; use at most that, or dt = 0 and dt_fraction");
+  s.time_scale = sc.real(prefix + "time_scale");
+  s.random_rotation = sc.boolean(prefix + "random_rotation");
+  return std::make_unique<DemRve>(std::move(packing), s);
+}
+
+void register_dem_rve() {
+  for (const std::string& t : mpm::material_types())
+    if (t == "dem_rve") return;
+  mpm::register_material_type("dem_rve", &DemRve::from_scene);
+}
+
+}  // namespace talus::coupling

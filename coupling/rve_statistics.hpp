@@ -1,0 +1,48 @@
+// What the RVEs of one material on one rank spent and reached during a run, for
+// summary.json: particle-steps, seconds inside the RVEs, and the distribution of
+// the inertial number (log-spaced histogram: ranks add theirs, percentiles follow).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace talus::coupling {
+
+struct RveStatistics {
+  // Bins of 0.1 decade from 1e-8 to 1e2; values below land in the first, above in the last.
+  static constexpr int kBins = 100;
+  static constexpr double kLowest = 1e-8;
+
+  double particle_steps = 0.0;
+  double seconds = 0.0;              // wall time inside Rve::advance, s
+  std::uint64_t updates = 0;         // point updates
+  std::uint64_t without_pressure = 0;  // updates of an RVE with p <= 0 under shear (I undefined: a granular gas)
+  double largest_inertial_number = 0.0;  // over updates with p > 0
+  std::array<double, kBins> histogram{};  // counts (double: summed across ranks with MPI_DOUBLE)
+
+  void add_inertial_number(double I) {
+    if (!std::isfinite(I)) {
+      ++without_pressure;
+      return;
+    }
+    largest_inertial_number = std::max(largest_inertial_number, I);
+    int bin = I > kLowest ? static_cast<int>(std::floor(10.0 * std::log10(I / kLowest))) : 0;
+    histogram[static_cast<std::size_t>(std::clamp(bin, 0, kBins - 1))] += 1.0;
+  }
+  // Upper edge of the bin holding quantile q in (0, 1] of the values added (0 if none):
+  // at most 0.1 decade (26 %) above the exact quantile.
+  double quantile(double q) const {
+    double total = 0.0;
+    for (double c : histogram) total += c;
+    if (total == 0) return 0.0;
+    double seen = 0.0;
+    for (int b = 0; b < kBins; ++b) {
+      seen += histogram[static_cast<std::size_t>(b)];
+      if (seen >= q * total) return kLowest * std::pow(10.0, 0.1 * (b + 1));
+    }
+    return largest_inertial_number;
+  }
+};
+
+}  // namespace talus::coupling

@@ -1,0 +1,22 @@
+// A PreparedPacking for tests without a preparation run: the seed's FCC packing
+// (design.md: 6x6x6 cells, d = 0.2 m, 2 m box, k_n = 2e7, k_t = 2e6, mu = 0.3,
+// c = 20 N s/m) at rest and apart; the modulus is a stand-in (only the CFL uses it).
+#pragma once
+
+#include "coupling/prepared_packing.hpp"
+#include "dem/packing.hpp"
+
+inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6) {
+  using namespace talus;
+  dem::Packing p = dem::fcc_packing(cells, 2.0, 0.2, 2650.0);
+  dem::RveParams params;  // its defaults are the seed's material
+  dem::Rve rve(params, std::move(p.particles), p.lattice);
+  coupling::PreparedPacking out;
+  out.params = params;
+  out.state = rve.state();
+  out.solid_density = 2650.0;
+  out.porosity = rve.porosity();
+  out.constrained_modulus = 1e6;
+  out.dt = 3.688e-5;
+  return out;
+}

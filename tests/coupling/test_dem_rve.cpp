@@ -1,0 +1,170 @@
+// The dem_rve material through the MPM interface (mpm::Material), against the
+// RVE driven directly (dem::Rve, the engine of `talus rve`) and against exact
+// kinematics: same substeps, same stress bitwise; a state image restores
+// bitwise; a rolled-back step replays bitwise; a rigid spin rotates the stress.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "coupling/dem_rve_material.hpp"
+#include "seed_packing.hpp"
+
+using namespace talus;
+using coupling::DemRve;
+using coupling::RvePointState;
+using dem::Mat3;
+
+namespace {
+
+constexpr double kDtDem = 3.688e-5;  // the seed's DEM step, s
+constexpr double kDtMpm = 1e-3;      // an MPM step: 28 substeps of 3.571e-5 s
+
+std::shared_ptr<const coupling::PreparedPacking> packing(int cells = 6) {
+  return std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(cells));
+}
+
+DemRve material(double time_scale = 1.0, int cells = 6) {
+  return DemRve(packing(cells), {.dt_dem = kDtDem, .time_scale = time_scale});
+}
+
+mpm::StateRef ref(mpm::MaterialState& s) {
+  static std::array<double, mpm::kStateValues> values{};
+  return {std::span<double, mpm::kStateValues>(values), &s, 7};
+}
+
+// Upper simple shear at a rate that brings the loose FCC spheres into contact within 0.1 s.
+Mat3 shear(double rate = 5.0) {
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = rate;
+  return G;
+}
+
+}  // namespace
+
+TEST(DemRve, MpmStepIsTheSubstepAverageOfTheRveDrivenDirectly) {
+  const DemRve m = material();
+  auto state = m.make_state();
+  const int n = m.substeps(kDtMpm);
+  ASSERT_EQ(n, 28);  // ceil(1e-3 / 3.688e-5)
+  const auto p = packing();
+  dem::Rve direct = dem::Rve::restore(p->params, p->state);
+  int with_contacts = 0;
+  for (int step = 0; step < 150; ++step) {
+    state->mark_step_start();  // as the solver's step backup does
+    const Mat3 sigma = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*state));
+    const dem::StressAverage a = direct.advance(shear(), kDtMpm / n, n);
+    const Mat3 expected = a.contact + a.reynolds;
+    ASSERT_EQ(sigma, expected) << "step " << step;  // bitwise: the same RVE, the same substeps
+    with_contacts += a.contacts > 0;
+  }
+  EXPECT_GT(with_contacts, 50) << "the test should see contacts for a good part of its steps";
+  const auto& s = static_cast<const RvePointState&>(*state);
+  EXPECT_EQ(s.substeps, n);
+  EXPECT_DOUBLE_EQ(s.particle_steps, 150.0 * n * 864);
+  // The RVE's volume follows tr grad v = 0: simple shear keeps it.
+  EXPECT_NEAR(s.rve().volume(), 8.0, 8.0 * 1e-14);
+}
+
+TEST(DemRve, TimeScaleKeepsTheStrainIncrementWithFewerSubsteps) {
+  const DemRve m1 = material(1.0), m4 = material(4.0);
+  EXPECT_EQ(m4.substeps(kDtMpm), 7);  // ceil(1e-3 / 4 / 3.688e-5)
+  auto s1 = m1.make_state(), s4 = m4.make_state();
+  for (int step = 0; step < 20; ++step) {
+    m1.update(shear(), kDtMpm, Mat3::Zero(), ref(*s1));
+    m4.update(shear(), kDtMpm, Mat3::Zero(), ref(*s4));
+  }
+  // Simple shear: L_xz grows by G dt each MPM step exactly, whatever the substeps.
+  const auto& r1 = static_cast<const RvePointState&>(*s1).rve();
+  const auto& r4 = static_cast<const RvePointState&>(*s4).rve();
+  EXPECT_NEAR(r1.lattice()(0, 2), 20 * 5.0 * kDtMpm * 2.0, 1e-12);
+  EXPECT_NEAR(r4.lattice()(0, 2), r1.lattice()(0, 2), 1e-12);
+  EXPECT_NEAR(r4.time(), r1.time() / 4, 1e-15);  // the RVE's own clock runs s times fewer seconds
+  // Its inertial number is that of the 4x faster flow.
+  const auto& p4 = static_cast<const RvePointState&>(*s4);
+  if (p4.pressure > 0) {
+    const double d = m4.packing().mean_diameter();
+    EXPECT_NEAR(p4.inertial_number, 4 * 5.0 * d * std::sqrt(2650.0 / p4.pressure), 1e-12 * p4.inertial_number);
+  }
+}
+
+TEST(DemRve, StateImageRestoresBitwise) {
+  const DemRve m = material();
+  auto a = m.make_state();
+  for (int step = 0; step < 80; ++step) m.update(shear(), kDtMpm, Mat3::Zero(), ref(*a));
+  std::vector<std::byte> bytes;
+  a->pack(bytes);
+  auto b = m.make_state();
+  std::span<const std::byte> in(bytes);
+  b->unpack(in);
+  EXPECT_TRUE(in.empty());
+  for (int step = 0; step < 40; ++step) {
+    const Mat3 sa = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*a));
+    const Mat3 sb = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*b));
+    ASSERT_EQ(sa, sb) << "step " << step;
+  }
+  // A cut image is refused with a message, not read past its end.
+  std::vector<std::byte> cut(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
+  std::span<const std::byte> short_in(cut);
+  EXPECT_THROW(m.make_state()->unpack(short_in), std::runtime_error);
+}
+
+TEST(DemRve, RolledBackStepReplaysBitwise) {
+  const DemRve m = material();
+  auto s = m.make_state();
+  ASSERT_TRUE(s->rolls_back_itself());
+  for (int step = 0; step < 60; ++step) m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));
+  s->mark_step_start();
+  const Mat3 first = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));
+  s->roll_back_step();
+  const Mat3 again = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));
+  EXPECT_EQ(first, again);
+}
+
+TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
+  // A dense FCC packing squeezed along z (contacts, anisotropic stress), then the
+  // same state twice: held (grad v = 0) and spun about y. Objectivity: the spun
+  // RVE keeps its box and returns the held one's stress rotated, R σ Rᵀ.
+  const DemRve m = material(1.0, 7);
+  auto held = m.make_state();
+  Mat3 squeeze = Mat3::Zero();
+  squeeze(2, 2) = -0.5;
+  for (int step = 0; step < 40; ++step) m.update(squeeze, kDtMpm, Mat3::Zero(), ref(*held));
+  auto spun = held->clone();
+  const Mat3 L0 = static_cast<RvePointState&>(*spun).rve().lattice();
+  const double w = 2.0;  // rad/s
+  Mat3 W = Mat3::Zero();
+  W(0, 2) = w, W(2, 0) = -w;
+  double t = 0.0;
+  Mat3 sigma_held, sigma_spun;
+  for (int step = 0; step < 100; ++step) {
+    sigma_held = m.update(Mat3::Zero(), kDtMpm, Mat3::Zero(), ref(*held));
+    sigma_spun = m.update(W, kDtMpm, Mat3::Zero(), ref(*spun));
+    t += kDtMpm;
+  }
+  ASSERT_GT(std::abs(sigma_held(2, 2) - sigma_held(0, 0)), 0.1 * std::abs(sigma_held(2, 2)))
+      << "the squeeze should leave an anisotropic stress";
+  EXPECT_EQ(static_cast<RvePointState&>(*spun).rve().lattice(), L0) << "a spin must not deform the box";
+  // The frame after t: R = exp(W t), rotation by w t about y.
+  Mat3 R = Mat3::Identity();
+  R(0, 0) = R(2, 2) = std::cos(w * t);
+  R(0, 2) = std::sin(w * t), R(2, 0) = -std::sin(w * t);
+  auto& spun_rve = static_cast<RvePointState&>(*spun).rve();
+  EXPECT_LT((spun_rve.rotation() - R).norm(), 1e-12);
+  // Instantaneous stresses of the two configurations: the same in the frame, so rotated
+  // exactly (round-off).
+  const dem::StressAverage h = static_cast<RvePointState&>(*held).rve().measure(Mat3::Zero());
+  const dem::StressAverage r = spun_rve.measure(W);
+  const Mat3 sh = h.contact + h.reynolds, sr = r.contact + r.reynolds;
+  EXPECT_LT((sr - R * sh * R.transpose()).norm(), 1e-12 * sh.norm());
+  // The step averages (what update() returns) span the substeps ending at t - dt + k h,
+  // k = 1..n, turned by w (t - dt + (n + 1) h / 2) on average. They agree to the
+  // correlation of the 2e-3 rad turn within a step with the stress's own change over
+  // it (measured 2.8e-5 of |σ|).
+  const int n = m.substeps(kDtMpm);
+  const double a = w * (t - kDtMpm + 0.5 * (n + 1) * kDtMpm / n);
+  Mat3 Ra = Mat3::Identity();
+  Ra(0, 0) = Ra(2, 2) = std::cos(a);
+  Ra(0, 2) = std::sin(a), Ra(2, 0) = -std::sin(a);
+  EXPECT_LT((sigma_spun - Ra * sigma_held * Ra.transpose()).norm(), 1e-4 * sigma_held.norm());
+}
