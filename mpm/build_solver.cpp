@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "mpm/point_generation.hpp"
+#include "scene/budget.hpp"
+#include "scene/number_text.hpp"
 
 namespace talus::mpm {
 
@@ -21,6 +23,17 @@ Eigen::Matrix<double, D, 1> vec_of(const scene::Scene& sc, const std::string& pa
   return out;
 }
 
+// Estimates for the memory check (bytes): a grid node holds mass, momentum, force,
+// two velocities and an active flag, and the reduction of the node sums over ranks
+// copies the transfer block (mass, momentum, force) twice more.
+double grid_bytes_per_node(int D) { return 8.0 * (3 * (1 + 2 * D) + 2 * D) + 4; }
+// A material point: its fields (MaterialPoints) four times over: the points, the
+// solver's step backup, the packed image of checkpoints and migration, and the output buffers.
+double point_bytes(int D) {
+  const double fields = 8.0 * (1 + 3 + 2 * D + D * D + 9 + 9 + 1 + 4 + 1) + 4;
+  return 4 * fields;
+}
+
 template <int D>
 Grid<D> grid_of(const scene::Scene& sc) {
   const auto origin = vec_of<D>(sc, "grid.origin");
@@ -30,10 +43,14 @@ Grid<D> grid_of(const scene::Scene& sc) {
   else h = vec_of<D>(sc, "grid.spacing");
   const auto c = vec_of<D>(sc, "grid.cells");
   typename Grid<D>::Index cells{};
+  double nodes = 1;
   for (int d = 0; d < D; ++d) {
     if (c[d] != std::floor(c[d]) || c[d] > 1e6) sc.fail("grid.cells", "cell counts must be integers up to 1e6");
     cells[d] = int(c[d]);
+    nodes *= c[d] + 1 + 2 * Grid<D>::kGhost;
   }
+  scene::check_memory(sc, "grid.cells", nodes * grid_bytes_per_node(D),
+                      "the grid of " + scene::number_text(nodes) + " nodes");
   return Grid<D>(origin, h, cells);
 }
 
@@ -71,7 +88,6 @@ void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable
     std::function<bool(const Vec&)> inside;
     const std::string shape = sc.string(p + ".shape");
     if (shape == "box") {
-      if (!sc.has(p + ".min") || !sc.has(p + ".max")) sc.fail(p + ".shape", "a box needs min and max");
       lo = vec_of<D>(sc, p + ".min");
       hi = vec_of<D>(sc, p + ".max");
       for (int d = 0; d < D; ++d)
@@ -79,9 +95,10 @@ void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable
       inside = [](const Vec&) { return true; };
     } else {
       if (D != 2) sc.fail(p + ".shape", "polygons are 2D only; use boxes in 3D");
-      if (!sc.has(p + ".vertices")) sc.fail(p + ".shape", "a polygon needs vertices");
       const auto v = sc.reals(p + ".vertices");
       if (v.size() < 6 || v.size() % 2) sc.fail(p + ".vertices", "need at least 3 (x, y) pairs");
+      if (const std::string defect = polygon_defect(v); !defect.empty())
+        sc.fail(p + ".vertices", "not a simple polygon with an area: " + defect);
       lo.setConstant(std::numeric_limits<double>::infinity());
       hi = -lo;
       for (std::size_t i = 0; i < v.size(); ++i) {
@@ -99,8 +116,13 @@ void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable
     if (sc.has(p + ".velocity")) v0 = vec_of<D>(sc, p + ".velocity");
     const bool sine = sc.string(p + ".velocity_profile") == "quarter_sine_x";
     if (sine && shape != "box") sc.fail(p + ".velocity_profile", "quarter_sine_x needs a box");
-    double cell_volume = 1.0;
-    for (int d = 0; d < D; ++d) cell_volume *= grid.spacing()[d] / ppc;
+    double cell_volume = 1.0, bound = 1.0;  // bound: sub-cells of the bounding box, >= the points made
+    for (int d = 0; d < D; ++d) {
+      cell_volume *= grid.spacing()[d] / ppc;
+      bound *= std::ceil((hi[d] - lo[d]) / (grid.spacing()[d] / ppc)) + 1;
+    }
+    scene::check_memory(sc, p + ".points_per_cell", (static_cast<double>(pts.size()) + bound) * point_bytes(D),
+                        "up to " + scene::number_text(bound) + " material points of body " + std::to_string(b));
     std::size_t made = 0;
     for (const Vec& x : lattice_points<D>(grid, lo, hi, ppc, inside)) {
       bool taken = false;  // overlapping bodies: the first one owns the space

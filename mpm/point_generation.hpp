@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -13,6 +14,10 @@ namespace talus::mpm {
 
 // Even-odd rule; vertices x0, y0, x1, y1, ... (m).
 bool inside_polygon(const std::vector<double>& vertices, double x, double y);
+
+// What makes `vertices` (x0, y0, x1, y1, ...) no simple polygon with an area: "" when
+// it is one; else e.g. "edges 1 and 3 cross" or "zero area (collinear vertices)".
+std::string polygon_defect(const std::vector<double>& vertices);
 
 // Lattice points (m) of `grid` with ppc points per cell per direction inside the box
 // [lo, hi] for which `inside` is true. Each point stands for a sub-cell of volume

@@ -45,43 +45,53 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, });
-  // boundary conditions, one table per face
+  // boundary conditions, one table per face; the z faces exist in 3D only
   for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) {
     const std::string f = face;
+    const bool z = f[0] == 'z';
     s.add({.path = "boundary." + f + ".type", .kind = Kind::string,
            .help = "wall on the " + f + " face: free, fixed (no-slip), slip (free-slip), friction (Coulomb)",
-           .default_value = "\"slip\"", .choices = {"free", "fixed", "slip", "friction"}});
+           .default_value = "\"slip\"", .choices = {"free", "fixed", "slip", "friction"},
+           .type_key = z ? "grid.dimension" : "", .for_types = z ? std::vector<std::string>{"3"} : std::vector<std::string>{}});
     s.add({.path = "boundary." + f + ".friction", .kind = Kind::real,
            .help = "Coulomb friction coefficient of a friction wall on the " + f + " face", .default_value = "0.0",
-           .min = 0});
+           .min = 0, .type_key = z ? "grid.dimension" : "",
+           .for_types = z ? std::vector<std::string>{"3"} : std::vector<std::string>{}});
   }
-  // materials
+  // materials: each type declares the keys it takes
+  const std::vector<std::string> phenomenological = {"linear_elastic", "drucker_prager"};
+  const std::vector<std::string> dp = {"drucker_prager"};
   s.add({.path = "materials[].name", .kind = Kind::string, .help = "name bodies refer to", .required = true});
   s.add({.path = "materials[].type", .kind = Kind::string,
          .help = "constitutive model: linear_elastic, drucker_prager", .required = true});
   s.add({.path = "materials[].youngs_modulus", .kind = Kind::real, .unit = "Pa", .help = "Young's modulus E",
-         .min = 0, .min_exclusive = true});
-  s.add({.path = "materials[].poisson_ratio", .kind = Kind::real, .help = "Poisson's ratio", .min = -0.999,
-         .max = 0.499});
+         .required = true, .min = 0, .min_exclusive = true, .type_key = "type", .for_types = phenomenological});
+  s.add({.path = "materials[].poisson_ratio", .kind = Kind::real, .help = "Poisson's ratio", .required = true,
+         .min = -0.999, .max = 0.499, .type_key = "type", .for_types = phenomenological});
   s.add({.path = "materials[].friction_angle", .kind = Kind::real, .unit = "deg",
-         .help = "drucker_prager: Mohr-Coulomb friction angle the cone is fitted to", .min = 0, .max = 89});
+         .help = "Mohr-Coulomb friction angle the cone is fitted to", .required = true, .min = 0, .max = 89,
+         .type_key = "type", .for_types = dp});
   s.add({.path = "materials[].dilatancy_angle", .kind = Kind::real, .unit = "deg",
-         .help = "drucker_prager: dilatancy angle of the plastic potential (non-associated flow; absent = 0)",
-         .min = 0, .max = 89});
-  s.add({.path = "materials[].cohesion", .kind = Kind::real, .unit = "Pa",
-         .help = "drucker_prager: cohesion (absent = 0)", .min = 0});
+         .help = "dilatancy angle of the plastic potential (non-associated flow)", .default_value = "0.0",
+         .min = 0, .max = 89, .type_key = "type", .for_types = dp});
+  s.add({.path = "materials[].cohesion", .kind = Kind::real, .unit = "Pa", .help = "cohesion",
+         .default_value = "0.0", .min = 0, .type_key = "type", .for_types = dp});
   s.add({.path = "materials[].tension_cutoff", .kind = Kind::real, .unit = "Pa",
-         .help = "drucker_prager: largest mean stress (tension positive; absent = the cone's apex)"});
-  s.add({.path = "materials[].cone", .kind = Kind::string,
-         .help = "drucker_prager: Mohr-Coulomb fit of the cone (absent = plane_strain)",
-         .choices = {"plane_strain", "compression", "extension"}});
-  // bodies
+         .help = "largest mean stress (tension positive; absent = the cone's apex)", .type_key = "type",
+         .for_types = dp});
+  s.add({.path = "materials[].cone", .kind = Kind::string, .help = "Mohr-Coulomb fit of the cone",
+         .default_value = "\"plane_strain\"", .choices = {"plane_strain", "compression", "extension"},
+         .type_key = "type", .for_types = dp});
+  // bodies: each shape declares its geometry keys
   s.add({.path = "bodies[].shape", .kind = Kind::string, .help = "box (2D/3D) or polygon (2D)",
          .default_value = "\"box\"", .choices = {"box", "polygon"}});
-  s.add({.path = "bodies[].min", .kind = Kind::real_list, .unit = "m", .help = "box: lower corner"});
-  s.add({.path = "bodies[].max", .kind = Kind::real_list, .unit = "m", .help = "box: upper corner"});
+  s.add({.path = "bodies[].min", .kind = Kind::real_list, .unit = "m", .help = "lower corner", .required = true,
+         .type_key = "shape", .for_types = {"box"}});
+  s.add({.path = "bodies[].max", .kind = Kind::real_list, .unit = "m", .help = "upper corner", .required = true,
+         .type_key = "shape", .for_types = {"box"}});
   s.add({.path = "bodies[].vertices", .kind = Kind::real_list, .unit = "m",
-         .help = "polygon: vertices x0, y0, x1, y1, ... in order (either sense)"});
+         .help = "vertices x0, y0, x1, y1, ... in order (either sense) of a simple polygon", .required = true,
+         .type_key = "shape", .for_types = {"polygon"}});
   s.add({.path = "bodies[].material", .kind = Kind::string, .help = "name of a [[materials]] entry",
          .required = true});
   s.add({.path = "bodies[].density", .kind = Kind::real, .unit = "kg/m^3", .help = "mass density",

@@ -1,11 +1,17 @@
 #include "scene/scene.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <optional>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <toml++/toml.h>
+
+#include "scene/number_text.hpp"
 
 namespace talus::scene {
 
@@ -22,8 +28,39 @@ std::vector<std::string> split_path(const std::string& path) {
   return parts;
 }
 
+// A schema path written the way a scene names it: every "[]" becomes the element
+// index `indices` holds at that depth (0 past its end): "materials[].cone" -> "materials.0.cone".
+std::string concrete_example(const std::string& schema_path, const std::vector<std::string>& indices = {}) {
+  std::string out;
+  std::size_t depth = 0;
+  for (std::size_t i = 0; i < schema_path.size(); ++i) {
+    if (schema_path.compare(i, 2, "[]") == 0) {
+      out += "." + (depth < indices.size() ? indices[depth] : std::string("0"));
+      ++depth, ++i;
+    } else {
+      out += schema_path[i];
+    }
+  }
+  return out;
+}
+
 bool is_index(const std::string& s) {
   return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// The element number of an index segment; SIZE_MAX for one too long to be an index.
+std::size_t index_of(const std::string& s) {
+  std::size_t i = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), i);
+  return ec == std::errc() && end == s.data() + s.size() ? i : SIZE_MAX;
+}
+
+// "materials[]" is how the reference writes "every element"; a scene names one.
+bool has_brackets(const std::string& path) { return path.find_first_of("[]") != std::string::npos; }
+
+std::string brackets_message(const std::string& path) {
+  return "'[]' is how docs/scene-keys.md writes every element of an array of tables; a scene names one "
+         "element by its index, e.g. '" + concrete_example(path) + "'";
 }
 
 std::string where(const toml::node& node) {
@@ -50,19 +87,90 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// " (did you mean 'x.y'?)" when a declared key is within two edits of `schema_path`.
-std::string suggestion(const Schema& schema, const std::string& schema_path) {
+// Index segments of a concrete path, in order ("bodies.2.min" -> {"2"}).
+std::vector<std::string> indices_of(const std::string& concrete_path) {
+  std::vector<std::string> out;
+  for (const std::string& part : split_path(concrete_path))
+    if (is_index(part)) out.push_back(part);
+  return out;
+}
+
+// " (did you mean 'x.y'?)" when a declared key is within two edits of `schema_path`,
+// spelt with the element indices of `concrete_path` (a path a scene can hold).
+std::string suggestion(const Schema& schema, const std::string& schema_path, const std::string& concrete_path) {
   const Key* best = nullptr;
   std::size_t best_distance = 3;
   for (const Key& k : schema.keys()) {
     const std::size_t d = edit_distance(k.path, schema_path);
     if (d < best_distance) best_distance = d, best = &k;
   }
-  return best ? " (did you mean '" + best->path + "'?)" : "";
+  return best ? " (did you mean '" + concrete_example(best->path, indices_of(concrete_path)) + "'?)" : "";
+}
+
+// Text of a type-choosing value: a string as is, an integer in decimal.
+std::optional<std::string> type_text(const toml::node& n) {
+  if (auto str = n.value_exact<std::string>()) return *str;
+  if (auto i = n.value_exact<int64_t>()) return std::to_string(*i);
+  return std::nullopt;
+}
+
+// Concrete path of `concrete_path`'s enclosing table whose schema form is `schema_prefix`
+// ("materials.0" for "materials.0.rve.packing" and "materials[]").
+std::string concrete_prefix(const std::string& concrete_path, const std::string& schema_prefix) {
+  std::string concrete, abstract;
+  if (schema_prefix.empty()) return "";
+  for (const std::string& part : split_path(concrete_path)) {
+    concrete += (concrete.empty() ? "" : ".") + part;
+    abstract += is_index(part) ? "[]" : (abstract.empty() ? "" : ".") + part;
+    if (abstract == schema_prefix) return concrete;
+  }
+  return concrete;
+}
+
+toml::node_view<toml::node> lookup(toml::table& root, const std::string& path) {
+  toml::node_view<toml::node> view(root);
+  for (const std::string& part : split_path(path)) {
+    if (is_index(part) && view.is_array()) view = view[index_of(part)];
+    else view = view[part];
+    if (!view) break;
+  }
+  return view;
+}
+
+// Schema form of a concrete path: numeric segments under arrays become "[]".
+std::string abstract_path(const std::string& path) {
+  std::string out;
+  for (const std::string& part : split_path(path)) {
+    if (is_index(part)) out += "[]";
+    else out += (out.empty() ? "" : ".") + part;
+  }
+  return out;
+}
+
+// The type that chooses whether per-type key `k` (at concrete `path`) belongs to the
+// scene: the type key's value, or its declared default; nullopt when neither is known
+// (the missing type key is reported on its own).
+std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, const Key& k,
+                                       const std::string& path) {
+  const std::string type_path = schema.type_key_path(k);
+  const std::string table = type_path.size() > k.type_key.size()
+                                ? type_path.substr(0, type_path.size() - k.type_key.size() - 1)
+                                : "";
+  const std::string prefix = concrete_prefix(path, table);
+  if (auto view = lookup(root, prefix.empty() ? k.type_key : prefix + "." + k.type_key)) return type_text(*view.node());
+  const Key* decl = schema.find(type_path);
+  if (!decl || decl->default_value.empty()) return std::nullopt;
+  const toml::table parsed = toml::parse("v = " + decl->default_value);
+  return type_text(*parsed.get("v"));
+}
+
+bool belongs(const Key& k, const std::string& type) {
+  return std::find(k.for_types.begin(), k.for_types.end(), type) != k.for_types.end();
 }
 
 struct Checker {
   const Schema& schema;
+  toml::table& root;
   const std::vector<std::string>& set_paths;
   std::vector<std::string> errors;
 
@@ -79,17 +187,40 @@ struct Checker {
       const std::string key(k.str());
       const std::string cpath = concrete.empty() ? key : concrete + "." + key;
       const std::string apath = abstract.empty() ? key : abstract + "." + key;
-      if (const Key* decl = schema.find(apath)) { check(*decl, cpath, v); continue; }
-      if (v.is_table() && schema.is_table(apath)) { walk(*v.as_table(), cpath, apath); continue; }
-      if (v.is_array_of_tables() && schema.is_table(apath + "[]")) {
+      if (has_brackets(key)) { error(cpath, v, brackets_message(apath)); continue; }
+      if (const Key* decl = schema.find(apath)) {
+        if (check_type(*decl, cpath, v)) check(*decl, cpath, v);
+        continue;
+      }
+      if (schema.is_table(apath)) {
+        if (v.is_table()) walk(*v.as_table(), cpath, apath);
+        else error(cpath, v, v.is_array_of_tables() ? "expected one table [" + cpath + "], not an array of tables [[" + cpath + "]]"
+                                                    : "expected a table [" + cpath + "]");
+        continue;
+      }
+      if (schema.is_table(apath + "[]")) {
+        if (!v.is_array_of_tables()) { error(cpath, v, "expected an array of tables [[" + cpath + "]]"); continue; }
         const auto& arr = *v.as_array();
         for (std::size_t i = 0; i < arr.size(); ++i)
           walk(*arr[i].as_table(), cpath + "." + std::to_string(i), apath + "[]");
         continue;
       }
-      error(cpath, v, "unknown key" + suggestion(schema, apath) +
+      error(cpath, v, "unknown key" + suggestion(schema, apath, cpath) +
                           " (see docs/scene-keys.md for the keys this scene type takes)");
     }
+  }
+
+  // A per-type key given for an element of another type is an error naming the types that have it.
+  bool check_type(const Key& k, const std::string& path, const toml::node& n) {
+    if (k.for_types.empty()) return true;
+    const auto type = chosen_type(schema, root, k, path);
+    if (!type || belongs(k, *type)) return true;
+    std::string types;
+    for (const auto& t : k.for_types) types += (types.empty() ? "" : ", ") + t;
+    const std::string type_path = concrete_example(schema.type_key_path(k), indices_of(path));
+    error(path, n, "belongs to " + k.type_key + " = " + types + " only, but " + type_path + " = " + *type +
+                       " (remove it, or set " + type_path + " to " + (k.for_types.size() > 1 ? "one of those)" : types + ")"));
+    return false;
   }
 
   bool number(const toml::node& n, double& out) {
@@ -102,10 +233,8 @@ struct Checker {
     if (!std::isfinite(v)) { error(path, n, "must be finite"); return; }
     const bool low = k.min_exclusive ? v <= k.min : v < k.min;
     if (low || v > k.max) {
-      std::ostringstream s;
-      s << "value " << v << " is out of range " << (k.min_exclusive ? "(" : "[") << k.min << ", " << k.max
-        << "] " << k.unit;
-      error(path, n, s.str());
+      error(path, n, "value " + number_text(v) + " is out of range " + (k.min_exclusive ? "(" : "[") +
+                         number_text(k.min) + ", " + number_text(k.max) + "] " + k.unit);
     }
   }
 
@@ -170,33 +299,14 @@ toml::table parse_text(const std::string& text, const std::string& name) {
   }
 }
 
-toml::node_view<toml::node> lookup(toml::table& root, const std::string& path) {
-  toml::node_view<toml::node> view(root);
-  for (const std::string& part : split_path(path)) {
-    if (is_index(part) && view.is_array()) view = view[std::stoul(part)];
-    else view = view[part];
-    if (!view) break;
-  }
-  return view;
-}
-
-// Schema form of a concrete path: numeric segments under arrays become "[]".
-std::string abstract_path(const std::string& path) {
-  std::string out;
-  for (const std::string& part : split_path(path)) {
-    if (is_index(part)) out += "[]";
-    else out += (out.empty() ? "" : ".") + part;
-  }
-  return out;
-}
-
 void apply_override(const Schema& schema, toml::table& root, const std::string& item) {
   const auto eq = item.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError("--set '" + item + "': expected key=value, e.g. --set loading.duration=2.0");
   const std::string path = item.substr(0, eq), literal = item.substr(eq + 1);
+  if (has_brackets(path)) throw SceneError("--set " + path + ": " + brackets_message(path));
   if (!schema.find(abstract_path(path)))
-    throw SceneError("--set: unknown key '" + path + "'" + suggestion(schema, abstract_path(path)) +
+    throw SceneError("--set: unknown key '" + path + "'" + suggestion(schema, abstract_path(path), path) +
                      " (see docs/scene-keys.md)");
   toml::table parsed;
   try {
@@ -217,9 +327,9 @@ void apply_override(const Schema& schema, toml::table& root, const std::string& 
     const std::string& part = parts[i];
     toml::node* next = nullptr;
     if (auto* arr = cur->as_array()) {
-      if (!is_index(part) || std::stoul(part) >= arr->size())
+      if (!is_index(part) || index_of(part) >= arr->size())
         throw SceneError("--set " + path + ": element " + part + " does not exist in the scene");
-      next = &(*arr)[std::stoul(part)];
+      next = &(*arr)[index_of(part)];
     } else if (auto* tbl = cur->as_table()) {
       if (!tbl->contains(part)) tbl->insert(part, toml::table{});
       next = tbl->get(part);
@@ -240,13 +350,24 @@ void insert_default(toml::table& root, const std::string& path, const std::strin
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* next = tbl->get(parts[i]);
     if (!next) { tbl->insert(parts[i], toml::table{}); next = tbl->get(parts[i]); }
-    if (auto* arr = next->as_array()) {
-      next = arr->get(std::stoul(parts[++i]));
-    }
+    if (auto* arr = next->as_array(); arr && i + 1 < parts.size() && is_index(parts[i + 1]))
+      next = arr->get(index_of(parts[++i]));
     tbl = next ? next->as_table() : nullptr;
     if (!tbl) return;  // a type error elsewhere; reported by the checker
   }
   if (!tbl->contains(parts.back())) tbl->insert(parts.back(), *parsed.get("v"));
+}
+
+// "file:line" of the nearest enclosing table of `path` that the file wrote, else `name`.
+std::string where_within(toml::table& root, std::string path, const std::string& name) {
+  for (auto dot = path.rfind('.'); dot != std::string::npos; dot = path.rfind('.')) {
+    path.resize(dot);
+    if (auto view = lookup(root, path)) {
+      const std::string w = where(*view.node());
+      return w == "default" ? name : w;
+    }
+  }
+  return name;
 }
 
 // Expands a schema path with "[]" segments into the concrete paths present in `root`.
@@ -277,15 +398,21 @@ Scene& Scene::operator=(Scene&&) noexcept = default;
 Scene::~Scene() = default;
 
 Scene Scene::load(const Schema& schema, const std::string& file, const std::vector<std::string>& overrides) {
-  std::string text;
-  if (!file.empty()) {
-    std::ifstream in(file);
-    if (!in) throw SceneError(file + ": cannot open scene file");
-    std::stringstream s;
-    s << in.rdbuf();
-    text = s.str();
-  }
-  return parse(schema, text, file.empty() ? "(defaults)" : file, overrides);
+  // A directory, a device or an empty file would run the defaults: that is what
+  // `talus` without arguments is for, so a named scene must be a file with keys.
+  if (file.empty()) throw SceneError("no scene file given");
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw SceneError(file + ": no such scene file");
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw SceneError(file + ": not a scene file (" +
+                     (std::filesystem::is_directory(file, ec) ? "a directory" : "not a regular file") + ")");
+  std::ifstream in(file);
+  if (!in) throw SceneError(file + ": cannot open scene file");
+  std::stringstream s;
+  s << in.rdbuf();
+  if (parse_text(s.str(), file).empty())
+    throw SceneError(file + ": the scene file holds no keys (run `talus` without arguments for the default scene)");
+  return parse(schema, s.str(), file, overrides);
 }
 
 Scene Scene::parse(const Schema& schema, const std::string& text, const std::string& name,
@@ -298,14 +425,20 @@ Scene Scene::parse(const Schema& schema, const std::string& text, const std::str
     scene.set_paths_.push_back(o.substr(0, o.find('=')));
   }
 
-  Checker checker{schema, scene.set_paths_, {}};
+  Checker checker{schema, *scene.table_, scene.set_paths_, {}};
   checker.walk(*scene.table_, "", "");
   for (const Key& k : schema.keys()) {
     std::vector<std::string> paths;
     expand(*scene.table_, k.path, paths);
     for (const auto& p : paths) {
       if (lookup(*scene.table_, p)) continue;
-      if (k.required) checker.errors.push_back(name + ": key '" + p + "' is required: " + k.help);
+      if (!k.for_types.empty()) {  // required and defaulted only for the types that have it
+        const auto type = chosen_type(schema, *scene.table_, k, p);
+        if (!type || !belongs(k, *type)) continue;
+      }
+      if (k.required)
+        checker.errors.push_back(where_within(*scene.table_, p, name) + ": key '" + p + "' is required: " + k.help +
+                                 (k.for_types.empty() ? "" : " " + type_note(k)));
       else if (!k.default_value.empty()) insert_default(*scene.table_, p, k.default_value);
     }
   }
@@ -364,6 +497,53 @@ std::string Scene::origin(const std::string& path) const {
 
 void Scene::fail(const std::string& path, const std::string& message) const {
   throw SceneError(origin(path) + ": key '" + path + "': " + message);
+}
+
+namespace {
+// A leaf value as comparable text: numbers by their double value (17 digits).
+std::string leaf_text(const toml::node& n) {
+  if (auto d = n.value_exact<double>()) return number_text(*d, 17);
+  if (auto i = n.value_exact<int64_t>()) return number_text(double(*i), 17);
+  if (auto b = n.value_exact<bool>()) return *b ? "true" : "false";
+  if (auto str = n.value_exact<std::string>()) return "\"" + *str + "\"";
+  if (const auto* arr = n.as_array()) {
+    std::string out = "[";
+    for (const auto& e : *arr) out += (out.size() > 1 ? ", " : "") + leaf_text(e);
+    return out + "]";
+  }
+  return "(a date or time)";  // no scene key has that kind
+}
+
+// Every leaf of `table` (arrays of tables by element index) into `out`.
+void flatten(const toml::table& table, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (auto&& [k, v] : table) {
+    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* t = v.as_table()) flatten(*t, path, out);
+    else if (v.is_array_of_tables()) {
+      const auto& arr = *v.as_array();
+      for (std::size_t i = 0; i < arr.size(); ++i) flatten(*arr[i].as_table(), path + "." + std::to_string(i), out);
+    } else {
+      out[path] = leaf_text(v);
+    }
+  }
+}
+}  // namespace
+
+std::vector<Scene::Difference> Scene::differences(const Scene& other,
+                                                  const std::vector<std::string>& free_prefixes) const {
+  std::map<std::string, std::string> here, there;
+  flatten(*table_, "", here);
+  flatten(*other.table_, "", there);
+  for (const auto& [path, value] : there) here.try_emplace(path, "(not set)");
+  std::vector<Difference> out;
+  for (const auto& [path, value] : here) {
+    bool free = false;
+    for (const auto& p : free_prefixes) free = free || path.rfind(p, 0) == 0;
+    const auto it = there.find(path);
+    const std::string other_value = it == there.end() ? "(not set)" : it->second;
+    if (!free && value != other_value) out.push_back({path, value, other_value});
+  }
+  return out;
 }
 
 std::string Scene::to_toml() const {

@@ -24,7 +24,7 @@ using Matrix3 = std::array<std::array<double, 3>, 3>;
 
 class Scene {
  public:
-  // Reads `file` (empty = only defaults and overrides), applies `overrides`
+  // Reads `file` (a regular file holding at least one key), applies `overrides`
   // ("a.b=TOML value"), validates against `schema`, fills defaults.
   static Scene load(const Schema& schema, const std::string& file,
                     const std::vector<std::string>& overrides = {});
@@ -52,6 +52,14 @@ class Scene {
   std::string origin(const std::string& path) const;
   // Throws SceneError naming the key and its origin (for checks across keys).
   [[noreturn]] void fail(const std::string& path, const std::string& message) const;
+
+  // Keys whose values differ between this scene and `other` (given in one and not in
+  // the other counts), except those under `free_prefixes` (e.g. "time."): concrete
+  // paths in order, with both values as text. An integer equals the same real.
+  struct Difference {
+    std::string path, here, there;
+  };
+  std::vector<Difference> differences(const Scene& other, const std::vector<std::string>& free_prefixes) const;
 
   const std::string& name() const { return name_; }
   // The full scene, defaults included, as TOML text (written beside results).

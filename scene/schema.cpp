@@ -1,5 +1,7 @@
 #include "scene/schema.hpp"
 
+#include "scene/number_text.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -37,12 +39,29 @@ bool Schema::is_table(const std::string& schema_prefix) const {
   return false;
 }
 
-namespace {
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
+std::string Schema::type_key_path(const Key& key) const {
+  if (key.for_types.empty()) return "";
+  if (key.type_key.empty()) throw std::logic_error("scene key " + key.path + " has for_types but no type_key");
+  std::string table = key.path.substr(0, key.path.rfind('.') == std::string::npos ? 0 : key.path.rfind('.'));
+  while (true) {
+    const std::string candidate = table.empty() ? key.type_key : table + "." + key.type_key;
+    if (candidate != key.path && find(candidate)) return candidate;
+    if (table.empty()) break;
+    const auto dot = table.rfind('.');
+    table = dot == std::string::npos ? "" : table.substr(0, dot);
+  }
+  throw std::logic_error("scene key " + key.path + ": no enclosing table declares its type key '" + key.type_key + "'");
 }
+
+std::string type_note(const Key& key) {
+  if (key.for_types.empty()) return "";
+  std::string types;
+  for (const auto& t : key.for_types) types += (types.empty() ? "" : ", ") + t;
+  return "(" + key.type_key + " = " + types + " only)";
+}
+
+namespace {
+std::string number(double v) { return number_text(v); }
 
 std::string range_text(const Key& k) {
   if (k.kind == Kind::string) {
@@ -69,7 +88,7 @@ std::string reference_markdown(const Schema& schema) {
   for (const Key& k : schema.keys()) {
     std::string def = k.required ? "**required**" : (k.default_value.empty() ? "—" : "`" + k.default_value + "`");
     md << "| `" << k.path << "` | " << kind_name(k.kind) << " | " << k.unit << " | " << range_text(k)
-       << " | " << def << " | " << k.help << " |\n";
+       << " | " << def << " | " << k.help << (k.for_types.empty() ? "" : " " + type_note(k)) << " |\n";
   }
   md << "\n";
   return md.str();

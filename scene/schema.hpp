@@ -35,6 +35,12 @@ struct Key {
   bool min_exclusive = false;  // range is (min, max] instead of [min, max]
   std::vector<std::string> choices;  // allowed strings; empty = any
   std::size_t length = 0;            // real_list: required length, 0 = any
+  // Per-type keys. `type_key` names the key whose value chooses the type, found like a
+  // name in nested scopes: in the key's own table first, then in each enclosing table
+  // ("type" for materials[].rve.packing is materials[].type; "grid.dimension" for
+  // boundary.z_min.type is the root's grid.dimension).
+  std::string type_key;               // sibling key that chooses the element's type, e.g. "type" for materials[], "shape" for bodies[]
+  std::vector<std::string> for_types; // the key belongs only to these values of type_key; empty = every type
 };
 
 // An ordered collection of keys; the order is the order of the docs.
@@ -47,11 +53,17 @@ class Schema {
   const std::string& title() const { return title_; }
   // True when `prefix` (schema form) names a table or array of tables that holds keys.
   bool is_table(const std::string& schema_prefix) const;
+  // Schema path of the key that chooses `key`'s type ("materials[].type"); "" when the
+  // key belongs to every type. Throws std::logic_error when no enclosing table declares it.
+  std::string type_key_path(const Key& key) const;
 
  private:
   std::string title_;
   std::vector<Key> keys_;
 };
+
+// "(type = a, b only)" for a per-type key, "" otherwise.
+std::string type_note(const Key& key);
 
 // Markdown reference table of every key of `schema`.
 std::string reference_markdown(const Schema& schema);

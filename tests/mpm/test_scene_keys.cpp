@@ -1,0 +1,147 @@
+// The MPM scene keys as scenes meet them: each material and body type takes its own
+// keys (a key of another type is an error naming it and its line), 2D scenes have no
+// z faces, degenerate polygons and grids that cannot fit in memory are refused.
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <string>
+
+#include "mpm/build_solver.hpp"
+#include "mpm/point_generation.hpp"
+#include "mpm/scene_keys.hpp"
+#include "scene/scene.hpp"
+
+using namespace talus;
+
+namespace {
+
+const std::string kGrid = "[grid]\norigin = [0.0, 0.0]\nspacing = [0.1]\ncells = [10, 10]\n";
+const std::string kElastic =
+    "[[materials]]\nname = \"rock\"\ntype = \"linear_elastic\"\nyoungs_modulus = 1e7\npoisson_ratio = 0.3\n";
+const std::string kBox = "[[bodies]]\nmin = [0.0, 0.0]\nmax = [0.5, 0.5]\nmaterial = \"rock\"\ndensity = 1000.0\n";
+
+scene::Scene parse(const std::string& text, const std::vector<std::string>& sets = {}) {
+  return scene::Scene::parse(mpm::scene_schema(), text, "scene.toml", sets);
+}
+
+// The message of the SceneError that reading and building `text` throws ("" if none).
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    const scene::Scene sc = parse(text, sets);
+    mpm::build_solver(sc);
+  } catch (const scene::SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string polygon_scene(const std::string& vertices) {
+  return kGrid + kElastic + "[[bodies]]\nshape = \"polygon\"\nvertices = " + vertices +
+         "\nmaterial = \"rock\"\ndensity = 1000.0\n";
+}
+
+}  // namespace
+
+TEST(SceneKeys, EveryPerTypeKeyFindsTheKeyThatChoosesItsType) {
+  const scene::Schema& s = mpm::scene_schema();
+  int typed = 0;
+  for (const scene::Key& k : s.keys())
+    if (!k.for_types.empty()) {
+      EXPECT_NO_THROW(s.type_key_path(k)) << k.path;
+      ++typed;
+    }
+  EXPECT_GE(typed, 14);  // 4 z-face keys, 7 material keys, 3 body keys
+}
+
+TEST(SceneKeys, AMaterialKeyOfAnotherTypeIsAnError) {
+  const std::string e = error_of(kGrid + kElastic + "friction_angle = 30.0\n" + kBox);
+  EXPECT_NE(e.find("scene.toml:10: key 'materials.0.friction_angle': belongs to type = drucker_prager only, but "
+                   "materials.0.type = linear_elastic"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(error_of(kGrid + kElastic + kBox, {"materials.0.cohesion=10"}).find("--set: key 'materials.0.cohesion'"),
+            std::string::npos);
+}
+
+TEST(SceneKeys, DruckerPragerGetsItsDefaultsAndNeedsItsFrictionAngle) {
+  const std::string dp =
+      "[[materials]]\nname = \"rock\"\ntype = \"drucker_prager\"\nyoungs_modulus = 1e7\npoisson_ratio = 0.3\n";
+  const std::string e = error_of(kGrid + dp + kBox);
+  EXPECT_NE(e.find("key 'materials.0.friction_angle' is required"), std::string::npos) << e;
+  const scene::Scene sc = parse(kGrid + dp + "friction_angle = 30.0\n" + kBox);
+  EXPECT_DOUBLE_EQ(sc.real("materials.0.cohesion"), 0.0);
+  EXPECT_EQ(sc.string("materials.0.cone"), "plane_strain");
+  // The elastic material of the same file gets none of them.
+  const scene::Scene el = parse(kGrid + kElastic + kBox);
+  EXPECT_FALSE(el.has("materials.0.cohesion"));
+  EXPECT_EQ(el.to_toml().find("cone"), std::string::npos);
+}
+
+TEST(SceneKeys, BodyGeometryKeysBelongToTheirShape) {
+  EXPECT_NE(error_of(kGrid + kElastic + kBox + "vertices = [0, 0, 1, 0, 0, 1]\n")
+                .find("key 'bodies.0.vertices': belongs to shape = polygon only"),
+            std::string::npos);
+  EXPECT_NE(error_of(polygon_scene("[0.1, 0.1, 0.5, 0.1, 0.1, 0.5]") + "min = [0.0, 0.0]\n")
+                .find("key 'bodies.0.min': belongs to shape = box only"),
+            std::string::npos);
+  EXPECT_NE(error_of(kGrid + kElastic + "[[bodies]]\nmin = [0.0, 0.0]\nmaterial = \"rock\"\ndensity = 1.0\n")
+                .find("key 'bodies.0.max' is required"),
+            std::string::npos);
+}
+
+TEST(SceneKeys, ZFacesExistIn3DOnly) {
+  const std::string e = error_of(kGrid + "[boundary]\nz_min = { type = \"fixed\" }\n" + kElastic + kBox);
+  EXPECT_NE(e.find("key 'boundary.z_min.type': belongs to grid.dimension = 3 only, but grid.dimension = 2"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(parse(kGrid + kElastic + kBox).to_toml().find("z_min"), std::string::npos);
+  const scene::Scene three = parse(
+      "[grid]\ndimension = 3\norigin = [0.0, 0.0, 0.0]\nspacing = [0.1]\ncells = [4, 4, 4]\n"
+      "[boundary]\nz_min = { type = \"fixed\" }\n" +
+      kElastic + "[[bodies]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.2, 0.2]\nmaterial = \"rock\"\ndensity = 1.0\n");
+  EXPECT_EQ(three.string("boundary.z_min.type"), "fixed");
+  EXPECT_EQ(three.string("boundary.z_max.type"), "slip");
+}
+
+TEST(SceneKeys, DegeneratePolygonsAreRefused) {
+  EXPECT_EQ(error_of(polygon_scene("[0.1, 0.1, 0.5, 0.1, 0.1, 0.5]")), "");
+  // Collinear: zero area (today 9 points and 0.4 kg).
+  EXPECT_NE(error_of(polygon_scene("[0.1, 0.1, 0.3, 0.3, 0.5, 0.5]")).find("zero area"), std::string::npos);
+  // A bow tie: edges 0 and 2 cross.
+  const std::string bow = error_of(polygon_scene("[0.1, 0.1, 0.5, 0.5, 0.5, 0.1, 0.1, 0.5]"));
+  EXPECT_NE(bow.find("key 'bodies.0.vertices'"), std::string::npos) << bow;
+  EXPECT_NE(bow.find("edges 0 and 2 cross"), std::string::npos) << bow;
+  // A spike folding back along its own edge, and a repeated vertex.
+  EXPECT_NE(error_of(polygon_scene("[0.1, 0.1, 0.5, 0.1, 0.3, 0.1, 0.3, 0.5]")).find("edges 0 and 2 cross or touch"),
+            std::string::npos);
+  EXPECT_NE(error_of(polygon_scene("[0.1, 0.1, 0.5, 0.1, 0.5, 0.1, 0.1, 0.5]")).find("coincide"), std::string::npos);
+}
+
+TEST(SceneKeys, PolygonDefectAgainstHandMadeCases) {
+  EXPECT_EQ(mpm::polygon_defect({0, 0, 2, 0, 2, 1, 1, 2, 0, 1}), "");  // convex pentagon
+  EXPECT_EQ(mpm::polygon_defect({0, 0, 4, 0, 4, 4, 2, 1, 0, 4}), "");  // concave (an arrow head)
+  EXPECT_EQ(mpm::polygon_defect({0, 0, 0, 4, 4, 4, 4, 0}), "");        // clockwise square
+  // A vertex touching a non-adjacent edge is not simple either.
+  EXPECT_NE(mpm::polygon_defect({0, 0, 4, 0, 4, 4, 2, 0, 0, 4}).find("cross"), std::string::npos);
+}
+
+TEST(SceneKeys, WhatCannotFitInMemoryIsRefusedWithTheFigure) {
+  // A 4 GB address-space limit for this test alone, so the outcome does not depend on the machine.
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_AS, &saved), 0);
+  rlimit tight = saved;
+  tight.rlim_cur = std::min<rlim_t>(saved.rlim_max, rlim_t{4} << 30);
+  ASSERT_EQ(setrlimit(RLIMIT_AS, &tight), 0);
+  const std::string e = error_of(kGrid + kElastic + kBox, {"grid.cells=[20000, 20000]"});
+  // Material points: one body filling a 500 x 500 grid at 8 points per cell per direction (1.6e7 points).
+  const std::string p = error_of(kGrid + kElastic +
+                                     "[[bodies]]\nmin = [0.0, 0.0]\nmax = [500.0, 500.0]\nmaterial = \"rock\"\n"
+                                     "density = 1.0\npoints_per_cell = 8\n",
+                                 {"grid.cells=[500, 500]", "grid.spacing=[1.0]"});
+  ASSERT_EQ(setrlimit(RLIMIT_AS, &saved), 0);
+  EXPECT_NE(e.find("key 'grid.cells': the grid of 4.0012e+08 nodes needs about"), std::string::npos) << e;
+  EXPECT_NE(e.find("GB of memory, more than the"), std::string::npos) << e;
+  EXPECT_NE(p.find("key 'bodies.0.points_per_cell': up to 1.6008e+07 material points"), std::string::npos) << p;
+}
