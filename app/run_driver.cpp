@@ -388,7 +388,7 @@ int Run<D>::run() {
     if (rank_ == 0)
       std::cerr << "talus run: stopped in step " << solver_.steps() + 1 << " (from t = " << solver_.time()
                 << " s): " << message << "\n  state at the start of that step: " << written
-                << "\n  (continue it with --restart and a smaller time.cfl or time.dt_max via --set)"
+                << "\n  (continue it with --restart after the change the message suggests, via --set)"
                 << (last_checkpoint_.empty() || last_checkpoint_ == written ? ""
                                                                              : "\n  last good checkpoint: ")
                 << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";

@@ -7,13 +7,17 @@
 
 namespace talus::mpm {
 
+namespace {
+constexpr std::array<const char*, 4> kKindNames = {"free", "fixed", "slip", "friction"};  // Wall::Kind order
+}  // namespace
+
 Wall::Kind wall_kind(const std::string& name) {
-  if (name == "free") return Wall::Kind::free;
-  if (name == "fixed") return Wall::Kind::fixed;
-  if (name == "slip") return Wall::Kind::slip;
-  if (name == "friction") return Wall::Kind::friction;
+  for (std::size_t k = 0; k < kKindNames.size(); ++k)
+    if (name == kKindNames[k]) return Wall::Kind(k);
   throw std::invalid_argument("unknown wall type '" + name + "' (known: free, fixed, slip, friction)");
 }
+
+const char* wall_kind_name(Wall::Kind kind) { return kKindNames[std::size_t(kind)]; }
 
 const char* face_name(int face) {
   static const char* names[] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};

@@ -21,6 +21,7 @@ template <int D>
 using Walls = std::array<Wall, 2 * D>;
 
 Wall::Kind wall_kind(const std::string& name);  // "free" | "fixed" | "slip" | "friction"
+const char* wall_kind_name(Wall::Kind kind);     // the inverse of wall_kind
 const char* face_name(int face);                // "x_min", "x_max", ...
 
 // Applies the walls to the node velocities `v` (D per node, m/s) of `grid`'s active

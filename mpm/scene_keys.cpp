@@ -45,6 +45,13 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, });
+  s.add({.path = "mpm.volume_change_limit", .kind = Kind::real,
+         .help = "the run stops when a point's volume changes by more than this fraction in one step "
+                 "(|dJ/J|; the column collapse and slope stay below 1e-3)",
+         .default_value = "0.1", .min = 0, .max = 1, .min_exclusive = true});
+  s.add({.path = "mpm.min_volume_ratio", .kind = Kind::real,
+         .help = "the run stops when a point's volume falls below this fraction of its initial volume (det F)",
+         .default_value = "0.1", .min = 0, .max = 1, .min_exclusive = true});
   // boundary conditions, one table per face
   for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) {
     const std::string f = face;

@@ -8,6 +8,10 @@
 
 namespace talus::mpm {
 
+namespace {
+const Eigen::IOFormat kRow(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", " ");  // "x y" in messages
+}  // namespace
+
 template <int D>
 Solver<D>::Solver(Grid<D> grid, MaterialPoints<D> points, MaterialTable materials, std::unique_ptr<ShapeFunction> shape,
                   std::unique_ptr<Scheme<D>> scheme, Walls<D> walls, SolverSettings settings)
@@ -272,13 +276,9 @@ void Solver<D>::grid_to_particles(double dt) {
     auto vp = points_.v(p);
     vp = flip * (vp + dv) + (1.0 - flip) * v_pic;
     auto x = points_.x(p);
+    const Vec x_old = x;
     x += dt * v_pic;
-    if (!grid_.contains(x)) {
-      std::ostringstream m;
-      m << "material point " << points_.id[p] << " left the grid: now at (" << x.transpose() << ") m, grid ["
-        << grid_.origin().transpose() << "] to [" << grid_.upper().transpose() << "] m, at t = " << time_ << " s";
-      throw std::runtime_error(m.str());
-    }
+    if (!grid_.contains(x)) throw std::runtime_error(left_grid_failure(p, x, x_old));
   }
 }
 
@@ -334,21 +334,88 @@ void Solver<D>::update_stress(double dt, bool updated) {
 template <int D>
 std::string Solver<D>::describe(std::size_t p) const {
   std::ostringstream m;
-  m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose() << ") m";
+  m << "material point " << points_.id[p] << " at (" << points_.x(p).transpose().format(kRow) << ") m";
+  return m.str();
+}
+
+template <int D>
+std::string Solver<D>::faster_than_waves(std::size_t p) const {
+  const double speed = points_.v(p).norm();
+  const double c = materials_[std::size_t(points_.material[p])]->wave_speed(points_.mass[p] / points_.volume[p],
+                                                                           points_.state(p));
+  if (!(speed > c)) return "";
+  std::ostringstream m;
+  m << " it moves at " << speed << " m/s, " << speed / c << " times the material's P-wave speed " << c << " m/s";
+  return m.str();
+}
+
+template <int D>
+std::string Solver<D>::volume_failure(std::size_t p, double J, double dJ, double dt) const {
+  std::ostringstream m;
+  m << describe(p) << ": ";
+  if (!(J > 0)) m << "det F = " << J << " <= 0";
+  else if (J < settings_.min_volume_ratio)
+    m << "its volume has shrunk to det F = " << J << " of its initial volume (limit mpm.min_volume_ratio = "
+      << settings_.min_volume_ratio << ")";
+  else
+    m << "its volume changed by " << 100 * dJ << " % in one step (limit mpm.volume_change_limit = "
+      << 100 * settings_.volume_change_limit << " %)";
+  m << " at t = " << time_ << " s;";
+  // The cause: motion faster than the material's waves (a smaller step only spreads the
+  // collapse over more steps), an unstable step, or a steady compaction.
+  const std::string fast = faster_than_waves(p);
+  if (!fast.empty())
+    m << fast << ": the scene's velocities or loads (bodies.*.velocity, mpm.gravity) are beyond what the material "
+                 "can carry; a smaller time.cfl would only spread the collapse over more steps";
+  else if (std::abs(dJ) > settings_.volume_change_limit || !(J > 0))
+    m << " its volume rate tr(grad v) = " << dJ / dt << " 1/s is too fast for the step dt = " << dt
+      << " s (an unstable step): use a smaller time.cfl or time.dt_max";
+  else
+    m << " it is compacted steadily (this step by " << 100 * dJ << " %): the material is too soft for its load "
+      << "(youngs_modulus) or the points are pressed into a wall";
+  return m.str();
+}
+
+template <int D>
+std::string Solver<D>::left_grid_failure(std::size_t p, const Vec& x_new, const Vec& x_old) const {
+  int face = 0;
+  for (int d = D - 1; d >= 0; --d) {
+    if (x_new[d] < grid_.origin()[d]) face = 2 * d;
+    if (x_new[d] > grid_.upper()[d]) face = 2 * d + 1;
+  }
+  const Wall& wall = walls_[std::size_t(face)];
+  const double cells = (x_new - x_old).norm() / grid_.spacing().minCoeff();
+  std::ostringstream m;
+  m << "material point " << points_.id[p] << " left the grid: now at (" << x_new.transpose().format(kRow)
+    << ") m, grid [" << grid_.origin().transpose().format(kRow) << "] to [" << grid_.upper().transpose().format(kRow)
+    << "] m, at t = " << time_
+    << " s, through the " << wall_kind_name(wall.kind) << " wall " << face_name(face) << " moving " << cells
+    << " cells in the step;";
+  const std::string fast = faster_than_waves(p);
+  if (cells > 1)
+    m << " the CFL step moves a point at most time.cfl = " << settings_.cfl
+      << " cells at its start velocity, so its velocity jumped within the step (unstable): use a smaller time.cfl"
+      << " or time.dt_max";
+  else if (!fast.empty())
+    m << fast << ": check the scene's velocities or loads (bodies.*.velocity, mpm.gravity)";
+  else if (wall.kind == Wall::Kind::free)
+    m << " the material flowed out: enlarge the grid (grid.cells, grid.origin) or close that side (boundary."
+      << face_name(face) << ".type = \"slip\")";
+  else
+    m << " a wall holds material back only to within a step's motion: use a smaller time.cfl or time.dt_max";
   return m.str();
 }
 
 template <int D>
 std::string Solver<D>::update_point(std::size_t p, double dt) {
   const Matrix3d G3 = points_.grad_v(p);
+  const Eigen::Matrix<double, D, D> step_F = Eigen::Matrix<double, D, D>::Identity() + dt * G3.template topLeftCorner<D, D>();
+  const double dJ = step_F.determinant() - 1;  // relative volume change of this step
   auto F = points_.F(p);
-  F = (Eigen::Matrix<double, D, D>::Identity() + dt * G3.template topLeftCorner<D, D>()) * F;
+  F = step_F * F;
   const double J = F.determinant();
-  if (!(J > 0)) {
-    std::ostringstream m;
-    m << describe(p) << ": det F = " << J << " <= 0 at t = " << time_ << " s (time step too large or mesh tangling)";
-    return m.str();
-  }
+  if (!(J >= settings_.min_volume_ratio) || !(std::abs(dJ) <= settings_.volume_change_limit))
+    return volume_failure(p, J, dJ, dt);
   points_.volume[p] = J * points_.volume0[p];
   const Material& mat = *materials_[std::size_t(points_.material[p])];
   Matrix3d sig;
@@ -361,7 +428,8 @@ std::string Solver<D>::update_point(std::size_t p, double dt) {
   }
   if (!sig.allFinite()) {
     std::ostringstream m;
-    m << describe(p) << ": stress is not finite at t = " << time_ << " s";
+    m << describe(p) << ": stress is not finite at t = " << time_ << " s (an unstable step?): use a smaller time.cfl"
+      << " or time.dt_max";
     return m.str();
   }
   points_.sigma(p) = sig;

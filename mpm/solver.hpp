@@ -33,6 +33,10 @@ struct SolverSettings {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
   double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
   bool fold_ghosts = true;     // slip/fixed walls by the method of images (boundary.hpp fold_ghosts)
+  // Volume guards (a step stops when a point breaks one): the largest |dJ/J| of one
+  // step (the column collapse and slope stay below 1e-3) and the smallest det F.
+  double volume_change_limit = 0.1;
+  double min_volume_ratio = 0.1;
   // Read by the run loop, not by step():
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output
@@ -61,7 +65,8 @@ class Solver {
   // One step of length dt() chosen from the CFL limit (capped by dt_max). Points may
   // be added, removed or reordered between steps (rebalancing): the solver keeps no
   // per-point data of its own across steps. Throws std::runtime_error naming the point
-  // when a point leaves the grid, det F <= 0 or its stress is not finite. A step that
+  // and suggesting a remedy when a point leaves the grid, breaks a volume guard
+  // (settings volume_change_limit, min_volume_ratio) or its stress is not finite. A step that
   // throws (also from a hook) leaves the points and the clock as they were at its start
   // (restored from a backup of the fields a step changes), so what is then written is
   // a consistent state from which the same step fails again.
@@ -113,7 +118,7 @@ class Solver {
   void remap_momentum();
   // grad v from node velocities (`updated` = velocity_new, else velocity), then F,
   // volume, and stress through the material. Plane strain keeps grad v's z row/column zero.
-  // Every point is updated; the points that failed (det F <= 0, a material's
+  // Every point is updated; the points that failed (a volume guard, a material's
   // std::runtime_error, a non-finite stress) are reported after the loop in one
   // std::runtime_error naming the first of them (id and position) and their count.
   void update_stress(double dt, bool updated);
@@ -133,6 +138,12 @@ class Solver {
   std::string update_point(std::size_t p, double dt);
   // "material point <id> at (<x>) m", for messages.
   std::string describe(std::size_t p) const;
+  // Why point p breaks a volume guard (det F = J after a step that changed it by dJ/J),
+  // with advice that fits the cause; and why it left the grid through `x_new`.
+  std::string volume_failure(std::size_t p, double J, double dJ, double dt) const;
+  std::string left_grid_failure(std::size_t p, const Vec& x_new, const Vec& x_old) const;
+  // " it moves at |v| m/s, N times the material's P-wave speed c m/s" when |v| > c, else "".
+  std::string faster_than_waves(std::size_t p) const;
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   // The per-point fields a step changes (all others are fixed per point), copied at the
