@@ -190,6 +190,8 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
       sc.fail("geostatic.gate_x", "lies outside the grid's x range");
     if (!(st.release_time > 0)) sc.fail("geostatic.gate_x", "a gate needs geostatic.duration > 0");
   }
+  st.volume_change_limit = sc.real("mpm.volume_change_limit");
+  st.min_volume_ratio = sc.real("mpm.min_volume_ratio");
   st.gravity.setZero();
   if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;

@@ -11,6 +11,7 @@ add_executable(test_mpm
   test_geostatic.cpp
   test_point_output.cpp
   test_scene_keys.cpp
+  test_volume_guard.cpp
 )
 target_link_libraries(test_mpm PRIVATE talus_mpm GTest::gtest_main)
 target_compile_definitions(test_mpm PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
