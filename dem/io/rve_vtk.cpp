@@ -7,10 +7,12 @@
 #include <stdexcept>
 
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -37,6 +39,13 @@ vtkNew<vtkDoubleArray> scalar_array(const char* name, const std::vector<double>&
   return a;
 }
 
+// VTK component names of a 3x3 tensor stored row-major, so ParaView lists
+// lattice_xz rather than lattice_2.
+void name_tensor_components(vtkDoubleArray* a) {
+  static const char* const names[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+  for (int c = 0; c < 9; ++c) a->SetComponentName(c, names[c]);
+}
+
 // Time and the full lattice travel as field data, so a reader sees L (with the
 // accumulated shear Lxz) although the box drawn is the adaptive cuboid.
 void add_field_data(vtkUnstructuredGrid* grid, double time, const Mat3& L) {
@@ -47,11 +56,25 @@ void add_field_data(vtkUnstructuredGrid* grid, double time, const Mat3& L) {
   vtkNew<vtkDoubleArray> lattice;
   lattice->SetName("lattice");  // row-major L, columns = lattice vectors a1 a2 a3
   lattice->SetNumberOfComponents(9);
+  name_tensor_components(lattice);
   double rows[9];
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) rows[3 * r + c] = L(r, c);
   lattice->InsertNextTuple(rows);
   grid->GetFieldData()->AddArray(lattice);
+}
+
+// Adds the parallelepiped spanned by the columns of `edges`, centred on 0, as one
+// VTK_HEXAHEDRON (corner order: the face -a3/2 counter-clockwise, then +a3/2).
+void add_hexahedron(vtkUnstructuredGrid* grid, vtkPoints* points, const Mat3& edges) {
+  static const double signs[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                     {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+  vtkIdType hex[8];
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 corner = 0.5 * edges * Vec3(signs[k][0], signs[k][1], signs[k][2]);
+    hex[k] = points->InsertNextPoint(corner.data());
+  }
+  grid->InsertNextCell(VTK_HEXAHEDRON, 8, hex);
 }
 
 void write_grid(vtkUnstructuredGrid* grid, const std::string& path) {
@@ -115,7 +138,7 @@ void RveVtkWriter::resume(Entries particle_files, Entries box_files) {
   box_files_ = std::move(box_files);
 }
 
-void RveVtkWriter::write(double time, const Particles& particles, const Mat3& L) {
+void RveVtkWriter::write(double time, const Particles& particles, const Mat3& L, const Mat3& cell) {
   char index[16];
   std::snprintf(index, sizeof index, "%06d", outputs());
   const std::string particle_name = std::string("rve_") + index + ".vtu";
@@ -134,6 +157,11 @@ void RveVtkWriter::write(double time, const Particles& particles, const Mat3& L)
     grid->SetPoints(points);
     grid->SetCells(VTK_VERTEX, cells);
     vtkPointData* pd = grid->GetPointData();
+    // The active scalar: what a user colours by first (radius and diameter are
+    // constant in a monodisperse packing).
+    std::vector<double> speed(particles.size());
+    for (std::size_t i = 0; i < speed.size(); ++i) speed[i] = particles.v[i].norm();
+    pd->AddArray(scalar_array("speed", speed));
     pd->AddArray(scalar_array("radius", particles.radius));
     // Glyph with the default sphere (radius 0.5) scaled by "diameter" draws true sizes.
     pd->AddArray(scalar_array("diameter", particles.radius, 2.0));
@@ -144,22 +172,24 @@ void RveVtkWriter::write(double time, const Particles& particles, const Mat3& L)
     id->SetNumberOfTuples(n);
     for (vtkIdType i = 0; i < n; ++i) id->SetValue(i, i);
     pd->AddArray(id);
-    pd->SetActiveScalars("diameter");
+    pd->SetActiveScalars("speed");
     pd->SetActiveVectors("velocity");
     add_field_data(grid, time, L);
     write_grid(grid, dir_ + "/" + particle_name);
   }
-  {  // the adaptive box [-Lxx/2, Lxx/2) x [-Lyy/2, Lyy/2) x [-Lzz/2, Lzz/2), one hexahedron
-    const double hx = 0.5 * L(0, 0), hy = 0.5 * L(1, 1), hz = 0.5 * L(2, 2);
-    const double corners[8][3] = {{-hx, -hy, -hz}, {hx, -hy, -hz}, {hx, hy, -hz}, {-hx, hy, -hz},
-                                  {-hx, -hy, hz},  {hx, -hy, hz},  {hx, hy, hz},  {-hx, hy, hz}};
+  {  // the adaptive box [-Lxx/2, Lxx/2) x [-Lyy/2, Lyy/2) x [-Lzz/2, Lzz/2) and the periodic cell
     vtkNew<vtkPoints> points;
     points->SetDataTypeToDouble();
-    for (const auto& c : corners) points->InsertNextPoint(c);
     vtkNew<vtkUnstructuredGrid> grid;
     grid->SetPoints(points);
-    const vtkIdType hex[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-    grid->InsertNextCell(VTK_HEXAHEDRON, 8, hex);
+    add_hexahedron(grid, points, L.diagonal().asDiagonal().toDenseMatrix());
+    add_hexahedron(grid, points, cell);
+    vtkNew<vtkIntArray> kind;
+    kind->SetName("periodic_cell");  // 0: the adaptive box, 1: the periodic cell
+    kind->InsertNextValue(0);
+    kind->InsertNextValue(1);
+    grid->GetCellData()->AddArray(kind);
+    grid->GetCellData()->SetActiveScalars("periodic_cell");
     add_field_data(grid, time, L);
     write_grid(grid, dir_ + "/" + box_name);
   }

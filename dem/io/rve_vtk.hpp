@@ -1,6 +1,7 @@
 // ParaView output of one RVE: per output a .vtu of the particles (one VTK_VERTEX
-// cell per particle; point data radius, diameter, velocity, angular_velocity, id)
-// and a .vtu of the adaptive box (one hexahedron), listed by time in rve.pvd and
+// cell per particle; point data speed (active scalar), radius, diameter, velocity,
+// angular_velocity, id) and a .vtu of two hexahedra, the adaptive box and the
+// periodic cell (cell data periodic_cell = 0 / 1), listed by time in rve.pvd and
 // box.pvd. Coordinates are the RVE frame (the box is the cuboid centred on 0).
 // VTK headers stay in rve_vtk.cpp.
 #pragma once
@@ -18,10 +19,17 @@ class RveVtkWriter {
   // `dir` must exist. Files: DIR/rve_NNNNNN.vtu, DIR/box_NNNNNN.vtu, DIR/rve.pvd, DIR/box.pvd.
   explicit RveVtkWriter(std::string dir);
 
-  // One output at simulated time `time` (s); `L` is the lattice (m). Rewrites
+  // One output at simulated time `time` (s); `L` is the lattice (m), `cell` the
+  // periodic cell drawn (m, columns = its edge vectors, centred on 0). Rewrites
   // both .pvd files, so an interrupted run still opens in ParaView.
-  void write(double time, const Particles& particles, const Mat3& L);
-  void write(const Rve& rve) { write(rve.time(), rve.particles(), rve.lattice()); }
+  void write(double time, const Particles& particles, const Mat3& L, const Mat3& cell);
+  // The cell of an Rve is its starting cell deformed, F L0, in the RVE frame
+  // (Qᵀ F L0 = L B⁻¹): it shows the whole shear although L is re-based, and
+  // overlays the particles (also in the RVE frame).
+  void write(const Rve& rve) {
+    write(rve.time(), rve.particles(), rve.lattice(),
+          rve.rotation().transpose() * rve.deformation_gradient() * rve.reference_lattice());
+  }
 
   // The (time, file) entries of a collection written by write() (DIR/rve.pvd or
   // DIR/box.pvd). Throws std::runtime_error naming the file if it cannot be read

@@ -41,6 +41,33 @@ VtkMpiSession::~VtkMpiSession() {
 
 namespace {
 
+constexpr const char* kTensorComponents[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+
+// VTK 9.1's parallel writer leaves component names out of the .pvtu, and its
+// reader (ParaView's) takes each array's metadata from there: add them to the
+// <PDataArray> of every tensor field. The .pvtu is XML only (pieces hold the data).
+void name_pvtu_tensor_components(const fs::path& pvtu, const std::vector<Field>& fields) {
+  std::string text;
+  {
+    std::ifstream in(pvtu);
+    std::stringstream s;
+    s << in.rdbuf();
+    text = s.str();
+  }
+  for (const auto& f : fields) {
+    if (f.components != 9) continue;
+    const std::string tag = "Name=\"" + f.name + "\" NumberOfComponents=\"9\"";
+    const auto at = text.find(tag);
+    if (at == std::string::npos) throw std::runtime_error(pvtu.string() + ": no PDataArray for field '" + f.name + "'");
+    std::string names;
+    for (int c = 0; c < 9; ++c) names += " ComponentName" + std::to_string(c) + "=\"" + kTensorComponents[c] + "\"";
+    text.insert(at + tag.size(), names);
+  }
+  const fs::path tmp = pvtu.string() + ".tmp";
+  std::ofstream(tmp) << text;
+  fs::rename(tmp, pvtu);
+}
+
 vtkNew<vtkDoubleArray> make_array(const Field& f, std::size_t entries, const std::string& where) {
   if (f.components < 1 || f.values.size() != entries * static_cast<std::size_t>(f.components))
     throw std::invalid_argument(where + ": field '" + f.name + "' has " + std::to_string(f.values.size()) +
@@ -49,6 +76,8 @@ vtkNew<vtkDoubleArray> make_array(const Field& f, std::size_t entries, const std
   vtkNew<vtkDoubleArray> a;
   a->SetName(f.name.c_str());
   a->SetNumberOfComponents(f.components);
+  if (f.components == 9)  // a 3x3 tensor, row-major (Field): ParaView then lists stress_xy, not stress_1
+    for (int c = 0; c < 9; ++c) a->SetComponentName(c, kTensorComponents[c]);
   a->SetNumberOfTuples(static_cast<vtkIdType>(entries));
   std::copy(f.values.begin(), f.values.end(), a->GetPointer(0));
   return a;
@@ -99,6 +128,7 @@ void write_points_pvtu(const fs::path& pvtu, std::span<const double> positions,
   writer->EncodeAppendedDataOff();  // raw binary: smaller and faster than base64
   writer->SetCompressorTypeToNone();
   if (writer->Write() != 1) throw std::runtime_error("cannot write " + pvtu.string());
+  if (rank == 0) name_pvtu_tensor_components(pvtu, fields);  // rank 0 wrote the .pvtu in Write()
 }
 
 void write_grid_vtr(const fs::path& vtr, std::array<double, 3> origin, std::array<double, 3> spacing,
@@ -107,6 +137,8 @@ void write_grid_vtr(const fs::path& vtr, std::array<double, 3> origin, std::arra
   grid->SetDimensions(nodes[0], nodes[1], nodes[2]);
   vtkNew<vtkDoubleArray> coords[3];
   for (int d = 0; d < 3; ++d) {
+    // Named: VTK names an unnamed array after its address, so identical runs would differ byte for byte.
+    coords[d]->SetName(std::string(1, static_cast<char>('x' + d)).c_str());
     coords[d]->SetNumberOfTuples(nodes[d]);
     for (int i = 0; i < nodes[d]; ++i) coords[d]->SetValue(i, origin[d] + i * spacing[d]);
   }

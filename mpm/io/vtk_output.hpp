@@ -16,7 +16,9 @@
 namespace talus::mpm::io {
 
 // A named point (or node) field: `components` doubles per entry, entry-major
-// (entry i occupies values[i*components .. i*components+components)).
+// (entry i occupies values[i*components .. i*components+components)). Nine
+// components are a 3x3 tensor, row-major: written with the VTK component names
+// xx, xy, xz, yx, yy, yz, zx, zy, zz.
 struct Field {
   std::string name;
   int components = 1;

@@ -28,6 +28,13 @@ namespace fs = std::filesystem;
 using namespace talus::mpm;
 
 
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 // A fresh directory shared by all ranks, named after the test and the rank count.
 fs::path shared_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("talus_mpm_parallel_" + name + "_np" + std::to_string(world_size()));
@@ -86,6 +93,12 @@ TEST(PointsPvtu, ListsEveryRanksPieceAndReadsBackWhole) {
     ASSERT_NE(pd->GetArray("mass"), nullptr);
     ASSERT_NE(pd->GetArray("rank"), nullptr);
     EXPECT_EQ(pd->GetArray("stress")->GetNumberOfComponents(), 9);
+    // Row-major tensor components carry VTK names, so ParaView lists stress_xy rather than stress_1.
+    const char* names[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+    for (int c = 0; c < 9; ++c) {
+      ASSERT_NE(pd->GetArray("stress")->GetComponentName(c), nullptr) << c;
+      EXPECT_STREQ(pd->GetArray("stress")->GetComponentName(c), names[c]);
+    }
     EXPECT_EQ(pd->GetArray("velocity")->GetNumberOfComponents(), 3);
     // Values survive exactly (raw binary Float64): each point's stress/velocity follow from its rank.
     for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
@@ -109,6 +122,17 @@ TEST(GridVtrAndPvd, ReadBackAndRestartKeepsEarlierEntries) {
   reader->Update();
   EXPECT_EQ(reader->GetOutput()->GetNumberOfPoints(), 12);
   EXPECT_EQ(reader->GetOutput()->GetPointData()->GetArray("mass")->GetTuple1(7), 7.0);
+  EXPECT_STREQ(reader->GetOutput()->GetXCoordinates()->GetName(), "x");
+  EXPECT_STREQ(reader->GetOutput()->GetYCoordinates()->GetName(), "y");
+  EXPECT_STREQ(reader->GetOutput()->GetZCoordinates()->GetName(), "z");
+  EXPECT_EQ(reader->GetOutput()->GetXCoordinates()->GetTuple1(3), -0.1 + 3 * 0.1);
+  // The same grid written again is the same file, byte for byte (an unnamed array is
+  // named after its address, which a second allocation may or may not reuse, so the
+  // names are also checked in the text).
+  io::write_grid_vtr(dir / "grid_again.vtr", {-0.1, -0.1, 0}, {0.1, 0.1, 1}, nodes, {{"mass", 1, mass}, {"velocity", 3, vel}});
+  const std::string first = text_of(dir / "grid_00000.vtr");
+  EXPECT_EQ(first, text_of(dir / "grid_again.vtr"));
+  EXPECT_EQ(first.find("Name=\"Array 0x"), std::string::npos);
 
   io::PvdSeries pvd(dir / "scene.pvd");
   pvd.add(0.0, "a.pvtu");
