@@ -60,6 +60,27 @@ struct TensorStats {
 
 }  // namespace
 
+struct Rve::FrameStep {
+  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' of the step
+};
+
+struct Rve::Drift {
+  double largest_move = 0.0;  // largest displacement since the neighbour build, m
+  double speed = 0.0;         // largest |v − U x| after the first half kick, m/s
+  double flow_step = 0.0;     // speed × dt, m
+  std::size_t fastest = 0;    // the particle of that speed
+  bool lost = false;          // a particle needed more than 4 wraps along an axis
+  double check = 0.0;         // sum of positions and velocities: NaN/inf shows here
+  bool intact() const { return !lost && std::isfinite(check); }
+};
+
+struct Rve::StressSums {
+  Mat3 contact = Mat3::Zero(), reynolds = Mat3::Zero();
+  TensorStats total;            // of σ_c + σ_R, for the scatter
+  double kinetic_energy = 0.0;  // at the last step, J
+  double largest_flow_step = 0.0;
+};
+
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
     : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()), L0_(L0) {
   const ContactParams& c = params_.contact;
@@ -317,6 +338,11 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   return out;
 }
 
+void Rve::fail(const std::string& what) {
+  *this = restore(params_, rollback_);
+  throw RveError(what + "; RVE reset to step " + std::to_string(steps_));
+}
+
 StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   require(grad_v.allFinite(), "advance: non-finite velocity gradient");
   require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
@@ -327,165 +353,188 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   StressAverage out;
   if (n_steps == 0) return out;
   save_state(rollback_);
-  Particles& p = particles_;
-  const std::size_t n = p.size();
-  const double c = params_.damping;
-  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
-  const double h = 0.5 * dt;
-  TensorStats total;
-  Mat3 contact_sum = Mat3::Zero(), reynolds_sum = Mat3::Zero();
-  double ke = 0.0, largest_flow_step = 0.0;
-  if (!built_) rebuild();
-  if (steps_ == 0) {
-    // The first half kick needs the forces of the starting configuration (a
-    // packing may start in contact); without them Verlet drops to first order.
-    // dt = 0: springs act but are not incremented, so this is idempotent.
-    Mat3 W, lf;
-    frame_rates(grad_v, Q_, U_, W);
-    forces(0.0, lf);
-  }
-
+  start_forces(grad_v);
+  StressSums sums;
   for (int step = 0; step < n_steps; ++step) {
-    // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
-    // re-express the RVE in a reduced basis before the step. Upper shear keeps
-    // min L_ii = V^(1/3) and never gets here.
-    const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
-    if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
-    // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
-    Mat3 W;
-    frame_rates(grad_v, Q_, U_, W);
-    // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
-    // update is exact (simple shear) or leaves L untouched; otherwise step the
-    // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
-    Mat3 L_next, Q_next;
-    if (W.isZero(0.0) || U_.isZero(0.0)) {
-      L_next = (Mat3::Identity() + dt * U_) * L_;
-      Q_next = Q_ * rotation_increment(W, dt);
-    } else {
-      exact_frame_step(Q_, L_, W, dt, U_, Q_next, L_next);
+    const FrameStep frame = frame_step(grad_v, dt);
+    const Drift drift = kick_drift_wrap(frame, dt);
+    guard_flow_step(drift, dt);
+    sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
+    commit_frame(frame, dt);
+    Mat3 lf = Mat3::Zero();
+    if (drift.intact()) {
+      if (wants_rebuild(drift.largest_move)) rebuild();
+      forces(dt, lf);
     }
-    check_box(L_next);  // throws before anything of this step changed
-    const Mat3 Lr_next = reduced_lattice(L_next, reduction_);
-    Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
-    for (int a = 0; a < 3; ++a) jump[a] = U_ * Lr_next.col(a);
-
-    // First half kick and drift (velocity Verlet), then wrap z, y, x.
-    double largest2 = 0.0, check = 0.0;
-    double fastest2 = 0.0;  // largest |v − U x|², (m/s)², for the high-rate guard
-    std::size_t fastest = 0;
-    bool lost = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3& x = p.x[i];
-      Vec3& v = p.v[i];
-      const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
-      v += (h / p.mass[i]) * (p.force[i] - drag);
-      p.omega[i] += (h / p.inertia[i]) * p.torque[i];
-      const double u2 = (v - U_ * x).squaredNorm();  // this drift moves i by dt (v − U x) relative to the flow
-      if (u2 > fastest2) fastest2 = u2, fastest = i;
-      x += dt * v;
-      for (int a = 2; a >= 0; --a) {
-        const double half = 0.5 * Lr_next(a, a);
-        for (int guard = 0; x[a] >= half; ++guard) {
-          if (guard == 4) { lost = true; break; }
-          x -= Lr_next.col(a), v -= jump[a], wraps_[i][a] -= 1;
-        }
-        for (int guard = 0; x[a] < -half; ++guard) {
-          if (guard == 4) { lost = true; break; }
-          x += Lr_next.col(a), v += jump[a], wraps_[i][a] += 1;
-        }
-      }
-      const Vec3 moved = x - image_shift(Lr_next, wraps_[i]) - x_build_[i];
-      largest2 = std::max(largest2, moved.squaredNorm());
-      check += x.sum() + v.sum();
-    }
-    // High-rate guard: past flow_step_limit r_min per step relative to the flow,
-    // spheres can pass through each other within a step (energy from nothing).
-    const double flow_step = std::sqrt(fastest2) * dt;
-    if (flow_step > flow_step_limit * r_min_ && std::isfinite(check) && !lost) {
-      const auto failed_at = steps_ + 1;
-      const double speed = std::sqrt(fastest2), limit = flow_step_limit * r_min_;
-      *this = restore(params_, rollback_);
-      throw RveError("particle " + std::to_string(fastest) + " moved " + number(flow_step) +
-                     " m relative to the imposed flow in one step of " + number(dt) + " s at step " +
-                     std::to_string(failed_at) + " (speed |v - U x| = " + number(speed) + " m/s), more than " +
-                     number(flow_step_limit) + " r_min = " + number(limit) +
-                     " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
-                     number(0.5 * limit / speed) + " s or a lower loading rate; RVE reset to step " +
-                     std::to_string(steps_));
-    }
-    largest_flow_step = std::max(largest_flow_step, flow_step);
-    L_ = L_next;
-    Lr_ = Lr_next;
-    Q_ = Q_next;
-    // Round-off makes the product drift from orthonormal (7e-11 after 2e6
-    // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
-    // squares the error. W = 0 skips it: Q stays exactly what it was.
-    if ((steps_ + 1) % drift_interval == 0 && !W.isZero(0.0)) Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
-    time_ += dt;
-    ++steps_;
-    if (!lost && std::isfinite(check) && wants_rebuild(std::sqrt(largest2))) rebuild();
-
-    Mat3 lf;
-    if (!lost && std::isfinite(check)) forces(dt, lf);
-    if (lost || !std::isfinite(check) || !lf.allFinite()) {
-      const auto failed_at = steps_;
-      *this = restore(params_, rollback_);
-      throw RveError("RVE state turned non-finite or a particle escaped the box at step " +
-                     std::to_string(failed_at) + " (time step too large?); RVE reset to step " +
-                     std::to_string(steps_));
-    }
-    // A Hertz contact stiffens with overlap: past the δ of the start-up check
-    // the step may no longer be stable for it (a hard collision would gain energy).
-    if (deepest_ > delta_ref_ && dt > normal_critical_step(deepest_)) {
-      const auto failed_at = steps_;
-      const double deepest = deepest_, limit = normal_critical_step(deepest_);
-      *this = restore(params_, rollback_);
-      throw RveError("DEM time step " + std::to_string(dt) + " s became unstable at step " +
-                     std::to_string(failed_at) + ": an overlap of " + std::to_string(deepest) +
-                     " m stiffens the Hertz contact to a critical step of " + std::to_string(limit) +
-                     " s (reduce the time step or the loading rate); RVE reset to step " + std::to_string(steps_));
-    }
-
-    // Second half kick; the fluctuation momentum is removed now and then.
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3& v = p.v[i];
-      const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * p.x[i])) : Vec3(c * v);
-      v += (h / p.mass[i]) * (p.force[i] - drag);
-      p.omega[i] += (h / p.inertia[i]) * p.torque[i];
-    }
-    if (steps_ % drift_interval == 0) {
-      Vec3 momentum = Vec3::Zero();
-      double mass = 0.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        momentum += p.mass[i] * (p.v[i] - U_ * p.x[i]);
-        mass += p.mass[i];
-      }
-      const Vec3 drift = momentum / mass;
-      for (auto& v : p.v) v -= drift;
-    }
-    Mat3 reynolds = Mat3::Zero();
-    ke = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 u = p.v[i] - U_ * p.x[i];
-      reynolds.noalias() -= p.mass[i] * u * u.transpose();
-      ke += 0.5 * p.mass[i] * u.squaredNorm();
-    }
-    // Stress of this step, in the lab frame (paper Eqs. 20-21).
-    const double V = volume();
-    const Mat3 sc = Q_ * (lf / V) * Q_.transpose();
-    const Mat3 sr = Q_ * (reynolds / V) * Q_.transpose();
-    contact_sum += sc;
-    reynolds_sum += sr;
-    total.add(sc + sr);
+    guard_forces(drift, lf, dt);
+    half_kick(0.5 * dt);
+    if (steps_ % drift_interval == 0) remove_drift();
+    accumulate_stress(lf, sums);
   }
-  out.contact = contact_sum / n_steps;
-  out.reynolds = reynolds_sum / n_steps;
-  out.scatter = total.deviation();
-  out.kinetic_energy = ke;
+  out.contact = sums.contact / n_steps;
+  out.reynolds = sums.reynolds / n_steps;
+  out.scatter = sums.total.deviation();
+  out.kinetic_energy = sums.kinetic_energy;
   out.contacts = contacts_;
   out.steps = n_steps;
-  out.largest_flow_step = largest_flow_step;
+  out.largest_flow_step = sums.largest_flow_step;
   return out;
+}
+
+void Rve::start_forces(const Mat3& grad_v) {
+  if (!built_) rebuild();
+  if (steps_ != 0) return;
+  // The first half kick needs the forces of the starting configuration (a
+  // packing may start in contact); without them Verlet drops to first order.
+  // dt = 0: springs act but are not incremented, so this is idempotent.
+  Mat3 W, lf;
+  frame_rates(grad_v, Q_, U_, W);
+  forces(0.0, lf);
+}
+
+Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
+  // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
+  // re-express the RVE in a reduced basis before the step. Upper shear keeps
+  // min L_ii = V^(1/3) and never gets here.
+  const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
+  if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
+  // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
+  FrameStep f;
+  frame_rates(grad_v, Q_, U_, f.W);
+  // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
+  // update is exact (simple shear) or leaves L untouched; otherwise step the
+  // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
+  if (f.W.isZero(0.0) || U_.isZero(0.0)) {
+    f.L = (Mat3::Identity() + dt * U_) * L_;
+    f.Q = Q_ * rotation_increment(f.W, dt);
+  } else {
+    exact_frame_step(Q_, L_, f.W, dt, U_, f.Q, f.L);
+  }
+  check_box(f.L);  // throws before anything of this step changed
+  f.Lr = reduced_lattice(f.L, reduction_);
+  return f;
+}
+
+Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
+  Particles& p = particles_;
+  const double c = params_.damping, h = 0.5 * dt;
+  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
+  Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
+  for (int a = 0; a < 3; ++a) jump[a] = U_ * f.Lr.col(a);
+  // First half kick and drift (velocity Verlet), then wrap z, y, x.
+  Drift d;
+  double largest2 = 0.0, fastest2 = 0.0;  // largest |v − U x|², (m/s)², for the high-rate guard
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& x = p.x[i];
+    Vec3& v = p.v[i];
+    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
+    v += (h / p.mass[i]) * (p.force[i] - drag);
+    p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+    const double u2 = (v - U_ * x).squaredNorm();  // this drift moves i by dt (v − U x) relative to the flow
+    if (u2 > fastest2) fastest2 = u2, d.fastest = i;
+    x += dt * v;
+    for (int a = 2; a >= 0; --a) {
+      const double half = 0.5 * f.Lr(a, a);
+      for (int guard = 0; x[a] >= half; ++guard) {
+        if (guard == 4) { d.lost = true; break; }
+        x -= f.Lr.col(a), v -= jump[a], wraps_[i][a] -= 1;
+      }
+      for (int guard = 0; x[a] < -half; ++guard) {
+        if (guard == 4) { d.lost = true; break; }
+        x += f.Lr.col(a), v += jump[a], wraps_[i][a] += 1;
+      }
+    }
+    const Vec3 moved = x - image_shift(f.Lr, wraps_[i]) - x_build_[i];
+    largest2 = std::max(largest2, moved.squaredNorm());
+    d.check += x.sum() + v.sum();
+  }
+  d.largest_move = std::sqrt(largest2);
+  d.speed = std::sqrt(fastest2);
+  d.flow_step = d.speed * dt;
+  return d;
+}
+
+void Rve::guard_flow_step(const Drift& d, double dt) {
+  // High-rate guard: past flow_step_limit r_min per step relative to the flow,
+  // spheres can pass through each other within a step (energy from nothing).
+  const double limit = flow_step_limit * r_min_;
+  if (!(d.flow_step > limit && d.intact())) return;
+  fail("particle " + std::to_string(d.fastest) + " moved " + number(d.flow_step) +
+       " m relative to the imposed flow in one step of " + number(dt) + " s at step " + std::to_string(steps_ + 1) +
+       " (speed |v - U x| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
+       " r_min = " + number(limit) +
+       " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
+       number(0.5 * limit / d.speed) + " s or a lower loading rate");
+}
+
+void Rve::commit_frame(const FrameStep& f, double dt) {
+  L_ = f.L;
+  Lr_ = f.Lr;
+  Q_ = f.Q;
+  // Round-off makes the product drift from orthonormal (7e-11 after 2e6
+  // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
+  // squares the error. W = 0 skips it: Q stays exactly what it was.
+  if ((steps_ + 1) % drift_interval == 0 && !f.W.isZero(0.0))
+    Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
+  time_ += dt;
+  ++steps_;
+}
+
+void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
+  if (!d.intact() || !lf.allFinite())
+    fail("RVE state turned non-finite or a particle escaped the box at step " + std::to_string(steps_) +
+         " (time step too large?)");
+  // A Hertz contact stiffens with overlap: past the δ of the start-up check
+  // the step may no longer be stable for it (a hard collision would gain energy).
+  if (deepest_ > delta_ref_ && dt > normal_critical_step(deepest_))
+    fail("DEM time step " + std::to_string(dt) + " s became unstable at step " + std::to_string(steps_) +
+         ": an overlap of " + std::to_string(deepest_) + " m stiffens the Hertz contact to a critical step of " +
+         std::to_string(normal_critical_step(deepest_)) + " s (reduce the time step or the loading rate)");
+}
+
+void Rve::half_kick(double h) {
+  Particles& p = particles_;
+  const double c = params_.damping;
+  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& v = p.v[i];
+    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * p.x[i])) : Vec3(c * v);
+    v += (h / p.mass[i]) * (p.force[i] - drag);
+    p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+  }
+}
+
+void Rve::remove_drift() {
+  // Contact forces sum to zero, but round-off and damping leave a net
+  // fluctuation momentum that a long periodic run would integrate.
+  Particles& p = particles_;
+  Vec3 momentum = Vec3::Zero();
+  double mass = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    momentum += p.mass[i] * (p.v[i] - U_ * p.x[i]);
+    mass += p.mass[i];
+  }
+  const Vec3 drift = momentum / mass;
+  for (auto& v : p.v) v -= drift;
+}
+
+void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) const {
+  const Particles& p = particles_;
+  Mat3 reynolds = Mat3::Zero();
+  double ke = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 u = p.v[i] - U_ * p.x[i];
+    reynolds.noalias() -= p.mass[i] * u * u.transpose();
+    ke += 0.5 * p.mass[i] * u.squaredNorm();
+  }
+  // Stress of this step, in the lab frame (paper Eqs. 20-21).
+  const double V = volume();
+  const Mat3 sc = Q_ * (lf / V) * Q_.transpose();
+  const Mat3 sr = Q_ * (reynolds / V) * Q_.transpose();
+  sums.contact += sc;
+  sums.reynolds += sr;
+  sums.total.add(sc + sr);
+  sums.kinetic_energy = ke;
 }
 
 double Rve::porosity() const {

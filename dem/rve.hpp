@@ -181,6 +181,22 @@ class Rve {
   std::size_t contacts_ = 0;
   State rollback_;                   // state at the start of advance(), for a NaN stop
 
+  // Phases of advance() (defined in rve.cpp), in the order a step runs them.
+  struct FrameStep;   // lattice, imaging lattice and frame at the end of a step
+  struct Drift;       // what the drift saw: largest move, fastest particle, escapes
+  struct StressSums;  // stress sums and scatter over the steps of one advance()
+  void start_forces(const Mat3& grad_v);
+  FrameStep frame_step(const Mat3& grad_v, double dt);
+  Drift kick_drift_wrap(const FrameStep& f, double dt);
+  void guard_flow_step(const Drift& d, double dt);
+  void commit_frame(const FrameStep& f, double dt);
+  void guard_forces(const Drift& d, const Mat3& lf, double dt);
+  void half_kick(double h);
+  void remove_drift();
+  void accumulate_stress(const Mat3& lf, StressSums& sums) const;
+  // Resets the RVE to the start of advance() and throws RveError(what + where it reset to).
+  [[noreturn]] void fail(const std::string& what);
+
   void check_box(const Mat3& L) const;
   double normal_critical_step(double delta) const;  // of the lightest pair at overlap delta, s
   void rebuild();
