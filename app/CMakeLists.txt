@@ -6,6 +6,8 @@ add_executable(talus
   rve_command.cpp
   run_command.cpp
   run_driver.cpp
+  rve_point_output.cpp
+  rve_summary.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling CLI11::CLI11)

@@ -3,6 +3,7 @@
 // Order matters: every rank validates the scene (and reads the restart file)
 // before anything is written, so bad input leaves no output directory; rank 0
 // prints the error and all ranks exit non-zero together.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -14,6 +15,8 @@
 
 #include "app/commands.hpp"
 #include "app/run_driver.hpp"
+#include "coupling/dem_rve_keys.hpp"
+#include "coupling/dem_rve_material.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/parallel/parallel_keys.hpp"
@@ -29,6 +32,7 @@ const scene::Schema& run_schema() {
     scene::Schema s("MPM scenes (`talus run`)");
     mpm::add_scene_keys(s);
     mpm::parallel::add_parallel_keys(s);
+    coupling::add_dem_rve_keys(s);
     return s;
   }();
   return schema;
@@ -132,6 +136,7 @@ int run_command(const CommandArgs& args) {
   try {
     scene = args.scene.empty() ? scene::Scene::parse(run_schema(), args.scene_text, "default scene", args.sets)
                                : scene::Scene::load(run_schema(), args.scene, args.sets);
+    coupling::register_dem_rve();
     solver = mpm::build_solver(*scene);
     std::size_t points = 0;
     std::visit([&](auto& s) { points = s->points().size(); }, solver);
@@ -139,6 +144,16 @@ int run_command(const CommandArgs& args) {
       throw scene::SceneError("the scene has " + std::to_string(points) + " material points, fewer than the " +
                               std::to_string(size) + " MPI ranks; use fewer ranks or more points per cell");
     setup.rebalance_every = scene->integer("parallel.rebalance_every");
+    if (scene->has("output.rve_points"))
+      for (double id : scene->reals("output.rve_points")) {
+        if (id != std::floor(id)) scene->fail("output.rve_points", "holds a non-integer id");
+        setup.rve_points.ids.push_back(static_cast<std::uint64_t>(id));
+      }
+    if (scene->has("output.rve_near")) {
+      setup.rve_points.near = scene->reals("output.rve_near");
+      if (setup.rve_points.near.size() % static_cast<std::size_t>(mpm::scene_dimension(*scene)))
+        scene->fail("output.rve_near", "needs grid.dimension values per position");
+    }
   } catch (const scene::SceneError& e) {
     error = std::string("error in scene input:\n") + e.what();
     code = 2;

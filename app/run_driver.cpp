@@ -10,6 +10,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "app/rve_summary.hpp"
 #include "mpm/io/vtk_output.hpp"
 #include "mpm/parallel/cost_partition.hpp"
 #include "mpm/parallel/grid_reduction.hpp"
@@ -63,7 +64,7 @@ class Run {
                  {{0, 1},
                   {solver.grid().num_nodes(), D},
                   {(1 + D) * solver.grid().num_nodes(), D}}),
-        points_pvd_(setup.out / "scene.pvd"), grid_pvd_(setup.out / "grid.pvd") {
+        points_pvd_(setup.out / "scene.pvd"), grid_pvd_(setup.out / "grid.pvd"), rve_output_(setup.rve_points) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
@@ -90,6 +91,7 @@ class Run {
   mpm::parallel::ActiveNodeReducer reducer_;
   mpm::io::VtkMpiSession vtk_;
   mpm::io::PvdSeries points_pvd_, grid_pvd_;
+  RvePointOutput<D> rve_output_;
   std::uint64_t next_output_ = 0, next_checkpoint_ = 1;
   std::uint64_t start_steps_ = 0, rebalances_ = 0, migrated_ = 0;
   double start_time_ = 0, first_dt_ = 0;
@@ -149,6 +151,7 @@ void Run<D>::start() {
   } else {
     distribution_.keep_initial_share(points);
   }
+  rve_output_.resolve(points, MPI_COMM_WORLD);
   start_steps_ = solver_.steps();
   start_time_ = solver_.time();
 }
@@ -216,6 +219,7 @@ void Run<D>::write_output() {
     points_pvd_.add(t, stem.str() + ".pvtu");
     grid_pvd_.add(t, gstem.str() + ".vtr");
   }
+  rve_output_.write(pts, t, setup_.out);
   MPI_Barrier(MPI_COMM_WORLD);
   last_output_time_ = t;
   const double every = solver_.settings().output_every;
@@ -269,6 +273,7 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
   double ke_local = solver_.kinetic_energy(), ke = 0, comm_max = 0;
   MPI_Reduce(&ke_local, &ke, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   MPI_Reduce(&comm_seconds_, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  const std::string rve_json = rve_summary_json<D>(solver_.materials(), solver_.points(), wall, MPI_COMM_WORLD);
   if (rank_ != 0) return;
   const std::uint64_t steps = solver_.steps() - start_steps_;
   auto json_string = [](const std::string& s) {
@@ -300,6 +305,7 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "  \"dt\": " << solver_.dt() << ",\n"
     << "  \"first_dt\": " << first_dt_ << ",\n"
     << "  \"kinetic_energy\": " << ke << ",\n"
+    << rve_json
     << "  \"rebalances\": " << rebalances_ << ",\n"
     << "  \"migrated_points\": " << migrated_ << ",\n"
     << "  \"cost_imbalance\": " << imbalance << ",\n"

@@ -9,6 +9,7 @@
 
 #include <mpi.h>
 
+#include "app/rve_point_output.hpp"
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/solver.hpp"
 #include "scene/scene.hpp"
@@ -22,6 +23,7 @@ struct RunSetup {
   long rebalance_every = 100;           // steps, 0 = never
   std::optional<mpm::io::RestartImages> restart;  // from --restart, already read
   std::string restart_file;
+  RvePointSelection rve_points;         // output.rve_points / output.rve_near
 };
 
 // Exit codes of the run loop.

@@ -65,6 +65,16 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   step_start_.reset();
 }
 
+std::size_t RvePointState::memory_bytes() const {
+  std::size_t b = rve_.memory_bytes();
+  if (step_start_) {
+    const auto& p = step_start_->particles;
+    b += (p.x.capacity() * 5 + step_start_->x_at_build.capacity()) * sizeof(dem::Vec3) +
+         p.radius.capacity() * 3 * sizeof(double) + step_start_->history.capacity() * sizeof(dem::TangentialHistory);
+  }
+  return b;
+}
+
 void RvePointState::mark_step_start() { step_start_ = rve_.state(); }
 
 void RvePointState::roll_back_step() {

@@ -39,6 +39,8 @@ class RvePointState final : public mpm::MaterialState {
 
   const dem::Rve& rve() const { return rve_; }
   dem::Rve& rve() { return rve_; }
+  // Heap bytes of the RVE and its rollback copy.
+  std::size_t memory_bytes() const;
 
   // Of the last update (per-point output):
   double inertial_number = 0.0;   // I = γ̇ d̄ sqrt(ρ_s / p) with the RVE's rate s γ̇

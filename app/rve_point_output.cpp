@@ -1,0 +1,78 @@
+#include "app/rve_point_output.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "coupling/dem_rve_material.hpp"
+#include "dem/io/rve_vtk.hpp"
+
+namespace talus::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+const coupling::RvePointState* rve_of(const std::unique_ptr<mpm::MaterialState>& s) {
+  return dynamic_cast<const coupling::RvePointState*>(s.get());
+}
+}  // namespace
+
+template <int D>
+void RvePointOutput<D>::resolve(const mpm::MaterialPoints<D>& points, MPI_Comm comm) {
+  ids_ = selection_.ids;
+  for (std::size_t k = 0; k + D <= selection_.near.size(); k += D) {
+    struct { double distance; int rank; } mine{std::numeric_limits<double>::infinity(), 0}, best{};
+    MPI_Comm_rank(comm, &mine.rank);
+    std::uint64_t id = 0;
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      if (!rve_of(points.state_object[p])) continue;
+      double d2 = 0;
+      for (int d = 0; d < D; ++d) d2 += (points.x(p)[d] - selection_.near[k + std::size_t(d)]) * (points.x(p)[d] - selection_.near[k + std::size_t(d)]);
+      if (d2 < mine.distance) mine.distance = d2, id = points.id[p];
+    }
+    MPI_Allreduce(&mine, &best, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm);
+    if (!std::isfinite(best.distance)) throw std::runtime_error("output.rve_near: the scene has no RVE-backed point");
+    MPI_Bcast(&id, 1, MPI_UINT64_T, best.rank, comm);
+    ids_.push_back(id);
+  }
+  std::sort(ids_.begin(), ids_.end());
+  ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
+  // Every selected id must be an RVE-backed point somewhere.
+  for (std::uint64_t id : ids_) {
+    int here = 0, anywhere = 0;
+    for (std::size_t p = 0; p < points.size(); ++p) here |= points.id[p] == id && rve_of(points.state_object[p]);
+    MPI_Allreduce(&here, &anywhere, 1, MPI_INT, MPI_MAX, comm);
+    if (!anywhere) throw std::runtime_error("output.rve_points: no RVE-backed material point has id " + std::to_string(id));
+  }
+}
+
+template <int D>
+void RvePointOutput<D>::write(const mpm::MaterialPoints<D>& points, double time, const fs::path& out) const {
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    if (!std::binary_search(ids_.begin(), ids_.end(), points.id[p])) continue;
+    const coupling::RvePointState* s = rve_of(points.state_object[p]);
+    const fs::path dir = out / ("rve_point_" + std::to_string(points.id[p]));
+    fs::create_directories(dir);
+    // The series goes on from its files (the point may have been written by another
+    // rank last time); entries past `time` belong to a run that was restarted earlier.
+    dem::io::RveVtkWriter writer(dir.string());
+    dem::io::RveVtkWriter::Entries particles, boxes;
+    auto kept = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& into) {
+      if (!fs::exists(pvd)) return;
+      for (auto& e : dem::io::RveVtkWriter::read_collection(pvd.string()))
+        if (e.first < time) into.push_back(std::move(e));
+    };
+    kept(dir / "rve.pvd", particles);
+    kept(dir / "box.pvd", boxes);
+    if (particles.size() != boxes.size()) particles.clear(), boxes.clear();
+    writer.resume(std::move(particles), std::move(boxes));
+    const dem::Rve& rve = s->rve();
+    writer.write(time, rve.particles(), rve.lattice(),
+                 rve.rotation().transpose() * rve.deformation_gradient() * rve.reference_lattice());
+  }
+}
+
+template class RvePointOutput<2>;
+template class RvePointOutput<3>;
+
+}  // namespace talus::app

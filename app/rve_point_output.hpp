@@ -1,0 +1,38 @@
+// Looking inside material points: the RVE particles of the points a scene selects
+// (output.rve_points by id, output.rve_near by position) as one ParaView series per
+// point, DIR/rve_point_<id>/rve.pvd and box.pvd, at every output of `talus run`.
+// The rank that holds a point writes its files (points migrate between outputs).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include <mpi.h>
+
+#include "mpm/material_points.hpp"
+
+namespace talus::app {
+
+struct RvePointSelection {
+  std::vector<std::uint64_t> ids;  // output.rve_points
+  std::vector<double> near;        // output.rve_near, D values per position
+};
+
+template <int D>
+class RvePointOutput {
+ public:
+  explicit RvePointOutput(RvePointSelection selection) : selection_(std::move(selection)) {}
+  // Collective: resolves each position to the nearest RVE-backed point (its id);
+  // an id that names no RVE-backed point is an error (std::runtime_error).
+  void resolve(const mpm::MaterialPoints<D>& points, MPI_Comm comm);
+  // Each rank writes the selected points it holds, at simulated time `time` (s).
+  void write(const mpm::MaterialPoints<D>& points, double time, const std::filesystem::path& out) const;
+  const std::vector<std::uint64_t>& ids() const { return ids_; }
+
+ private:
+  RvePointSelection selection_;
+  std::vector<std::uint64_t> ids_;
+};
+
+}  // namespace talus::app

@@ -1,0 +1,68 @@
+#include "app/rve_summary.hpp"
+
+#include <iostream>
+#include <sstream>
+
+#include "coupling/dem_rve_material.hpp"
+#include "scene/number_text.hpp"
+
+namespace talus::app {
+
+template <int D>
+std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::MaterialPoints<D>& points,
+                             double wall_seconds, MPI_Comm comm) {
+  coupling::RveStatistics sum;
+  bool any = false;
+  for (const auto& m : materials)
+    if (const auto* rve = dynamic_cast<const coupling::DemRve*>(m.get())) {
+      any = true;
+      const coupling::RveStatistics& s = rve->statistics();
+      sum.particle_steps += s.particle_steps;
+      sum.seconds += s.seconds;
+      sum.updates += s.updates;
+      sum.without_pressure += s.without_pressure;
+      sum.largest_inertial_number = std::max(sum.largest_inertial_number, s.largest_inertial_number);
+      for (int b = 0; b < coupling::RveStatistics::kBins; ++b) sum.histogram[std::size_t(b)] += s.histogram[std::size_t(b)];
+    }
+  if (!any) return "";
+  // Memory of the RVEs this rank holds (an RVE and its one rollback copy).
+  double bytes = 0, rves = 0;
+  for (const auto& s : points.state_object)
+    if (const auto* r = dynamic_cast<const coupling::RvePointState*>(s.get())) bytes += double(r->memory_bytes()), rves += 1;
+  int ranks = 1, rank = 0;
+  MPI_Comm_size(comm, &ranks);
+  MPI_Comm_rank(comm, &rank);
+  double local[6] = {sum.particle_steps, sum.seconds, double(sum.updates), double(sum.without_pressure), bytes, rves};
+  double total[6];
+  MPI_Reduce(local, total, 6, MPI_DOUBLE, MPI_SUM, 0, comm);
+  double largest = 0;
+  MPI_Reduce(&sum.largest_inertial_number, &largest, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
+  coupling::RveStatistics all;
+  MPI_Reduce(sum.histogram.data(), all.histogram.data(), coupling::RveStatistics::kBins, MPI_DOUBLE, MPI_SUM, 0, comm);
+  all.largest_inertial_number = largest;
+  if (rank != 0) return "";
+  const double p95 = all.quantile(0.95);
+  auto num = [](double v) { return std::isfinite(v) ? scene::number_text(v, 10) : std::string("null"); };
+  std::ostringstream j;
+  j << "  \"rve_particle_steps\": " << num(total[0]) << ",\n"
+    << "  \"rve_particle_steps_per_second_per_rank\": " << num(wall_seconds > 0 ? total[0] / wall_seconds / ranks : 0)
+    << ",\n"
+    << "  \"rve_time_fraction\": " << num(wall_seconds > 0 ? total[1] / (wall_seconds * ranks) : 0) << ",\n"
+    << "  \"rve_updates\": " << num(total[2]) << ",\n"
+    << "  \"rve_updates_without_pressure\": " << num(total[3]) << ",\n"
+    << "  \"inertial_number_max\": " << num(largest) << ",\n"
+    << "  \"inertial_number_p95\": " << num(p95) << ",\n"
+    << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p) of each RVE's own flow (time_scale included), "
+       "over every point update with p > 0; p95 is the upper edge of its 0.1-decade bin\",\n"
+    << "  \"rve_memory_bytes_per_point\": " << num(total[5] > 0 ? total[4] / total[5] : 0) << ",\n";
+  if (p95 > 1e-2)
+    std::cerr << "talus run: warning: the 95th-percentile inertial number of the RVEs is " << scene::number_text(p95, 3)
+              << " (largest " << scene::number_text(largest, 3)
+              << "), past 1e-2: the RVEs are not quasi-static; lower materials.*.rve.time_scale\n";
+  return j.str();
+}
+
+template std::string rve_summary_json<2>(const mpm::MaterialTable&, const mpm::MaterialPoints<2>&, double, MPI_Comm);
+template std::string rve_summary_json<3>(const mpm::MaterialTable&, const mpm::MaterialPoints<3>&, double, MPI_Comm);
+
+}  // namespace talus::app
