@@ -4,7 +4,11 @@ add_library(talus_coupling
   rve_keys.cpp
   rve_state_bytes.cpp
   prepared_packing.cpp
+  preparation_keys.cpp
+  rve_preparation.cpp
 )
 target_include_directories(talus_coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_coupling PUBLIC talus_dem talus_mpm talus_scene)
 talus_warnings(talus_coupling)
+
+add_subdirectory(io)

@@ -1,6 +1,7 @@
 #include "scene/scene.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -370,6 +371,38 @@ std::string Scene::to_toml() const {
   std::ostringstream s;
   s << *table_ << "\n";
   return s.str();
+}
+
+namespace {
+std::string shortest(double v) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+  return std::string(buf, end);
+}
+}  // namespace
+
+std::string value_text(const Scene& s, const std::string& path, Kind kind) {
+  switch (kind) {
+    case Kind::real: return shortest(s.real(path));
+    case Kind::integer: return std::to_string(s.integer(path));
+    case Kind::boolean: return s.boolean(path) ? "true" : "false";
+    case Kind::string: return "\"" + s.string(path) + "\"";
+    case Kind::real_list: {
+      std::string t = "[";
+      for (double v : s.reals(path)) t += (t.size() > 1 ? ", " : "") + shortest(v);
+      return t + "]";
+    }
+    case Kind::matrix3: {
+      std::string t = "[";
+      for (const auto& row : s.matrix3(path)) {
+        t += t.size() > 1 ? ", [" : "[";
+        for (std::size_t c = 0; c < 3; ++c) t += (c ? ", " : "") + shortest(row[c]);
+        t += "]";
+      }
+      return t + "]";
+    }
+  }
+  return "?";
 }
 
 }  // namespace talus::scene

@@ -64,4 +64,9 @@ class Scene {
   std::vector<std::string> set_paths_;  // keys given by --set
 };
 
+// The value at `path` (a key of `kind`) as TOML text, numbers in their shortest
+// round-trip form: equal text means equal value (records of the keys a file was
+// made with, "is X but Y" messages).
+std::string value_text(const Scene& scene, const std::string& path, Kind kind);
+
 }  // namespace talus::scene

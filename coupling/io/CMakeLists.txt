@@ -1,0 +1,9 @@
+# Prepared packings in HDF5: the only coupling files that include HDF5 headers.
+add_library(talus_coupling_io
+  prepared_packing_hdf5.cpp
+)
+target_include_directories(talus_coupling_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(talus_coupling_io
+  PUBLIC talus_coupling
+  PRIVATE talus_dem_io talus_hdf5)
+talus_warnings(talus_coupling_io)
