@@ -4,9 +4,10 @@ add_executable(talus
   main.cpp
   default_scene.cpp
   rve_command.cpp
+  prepare_command.cpp
   run_command.cpp
   run_driver.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling CLI11::CLI11)
+target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling talus_coupling_io CLI11::CLI11)
 talus_warnings(talus)

@@ -7,6 +7,10 @@
 
 #include "scene/schema.hpp"
 
+namespace talus::scene {
+class Scene;
+}
+
 namespace talus::app {
 
 struct CommandArgs {
@@ -23,6 +27,14 @@ struct CommandArgs {
 int rve_command(const CommandArgs& args);
 // `[mpirun -np N] talus run SCENE`: an MPM scene. Returns the process exit code.
 int run_command(const CommandArgs& args);
+
+// `talus prepare SCENE`: the prepared packing of every dem_rve material of a
+// run scene. Returns the process exit code (3: a preparation did not converge).
+int prepare_command(const CommandArgs& args);
+// Its work on a loaded scene (`scene_stem` names the default packing files;
+// `out` overrides the file of a scene with one dem_rve material), so that a
+// run could prepare what it lacks.
+int prepare_scene(const scene::Scene& scene, const std::string& scene_stem, const std::string& out);
 
 // Schemas of the two scene types (the single declaration of every scene key).
 const scene::Schema& rve_schema();

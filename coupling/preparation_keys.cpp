@@ -80,6 +80,23 @@ std::vector<std::pair<std::string, std::string>> packing_keys(const scene::Scene
   return out;
 }
 
+std::vector<RveMaterial> rve_materials(const scene::Scene& s, const std::string& scene_stem) {
+  std::vector<RveMaterial> out;
+  for (std::size_t m = 0; m < s.count("materials"); ++m) {
+    const std::string at = "materials." + std::to_string(m) + ".";
+    if (s.string(at + "type") != "dem_rve") continue;
+    out.push_back({m, s.string(at + "name"), at + "rve.", packing_file(s, m, scene_stem)});
+  }
+  return out;
+}
+
+std::string packing_file(const scene::Scene& s, std::size_t index, const std::string& scene_stem) {
+  const std::string at = "materials." + std::to_string(index) + ".";
+  const std::string key = at + "rve.packing_file";
+  if (s.has(key) && !s.string(key).empty()) return s.string(key);
+  return "out/" + scene_stem + "/packing_" + s.string(at + "name") + ".h5";
+}
+
 void check_packing_matches(const PreparedPacking& packing, const scene::Scene& s, const std::string& prefix,
                            const std::string& file) {
   const auto scene_keys = packing_keys(s, prefix);

@@ -25,6 +25,22 @@ PreparationSettings read_preparation(const scene::Scene& scene, const std::strin
 // ("contact.kn"), with its value in the scene as TOML text (scene::value_text).
 std::vector<std::pair<std::string, std::string>> packing_keys(const scene::Scene& scene, const std::string& prefix);
 
+// A material of type dem_rve in a run scene.
+struct RveMaterial {
+  std::size_t index = 0;     // materials.<index>
+  std::string name;          // materials.<index>.name
+  std::string prefix;        // "materials.<index>.rve."
+  std::string packing_file;  // where its prepared packing lives (packing_file())
+};
+
+// Every material of type "dem_rve" of `scene`, in order (empty when none).
+std::vector<RveMaterial> rve_materials(const scene::Scene& scene, const std::string& scene_stem);
+
+// The prepared packing of material `index`: its rve.packing_file key, or when
+// that is "" (or not declared) out/<scene_stem>/packing_<material name>.h5.
+// talus prepare writes it there and the run reads it from there.
+std::string packing_file(const scene::Scene& scene, std::size_t index, const std::string& scene_stem);
+
 // Throws scene::SceneError (scene.fail) naming the first key under `prefix`
 // whose value differs from the one `packing` was prepared with, or that only
 // one of them has; `file` is the packing file, for the message.

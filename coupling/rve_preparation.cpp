@@ -1,6 +1,7 @@
 #include "coupling/rve_preparation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -20,7 +21,7 @@ double contact_time(const Rve& rve) { return 0.5 * std::numbers::pi * rve.critic
 
 constexpr double kChunk = 0.5;      // contact times per advance() call: the servo updates this often
 constexpr int kWindowChunks = 20;   // chunks per convergence window (10 contact times)
-constexpr int kProgressWindows = 10;
+constexpr double kProgressSeconds = 1.0;  // wall time between progress lines
 // Servo gain: the fraction of the pressure error the servo corrects per contact
 // time (relaxation in 5 t_c or slower, about a wave's crossing of a 5-diameter
 // box). Measured on 100 spheres: 0.1 and 0.2 give the same porosity to 1e-3.
@@ -95,7 +96,8 @@ PreparationStatus run_stage(Rve& rve, const Servo& servo, const PreparationSetti
   PreparationStatus st;
   st.phase = phase;
   double rate = 0.0;
-  for (int window = 1;; ++window) {
+  auto last_line = std::chrono::steady_clock::now();
+  for (;;) {
     double p_sum = 0.0;
     StressAverage last;
     for (int c = 0; c < kWindowChunks; ++c) {
@@ -111,7 +113,11 @@ PreparationStatus run_stage(Rve& rve, const Servo& servo, const PreparationSetti
     st.strain_rate = rate;
     const bool done = std::abs(st.pressure - s.pressure) <= s.pressure_tolerance * s.pressure &&
                       st.unbalanced_ratio < ratio_tolerance;
-    if (progress && (done || window % kProgressWindows == 0)) progress(st.text(s.pressure));
+    const auto now = std::chrono::steady_clock::now();
+    if (progress && (done || std::chrono::duration<double>(now - last_line).count() >= kProgressSeconds)) {
+      progress(st.text(s.pressure));
+      last_line = now;
+    }
     if (done) return st;
     if (rve.time() >= s.max_time) {
       char buf[96];
@@ -171,19 +177,36 @@ double unbalanced_ratio(const Rve& rve, const Mat3& contact_stress) {
   return (net / static_cast<double>(f.size())) / (normal_sum / contacts);
 }
 
+double preparation_time_step(const dem::Packing& loose, const dem::RveParams& run_params,
+                             const PreparationSettings& settings) {
+  const Rve rve(run_params, loose.particles, loose.lattice);
+  const double critical = rve.critical_time_step();
+  const double dt = settings.dt > 0 ? settings.dt : settings.dt_fraction * critical;
+  char buf[240];
+  if (dt > critical) {
+    std::snprintf(buf, sizeof buf, "%.4g s exceeds the packing's critical step %.4g s (use at most that)", dt,
+                  critical);
+    throw PreparationError("preparation.dt", buf, {});
+  }
+  const double m_min = *std::min_element(loose.particles.mass.begin(), loose.particles.mass.end());
+  if (run_params.damping * dt > m_min) {
+    std::snprintf(buf, sizeof buf,
+                  "%.4g N s/m overshoots in one DEM step of %.4g s on the lightest sphere (%.4g kg): c dt / m = %.3g "
+                  "> 1; use at most %.4g (damping time m/c of a few contact times, e.g. %.4g)",
+                  run_params.damping, dt, m_min, run_params.damping * dt / m_min, m_min / dt,
+                  m_min / (4.0 * contact_time(rve)));
+    throw PreparationError("damping.coefficient", buf, {});
+  }
+  return dt;
+}
+
 PreparedPacking prepare_packing(dem::Packing loose, const dem::RveParams& run_params,
                                 const PreparationSettings& settings,
                                 const std::function<void(const std::string&)>& progress) {
+  const double dt = preparation_time_step(loose, run_params, settings);
   dem::RveParams compaction = run_params;
   compaction.contact.friction = settings.friction;
   Rve rve(compaction, std::move(loose.particles), loose.lattice);
-  const double critical = rve.critical_time_step();
-  const double dt = settings.dt > 0 ? settings.dt : settings.dt_fraction * critical;
-  if (dt > critical) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%.4g s exceeds the packing's critical step %.4g s", dt, critical);
-    throw PreparationError("preparation.dt", buf, {});
-  }
   Servo servo{.p0 = settings.pressure, .t_c = contact_time(rve), .d_mean = mean_diameter(rve),
               .l_contact = contact_diameter(rve), .hertz = run_params.contact.normal == "hertz",
               .kn = run_params.contact.kn,

@@ -38,8 +38,8 @@ struct PreparationStatus {
   std::string text(double p0) const; // one line: phase, t, p/p0, ratio, porosity, Z
 };
 
-// A preparation that could not run (bad step: key "preparation.dt") or did
-// not converge (key "preparation.max_time"); `key` is relative to the rve table.
+// A preparation that could not run (key "preparation.dt", "damping.coefficient")
+// or did not converge ("preparation.max_time"); `key` is relative to the rve table.
 class PreparationError : public std::runtime_error {
  public:
   PreparationError(std::string key, const std::string& message, PreparationStatus reached)
@@ -52,11 +52,20 @@ class PreparationError : public std::runtime_error {
 // run's parameters but the settings' friction, relaxes it with `run_params`,
 // and measures it. Fills every field of PreparedPacking but `keys` (the scene's
 // record: packing_keys()). The state starts the run's clock: time, steps, L0 =
-// L, no re-bases. `progress` gets a line every 100 contact times. Throws
+// L, no re-bases. `progress` gets a line about every wall second and at the end of each stage. Throws
 // PreparationError, or dem::RveError if the DEM stops (unstable step...).
 PreparedPacking prepare_packing(dem::Packing loose, const dem::RveParams& run_params,
                                 const PreparationSettings& settings,
                                 const std::function<void(const std::string&)>& progress);
+
+// The DEM step of a preparation (s), after the checks prepare_packing makes
+// before any work, so a command can validate every material first. Throws
+// PreparationError naming preparation.dt (above the critical step) or
+// damping.coefficient (a drag c dt/m > 1 on the lightest sphere overshoots in
+// one step), std::invalid_argument (contact parameters) or dem::RveError (a box
+// thinner than 2 r_c).
+double preparation_time_step(const dem::Packing& loose, const dem::RveParams& run_params,
+                             const PreparationSettings& settings);
 
 // Mean |net force| over the particles / mean contact normal force, the latter
 // from the contact stress: Σ_c |l| f_n = −V tr σ_c, with |l| the surface-weighted

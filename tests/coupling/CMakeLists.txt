@@ -6,3 +6,12 @@ add_executable(test_coupling
 target_link_libraries(test_coupling PRIVATE talus_coupling talus_coupling_io talus_dem_io talus_hdf5 GTest::gtest_main)
 talus_warnings(test_coupling)
 gtest_discover_tests(test_coupling PROPERTIES TIMEOUT 300)
+
+# Command-level test: the real executable.
+add_executable(test_prepare_command test_prepare_command.cpp)
+target_link_libraries(test_prepare_command PRIVATE talus_coupling_io GTest::gtest_main)
+target_compile_definitions(test_prepare_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
+                                                        TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_prepare_command talus)
+talus_warnings(test_prepare_command)
+gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 120)

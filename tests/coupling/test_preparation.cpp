@@ -51,7 +51,7 @@ kn = 1.0e4
 kt = 5.0e3
 friction = 0.5
 [damping]
-coefficient = 0.05
+coefficient = 0.02
 [preparation]
 pressure = 1.0e3
 friction = 0.1
@@ -216,6 +216,16 @@ TEST(Preparation, RefusesATimeStepAboveTheCriticalOne) {
   } catch (const PreparationError& e) {
     EXPECT_EQ(e.key, "preparation.dt");
     EXPECT_NE(std::string(e.what()).find("critical"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Preparation, RefusesADragThatOvershootsInOneStep) {
+  try {
+    prepare({"damping.coefficient=20.0"});  // the seed's value, for 0.2 m spheres
+    FAIL() << "c dt / m is about 50 for a 0.8 mm sphere";
+  } catch (const PreparationError& e) {
+    EXPECT_EQ(e.key, "damping.coefficient");
+    EXPECT_NE(std::string(e.what()).find("c dt / m"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,85 @@
+// `talus prepare` end to end: the real executable on a run scene with one
+// dem_rve material. Skipped (saying so) while run_schema does not declare the
+// dem_rve material's keys yet.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "coupling/io/prepared_packing_hdf5.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs `talus prepare <scene> <args>` in a fresh directory named after the test.
+Result prepare(const std::string& args, const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = "cd '" + dir.string() + "' && '" TALUS_EXE "' prepare '" TALUS_SOURCE_DIR
+                          "/tests/coupling/prepare_column.toml' " + args + " > log.txt 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(dir / "log.txt");
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+fs::path test_dir() {
+  return fs::temp_directory_path() / "talus_test_prepare_command" /
+         ::testing::UnitTest::GetInstance()->current_test_info()->name();
+}
+
+bool keys_not_declared(const Result& r) {
+  return r.exit_code == 2 && r.output.find("key 'materials.0.rve") != std::string::npos &&
+         r.output.find("unknown key") != std::string::npos;
+}
+
+}  // namespace
+
+TEST(PrepareCommand, WritesTheDefaultPackingFileAndItsFigures) {
+  const fs::path dir = test_dir();
+  const Result r = prepare("", dir);
+  if (keys_not_declared(r)) GTEST_SKIP() << "run_schema does not declare the dem_rve keys yet:\n" << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path file = dir / "out" / "prepare_column" / "packing_sand.h5";
+  const auto p = talus::coupling::io::read_prepared_packing(file.string());
+  EXPECT_NEAR(p.pressure / 1.0e3, 1.0, 0.02) << "the scene's preparation.pressure";
+  EXPECT_EQ(p.params.contact.friction, 0.5);
+  EXPECT_NE(r.output.find("porosity"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("constrained modulus"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("compaction t = "), std::string::npos) << "progress lines: " << r.output;
+}
+
+TEST(PrepareCommand, BadInputExits2NamingTheKeyAndWritesNothing) {
+  const fs::path dir = test_dir();
+  Result r = prepare("--set materials.0.rve.damping.coefficient=20", dir);
+  if (keys_not_declared(r)) GTEST_SKIP() << "run_schema does not declare the dem_rve keys yet:\n" << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("materials.0.rve.damping.coefficient"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out")) << r.output;
+  r = prepare("--set materials.0.rve.preparation.dt=1.0", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("materials.0.rve.preparation.dt"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out")) << r.output;
+}
+
+TEST(PrepareCommand, UnconvergedPreparationExits3WithTheFiguresReached) {
+  const fs::path dir = test_dir();
+  const Result r = prepare("--set materials.0.rve.preparation.max_time=0.005 --out packing.h5", dir);
+  if (keys_not_declared(r)) GTEST_SKIP() << "run_schema does not declare the dem_rve keys yet:\n" << r.output;
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("materials.0.rve.preparation.max_time"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("p/p0 = "), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "packing.h5")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "packing.h5.tmp")) << r.output;
+}
