@@ -17,6 +17,7 @@
 #include "app/run_driver.hpp"
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
+#include "coupling/preparation_keys.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/parallel/parallel_keys.hpp"
@@ -86,6 +87,40 @@ void check_restart_compatible(const scene::Scene& now, const std::string& stored
   }
 }
 
+// A preparation that did not converge: it has said why; the run exits with `code`.
+struct PreparationFailed {
+  int code;
+};
+
+// The packing file of every dem_rve material, as overrides that name it, so every
+// rank reads the same file. A missing default file is prepared first by rank 0:
+// the automatic, cached preparation stage (talus prepare makes the same file). A
+// file the scene names must exist. Collective.
+std::vector<std::string> packing_overrides(const scene::Scene& scene, const std::string& stem) {
+  std::vector<std::string> sets;
+  bool missing = false;
+  for (const coupling::RveMaterial& m : coupling::rve_materials(scene, stem)) {
+    const bool named = !scene.string(m.prefix + "packing_file").empty();
+    if (named && !fs::exists(m.packing_file))
+      scene.fail(m.prefix + "packing_file", "'" + m.packing_file +
+                                                "' does not exist (make it with talus prepare SCENE, or set it to \"\" "
+                                                "to have talus run prepare out/<scene>/packing_<material>.h5)");
+    missing = missing || !fs::exists(m.packing_file);
+    std::string quoted = "\"";
+    for (char c : m.packing_file) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    sets.push_back(m.prefix + "packing_file=" + quoted + "\"");
+  }
+  int rank = 0, code = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (missing && rank == 0) {
+    std::cerr << "talus run: preparing the RVE packing (kept for later runs of this scene)\n";
+    code = prepare_scene(scene, stem, "");
+  }
+  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (code != 0) throw PreparationFailed{code};
+  return sets;
+}
+
 template <int D>
 int run_solver(mpm::Solver<D>& solver, RunSetup& setup, const int rank) {
   // Points of the checkpoint replace the generated ones (restart).
@@ -121,6 +156,10 @@ int run_solver(mpm::Solver<D>& solver, RunSetup& setup, const int rank) {
 
 }  // namespace
 
+std::string scene_stem(const CommandArgs& args) {
+  return args.scene.empty() ? "default" : fs::path(args.scene).stem().string();
+}
+
 int run_command(const CommandArgs& args) {
   MpiSession mpi(args.argc, args.argv);
   int rank = 0, size = 1;
@@ -134,8 +173,14 @@ int run_command(const CommandArgs& args) {
   mpm::AnySolver solver;
   RunSetup setup;
   try {
-    scene = args.scene.empty() ? scene::Scene::parse(run_schema(), args.scene_text, "default scene", args.sets)
-                               : scene::Scene::load(run_schema(), args.scene, args.sets);
+    auto load = [&](const std::vector<std::string>& sets) {
+      return args.scene.empty() ? scene::Scene::parse(run_schema(), args.scene_text, "default scene", sets)
+                                : scene::Scene::load(run_schema(), args.scene, sets);
+    };
+    scene = load(args.sets);
+    std::vector<std::string> sets = args.sets;
+    for (std::string& s : packing_overrides(*scene, scene_stem(args))) sets.push_back(std::move(s));
+    if (sets.size() > args.sets.size()) scene = load(sets);
     coupling::register_dem_rve();
     solver = mpm::build_solver(*scene);
     std::size_t points = 0;
@@ -157,6 +202,9 @@ int run_command(const CommandArgs& args) {
   } catch (const scene::SceneError& e) {
     error = std::string("error in scene input:\n") + e.what();
     code = 2;
+  } catch (const PreparationFailed& e) {
+    error = "the RVE packing could not be prepared (see above)";
+    code = e.code;
   } catch (const std::exception& e) {
     error = std::string("error: ") + e.what();
     code = 1;
@@ -185,7 +233,7 @@ int run_command(const CommandArgs& args) {
   }
 
   // 2. Output directory and the full scene beside the results.
-  const std::string stem = args.scene.empty() ? "default" : fs::path(args.scene).stem().string();
+  const std::string stem = scene_stem(args);
   setup.out = args.out.empty() ? fs::path("out") / stem : fs::path(args.out);
   setup.scene_name = args.scene.empty() ? "default scene" : args.scene;
   setup.scene_toml = scene->to_toml();

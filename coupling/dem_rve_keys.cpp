@@ -1,5 +1,6 @@
 #include "coupling/dem_rve_keys.hpp"
 
+#include "coupling/preparation_keys.hpp"
 #include "coupling/rve_keys.hpp"
 
 namespace talus::coupling {
@@ -7,7 +8,7 @@ namespace talus::coupling {
 using scene::Kind;
 
 void add_dem_rve_keys(scene::Schema& s) {
-  const KeyScope scope{kDemRvePrefix, "type", {"dem_rve"}};
+  const KeyScope scope{kDemRvePrefix, "materials[].type", {"dem_rve"}};
   auto add = [&](scene::Key k) {
     k.path = scope.prefix + k.path;
     k.type_key = scope.type_key;
@@ -15,8 +16,8 @@ void add_dem_rve_keys(scene::Schema& s) {
     s.add(std::move(k));
   };
   add({.path = "packing_file", .kind = Kind::string,
-       .help = "prepared packing (talus prepare) every point starts from; \"\" = prepare it at start-up from "
-               "the packing, contact and preparation keys",
+       .help = "prepared packing (talus prepare) every point starts from; \"\" = out/<scene stem>/packing_<name>.h5, "
+               "which talus run prepares from the packing, contact and preparation keys when it is missing (a cache)",
        .default_value = "\"\""});
   add({.path = "dt", .kind = Kind::real, .unit = "s",
        .help = "DEM time step; 0 = dt_fraction x the packing's critical step", .default_value = "0.0", .min = 0.0});
@@ -31,6 +32,7 @@ void add_dem_rve_keys(scene::Schema& s) {
        .help = "start each point's RVE in a random frame (seeded by the point id), so the body is not one crystal",
        .default_value = "false"});
   add_rve_keys(s, scope);
+  add_preparation_keys(s, scope);
   // Looking inside material points: their RVE particles as a .vtu series.
   s.add({.path = "output.rve_points", .kind = Kind::real_list,
          .help = "ids of RVE-backed points whose RVE particles are written (DIR/rve_point_<id>/rve.pvd)",

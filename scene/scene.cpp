@@ -153,11 +153,11 @@ std::string abstract_path(const std::string& path) {
 std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, const Key& k,
                                        const std::string& path) {
   const std::string type_path = schema.type_key_path(k);
-  const std::string table = type_path.size() > k.type_key.size()
-                                ? type_path.substr(0, type_path.size() - k.type_key.size() - 1)
-                                : "";
+  const auto dot = type_path.rfind('.');
+  const std::string table = dot == std::string::npos ? "" : type_path.substr(0, dot);
+  const std::string leaf = type_path.substr(dot == std::string::npos ? 0 : dot + 1);
   const std::string prefix = concrete_prefix(path, table);
-  if (auto view = lookup(root, prefix.empty() ? k.type_key : prefix + "." + k.type_key)) return type_text(*view.node());
+  if (auto view = lookup(root, prefix.empty() ? leaf : prefix + "." + leaf)) return type_text(*view.node());
   const Key* decl = schema.find(type_path);
   if (!decl || decl->default_value.empty()) return std::nullopt;
   const toml::table parsed = toml::parse("v = " + decl->default_value);
@@ -550,6 +550,38 @@ std::string Scene::to_toml() const {
   std::ostringstream s;
   s << *table_ << "\n";
   return s.str();
+}
+
+namespace {
+std::string shortest(double v) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+  return std::string(buf, end);
+}
+}  // namespace
+
+std::string value_text(const Scene& s, const std::string& path, Kind kind) {
+  switch (kind) {
+    case Kind::real: return shortest(s.real(path));
+    case Kind::integer: return std::to_string(s.integer(path));
+    case Kind::boolean: return s.boolean(path) ? "true" : "false";
+    case Kind::string: return "\"" + s.string(path) + "\"";
+    case Kind::real_list: {
+      std::string t = "[";
+      for (double v : s.reals(path)) t += (t.size() > 1 ? ", " : "") + shortest(v);
+      return t + "]";
+    }
+    case Kind::matrix3: {
+      std::string t = "[";
+      for (const auto& row : s.matrix3(path)) {
+        t += t.size() > 1 ? ", [" : "[";
+        for (std::size_t c = 0; c < 3; ++c) t += (c ? ", " : "") + shortest(row[c]);
+        t += "]";
+      }
+      return t + "]";
+    }
+  }
+  return "?";
 }
 
 }  // namespace talus::scene

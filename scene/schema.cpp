@@ -42,6 +42,9 @@ bool Schema::is_table(const std::string& schema_prefix) const {
 std::string Schema::type_key_path(const Key& key) const {
   if (key.for_types.empty()) return "";
   if (key.type_key.empty()) throw std::logic_error("scene key " + key.path + " has for_types but no type_key");
+  // A type key given as a full schema path ("materials[].type") is that key: a table in
+  // between may have a key of the same name (materials[].rve.packing.type).
+  if (key.type_key.find("[]") != std::string::npos && find(key.type_key)) return key.type_key;
   std::string table = key.path.substr(0, key.path.rfind('.') == std::string::npos ? 0 : key.path.rfind('.'));
   while (true) {
     const std::string candidate = table.empty() ? key.type_key : table + "." + key.type_key;

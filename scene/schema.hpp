@@ -38,7 +38,8 @@ struct Key {
   // Per-type keys. `type_key` names the key whose value chooses the type, found like a
   // name in nested scopes: in the key's own table first, then in each enclosing table
   // ("type" for materials[].rve.packing is materials[].type; "grid.dimension" for
-  // boundary.z_min.type is the root's grid.dimension).
+  // boundary.z_min.type is the root's grid.dimension). A type key with "[]" is a full
+  // schema path ("materials[].type"): the key of that element, whatever lies between.
   std::string type_key;               // sibling key that chooses the element's type, e.g. "type" for materials[], "shape" for bodies[]
   std::vector<std::string> for_types; // the key belongs only to these values of type_key; empty = every type
 };

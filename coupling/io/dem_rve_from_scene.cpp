@@ -7,6 +7,7 @@
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "coupling/preparation_keys.hpp"
 #include "coupling/rve_keys.hpp"
+#include "scene/number_text.hpp"
 #include "coupling/rve_preparation.hpp"
 #include "scene/number_text.hpp"
 
@@ -19,18 +20,21 @@ std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const 
   if (!file.empty()) {
     PreparedPacking p;
     try {
-      p = read_prepared_packing(file);
+      p = io::read_prepared_packing(file);
     } catch (const std::exception& e) {
       sc.fail(prefix + "packing_file", e.what());
     }
     check_packing_matches(p, sc, prefix, file);
     return std::make_shared<const PreparedPacking>(std::move(p));
   }
+  // No file (`talus run` always names one: it prepares and caches it first): prepare in memory.
   try {
-    return std::make_shared<const PreparedPacking>(prepare_packing(
-        read_packing(sc, prefix), read_rve_params(sc, prefix), read_preparation(sc, prefix), [](const std::string&) {}));
-  } catch (const std::invalid_argument& e) {
-    sc.fail(prefix + "packing.count", std::string("cannot prepare the packing: ") + e.what());
+    PreparedPacking p = prepare_packing(read_packing(sc, prefix), read_rve_params(sc, prefix),
+                                        read_preparation(sc, prefix), [](const std::string&) {});
+    p.keys = packing_keys(sc, prefix);
+    return std::make_shared<const PreparedPacking>(std::move(p));
+  } catch (const PreparationError& e) {
+    sc.fail(prefix + e.key, std::string("cannot prepare the packing: ") + e.what());
   }
 }
 
