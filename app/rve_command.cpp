@@ -411,6 +411,7 @@ int rve_command(const CommandArgs& args) {
     dem::Packing packing = build_packing(scene);
     try {
       loaded.emplace(rve_params(scene), std::move(packing.particles), packing.lattice);
+      loaded->set_at_rest_in_lab(G);  // the packing starts at rest in the lab (the Rve state is c = v − G x)
     } catch (const std::invalid_argument& e) {
       scene.fail("contact.normal", e.what());
     }

@@ -45,6 +45,9 @@ std::size_t pair_bytes(const PairList& p) {
   return bytes(p.i) + bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
 }
 
+// The axial vector w of a skew W (W y = w × y).
+Vec3 axial(const Mat3& W) { return Vec3(W(2, 1), W(0, 2), W(1, 0)); }
+
 // Welford accumulation of a 3x3 tensor over the substeps.
 struct TensorStats {
   Mat3 mean = Mat3::Zero(), m2 = Mat3::Zero();
@@ -60,17 +63,27 @@ struct TensorStats {
 
 }  // namespace
 
+// One step of the frame and the drift maps of that step. For a lab G constant
+// over the step the linear part of the motion, ẋ = c + G x, ċ = −G c, has the
+// flow x ← e^{G dt} x + (dt I + G² dt³/6 + …) c, c ← e^{−G dt} c; in the frame
+// (x' = Qᵀx, c' = Qᵀc, Q_next = Q R) that is x' ← (I + U dt) x' + dt Rᵀ c'
+// (to O(dt³); I + U dt = L_next L⁻¹ keeps the lattice points on the flow
+// exactly), c' ← Rᵀ e^{−G' dt} c' (exact: the shear and Coriolis factor of
+// −(U' + 2W') c'), and the lab spin is kept: Qᵀω ← Rᵀ Qᵀω.
 struct Rve::FrameStep {
-  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' of the step
+  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
+  Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
+  Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
+  Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
 };
 
 struct Rve::Drift {
   double largest_move = 0.0;  // largest displacement since the neighbour build, m
-  double speed = 0.0;         // largest |v − U x| after the first half kick, m/s
+  double speed = 0.0;         // largest |c| after the first half kick, m/s
   double flow_step = 0.0;     // speed × dt, m
   std::size_t fastest = 0;    // the particle of that speed
   bool lost = false;          // a particle needed more than 4 wraps along an axis
-  double check = 0.0;         // sum of positions and velocities: NaN/inf shows here
+  double check = 0.0;         // sum of positions and peculiar velocities: NaN/inf shows here
   bool intact() const { return !lost && std::isfinite(check); }
 };
 
@@ -81,8 +94,8 @@ struct Rve::StressSums {
   double largest_flow_step = 0.0;
 };
 
-Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
-    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()), L0_(L0) {
+Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
+    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Q0), L0_(L0), Q0_(Q0) {
   const ContactParams& c = params_.contact;
   normal_ = contact::normal_law(c.normal);
   tangential_ = contact::tangential_law(c.tangential);
@@ -109,6 +122,9 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
   }
   require(L_.allFinite() && L_(1, 0) == 0 && L_(2, 0) == 0 && L_(2, 1) == 0, "lattice L0 must be upper triangular");
   require(L_(0, 0) > 0 && L_(1, 1) > 0 && L_(2, 2) > 0, "lattice L0 needs a positive diagonal");
+  require(Q0.allFinite() && (Q0.transpose() * Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
+              Q0.determinant() > 0,
+          "initial frame Q0 must be a rotation (|Q0ᵀQ0 − I| <= 1e-12, det Q0 > 0)");
   r_min_ = r_min;
   skin_ = params_.skin > 0 ? params_.skin : 0.2 * r_min;
   rc_ = 2.0 * r_max + skin_;
@@ -116,7 +132,7 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
 
   reduction_ = reduction_of(L_);
   Lr_ = reduced_lattice(L_, reduction_);
-  // Bring every particle into the box (no velocity jump: no flow imposed yet).
+  // Bring every particle into the box (a wrap keeps the peculiar velocity).
   for (auto& x : p.x)
     for (int a = 2; a >= 0; --a) {
       const double k = std::floor((x[a] + 0.5 * Lr_(a, a)) / Lr_(a, a));
@@ -180,9 +196,9 @@ void Rve::rebuild() {
 }
 
 Mat3 Rve::deformation_gradient() const {
-  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting basis F L0, carried along
-  // A L0⁻¹ by back-substitution (L0 upper triangular): F L0 = A ⇔ L0ᵀ Fᵀ = Aᵀ.
-  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose();
+  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting lab basis F Q0 L0, carried along
+  // A L0⁻¹ by back-substitution (L0 upper triangular): X L0 = A ⇔ L0ᵀ Xᵀ = Aᵀ; F = X Q0ᵀ.
+  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose() * Q0_.transpose();
 }
 
 bool Rve::rebase(const Mat3& grad_v, double gain) {
@@ -190,40 +206,42 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   require(gain >= 1.0, "rebase: gain must be >= 1");
   Rebasis nb;
   if (!find_rebasis(L_, gain, nb)) return false;
-  // L B = R L_new: R turns new-frame components into old-frame ones.
+  // L B = R L_new: R turns new-frame components into old-frame ones. The
+  // state is frame components of lab vectors (c', Qᵀω, forces, springs):
+  // rotated, and a wrap into the new box keeps c.
   const Mat3 Rt = nb.R.transpose();
-  Mat3 U_old, W_old, U_new, W_new;
-  frame_rates(grad_v, Q_, U_old, W_old);
-  const Mat3 Q_new = Q_ * nb.R;
-  frame_rates(grad_v, Q_new, U_new, W_new);
-  // Velocities are relative to a frame turning at W; the new frame turns at
-  // W'', so keep the lab velocity Q (W x + v) (and likewise the spin).
-  const Vec3 w_old(W_old(2, 1), W_old(0, 2), W_old(1, 0)), w_new(W_new(2, 1), W_new(0, 2), W_new(1, 0));
   const Mat3 Lr = reduced_lattice(nb.L, reduction_of(nb.L));
   Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3 x = Rt * p.x[i];
-    Vec3 v = Rt * (p.v[i] + W_old * p.x[i]) - W_new * x;
-    p.omega[i] = Rt * (p.omega[i] + w_old) - w_new;
+    p.v[i] = Rt * p.v[i];
+    p.omega[i] = Rt * p.omega[i];
     p.force[i] = Rt * p.force[i];
     p.torque[i] = Rt * p.torque[i];
-    // Into the new box, z, y, x; an image by a moves at v + U'' a.
-    for (int a = 2; a >= 0; --a) {
+    for (int a = 2; a >= 0; --a) {  // into the new box, z, y, x
       const double k = std::floor((x[a] + 0.5 * Lr(a, a)) / Lr(a, a));
-      if (k != 0) x -= k * Lr.col(a), v -= k * (U_new * Lr.col(a));
+      if (k != 0) x -= k * Lr.col(a);
     }
     p.x[i] = x;
-    p.v[i] = v;
   }
   for (auto& f : pairs_.spring) f = Rt * f;  // carried over by pair in rebuild()
-  Q_ = Q_new;
+  Q_ = Q_ * nb.R;
   L_ = nb.L;
   B_ = B_ * nb.B;
-  U_ = U_new;
+  set_frame_rates(grad_v);
   ++rebases_;
   rebuild();
   contacts_ = count_contacts();
   return true;
+}
+
+void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
+  require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
+  const Mat3 Gp = Q_.transpose() * grad_v * Q_;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    particles_.v[i] = -(Gp * particles_.x[i]);
+    particles_.omega[i].setZero();
+  }
 }
 
 bool Rve::wants_rebuild(double largest_displacement) const {
@@ -278,8 +296,10 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     const Vec3 nrm = l / dist;  // from i to j
     const double delta = reach - dist;
     deepest = std::max(deepest, delta);
-    // Velocity of j's contact point relative to i's; the image moves at v_j + U s.
-    const Vec3 vrel = p.v[j] + U_ * s - p.v[i] - (ri * p.omega[i] + rj * p.omega[j]).cross(nrm);
+    // Velocity of j's contact point relative to i's in the frame: the image
+    // carries c_j, the mean flow adds U' l, spins count relative to the frame
+    // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
+    const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * (p.omega[i] - w_) + rj * (p.omega[j] - w_)).cross(nrm);
     const double vn = vrel.dot(nrm);
     const double fn = std::max(0.0, normal.force(delta) + contact::normal_dashpot(gamma_n, vn));  // no attraction
     const Vec3 vt = vrel - vn * nrm;
@@ -313,8 +333,7 @@ std::size_t Rve::contact_count() const { return contacts_; }
 
 StressAverage Rve::measure(const Mat3& grad_v) {
   require(grad_v.allFinite(), "measure: non-finite velocity gradient");
-  Mat3 W;
-  frame_rates(grad_v, Q_, U_, W);
+  set_frame_rates(grad_v);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - x_build_[i]).norm());
@@ -325,7 +344,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    const Vec3 u = particles_.v[i] - U_ * particles_.x[i];
+    const Vec3& u = particles_.v[i];
     reynolds.noalias() -= particles_.mass[i] * u * u.transpose();
     ke += 0.5 * particles_.mass[i] * u.squaredNorm();
   }
@@ -360,7 +379,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     const Drift drift = kick_drift_wrap(frame, dt);
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
-    commit_frame(frame, dt);
+    commit_frame(grad_v, frame, dt);
     Mat3 lf = Mat3::Zero();
     if (drift.intact()) {
       if (wants_rebuild(drift.largest_move)) rebuild();
@@ -387,8 +406,8 @@ void Rve::start_forces(const Mat3& grad_v) {
   // The first half kick needs the forces of the starting configuration (a
   // packing may start in contact); without them Verlet drops to first order.
   // dt = 0: springs act but are not incremented, so this is idempotent.
-  Mat3 W, lf;
-  frame_rates(grad_v, Q_, U_, W);
+  Mat3 lf;
+  set_frame_rates(grad_v);
   forces(0.0, lf);
 }
 
@@ -400,53 +419,67 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
   FrameStep f;
-  frame_rates(grad_v, Q_, U_, f.W);
+  f.W = set_frame_rates(grad_v);
   // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
   // update is exact (simple shear) or leaves L untouched; otherwise step the
   // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
   if (f.W.isZero(0.0) || U_.isZero(0.0)) {
+    f.U = U_;
     f.L = (Mat3::Identity() + dt * U_) * L_;
-    f.Q = Q_ * rotation_increment(f.W, dt);
+    const Mat3 R = rotation_increment(f.W, dt);
+    f.Q = Q_ * R;
+    f.Rt = R.transpose();
   } else {
-    exact_frame_step(Q_, L_, f.W, dt, U_, f.Q, f.L);
+    f.U = U_;  // in: U' of the step start; out: the lattice rate of the step
+    exact_frame_step(Q_, L_, f.W, dt, f.U, f.Q, f.L);
+    f.Rt = f.Q.transpose() * Q_;
   }
   check_box(f.L);  // throws before anything of this step changed
   f.Lr = reduced_lattice(f.L, reduction_);
+  // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
+  const Mat3 Gdt = (U_ + f.W) * dt;
+  f.C = f.Rt * ((Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt));
   return f;
+}
+
+Vec3 Rve::drag(std::size_t i) const {
+  const Vec3& c = particles_.v[i];
+  const double cd = params_.damping;
+  return params_.damping_reference == DampingReference::mean_flow ? Vec3(cd * c) : Vec3(cd * (c + U_ * particles_.x[i]));
 }
 
 Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   Particles& p = particles_;
-  const double c = params_.damping, h = 0.5 * dt;
-  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
-  Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
-  for (int a = 0; a < 3; ++a) jump[a] = U_ * f.Lr.col(a);
-  // First half kick and drift (velocity Verlet), then wrap z, y, x.
+  const double h = 0.5 * dt;
+  // First half kick, the drift (FrameStep: Strang splitting of the force kicks
+  // and the exactly integrated linear flow keeps velocity Verlet's second
+  // order), then wrap z, y, x: a wrap keeps c (the lab jump ∓U a is implicit).
   Drift d;
-  double largest2 = 0.0, fastest2 = 0.0;  // largest |v − U x|², (m/s)², for the high-rate guard
+  double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3& x = p.x[i];
-    Vec3& v = p.v[i];
-    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
-    v += (h / p.mass[i]) * (p.force[i] - drag);
+    Vec3& c = p.v[i];
+    c += (h / p.mass[i]) * (p.force[i] - drag(i));
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
-    const double u2 = (v - U_ * x).squaredNorm();  // this drift moves i by dt (v − U x) relative to the flow
+    const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    x += dt * v;
+    x += dt * (f.U * x + f.Rt * c);
+    c = f.C * c;
+    p.omega[i] = f.Rt * p.omega[i];
     for (int a = 2; a >= 0; --a) {
       const double half = 0.5 * f.Lr(a, a);
       for (int guard = 0; x[a] >= half; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x -= f.Lr.col(a), v -= jump[a], wraps_[i][a] -= 1;
+        x -= f.Lr.col(a), wraps_[i][a] -= 1;
       }
       for (int guard = 0; x[a] < -half; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x += f.Lr.col(a), v += jump[a], wraps_[i][a] += 1;
+        x += f.Lr.col(a), wraps_[i][a] += 1;
       }
     }
     const Vec3 moved = x - image_shift(f.Lr, wraps_[i]) - x_build_[i];
     largest2 = std::max(largest2, moved.squaredNorm());
-    d.check += x.sum() + v.sum();
+    d.check += x.sum() + c.sum();
   }
   d.largest_move = std::sqrt(largest2);
   d.speed = std::sqrt(fastest2);
@@ -461,13 +494,13 @@ void Rve::guard_flow_step(const Drift& d, double dt) {
   if (!(d.flow_step > limit && d.intact())) return;
   fail("particle " + std::to_string(d.fastest) + " moved " + number(d.flow_step) +
        " m relative to the imposed flow in one step of " + number(dt) + " s at step " + std::to_string(steps_ + 1) +
-       " (speed |v - U x| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
+       " (peculiar speed |c| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
        " r_min = " + number(limit) +
        " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
        number(0.5 * limit / d.speed) + " s or a lower loading rate");
 }
 
-void Rve::commit_frame(const FrameStep& f, double dt) {
+void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
   L_ = f.L;
   Lr_ = f.Lr;
   Q_ = f.Q;
@@ -478,6 +511,14 @@ void Rve::commit_frame(const FrameStep& f, double dt) {
     Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
   time_ += dt;
   ++steps_;
+  set_frame_rates(grad_v);  // of the frame the forces are evaluated in
+}
+
+Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
+  Mat3 W;
+  frame_rates(grad_v, Q_, U_, W);
+  w_ = axial(W);
+  return W;
 }
 
 void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
@@ -494,12 +535,8 @@ void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
 
 void Rve::half_kick(double h) {
   Particles& p = particles_;
-  const double c = params_.damping;
-  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3& v = p.v[i];
-    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * p.x[i])) : Vec3(c * v);
-    v += (h / p.mass[i]) * (p.force[i] - drag);
+    p.v[i] += (h / p.mass[i]) * (p.force[i] - drag(i));
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
   }
 }
@@ -511,7 +548,7 @@ void Rve::remove_drift() {
   Vec3 momentum = Vec3::Zero();
   double mass = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    momentum += p.mass[i] * (p.v[i] - U_ * p.x[i]);
+    momentum += p.mass[i] * p.v[i];
     mass += p.mass[i];
   }
   const Vec3 drift = momentum / mass;
@@ -523,7 +560,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) const {
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 u = p.v[i] - U_ * p.x[i];
+    const Vec3& u = p.v[i];  // peculiar velocity c
     reynolds.noalias() -= p.mass[i] * u * u.transpose();
     ke += 0.5 * p.mass[i] * u.squaredNorm();
   }
@@ -562,6 +599,7 @@ void Rve::save_state(State& s) const {
   s.L = L_;
   s.Q = Q_;
   s.L0 = L0_;
+  s.Q0 = Q0_;
   s.basis = B_;
   s.rebases = rebases_;
   s.L_at_build = L_build_;
@@ -633,6 +671,9 @@ Rve Rve::restore(RveParams params, const State& s) {
   require(s.Q.allFinite() && (s.Q.transpose() * s.Q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12,
           "restore: frame rotation Q is not orthonormal (|QᵀQ − I| > 1e-12)");
   require(s.Q.determinant() > 0, "restore: frame rotation Q is a reflection (det Q < 0)");
+  require(s.Q0.allFinite() && (s.Q0.transpose() * s.Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
+              s.Q0.determinant() > 0,
+          "restore: initial frame Q0 is not a rotation");
   require(std::isfinite(s.time) && s.time >= 0, "restore: time is not a finite time >= 0");
   for (std::size_t k = 0; k < s.history.size(); ++k) {
     const TangentialHistory& h = s.history[k];
@@ -647,7 +688,7 @@ Rve Rve::restore(RveParams params, const State& s) {
       require(std::abs(p.x[i][a]) <= 0.5 * s.L(a, a) * (1.0 + 1e-9),
               "restore: particle " + std::to_string(i) + " lies outside the box along " + axis_name[a]);
 
-  Rve r(std::move(params), s.particles, s.L);
+  Rve r(std::move(params), s.particles, s.L, s.Q0);
   r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
   r.Q_ = s.Q;
   r.L0_ = s.L0;

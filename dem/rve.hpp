@@ -27,8 +27,8 @@ struct ContactParams {
 };
 
 enum class DampingReference {
-  mean_flow,  // c (v − U x): damps fluctuations about the imposed flow (default)
-  rest,       // c v: the paper's literal Eq. 14
+  mean_flow,  // c_d c': damps the peculiar velocity, fluctuations about the imposed flow (default)
+  rest,       // c_d (c' + U' x'): the paper's literal Eq. 14 in the RVE frame
 };
 
 struct RveParams {
@@ -50,20 +50,34 @@ struct StressAverage {
   Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
   Mat3 reynolds = Mat3::Zero();  // σ_R, Pa, lab frame
   Mat3 scatter = Mat3::Zero();   // standard deviation of (σ_c + σ_R) over the substeps, Pa
-  double kinetic_energy = 0.0;   // J, of fluctuations about U x, at the last step
+  double kinetic_energy = 0.0;   // J, ½ Σ m |c|² (peculiar velocities), at the last step
   std::size_t contacts = 0;      // at the last step
   int steps = 0;
   // Largest displacement of a particle relative to the imposed flow in one
-  // step, |v − U x| dt, over the substeps, m (advance() stops past
+  // step, |c| dt, over the substeps, m (advance() stops past
   // Rve::flow_step_limit r_min).
   double largest_flow_step = 0.0;
 };
 
+// Motion (design.md "Motion", "RVE frame"): SLLOD in the RVE frame. The state
+// of particle i is x' (frame position), c' = Qᵀc (peculiar velocity c = v − G x,
+// frame components; Particles::v holds it) and Qᵀω (the lab spin in frame
+// components; Particles::omega holds it):
+//   ẋ' = c' + U' x',   m ċ' = f' − m (U' + 2 W') c' − c_d c',   I d(Qᵀω)/dt = T' − I w' × Qᵀω,
+// the exact transformation of the lab ẋ = c + G x, m ċ = f − m G c − c_d c,
+// I ω̇ = T. Contacts see spins relative to the frame, ω' = Qᵀω − w' (w' the
+// axial vector of W'), so ω' obeys I ω̇' = T' − I w' × ω' − I ẇ' and a pair
+// turning rigidly with the frame does not slip. A free particle with c = 0
+// follows the mean flow exactly; c and the lab spin are kept when grad_v
+// changes between advance() calls, and across wraps and re-bases.
 class Rve {
  public:
-  // `L0` upper triangular (columns = lattice vectors); particles inside the box.
+  // `L0` upper triangular (columns = lattice vectors); particles inside the box,
+  // in RVE-frame components (positions, peculiar velocities c', spins Qᵀω).
+  // `Q0` the initial frame (RVE frame → lab), a rotation: a packing started
+  // with Q0 = R is the rotated copy R x' of the same packing.
   // Throws std::invalid_argument on unknown contact law names or bad params.
-  Rve(RveParams params, Particles particles, const Mat3& L0);
+  Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0 = Mat3::Identity());
 
   // Advances `n_steps` DEM steps of `dt` (s) under the lab-frame velocity
   // gradient `grad_v` (1/s, G_ij = ∂v_i/∂x_j). A box grown thin is first
@@ -75,7 +89,16 @@ class Rve {
   // relative to the imposed flow U x in one step (naming it, its speed and a
   // time step that would resolve it). Only the box check leaves the RVE at its
   // last good step; the others reset it to the start of this advance() call.
+  // Drift of each step (kick, drift, kick; second order): x' ← (I + U dt) x' +
+  // dt Rᵀ c' and c' ← Rᵀ e^{−G' dt} c' (R the frame increment of the step),
+  // the lab flow of ẋ = c + G x, ċ = −G c for constant G: exact in c, O(dt³) in x.
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
+
+  // Puts every particle at rest in the lab under `grad_v` (1/s): c' = −G' x'
+  // (G' = Qᵀ G Q), lab spin 0. The seed's initial condition: a packing at rest
+  // that the loading starts to shear (LAMMPS starts from v = 0 the same way);
+  // its collisions with the sliding images are what loads a perfect lattice.
+  void set_at_rest_in_lab(const Mat3& grad_v);
 
   // Largest displacement relative to the imposed flow in one step, as a
   // fraction of the smallest radius. Two neighbours then close by at most
@@ -102,8 +125,9 @@ class Rve {
   const Particles& particles() const { return particles_; }
   const Mat3& lattice() const { return L_; }          // current basis (deformation history: deformation_gradient())
   const Mat3& rotation() const { return Q_; }         // RVE frame → lab frame
-  // F of the lab frame since the start (dimensionless): F = Q L B⁻¹ L0⁻¹, with B
-  // the product of the re-bases so far (A_lab = Q L = F L0 B).
+  const Mat3& initial_rotation() const { return Q0_; }  // Q0 of the constructor
+  // F of the lab frame since the start (dimensionless): F = Q L B⁻¹ L0⁻¹ Q0ᵀ,
+  // with B the product of the re-bases so far (A_lab = Q L = F Q0 L0 B).
   Mat3 deformation_gradient() const;
   const IMat3& basis_change() const { return B_; }    // B, integer, det +1
   const Mat3& reference_lattice() const { return L0_; }  // L0 of the constructor
@@ -136,10 +160,13 @@ class Rve {
   std::uint64_t neighbour_builds() const { return builds_; }
 
   // Whole state for checkpoints: restoring it continues bitwise identically.
+  // particles.v is the peculiar velocity c' and particles.omega the lab spin
+  // Qᵀω, both RVE-frame components (HDF5 state version 3; before: v' = ẋ').
   struct State {
     Particles particles;
     Mat3 L, Q;
     Mat3 L0 = Mat3::Identity();          // lattice at the start (constructor)
+    Mat3 Q0 = Mat3::Identity();          // frame at the start (constructor)
     IMat3 basis = IMat3::Identity();     // B of deformation_gradient(): product of the re-bases
     std::uint64_t rebases = 0;
     Mat3 L_at_build;                     // lattice when the neighbour list was built
@@ -157,7 +184,7 @@ class Rve {
   RveParams params_;
   Particles particles_;
   Mat3 L_, Q_;
-  Mat3 L0_;
+  Mat3 L0_, Q0_;
   IMat3 B_ = IMat3::Identity();
   std::uint64_t rebases_ = 0;
   double time_ = 0.0;
@@ -168,7 +195,8 @@ class Rve {
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
   double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
   double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
-  Mat3 U_ = Mat3::Zero();            // RVE-frame rate of the current step, 1/s
+  Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
+  Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
   LatticeReduction reduction_;       // imaging basis chosen at the last build
   Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
   Mat3 L_build_ = Mat3::Identity(), Lr_build_ = Mat3::Identity();
@@ -189,7 +217,9 @@ class Rve {
   FrameStep frame_step(const Mat3& grad_v, double dt);
   Drift kick_drift_wrap(const FrameStep& f, double dt);
   void guard_flow_step(const Drift& d, double dt);
-  void commit_frame(const FrameStep& f, double dt);
+  void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
+  Mat3 set_frame_rates(const Mat3& grad_v);  // U_, w_ of the current Q; returns W'
+  Vec3 drag(std::size_t i) const;            // global damping force of particle i, N
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
   void half_kick(double h);
   void remove_drift();

@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5;  // dv_x/dz, 1/s
   Rve rve(params, packing.particles, packing.lattice);
+  rve.set_at_rest_in_lab(G);  // as LAMMPS starts: v = 0 in the lab
   if (dt > rve.critical_time_step()) {
     std::cerr << "bench_rve: dt " << dt << " s exceeds the critical step " << rve.critical_time_step() << " s\n";
     return 1;

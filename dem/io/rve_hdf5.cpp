@@ -18,7 +18,11 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed dou
 constexpr const char* kFormat = "talus.rve_state";
 // Version 2 added L0, basis and rebases (the deformation history across
 // re-bases); a version-1 file lacks L0, so F could not be recovered: refused.
-constexpr int kVersion = 2;
+// Version 3 (SLLOD): particles/v holds the peculiar velocity c' and
+// particles/omega the lab spin Qᵀω (version 2 held frame velocities ẋ' and
+// frame-relative spins, which would restart with a velocity kick), and Q0 was
+// added: version 2 is refused.
+constexpr int kVersion = 3;
 
 // Closes an HDF5 identifier on scope exit.
 class Handle {
@@ -240,7 +244,9 @@ void check_format(hid_t loc, const std::string& where) {
   H5Aread(vattr.get(), H5T_NATIVE_INT, &version);
   if (version != kVersion)
     fail(where, "format version " + std::to_string(version) + " (this talus reads version " +
-                    std::to_string(kVersion) + ")");
+                    std::to_string(kVersion) +
+                    (version == 2 ? "; version 2 stored frame velocities, version 3 the peculiar velocity c'" : "") +
+                    ")");
 }
 
 const char* reference_name(DampingReference r) { return r == DampingReference::rest ? "rest" : "mean_flow"; }
@@ -282,6 +288,7 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
   write_mat3(g, "L", state.L, where);
   write_mat3(g, "Q", state.Q, where);
   write_mat3(g, "L0", state.L0, where);
+  write_mat3(g, "Q0", state.Q0, where);
   {
     std::array<std::int64_t, 9> rows{};
     for (int r = 0; r < 3; ++r)
@@ -346,6 +353,7 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   s.L = read_mat3(g, "L", where);
   s.Q = read_mat3(g, "Q", where);
   s.L0 = read_mat3(g, "L0", where);
+  s.Q0 = read_mat3(g, "Q0", where);
   {
     std::array<std::int64_t, 9> rows{};
     read_array(g, "basis", H5T_INTEGER, H5T_NATIVE_INT64, rows.data(), {3, 3}, where);

@@ -4,11 +4,12 @@
 // sub-groups of one checkpoint file per rank.
 //
 // Layout of one RVE group (row-major matrices, lab = RVE-frame components):
-//   attribute format = "talus.rve_state", attribute version = 2 (version 1 files are refused)
+//   attribute format = "talus.rve_state", attribute version = 3 (versions 1 and 2 are refused)
 //   params/{normal, tangential, damping_reference} (strings)
 //   params/{kn, kt, friction, normal_damping, tangential_damping, damping, skin} (scalars)
-//   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N)
-//   L, Q, L0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
+//   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N);
+//     v the peculiar velocity c', omega the lab spin Qᵀω (Rve::State)
+//   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
 //   history/{i, j} (K, uint32), history/force (K x 3)
 //   time (s), steps, neighbour_builds (uint64)
 #pragma once

@@ -13,7 +13,8 @@ namespace {
 
 constexpr double r = 0.1, dt = 1e-4;
 
-// One sphere alone in a 2 m box, no damping: it flies in a straight line.
+// One sphere alone in a 2 m box, no damping: it flies in a straight line
+// (v the peculiar velocity c; lab velocity c + G x).
 Rve lone_sphere(const Vec3& x, const Vec3& v) {
   Particles p;
   p.add(x, r, 2650.0);
@@ -60,9 +61,10 @@ TEST(HighRateGuard, MotionIsMeasuredRelativeToTheImposedFlow) {
   Mat3 G = Mat3::Zero();
   G(0, 2) = 500.0;  // dv_x/dz, 1/s
   const Vec3 x(0, 0, 0.9);
-  Rve carried = lone_sphere(x, G * x);
+  Rve carried = lone_sphere(x, Vec3::Zero());  // c = 0: on the mean flow
   EXPECT_EQ(error_of(carried, G, dt, 20), "");
   Rve at_rest = lone_sphere(x, Vec3::Zero());
+  at_rest.set_at_rest_in_lab(G);  // c = −G x
   const std::string e = error_of(at_rest, G, dt, 20);
   EXPECT_NE(e.find("particle 0"), std::string::npos) << e;
   EXPECT_NE(e.find("450 m/s"), std::string::npos) << e;
@@ -76,6 +78,7 @@ TEST(HighRateGuard, AbsurdShearRateOfTheSeedPackingStops) {
   Rve rve(RveParams{}, pk.particles, pk.lattice);
   Mat3 G = Mat3::Zero();
   G(0, 2) = 5000.0;
+  rve.set_at_rest_in_lab(G);
   const std::string e = error_of(rve, G, 3.688e-5, 100);
   EXPECT_NE(e.find("particle "), std::string::npos) << e;
   EXPECT_NE(e.find("relative to the imposed flow"), std::string::npos) << e;
@@ -83,6 +86,7 @@ TEST(HighRateGuard, AbsurdShearRateOfTheSeedPackingStops) {
   // The seed rate, 0.5 1/s, 1e4 times gentler: far from the guard.
   Mat3 seed = Mat3::Zero();
   seed(0, 2) = 0.5;
+  rve.set_at_rest_in_lab(seed);
   const StressAverage a = rve.advance(seed, 3.688e-5, 2000);
   EXPECT_LT(a.largest_flow_step, 0.01 * Rve::flow_step_limit * r);
 }

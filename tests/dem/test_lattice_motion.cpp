@@ -25,21 +25,33 @@ Rve compressed_rve() {
   return Rve(prm, pk.particles, pk.lattice);
 }
 
+// A packing turning rigidly with the spin (c' = 0, lab spin w: at rest in the
+// frame) stays at rest in the frame, and its lab stress is the still packing's
+// stress rotated. Expectation from the still packing (G = 0) and Q = exp(W t).
 TEST(LatticeMotion, RigidRotationLeavesTheRveUndeformedAndRotatesItsStress) {
   const double w = 0.5;  // rad/s about y
   Mat3 G = Mat3::Zero();
   G(0, 2) = w, G(2, 0) = -w;  // skew: dv_x/dz = w, dv_z/dx = −w
   Rve turning = compressed_rve(), still = compressed_rve();
   const Mat3 L0 = turning.lattice();
+  {  // co-rotating spins: Qᵀω = w' (axial vector of G), so ω' = 0
+    Rve::State s = turning.state();
+    for (auto& om : s.particles.omega) om = Vec3(0.0, w, 0.0);
+    turning = Rve::restore(turning.params(), s);
+  }
   const double dt = 1e-4;
   turning.advance(G, dt, 999);
   still.advance(Mat3::Zero(), dt, 999);
   const StressAverage st = turning.advance(G, dt, 1);
   const StressAverage ss = still.advance(Mat3::Zero(), dt, 1);
-  // U' = 0 exactly for a skew G: the lattice and every particle are untouched by the spin.
+  // U' = 0 exactly for a skew G: the lattice is untouched; the particles move
+  // only by what the still packing's round-off forces do to both (~1e-17 m).
   EXPECT_EQ(turning.lattice(), L0);
-  for (std::size_t i = 0; i < turning.particles().size(); ++i)
-    EXPECT_EQ(turning.particles().x[i], still.particles().x[i]);
+  for (std::size_t i = 0; i < turning.particles().size(); ++i) {
+    EXPECT_LT((turning.particles().x[i] - still.particles().x[i]).norm(), 1e-14) << i;
+    EXPECT_LT(turning.particles().v[i].norm(), 1e-12) << i;  // c' = 0: at rest in the frame
+    EXPECT_LT((turning.particles().omega[i] - Vec3(0.0, w, 0.0)).norm(), 1e-12) << i;  // ω' = 0
+  }
   // Q = exp(W t): rotation by w t about y, to accumulated round-off of 1000 products.
   const double t = 1000 * dt;
   const Mat3 R = Eigen::AngleAxisd(w * t, Vec3::UnitY()).toRotationMatrix();
@@ -91,6 +103,7 @@ TEST(LatticeMotion, SlidingImagesAreFoundWhileEveryParticleRests) {
   Rve rve(prm, p, Mat3::Identity());
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5;
+  rve.set_at_rest_in_lab(G);  // c = −G x: at rest while the images slide
   const double dt = 1e-4;
   bool touched = false;
   for (int s = 0; s < 10000 && !touched; ++s) {
@@ -109,32 +122,30 @@ TEST(LatticeMotion, SlidingImagesAreFoundWhileEveryParticleRests) {
 // mirror symmetric: the lab-frame stress of the lower shear must be P σ P of
 // the upper one (same sign of σ_xz, σ_xx and σ_zz swapped). The RVE runs it in
 // a rotating frame: L stays the R and Q the rotation of the QR split of F L0.
-TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
+// `tolerance` relative to |σ|.
+void expect_lower_shear_mirrors_upper(const RveParams& prm, double tolerance) {
   const int cells = 3;
   const double spacing = 1.0 / cells / std::sqrt(2.0);  // FCC nearest-neighbour distance in a 1 m box
   Packing pk = fcc_packing(cells, 1.0, 0.99 * spacing, 2650.0);
   for (auto& r : pk.particles.radius) r = 0.505 * spacing;  // δ = 1 % of d: 12 contacts per sphere
-  const RveParams prm;  // Hertz + history + friction, mean-flow damping
   Rve upper(prm, pk.particles, pk.lattice), lower(prm, pk.particles, pk.lattice);
   const double rate = 0.5, dt = 2e-5;
   Mat3 Gu = Mat3::Zero(), Gl = Mat3::Zero();
   Gu(0, 2) = rate;  // ∂v_x/∂z
   Gl(2, 0) = rate;  // ∂v_z/∂x
+  upper.set_at_rest_in_lab(Gu);  // both at rest in the lab: mirror images
+  lower.set_at_rest_in_lab(Gl);
   Mat3 P = Mat3::Zero();
   P(0, 2) = P(1, 1) = P(2, 0) = 1.0;  // x ↔ z
   for (int k = 1; k <= 3; ++k) {  // γ = 0.05, 0.10, 0.15 (the perfect crystal buckles near γ = 0.2)
     const StressAverage su = upper.advance(Gu, dt, 5000), sl = lower.advance(Gl, dt, 5000);
     const Mat3 mirrored = P * (su.contact + su.reynolds) * P, s_lower = sl.contact + sl.reynolds;
     ASSERT_EQ(su.contacts, sl.contacts);
-    // Both runs see the same stretching (the lattice step is exact); they differ
-    // because the turning frame's particle dynamics leave out the Coriolis and
-    // centrifugal terms (frame-relative velocities), plus round-off through the
-    // contacts: measured 5.6e-4 (unchanged from the first-order lattice step).
-    EXPECT_LT((s_lower - mirrored).norm(), 2e-3 * mirrored.norm()) << "at γ = " << rate * lower.time();
+    EXPECT_LT((s_lower - mirrored).norm(), tolerance * mirrored.norm()) << "at γ = " << rate * lower.time();
     EXPECT_GT(sl.contact(0, 2), 0.0);  // shear stress has the sign of the shear rate, as for ∂v_x/∂z
     EXPECT_GT(su.contact(0, 2), 0.0);
     // The check has power: dropping the spin (Q = I) hands back σ of the upper
-    // shear unmirrored, by γ = 0.15 (σ_zz − σ_xx ≈ 0.1 MPa) 20 tolerances off.
+    // shear unmirrored, by γ = 0.15 (σ_zz − σ_xx ≈ 0.1 MPa) far off.
     if (k == 3) {
       EXPECT_GT((su.contact + su.reynolds - mirrored).norm(), 20 * 2e-3 * mirrored.norm());
     }
@@ -150,6 +161,23 @@ TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
     EXPECT_LT((lower.lattice() - R).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((lower.rotation() - Q).cwiseAbs().maxCoeff(), 1e-12);
   }
+}
+
+// Normal forces only: the frame dynamics (SLLOD with Coriolis, exact drift)
+// make the turning run the mirror image to round-off (measured 2.8e-13).
+TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShearToRoundOff) {
+  RveParams prm;
+  prm.contact.tangential = "none";
+  expect_lower_shear_mirrors_upper(prm, 1e-10);
+}
+
+// With the incremental tangential spring the two differ by what that law
+// leaves out in a turning frame: the spring rotates onto the new tangent plane
+// but not about the normal (twist), and the contact-point velocity of a pair
+// turning with the frame differs from the lab formula by δ w' × n. Measured
+// 3.0e-4 (5.6e-4 before the Coriolis terms); 1e-3 leaves room.
+TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
+  expect_lower_shear_mirrors_upper(RveParams{}, 1e-3);
 }
 
 // The Verlet skin is a cost knob, not physics: with a skin that rebuilds the

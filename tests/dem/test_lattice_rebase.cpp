@@ -53,6 +53,7 @@ TEST(LatticeRebase, LowerShearOfTheSeedPackingRunsPastStrainTen) {
   const Packing pk = fcc_packing(6, 2.0, 0.2, 2650.0);
   Rve rve(RveParams{}, pk.particles, pk.lattice);
   const Mat3 G = lower_shear(fast);
+  rve.set_at_rest_in_lab(G);  // the seed's start: collisions with the sliding images
   double thinnest = 2.0;
   while (fast * rve.time() < 10.2) {
     ASSERT_NO_THROW(rve.advance(G, seed_dt, 200)) << "at γ = " << fast * rve.time();
@@ -81,6 +82,7 @@ TEST(LatticeRebase, LowerShearOfTheSeedPackingRunsPastStrainTen) {
 Rve sheared_before_rebase() {
   const Packing pk = fcc_packing(6, 2.0, 0.2, 2650.0);
   Rve rve(RveParams{}, pk.particles, pk.lattice);
+  rve.set_at_rest_in_lab(lower_shear(fast));
   rve.advance(lower_shear(fast), seed_dt, 325);  // γ = 0.60
   return rve;
 }
@@ -125,6 +127,8 @@ TEST(LatticeRebase, UpperShearAndTheSeedLoadingNeverRebase) {
   Gu(0, 2) = fast;
   Gc(0, 0) = -3.0, Gc(0, 2) = 15.0;  // the seed's, 100 × faster
   Rve upper(RveParams{}, pk.particles, pk.lattice), complex(RveParams{}, pk.particles, pk.lattice);
+  upper.set_at_rest_in_lab(Gu);
+  complex.set_at_rest_in_lab(Gc);
   upper.advance(Gu, seed_dt, 6000);  // γ = 11
   complex.advance(Gc, seed_dt, 2700);  // Lxx → 0.74
   EXPECT_EQ(upper.rebases(), 0u);

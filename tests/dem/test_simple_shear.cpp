@@ -34,6 +34,7 @@ TEST(SimpleShear, Fcc864StaysWholeInsideTheBoxWithFiniteStress) {
   Rve rve(prm, pk.particles, pk.lattice);
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5;
+  rve.set_at_rest_in_lab(G);  // the seed's start: the layers collide with the sliding images
   const double dt = 3.688e-5;
   ASSERT_LT(dt, rve.critical_time_step());
   bool any_contact = false;

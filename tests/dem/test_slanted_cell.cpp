@@ -16,7 +16,8 @@ struct Forces {
 };
 
 // Independent reference: Hertz + normal dashpot (no attraction), tangential
-// dashpot capped at μ f_n (no spring history yet), image velocity v + U L n.
+// dashpot capped at μ f_n (no spring history yet), image velocity v + U L n
+// (v = c + U x of the particle's peculiar velocity c).
 Forces brute_force(const Particles& p, const Mat3& L, const Mat3& U, const ContactParams& c) {
   Forces out;
   out.f.assign(p.size(), Vec3::Zero());
@@ -34,8 +35,9 @@ Forces brute_force(const Particles& p, const Mat3& L, const Mat3& U, const Conta
             ++out.contacts;
             const Vec3 n = l.normalized();
             const double delta = reach - l.norm();
-            const Vec3 vc_i = p.v[i] + p.omega[i].cross(p.radius[i] * n);
-            const Vec3 vc_j = p.v[j] + U * s + p.omega[j].cross(-p.radius[j] * n);
+            // Lab velocities: the RVE holds the peculiar c, v = c + U x; the image moves at v_j + U s.
+            const Vec3 vc_i = p.v[i] + U * p.x[i] + p.omega[i].cross(p.radius[i] * n);
+            const Vec3 vc_j = p.v[j] + U * p.x[j] + U * s + p.omega[j].cross(-p.radius[j] * n);
             const Vec3 vrel = vc_j - vc_i;
             const double fn = std::max(0.0, c.kn * std::pow(delta, 1.5) - c.normal_damping * vrel.dot(n));
             Vec3 ft = c.tangential_damping * (vrel - vrel.dot(n) * n);

@@ -57,6 +57,7 @@ void expect_bitwise_equal(const Rve& a, const Rve& b) {
 void check_restore(Packing pk, const Mat3& G, int before, int after) {
   RveParams prm;
   Rve original(prm, pk.particles, pk.lattice);
+  original.set_at_rest_in_lab(G);  // collisions with the sliding images load the springs
   const double dt = 3.688e-5;
   original.advance(G, dt, before);
   for (int k = 0; k < 100 && original.contact_count() == 0; ++k) original.advance(G, dt, 100);
@@ -121,6 +122,7 @@ TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
   Rve rve(RveParams{}, pk.particles, pk.lattice);
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5, G(2, 0) = 0.3;  // with a lower shear, so the frame Q rotates
+  rve.set_at_rest_in_lab(G);
   for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, 3.688e-5, 500);
   const Rve::State good = rve.state();
   ASSERT_FALSE(good.history.empty());

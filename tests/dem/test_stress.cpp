@@ -53,7 +53,7 @@ TEST(Stress, ReynoldsStressOfPrescribedFluctuations) {
   Particles p;
   p.add(Vec3(0.3, 0.1, 0.4), 0.1, 2650.0);
   p.add(Vec3(-0.4, -0.2, -0.3), 0.1, 2650.0);
-  for (int k = 0; k < 2; ++k) p.v[k] = G * p.x[k] + (k == 0 ? 1.0 : -1.0) * Vec3(a, 0, b);
+  for (int k = 0; k < 2; ++k) p.v[k] = (k == 0 ? 1.0 : -1.0) * Vec3(a, 0, b);  // peculiar c: lab v = G x + c
   const Mat3 L = Mat3::Identity() * 1.5;
   Rve rve(RveParams{}, p, L);
   const StressAverage s = rve.measure(G);

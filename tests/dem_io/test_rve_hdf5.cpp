@@ -44,6 +44,7 @@ Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
   s.Q = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   s.L_at_build = s.L * (1.0 + 1e-3 * awkward(rng));
   s.L0 << 2.0 + awkward(rng), awkward(rng), 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.5;
+  s.Q0 = Eigen::AngleAxisd(awkward(rng), Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
   s.basis << 0, 0, -1, 0, 1, 0, 1, 0, -3000000000LL;  // det 1; an entry past 32 bits
   s.rebases = 12;
   for (std::size_t k = 0; k < contacts; ++k)
@@ -94,6 +95,7 @@ void expect_same_state(const Rve::State& a, const Rve::State& b) {
   EXPECT_TRUE(same_bits(a.Q, b.Q));
   EXPECT_TRUE(same_bits(a.L_at_build, b.L_at_build));
   EXPECT_TRUE(same_bits(a.L0, b.L0));
+  EXPECT_TRUE(same_bits(a.Q0, b.Q0));
   EXPECT_EQ(a.basis, b.basis);
   EXPECT_EQ(a.rebases, b.rebases);
   EXPECT_TRUE(same_bits(a.x_at_build, b.x_at_build));
@@ -291,18 +293,32 @@ TEST(RveHdf5, RestoredRveContinuesBitwiseAcrossARebase) {
   EXPECT_GT(a.contacts, 0u);
 }
 
+void set_version(const fs::path& file, int version) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t attr = H5Aopen(f, "version", H5P_DEFAULT);
+  H5Awrite(attr, H5T_NATIVE_INT, &version);
+  H5Aclose(attr);
+  H5Fclose(f);
+}
+
 // Version 1 files (before the re-basis) lack L0, so F could not be recovered: refused by name.
 TEST(RveHdf5, VersionOneFileIsRefused) {
   const fs::path file = scratch("version1.h5");
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  const hid_t attr = H5Aopen(f, "version", H5P_DEFAULT);
-  const int one = 1;
-  H5Awrite(attr, H5T_NATIVE_INT, &one);
-  H5Aclose(attr);
-  H5Fclose(f);
+  set_version(file, 1);
   const std::string e = error_reading(file);
-  EXPECT_NE(e.find("format version 1 (this talus reads version 2)"), std::string::npos) << e;
+  EXPECT_NE(e.find("format version 1 (this talus reads version 3)"), std::string::npos) << e;
+}
+
+// Version 2 files hold frame velocities ẋ', not the peculiar c': refused by name.
+TEST(RveHdf5, VersionTwoFileIsRefused) {
+  const fs::path file = scratch("version2.h5");
+  io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
+  set_version(file, 2);
+  const std::string e = error_reading(file);
+  EXPECT_NE(e.find("format version 2 (this talus reads version 3; version 2 stored frame velocities"),
+            std::string::npos)
+      << e;
 }
 
 // The checkpoint of `talus rve`: the RVE state plus the run record, exactly.
