@@ -42,7 +42,7 @@ std::size_t particle_bytes(const Particles& p) {
 }
 
 std::size_t pair_bytes(const PairList& p) {
-  return bytes(p.i) + bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
+  return bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
 }
 
 // The axial vector w of a skew W (W y = w × y).
@@ -178,21 +178,82 @@ void Rve::rebuild() {
   Lr_build_ = Lr_;
   x_build_ = particles_.x;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
-  std::swap(pairs_, old_pairs_);
-  search_.build(particles_.x, particles_.radius, Lr_, rc_, skin_, pairs_);
-  // Carry the tangential springs over by particle pair (one image per pair).
-  if (built_ && !old_pairs_.first.empty()) {
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-      for (std::uint32_t o = old_pairs_.first[i]; o < old_pairs_.first[i + 1]; ++o)
-        if (old_pairs_.j[o] == j) {
-          pairs_.spring[q] = old_pairs_.spring[o];
-          break;
-        }
-    }
-  }
+  RveWorkspace& ws = workspace();
+  ws.search.build(particles_.x, particles_.radius, Lr_, rc_, skin_, ws.pairs);
+  adopt_pairs(ws.pairs);
   built_ = true;
   ++builds_;
+}
+
+namespace {
+
+// dst = src at about src's size: growth leaves 1/8 headroom and a list that
+// shrank to under half its capacity is re-allocated, so a copy held by each
+// of thousands of RVEs carries no 2x push_back slack; rare reallocations.
+template <class T>
+void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
+  const std::size_t n = src.size();
+  if (dst.capacity() < n || dst.capacity() > 2 * n + 256) {
+    std::vector<T> fresh;
+    fresh.reserve(n + n / 8);
+    dst.swap(fresh);
+  }
+  dst.assign(src.begin(), src.end());
+}
+
+}  // namespace
+
+void Rve::adopt_pairs(PairList& built) {
+  // Carry the tangential springs over by particle pair (one image per pair).
+  if (built_ && !pairs_.first.empty())
+    for (std::uint32_t i = 0; i + 1 < built.first.size(); ++i)
+      for (std::uint32_t q = built.first[i]; q < built.first[i + 1]; ++q)
+        for (std::uint32_t o = pairs_.first[i]; o < pairs_.first[i + 1]; ++o)
+          if (pairs_.j[o] == built.j[q]) {
+            built.spring[q] = pairs_.spring[o];
+            break;
+          }
+  assign_fitted(pairs_.j, built.j);
+  assign_fitted(pairs_.image, built.image);
+  assign_fitted(pairs_.spring, built.spring);
+  assign_fitted(pairs_.first, built.first);
+  pairs_.largest_image = built.largest_image;
+}
+
+void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
+  std::size_t loaded = 0;
+  for (const Vec3& f : pairs_.spring) loaded += f.isZero(0.0) ? 0 : 1;
+  if (out.capacity() < loaded || out.capacity() > 2 * loaded + 256) {  // no 2x slack kept (assign_fitted)
+    std::vector<TangentialHistory> fresh;
+    fresh.reserve(loaded + loaded / 8);
+    out.swap(fresh);
+  }
+  out.clear();
+  if (pairs_.first.empty()) return;
+  for (std::uint32_t i = 0; i + 1 < pairs_.first.size(); ++i)
+    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q)
+      if (!pairs_.spring[q].isZero(0.0)) out.push_back({i, pairs_.j[q], pairs_.spring[q]});
+}
+
+bool Rve::install_springs(const std::vector<TangentialHistory>& springs) {
+  bool all = true;
+  for (const TangentialHistory& h : springs) {
+    bool found = false;
+    for (std::uint32_t q = pairs_.first[h.i]; q < pairs_.first[h.i + 1] && !found; ++q)
+      if (pairs_.j[q] == h.j) pairs_.spring[q] = h.force, found = true;
+    all = all && found;
+  }
+  return all;
+}
+
+RveWorkspace& Rve::workspace() {
+  thread_local RveWorkspace ws;
+  return ws;
+}
+
+std::size_t RveWorkspace::memory_bytes() const {
+  return bytes(search.ghosts.owner) + bytes(search.ghosts.image) + bytes(search.ghosts.x) +
+         bytes(search.cell_start) + bytes(search.cell_items) + bytes(search.item_cell) + pair_bytes(pairs);
 }
 
 Mat3 Rve::deformation_gradient() const {
@@ -280,10 +341,10 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
   lf.setZero();
   std::size_t contacts = 0;
   double deepest = 0.0;
-  const std::size_t np = pairs_.size();
-  for (std::size_t q = 0; q < np; ++q) {
-    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-    const Image e = pairs_.image[q] + wraps_[i] - wraps_[j];  // image of j as the particles stand now
+  for (std::uint32_t i = 0; i < n; ++i)
+  for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
+    const std::uint32_t j = pairs_.j[q];
+    const Image e = to_image(pairs_.image[q]) + wraps_[i] - wraps_[j];  // image of j as the particles stand now
     const Vec3 s = image_shift(Lr_, e);
     const Vec3 l = p.x[j] + s - p.x[i];  // branch vector through the image
     const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
@@ -320,12 +381,14 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
 std::size_t Rve::count_contacts() const {
   if (!built_) return 0;
   std::size_t count = 0;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-    const Vec3 l = particles_.x[j] + image_shift(Lr_, pairs_.image[q] + wraps_[i] - wraps_[j]) - particles_.x[i];
-    const double reach = particles_.radius[i] + particles_.radius[j];
-    if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
-  }
+  for (std::uint32_t i = 0; i < particles_.size(); ++i)
+    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
+      const std::uint32_t j = pairs_.j[q];
+      const Vec3 l =
+          particles_.x[j] + image_shift(Lr_, to_image(pairs_.image[q]) + wraps_[i] - wraps_[j]) - particles_.x[i];
+      const double reach = particles_.radius[i] + particles_.radius[j];
+      if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
+    }
   return count;
 }
 
@@ -358,7 +421,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
 }
 
 void Rve::fail(const std::string& what) {
-  *this = restore(params_, rollback_);
+  reset_to_rollback();
   throw RveError(what + "; RVE reset to step " + std::to_string(steps_));
 }
 
@@ -371,7 +434,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
                    std::to_string(dt_critical_) + " s of the stiffest contact");
   StressAverage out;
   if (n_steps == 0) return out;
-  save_state(rollback_);
+  if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
   start_forces(grad_v);
   StressSums sums;
   for (int step = 0; step < n_steps; ++step) {
@@ -585,10 +648,7 @@ double Rve::coordination() const {
 }
 
 std::size_t Rve::memory_bytes() const {
-  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_) +
-                  pair_bytes(old_pairs_);
-  b += bytes(search_.ghosts.owner) + bytes(search_.ghosts.image) + bytes(search_.ghosts.x);
-  b += bytes(search_.cell_start) + bytes(search_.cell_items) + bytes(search_.item_cell);
+  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_);
   b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history);
   b += params_.contact.normal.capacity() + params_.contact.tangential.capacity();
   return b;
@@ -604,12 +664,56 @@ void Rve::save_state(State& s) const {
   s.rebases = rebases_;
   s.L_at_build = L_build_;
   s.x_at_build = x_build_;
-  s.history.clear();
-  for (std::size_t q = 0; q < pairs_.size(); ++q)
-    if (!pairs_.spring[q].isZero(0.0)) s.history.push_back({pairs_.i[q], pairs_.j[q], pairs_.spring[q]});
+  collect_springs(s.history);
   s.time = time_;
   s.steps = steps_;
   s.neighbour_builds = builds_;
+}
+
+void Rve::save_rollback() {
+  // Everything of save_state() but the constant radius, mass and inertia.
+  State& s = rollback_;
+  s.particles.x = particles_.x;
+  s.particles.v = particles_.v;
+  s.particles.omega = particles_.omega;
+  s.particles.force = particles_.force;
+  s.particles.torque = particles_.torque;
+  s.L = L_;
+  s.Q = Q_;
+  s.L0 = L0_;
+  s.Q0 = Q0_;
+  s.basis = B_;
+  s.rebases = rebases_;
+  s.L_at_build = L_build_;
+  s.x_at_build = x_build_;
+  collect_springs(s.history);
+  s.time = time_;
+  s.steps = steps_;
+  s.neighbour_builds = builds_;
+}
+
+void Rve::reset_to_rollback() {
+  State s = std::move(rollback_);
+  s.particles.radius = particles_.radius;
+  s.particles.mass = particles_.mass;
+  s.particles.inertia = particles_.inertia;
+  const bool marked = marked_;
+  *this = restore(params_, s);
+  std::vector<double>().swap(s.particles.radius);  // constant: not kept twice
+  std::vector<double>().swap(s.particles.mass);
+  std::vector<double>().swap(s.particles.inertia);
+  rollback_ = std::move(s);
+  marked_ = marked;
+}
+
+void Rve::mark_rollback() {
+  save_rollback();
+  marked_ = true;
+}
+
+void Rve::rollback() {
+  if (!marked_) throw std::logic_error("Rve::rollback() without mark_rollback()");
+  reset_to_rollback();
 }
 
 Rve::State Rve::state() const {
@@ -710,17 +814,13 @@ Rve Rve::restore(RveParams params, const State& s) {
     require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.x_build_[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
             "restore: particle " + std::to_string(i) + " is farther than skin/2 from its x_at_build "
             "(x_at_build does not belong to this state)");
-  for (const auto& h : s.history) {
-    bool found = false;
-    for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q)
-      if (r.pairs_.j[q] == h.j) {
-        r.pairs_.spring[q] = h.force;
-        found = true;
-        break;
-      }
-    require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
-                       ") is not a neighbour at the saved build");
-  }
+  if (!r.install_springs(s.history))
+    for (const auto& h : s.history) {
+      bool found = false;
+      for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q) found = found || r.pairs_.j[q] == h.j;
+      require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
+                         ") is not a neighbour at the saved build");
+    }
   r.builds_ = s.neighbour_builds;
   r.contacts_ = r.count_contacts();
   return r;

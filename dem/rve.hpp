@@ -45,6 +45,15 @@ struct TangentialHistory {
   Vec3 force = Vec3::Zero();  // tangential force on i from j, N (lab components of the RVE frame)
 };
 
+// Scratch of the neighbour search (ghosts, cell grid) and of the spring
+// carry-over at a rebuild: nothing of it outlives a rebuild, so every Rve of a
+// thread shares one (Rve::workspace(); thousands of RVEs per rank).
+struct RveWorkspace {
+  NeighbourSearch search;
+  PairList pairs;  // the new list, built here and copied to the Rve at its own size
+  std::size_t memory_bytes() const;
+};
+
 // Stress and counters averaged over the DEM steps of one advance() call.
 struct StressAverage {
   Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
@@ -93,6 +102,17 @@ class Rve {
   // dt Rᵀ c' and c' ← Rᵀ e^{−G' dt} c' (R the frame increment of the step),
   // the lab flow of ẋ = c + G x, ċ = −G c for constant G: exact in c, O(dt³) in x.
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
+
+  // One rollback copy (design.md: an RVE plus at most one copy). mark_rollback()
+  // saves the state now (the coupling: at the start of an MPM step);
+  // rollback() restores it (a failed MPM step), and may be repeated. While a
+  // mark is set advance() keeps no copy of its own: a failing advance() then
+  // resets the RVE to the mark (the same as the start of that advance() when
+  // the mark was taken just before it). Without a mark, advance() saves its
+  // start. rollback() without a mark throws std::logic_error.
+  void mark_rollback();
+  void rollback();
+  bool has_rollback_mark() const { return marked_; }
 
   // Puts every particle at rest in the lab under `grad_v` (1/s): c' = −G' x'
   // (G' = Qᵀ G Q), lab spin 0. The seed's initial condition: a packing at rest
@@ -154,7 +174,11 @@ class Rve {
   std::size_t contact_count() const;
   double porosity() const;
   double coordination() const;     // 2 × contacts / particles
-  std::size_t memory_bytes() const;  // heap footprint, for the benchmark report
+  // Heap footprint of this RVE, bytes (particles, pair list, rollback copy;
+  // not the shared workspace), for the benchmark report.
+  std::size_t memory_bytes() const;
+  // The workspace of the calling thread, shared by every Rve it advances.
+  static RveWorkspace& workspace();
   double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
   double skin() const { return skin_; }      // Verlet skin, m
   std::uint64_t neighbour_builds() const { return builds_; }
@@ -202,12 +226,12 @@ class Rve {
   Mat3 L_build_ = Mat3::Identity(), Lr_build_ = Mat3::Identity();
   std::vector<Vec3> x_build_;        // positions at the last build
   std::vector<Image> wraps_;         // x = (continuous trajectory) + Lr wraps, since the build
-  PairList pairs_, old_pairs_;
-  NeighbourSearch search_;
+  PairList pairs_;
   bool built_ = false;
   std::uint64_t builds_ = 0;
   std::size_t contacts_ = 0;
-  State rollback_;                   // state at the start of advance(), for a NaN stop
+  State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant)
+  bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
 
   // Phases of advance() (defined in rve.cpp), in the order a step runs them.
   struct FrameStep;   // lattice, imaging lattice and frame at the end of a step
@@ -234,6 +258,12 @@ class Rve {
   void compute_wraps();
   std::size_t count_contacts() const;
   void save_state(State& s) const;
+  void save_rollback();      // the moving part of the state into rollback_ (no allocation once warm)
+  void reset_to_rollback();  // the RVE as rollback_ holds it; keeps the copy and the mark
+  void collect_springs(std::vector<TangentialHistory>& out) const;  // loaded springs of pairs_
+  // Puts each spring on its pair of pairs_; returns false if a pair is missing.
+  bool install_springs(const std::vector<TangentialHistory>& springs);
+  void adopt_pairs(PairList& built);  // pairs_ = built (its springs set from pairs_ by pair)
   void forces(double dt, Mat3& branch_force_sum);
   template <class Normal, class Tangential>
   void forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& branch_force_sum);

@@ -105,8 +105,9 @@ int main(int argc, char** argv) {
   const double rate = n * static_cast<double>(steps) / seconds;
   std::printf("bench_rve: %zu particles, %ld warm-up + %ld timed steps (dt %g s, t = %.4g s at end)\n",
               rve.particles().size(), warmup, steps, dt, rve.time());
-  std::printf("bench_rve: contacts %zu, coordination %.3f, memory_bytes %zu\n", rve.contact_count(),
-              rve.coordination(), rve.memory_bytes());
+  std::printf("bench_rve: contacts %zu, coordination %.3f, memory_bytes %zu per RVE (+ %zu shared workspace per thread)\n",
+              rve.contact_count(), rve.coordination(), rve.memory_bytes(), Rve::workspace().memory_bytes());
+  std::printf("memory_bytes_per_rve %zu\n", rve.memory_bytes());  // machine-readable
   std::printf("bench_rve: %.3f s for %ld steps: %.4g particle-steps/s\n", seconds, steps, rate);
   // Mean stress over the timed steps (Pa, tension positive): xx yy zz xy xz yz, to set beside LAMMPS.
   const Mat3 sc = contact_sum / static_cast<double>(steps), sr = reynolds_sum / static_cast<double>(steps);

@@ -198,3 +198,44 @@ TEST(RveState, LongRotationKeepsTheFrameOrthonormal) {
 
 }  // namespace
 }  // namespace talus::dem
+
+namespace talus::dem {
+namespace {
+
+// The coupling's rollback: mark at the start of an MPM step, advance, roll back;
+// the replay is bitwise the first attempt, a failing advance resets to the mark,
+// and the mark costs no second copy (memory_bytes as without it).
+TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
+  Packing pk = fcc_packing(3, 1.0, 0.2, 2650.0);
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 2.0, G(2, 0) = 0.5;
+  Rve rve(RveParams{}, pk.particles, pk.lattice), plain(RveParams{}, pk.particles, pk.lattice);
+  rve.set_at_rest_in_lab(G);
+  plain.set_at_rest_in_lab(G);
+  rve.advance(G, 3.688e-5, 4000);
+  plain.advance(G, 3.688e-5, 4000);
+  ASSERT_GT(rve.contact_count(), 0u);
+  EXPECT_THROW(Rve(rve).rollback(), std::logic_error);  // no mark yet
+  rve.mark_rollback();
+  const Rve::State marked = rve.state();
+  const StressAverage first = rve.advance(G, 3.688e-5, 700);
+  plain.advance(G, 3.688e-5, 700);
+  EXPECT_EQ(rve.memory_bytes(), plain.memory_bytes());  // one copy each: the mark, or advance()'s own
+  rve.rollback();
+  EXPECT_EQ(rve.state().particles.x, marked.particles.x);
+  EXPECT_EQ(rve.state().particles.v, marked.particles.v);
+  EXPECT_EQ(rve.steps(), marked.steps);
+  const StressAverage again = rve.advance(G, 3.688e-5, 700);
+  EXPECT_EQ(first.contact, again.contact);
+  rve.rollback();  // repeatable
+  EXPECT_EQ(rve.steps(), marked.steps);
+  // A failing advance (a runaway particle) resets to the mark, two advances later.
+  rve.advance(G, 3.688e-5, 10);
+  // A fast compression at a coarse dt: an overlap deep enough to make dt unstable.
+  EXPECT_THROW(rve.advance(Mat3(-30.0 * Mat3::Identity()), 1e-3, 1000), RveError);
+  EXPECT_EQ(rve.steps(), marked.steps);
+  EXPECT_EQ(rve.state().particles.x, marked.particles.x);
+}
+
+}  // namespace
+}  // namespace talus::dem
