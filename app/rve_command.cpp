@@ -322,6 +322,7 @@ int rve_command(const CommandArgs& args) {
     dem::Packing packing = coupling::read_packing(scene, "");
     try {
       loaded.emplace(coupling::read_rve_params(scene, ""), std::move(packing.particles), packing.lattice);
+      loaded->set_at_rest_in_lab(G);  // the packing starts at rest in the lab (the Rve state is c = v − G x)
     } catch (const std::invalid_argument& e) {
       scene.fail("contact.normal", e.what());
     }

@@ -42,8 +42,11 @@ std::size_t particle_bytes(const Particles& p) {
 }
 
 std::size_t pair_bytes(const PairList& p) {
-  return bytes(p.i) + bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
+  return bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
 }
+
+// The axial vector w of a skew W (W y = w × y).
+Vec3 axial(const Mat3& W) { return Vec3(W(2, 1), W(0, 2), W(1, 0)); }
 
 // Welford accumulation of a 3x3 tensor over the substeps.
 struct TensorStats {
@@ -60,17 +63,27 @@ struct TensorStats {
 
 }  // namespace
 
+// One step of the frame and the drift maps of that step. For a lab G constant
+// over the step the linear part of the motion, ẋ = c + G x, ċ = −G c, has the
+// flow x ← e^{G dt} x + (dt I + G² dt³/6 + …) c, c ← e^{−G dt} c; in the frame
+// (x' = Qᵀx, c' = Qᵀc, Q_next = Q R) that is x' ← (I + U dt) x' + dt Rᵀ c'
+// (to O(dt³); I + U dt = L_next L⁻¹ keeps the lattice points on the flow
+// exactly), c' ← Rᵀ e^{−G' dt} c' (exact: the shear and Coriolis factor of
+// −(U' + 2W') c'), and the lab spin is kept: Qᵀω ← Rᵀ Qᵀω.
 struct Rve::FrameStep {
-  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' of the step
+  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
+  Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
+  Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
+  Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
 };
 
 struct Rve::Drift {
   double largest_move = 0.0;  // largest displacement since the neighbour build, m
-  double speed = 0.0;         // largest |v − U x| after the first half kick, m/s
+  double speed = 0.0;         // largest |c| after the first half kick, m/s
   double flow_step = 0.0;     // speed × dt, m
   std::size_t fastest = 0;    // the particle of that speed
   bool lost = false;          // a particle needed more than 4 wraps along an axis
-  double check = 0.0;         // sum of positions and velocities: NaN/inf shows here
+  double check = 0.0;         // sum of positions and peculiar velocities: NaN/inf shows here
   bool intact() const { return !lost && std::isfinite(check); }
 };
 
@@ -81,8 +94,8 @@ struct Rve::StressSums {
   double largest_flow_step = 0.0;
 };
 
-Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
-    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Mat3::Identity()), L0_(L0) {
+Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
+    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Q0), L0_(L0), Q0_(Q0) {
   const ContactParams& c = params_.contact;
   normal_ = contact::normal_law(c.normal);
   tangential_ = contact::tangential_law(c.tangential);
@@ -109,6 +122,9 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
   }
   require(L_.allFinite() && L_(1, 0) == 0 && L_(2, 0) == 0 && L_(2, 1) == 0, "lattice L0 must be upper triangular");
   require(L_(0, 0) > 0 && L_(1, 1) > 0 && L_(2, 2) > 0, "lattice L0 needs a positive diagonal");
+  require(Q0.allFinite() && (Q0.transpose() * Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
+              Q0.determinant() > 0,
+          "initial frame Q0 must be a rotation (|Q0ᵀQ0 − I| <= 1e-12, det Q0 > 0)");
   r_min_ = r_min;
   skin_ = params_.skin > 0 ? params_.skin : 0.2 * r_min;
   rc_ = 2.0 * r_max + skin_;
@@ -116,7 +132,7 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0)
 
   reduction_ = reduction_of(L_);
   Lr_ = reduced_lattice(L_, reduction_);
-  // Bring every particle into the box (no velocity jump: no flow imposed yet).
+  // Bring every particle into the box (a wrap keeps the peculiar velocity).
   for (auto& x : p.x)
     for (int a = 2; a >= 0; --a) {
       const double k = std::floor((x[a] + 0.5 * Lr_(a, a)) / Lr_(a, a));
@@ -162,27 +178,88 @@ void Rve::rebuild() {
   Lr_build_ = Lr_;
   x_build_ = particles_.x;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
-  std::swap(pairs_, old_pairs_);
-  search_.build(particles_.x, particles_.radius, Lr_, rc_, skin_, pairs_);
-  // Carry the tangential springs over by particle pair (one image per pair).
-  if (built_ && !old_pairs_.first.empty()) {
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-      for (std::uint32_t o = old_pairs_.first[i]; o < old_pairs_.first[i + 1]; ++o)
-        if (old_pairs_.j[o] == j) {
-          pairs_.spring[q] = old_pairs_.spring[o];
-          break;
-        }
-    }
-  }
+  RveWorkspace& ws = workspace();
+  ws.search.build(particles_.x, particles_.radius, Lr_, rc_, skin_, ws.pairs);
+  adopt_pairs(ws.pairs);
   built_ = true;
   ++builds_;
 }
 
+namespace {
+
+// dst = src at about src's size: growth leaves 1/8 headroom and a list that
+// shrank to under half its capacity is re-allocated, so a copy held by each
+// of thousands of RVEs carries no 2x push_back slack; rare reallocations.
+template <class T>
+void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
+  const std::size_t n = src.size();
+  if (dst.capacity() < n || dst.capacity() > 2 * n + 256) {
+    std::vector<T> fresh;
+    fresh.reserve(n + n / 8);
+    dst.swap(fresh);
+  }
+  dst.assign(src.begin(), src.end());
+}
+
+}  // namespace
+
+void Rve::adopt_pairs(PairList& built) {
+  // Carry the tangential springs over by particle pair (one image per pair).
+  if (built_ && !pairs_.first.empty())
+    for (std::uint32_t i = 0; i + 1 < built.first.size(); ++i)
+      for (std::uint32_t q = built.first[i]; q < built.first[i + 1]; ++q)
+        for (std::uint32_t o = pairs_.first[i]; o < pairs_.first[i + 1]; ++o)
+          if (pairs_.j[o] == built.j[q]) {
+            built.spring[q] = pairs_.spring[o];
+            break;
+          }
+  assign_fitted(pairs_.j, built.j);
+  assign_fitted(pairs_.image, built.image);
+  assign_fitted(pairs_.spring, built.spring);
+  assign_fitted(pairs_.first, built.first);
+  pairs_.largest_image = built.largest_image;
+}
+
+void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
+  std::size_t loaded = 0;
+  for (const Vec3& f : pairs_.spring) loaded += f.isZero(0.0) ? 0 : 1;
+  if (out.capacity() < loaded || out.capacity() > 2 * loaded + 256) {  // no 2x slack kept (assign_fitted)
+    std::vector<TangentialHistory> fresh;
+    fresh.reserve(loaded + loaded / 8);
+    out.swap(fresh);
+  }
+  out.clear();
+  if (pairs_.first.empty()) return;
+  for (std::uint32_t i = 0; i + 1 < pairs_.first.size(); ++i)
+    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q)
+      if (!pairs_.spring[q].isZero(0.0)) out.push_back({i, pairs_.j[q], pairs_.spring[q]});
+}
+
+bool Rve::install_springs(const std::vector<TangentialHistory>& springs) {
+  bool all = true;
+  for (const TangentialHistory& h : springs) {
+    bool found = false;
+    for (std::uint32_t q = pairs_.first[h.i]; q < pairs_.first[h.i + 1] && !found; ++q)
+      if (pairs_.j[q] == h.j) pairs_.spring[q] = h.force, found = true;
+    all = all && found;
+  }
+  return all;
+}
+
+RveWorkspace& Rve::workspace() {
+  thread_local RveWorkspace ws;
+  return ws;
+}
+
+std::size_t RveWorkspace::memory_bytes() const {
+  return bytes(search.ghosts.owner) + bytes(search.ghosts.image) + bytes(search.ghosts.x) +
+         bytes(search.cell_start) + bytes(search.cell_items) + bytes(search.item_cell) + pair_bytes(pairs);
+}
+
 Mat3 Rve::deformation_gradient() const {
-  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting basis F L0, carried along
-  // A L0⁻¹ by back-substitution (L0 upper triangular): F L0 = A ⇔ L0ᵀ Fᵀ = Aᵀ.
-  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose();
+  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting lab basis F Q0 L0, carried along
+  // A L0⁻¹ by back-substitution (L0 upper triangular): X L0 = A ⇔ L0ᵀ Xᵀ = Aᵀ; F = X Q0ᵀ.
+  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose() * Q0_.transpose();
 }
 
 bool Rve::rebase(const Mat3& grad_v, double gain) {
@@ -190,40 +267,42 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   require(gain >= 1.0, "rebase: gain must be >= 1");
   Rebasis nb;
   if (!find_rebasis(L_, gain, nb)) return false;
-  // L B = R L_new: R turns new-frame components into old-frame ones.
+  // L B = R L_new: R turns new-frame components into old-frame ones. The
+  // state is frame components of lab vectors (c', Qᵀω, forces, springs):
+  // rotated, and a wrap into the new box keeps c.
   const Mat3 Rt = nb.R.transpose();
-  Mat3 U_old, W_old, U_new, W_new;
-  frame_rates(grad_v, Q_, U_old, W_old);
-  const Mat3 Q_new = Q_ * nb.R;
-  frame_rates(grad_v, Q_new, U_new, W_new);
-  // Velocities are relative to a frame turning at W; the new frame turns at
-  // W'', so keep the lab velocity Q (W x + v) (and likewise the spin).
-  const Vec3 w_old(W_old(2, 1), W_old(0, 2), W_old(1, 0)), w_new(W_new(2, 1), W_new(0, 2), W_new(1, 0));
   const Mat3 Lr = reduced_lattice(nb.L, reduction_of(nb.L));
   Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3 x = Rt * p.x[i];
-    Vec3 v = Rt * (p.v[i] + W_old * p.x[i]) - W_new * x;
-    p.omega[i] = Rt * (p.omega[i] + w_old) - w_new;
+    p.v[i] = Rt * p.v[i];
+    p.omega[i] = Rt * p.omega[i];
     p.force[i] = Rt * p.force[i];
     p.torque[i] = Rt * p.torque[i];
-    // Into the new box, z, y, x; an image by a moves at v + U'' a.
-    for (int a = 2; a >= 0; --a) {
+    for (int a = 2; a >= 0; --a) {  // into the new box, z, y, x
       const double k = std::floor((x[a] + 0.5 * Lr(a, a)) / Lr(a, a));
-      if (k != 0) x -= k * Lr.col(a), v -= k * (U_new * Lr.col(a));
+      if (k != 0) x -= k * Lr.col(a);
     }
     p.x[i] = x;
-    p.v[i] = v;
   }
   for (auto& f : pairs_.spring) f = Rt * f;  // carried over by pair in rebuild()
-  Q_ = Q_new;
+  Q_ = Q_ * nb.R;
   L_ = nb.L;
   B_ = B_ * nb.B;
-  U_ = U_new;
+  set_frame_rates(grad_v);
   ++rebases_;
   rebuild();
   contacts_ = count_contacts();
   return true;
+}
+
+void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
+  require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
+  const Mat3 Gp = Q_.transpose() * grad_v * Q_;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    particles_.v[i] = -(Gp * particles_.x[i]);
+    particles_.omega[i].setZero();
+  }
 }
 
 bool Rve::wants_rebuild(double largest_displacement) const {
@@ -262,10 +341,10 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
   lf.setZero();
   std::size_t contacts = 0;
   double deepest = 0.0;
-  const std::size_t np = pairs_.size();
-  for (std::size_t q = 0; q < np; ++q) {
-    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-    const Image e = pairs_.image[q] + wraps_[i] - wraps_[j];  // image of j as the particles stand now
+  for (std::uint32_t i = 0; i < n; ++i)
+  for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
+    const std::uint32_t j = pairs_.j[q];
+    const Image e = to_image(pairs_.image[q]) + wraps_[i] - wraps_[j];  // image of j as the particles stand now
     const Vec3 s = image_shift(Lr_, e);
     const Vec3 l = p.x[j] + s - p.x[i];  // branch vector through the image
     const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
@@ -278,8 +357,10 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     const Vec3 nrm = l / dist;  // from i to j
     const double delta = reach - dist;
     deepest = std::max(deepest, delta);
-    // Velocity of j's contact point relative to i's; the image moves at v_j + U s.
-    const Vec3 vrel = p.v[j] + U_ * s - p.v[i] - (ri * p.omega[i] + rj * p.omega[j]).cross(nrm);
+    // Velocity of j's contact point relative to i's in the frame: the image
+    // carries c_j, the mean flow adds U' l, spins count relative to the frame
+    // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
+    const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * (p.omega[i] - w_) + rj * (p.omega[j] - w_)).cross(nrm);
     const double vn = vrel.dot(nrm);
     const double fn = std::max(0.0, normal.force(delta) + contact::normal_dashpot(gamma_n, vn));  // no attraction
     const Vec3 vt = vrel - vn * nrm;
@@ -300,12 +381,14 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
 std::size_t Rve::count_contacts() const {
   if (!built_) return 0;
   std::size_t count = 0;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    const std::uint32_t i = pairs_.i[q], j = pairs_.j[q];
-    const Vec3 l = particles_.x[j] + image_shift(Lr_, pairs_.image[q] + wraps_[i] - wraps_[j]) - particles_.x[i];
-    const double reach = particles_.radius[i] + particles_.radius[j];
-    if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
-  }
+  for (std::uint32_t i = 0; i < particles_.size(); ++i)
+    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
+      const std::uint32_t j = pairs_.j[q];
+      const Vec3 l =
+          particles_.x[j] + image_shift(Lr_, to_image(pairs_.image[q]) + wraps_[i] - wraps_[j]) - particles_.x[i];
+      const double reach = particles_.radius[i] + particles_.radius[j];
+      if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
+    }
   return count;
 }
 
@@ -313,8 +396,7 @@ std::size_t Rve::contact_count() const { return contacts_; }
 
 StressAverage Rve::measure(const Mat3& grad_v) {
   require(grad_v.allFinite(), "measure: non-finite velocity gradient");
-  Mat3 W;
-  frame_rates(grad_v, Q_, U_, W);
+  set_frame_rates(grad_v);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - x_build_[i]).norm());
@@ -325,7 +407,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    const Vec3 u = particles_.v[i] - U_ * particles_.x[i];
+    const Vec3& u = particles_.v[i];
     reynolds.noalias() -= particles_.mass[i] * u * u.transpose();
     ke += 0.5 * particles_.mass[i] * u.squaredNorm();
   }
@@ -339,7 +421,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
 }
 
 void Rve::fail(const std::string& what) {
-  *this = restore(params_, rollback_);
+  reset_to_rollback();
   throw RveError(what + "; RVE reset to step " + std::to_string(steps_));
 }
 
@@ -352,7 +434,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
                    std::to_string(dt_critical_) + " s of the stiffest contact");
   StressAverage out;
   if (n_steps == 0) return out;
-  save_state(rollback_);
+  if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
   start_forces(grad_v);
   StressSums sums;
   for (int step = 0; step < n_steps; ++step) {
@@ -360,7 +442,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     const Drift drift = kick_drift_wrap(frame, dt);
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
-    commit_frame(frame, dt);
+    commit_frame(grad_v, frame, dt);
     Mat3 lf = Mat3::Zero();
     if (drift.intact()) {
       if (wants_rebuild(drift.largest_move)) rebuild();
@@ -387,8 +469,8 @@ void Rve::start_forces(const Mat3& grad_v) {
   // The first half kick needs the forces of the starting configuration (a
   // packing may start in contact); without them Verlet drops to first order.
   // dt = 0: springs act but are not incremented, so this is idempotent.
-  Mat3 W, lf;
-  frame_rates(grad_v, Q_, U_, W);
+  Mat3 lf;
+  set_frame_rates(grad_v);
   forces(0.0, lf);
 }
 
@@ -400,53 +482,67 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
   FrameStep f;
-  frame_rates(grad_v, Q_, U_, f.W);
+  f.W = set_frame_rates(grad_v);
   // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
   // update is exact (simple shear) or leaves L untouched; otherwise step the
   // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
   if (f.W.isZero(0.0) || U_.isZero(0.0)) {
+    f.U = U_;
     f.L = (Mat3::Identity() + dt * U_) * L_;
-    f.Q = Q_ * rotation_increment(f.W, dt);
+    const Mat3 R = rotation_increment(f.W, dt);
+    f.Q = Q_ * R;
+    f.Rt = R.transpose();
   } else {
-    exact_frame_step(Q_, L_, f.W, dt, U_, f.Q, f.L);
+    f.U = U_;  // in: U' of the step start; out: the lattice rate of the step
+    exact_frame_step(Q_, L_, f.W, dt, f.U, f.Q, f.L);
+    f.Rt = f.Q.transpose() * Q_;
   }
   check_box(f.L);  // throws before anything of this step changed
   f.Lr = reduced_lattice(f.L, reduction_);
+  // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
+  const Mat3 Gdt = (U_ + f.W) * dt;
+  f.C = f.Rt * ((Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt));
   return f;
+}
+
+Vec3 Rve::drag(std::size_t i) const {
+  const Vec3& c = particles_.v[i];
+  const double cd = params_.damping;
+  return params_.damping_reference == DampingReference::mean_flow ? Vec3(cd * c) : Vec3(cd * (c + U_ * particles_.x[i]));
 }
 
 Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   Particles& p = particles_;
-  const double c = params_.damping, h = 0.5 * dt;
-  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
-  Vec3 jump[3];  // velocity jump U' a of a wrap by each imaging vector
-  for (int a = 0; a < 3; ++a) jump[a] = U_ * f.Lr.col(a);
-  // First half kick and drift (velocity Verlet), then wrap z, y, x.
+  const double h = 0.5 * dt;
+  // First half kick, the drift (FrameStep: Strang splitting of the force kicks
+  // and the exactly integrated linear flow keeps velocity Verlet's second
+  // order), then wrap z, y, x: a wrap keeps c (the lab jump ∓U a is implicit).
   Drift d;
-  double largest2 = 0.0, fastest2 = 0.0;  // largest |v − U x|², (m/s)², for the high-rate guard
+  double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3& x = p.x[i];
-    Vec3& v = p.v[i];
-    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * x)) : Vec3(c * v);
-    v += (h / p.mass[i]) * (p.force[i] - drag);
+    Vec3& c = p.v[i];
+    c += (h / p.mass[i]) * (p.force[i] - drag(i));
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
-    const double u2 = (v - U_ * x).squaredNorm();  // this drift moves i by dt (v − U x) relative to the flow
+    const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    x += dt * v;
+    x += dt * (f.U * x + f.Rt * c);
+    c = f.C * c;
+    p.omega[i] = f.Rt * p.omega[i];
     for (int a = 2; a >= 0; --a) {
       const double half = 0.5 * f.Lr(a, a);
       for (int guard = 0; x[a] >= half; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x -= f.Lr.col(a), v -= jump[a], wraps_[i][a] -= 1;
+        x -= f.Lr.col(a), wraps_[i][a] -= 1;
       }
       for (int guard = 0; x[a] < -half; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x += f.Lr.col(a), v += jump[a], wraps_[i][a] += 1;
+        x += f.Lr.col(a), wraps_[i][a] += 1;
       }
     }
     const Vec3 moved = x - image_shift(f.Lr, wraps_[i]) - x_build_[i];
     largest2 = std::max(largest2, moved.squaredNorm());
-    d.check += x.sum() + v.sum();
+    d.check += x.sum() + c.sum();
   }
   d.largest_move = std::sqrt(largest2);
   d.speed = std::sqrt(fastest2);
@@ -461,13 +557,13 @@ void Rve::guard_flow_step(const Drift& d, double dt) {
   if (!(d.flow_step > limit && d.intact())) return;
   fail("particle " + std::to_string(d.fastest) + " moved " + number(d.flow_step) +
        " m relative to the imposed flow in one step of " + number(dt) + " s at step " + std::to_string(steps_ + 1) +
-       " (speed |v - U x| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
+       " (peculiar speed |c| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
        " r_min = " + number(limit) +
        " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
        number(0.5 * limit / d.speed) + " s or a lower loading rate");
 }
 
-void Rve::commit_frame(const FrameStep& f, double dt) {
+void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
   L_ = f.L;
   Lr_ = f.Lr;
   Q_ = f.Q;
@@ -478,6 +574,14 @@ void Rve::commit_frame(const FrameStep& f, double dt) {
     Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
   time_ += dt;
   ++steps_;
+  set_frame_rates(grad_v);  // of the frame the forces are evaluated in
+}
+
+Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
+  Mat3 W;
+  frame_rates(grad_v, Q_, U_, W);
+  w_ = axial(W);
+  return W;
 }
 
 void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
@@ -494,12 +598,8 @@ void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
 
 void Rve::half_kick(double h) {
   Particles& p = particles_;
-  const double c = params_.damping;
-  const bool mean_flow = params_.damping_reference == DampingReference::mean_flow;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3& v = p.v[i];
-    const Vec3 drag = mean_flow ? Vec3(c * (v - U_ * p.x[i])) : Vec3(c * v);
-    v += (h / p.mass[i]) * (p.force[i] - drag);
+    p.v[i] += (h / p.mass[i]) * (p.force[i] - drag(i));
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
   }
 }
@@ -511,7 +611,7 @@ void Rve::remove_drift() {
   Vec3 momentum = Vec3::Zero();
   double mass = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    momentum += p.mass[i] * (p.v[i] - U_ * p.x[i]);
+    momentum += p.mass[i] * p.v[i];
     mass += p.mass[i];
   }
   const Vec3 drift = momentum / mass;
@@ -523,7 +623,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) const {
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 u = p.v[i] - U_ * p.x[i];
+    const Vec3& u = p.v[i];  // peculiar velocity c
     reynolds.noalias() -= p.mass[i] * u * u.transpose();
     ke += 0.5 * p.mass[i] * u.squaredNorm();
   }
@@ -548,10 +648,7 @@ double Rve::coordination() const {
 }
 
 std::size_t Rve::memory_bytes() const {
-  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_) +
-                  pair_bytes(old_pairs_);
-  b += bytes(search_.ghosts.owner) + bytes(search_.ghosts.image) + bytes(search_.ghosts.x);
-  b += bytes(search_.cell_start) + bytes(search_.cell_items) + bytes(search_.item_cell);
+  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_);
   b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history);
   b += params_.contact.normal.capacity() + params_.contact.tangential.capacity();
   return b;
@@ -562,16 +659,61 @@ void Rve::save_state(State& s) const {
   s.L = L_;
   s.Q = Q_;
   s.L0 = L0_;
+  s.Q0 = Q0_;
   s.basis = B_;
   s.rebases = rebases_;
   s.L_at_build = L_build_;
   s.x_at_build = x_build_;
-  s.history.clear();
-  for (std::size_t q = 0; q < pairs_.size(); ++q)
-    if (!pairs_.spring[q].isZero(0.0)) s.history.push_back({pairs_.i[q], pairs_.j[q], pairs_.spring[q]});
+  collect_springs(s.history);
   s.time = time_;
   s.steps = steps_;
   s.neighbour_builds = builds_;
+}
+
+void Rve::save_rollback() {
+  // Everything of save_state() but the constant radius, mass and inertia.
+  State& s = rollback_;
+  s.particles.x = particles_.x;
+  s.particles.v = particles_.v;
+  s.particles.omega = particles_.omega;
+  s.particles.force = particles_.force;
+  s.particles.torque = particles_.torque;
+  s.L = L_;
+  s.Q = Q_;
+  s.L0 = L0_;
+  s.Q0 = Q0_;
+  s.basis = B_;
+  s.rebases = rebases_;
+  s.L_at_build = L_build_;
+  s.x_at_build = x_build_;
+  collect_springs(s.history);
+  s.time = time_;
+  s.steps = steps_;
+  s.neighbour_builds = builds_;
+}
+
+void Rve::reset_to_rollback() {
+  State s = std::move(rollback_);
+  s.particles.radius = particles_.radius;
+  s.particles.mass = particles_.mass;
+  s.particles.inertia = particles_.inertia;
+  const bool marked = marked_;
+  *this = restore(params_, s);
+  std::vector<double>().swap(s.particles.radius);  // constant: not kept twice
+  std::vector<double>().swap(s.particles.mass);
+  std::vector<double>().swap(s.particles.inertia);
+  rollback_ = std::move(s);
+  marked_ = marked;
+}
+
+void Rve::mark_rollback() {
+  save_rollback();
+  marked_ = true;
+}
+
+void Rve::rollback() {
+  if (!marked_) throw std::logic_error("Rve::rollback() without mark_rollback()");
+  reset_to_rollback();
 }
 
 Rve::State Rve::state() const {
@@ -633,6 +775,9 @@ Rve Rve::restore(RveParams params, const State& s) {
   require(s.Q.allFinite() && (s.Q.transpose() * s.Q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12,
           "restore: frame rotation Q is not orthonormal (|QᵀQ − I| > 1e-12)");
   require(s.Q.determinant() > 0, "restore: frame rotation Q is a reflection (det Q < 0)");
+  require(s.Q0.allFinite() && (s.Q0.transpose() * s.Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
+              s.Q0.determinant() > 0,
+          "restore: initial frame Q0 is not a rotation");
   require(std::isfinite(s.time) && s.time >= 0, "restore: time is not a finite time >= 0");
   for (std::size_t k = 0; k < s.history.size(); ++k) {
     const TangentialHistory& h = s.history[k];
@@ -647,7 +792,7 @@ Rve Rve::restore(RveParams params, const State& s) {
       require(std::abs(p.x[i][a]) <= 0.5 * s.L(a, a) * (1.0 + 1e-9),
               "restore: particle " + std::to_string(i) + " lies outside the box along " + axis_name[a]);
 
-  Rve r(std::move(params), s.particles, s.L);
+  Rve r(std::move(params), s.particles, s.L, s.Q0);
   r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
   r.Q_ = s.Q;
   r.L0_ = s.L0;
@@ -669,17 +814,13 @@ Rve Rve::restore(RveParams params, const State& s) {
     require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.x_build_[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
             "restore: particle " + std::to_string(i) + " is farther than skin/2 from its x_at_build "
             "(x_at_build does not belong to this state)");
-  for (const auto& h : s.history) {
-    bool found = false;
-    for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q)
-      if (r.pairs_.j[q] == h.j) {
-        r.pairs_.spring[q] = h.force;
-        found = true;
-        break;
-      }
-    require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
-                       ") is not a neighbour at the saved build");
-  }
+  if (!r.install_springs(s.history))
+    for (const auto& h : s.history) {
+      bool found = false;
+      for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q) found = found || r.pairs_.j[q] == h.j;
+      require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
+                         ") is not a neighbour at the saved build");
+    }
   r.builds_ = s.neighbour_builds;
   r.contacts_ = r.count_contacts();
   return r;
