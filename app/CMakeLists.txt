@@ -6,6 +6,9 @@ add_executable(talus
   rve_command.cpp
   run_command.cpp
   run_driver.cpp
+  interrupt.cpp
+  duration_text.cpp
+  output_directory.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io CLI11::CLI11)

@@ -2,6 +2,7 @@
 // validates its scene completely before it writes anything.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -9,15 +10,31 @@
 
 namespace talus::app {
 
+// Bad input that is not a scene key (a used output directory, a restart file that
+// does not fit the scene): exit status 2 like a scene error.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct CommandArgs {
   std::string scene;                 // scene file path ("" = embedded default)
   std::string scene_text;            // embedded scene text, used when scene is empty
   std::string out;                   // output directory ("" = out/<scene stem>)
   std::vector<std::string> sets;     // --set key=value overrides
   std::string restart;               // --restart FILE: a checkpoint to continue from
+  bool overwrite = false;            // --overwrite: a fresh run may clear an earlier run's files from `out`
   int argc = 0;                      // for MPI_Init (talus run)
   char** argv = nullptr;
 };
+
+// "talus <command> SCENE --set '...' ... --restart FILE": the command that continues a
+// run from `checkpoint` with the same scene and overrides (printed when a run is interrupted).
+inline std::string restart_command(const std::string& command, const CommandArgs& args, const std::string& checkpoint) {
+  std::string line = "talus " + command + " " + (args.scene.empty() ? std::string("<scene>") : args.scene);
+  for (const std::string& set : args.sets) line += " --set '" + set + "'";
+  return line + " --restart " + checkpoint;
+}
 
 // `talus rve SCENE`: one RVE alone. Returns the process exit code.
 int rve_command(const CommandArgs& args);

@@ -35,6 +35,7 @@ every = 0.05
 vtk = true
 )";
   args.out = "out/default";
+  args.overwrite = true;  // the demo replaces its own earlier output
   return rve_command(args);
 }
 

@@ -16,29 +16,40 @@ int main(int argc, char** argv) {
                "With no arguments, runs the embedded default scene."};
   cli.require_subcommand(0, 1);
 
+  // An empty file or directory name would silently mean "the default" (or a fresh run).
+  const CLI::Validator non_empty([](const std::string& s) { return s.empty() ? std::string("must not be empty") : ""; },
+                                 "NOT EMPTY");
+  const std::string overwrite_help =
+      "Allowed to start afresh in an output directory holding an earlier run: removes the files talus writes there "
+      "first (without it such a directory is refused)";
   app::CommandArgs rve_args, run_args;
   auto* rve = cli.add_subcommand("rve", "Run one periodic DEM RVE alone (scene type: rve)");
-  rve->add_option("scene", rve_args.scene, "Scene file (TOML)")->required();
-  rve->add_option("--out", rve_args.out, "Output directory (default: out/<scene name>)");
+  rve->add_option("scene", rve_args.scene, "Scene file (TOML)")->required()->check(non_empty);
+  rve->add_option("--out", rve_args.out, "Output directory (default: out/<scene name>)")->check(non_empty);
   rve->add_option("--set", rve_args.sets, "Override a scene key: --set loading.duration=2.0")->take_all();
   rve->add_option("--restart", rve_args.restart,
                   "Continue from a checkpoint.h5 written by talus rve (output into its directory unless --out; "
-                  "--set loading.duration=... extends the run)");
+                  "--set loading.duration=... extends the run)")
+      ->check(non_empty);
+  rve->add_flag("--overwrite", rve_args.overwrite, overwrite_help);
 
   auto* run = cli.add_subcommand("run", "Run an MPM scene, MPI-parallel under mpirun (scene type: run)");
-  run->add_option("scene", run_args.scene, "Scene file (TOML)")->required();
-  run->add_option("--out", run_args.out, "Output directory (default: out/<scene name>)");
+  run->add_option("scene", run_args.scene, "Scene file (TOML)")->required()->check(non_empty);
+  run->add_option("--out", run_args.out, "Output directory (default: out/<scene name>)")->check(non_empty);
   run->add_option("--set", run_args.sets, "Override a scene key: --set time.duration=1.0")->take_all();
-  run->add_option("--restart", run_args.restart, "HDF5 checkpoint to continue from");
+  run->add_option("--restart", run_args.restart, "HDF5 checkpoint to continue from")->check(non_empty);
+  run->add_flag("--overwrite", run_args.overwrite, overwrite_help);
 
   std::string keys_file;
   auto* keys = cli.add_subcommand("keys", "Print the scene-key reference (docs/scene-keys.md) generated from the declarations");
-  keys->add_option("--out", keys_file, "Write to this file instead of standard output");
+  keys->add_option("--out", keys_file, "Write to this file instead of standard output")->check(non_empty);
 
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    // --help is a ParseError with exit code 0; every usage error is bad input: exit 2.
+    const int code = cli.exit(e);
+    return code == 0 ? 0 : 2;
   }
 
   try {
@@ -60,6 +71,9 @@ int main(int argc, char** argv) {
     return app::default_command(argc, argv);
   } catch (const scene::SceneError& e) {
     std::cerr << "talus: error in scene input:\n" << e.what() << "\n";
+    return 2;
+  } catch (const app::InputError& e) {
+    std::cerr << "talus: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "talus: error: " << e.what() << "\n";

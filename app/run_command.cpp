@@ -3,6 +3,8 @@
 // Order matters: every rank validates the scene (and reads the restart file)
 // before anything is written, so bad input leaves no output directory; rank 0
 // prints the error and all ranks exit non-zero together.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,11 +15,14 @@
 #include <mpi.h>
 
 #include "app/commands.hpp"
+#include "app/output_directory.hpp"
 #include "app/run_driver.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/parallel/parallel_keys.hpp"
 #include "mpm/scene_keys.hpp"
+#include "scene/budget.hpp"
+#include "scene/number_text.hpp"
 #include "scene/scene.hpp"
 
 namespace talus::app {
@@ -52,68 +57,165 @@ struct MpiSession {
   bool owner = false;
 };
 
-// The points of a checkpoint only make sense on the grid and materials they were
-// computed with; time, output and parallel keys may change on restart.
+// Every file talus run writes into its output directory (what --overwrite removes):
+// per-output piece folders points_NNNNN/ included.
+const OutputFiles kRunFiles{{"scene.toml", "summary.json", "scene.pvd", "grid.pvd"},
+                            {{"points_", ""}, {"grid_", ".vtr"}, {"checkpoint_", ""}}};
+
+// Keys that may change on a restart; every other key (grid, materials, bodies, walls,
+// method, gravity) defines the physics of the points in the checkpoint.
+const std::vector<std::string> kFreeOnRestart = {"time.", "output.", "parallel."};
+
+// The points of a checkpoint only make sense with the physics they were computed with:
+// the stored scene must agree with the current one in every key but kFreeOnRestart.
 void check_restart_compatible(const scene::Scene& now, const std::string& stored_text, const std::string& file) {
   std::optional<scene::Scene> stored;
   try {
     stored = scene::Scene::parse(run_schema(), stored_text, file + " (stored scene)");
-  } catch (const scene::SceneError&) {
-    return;  // written under other scene keys: nothing to compare against
+  } catch (const scene::SceneError& e) {
+    throw InputError("restart file " + file + " holds a scene this talus cannot read:\n" + e.what());
   }
-  auto differ = [&](const std::string& key, const std::string& was) {
-    throw mpm::io::CheckpointError("restart file " + file + " was written with " + key + " = " + was +
-                                   ", but the scene (" + now.origin(key) + ") changes it");
-  };
-  auto list = [](const std::vector<double>& v) {
-    std::ostringstream s;
-    s << "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
-    s << "]";
-    return s.str();
-  };
-  for (const char* key : {"grid.origin", "grid.spacing", "grid.cells"})
-    if (stored->reals(key) != now.reals(key)) differ(key, list(stored->reals(key)));
-  if (stored->count("materials") != now.count("materials"))
-    differ("materials", std::to_string(stored->count("materials")) + " entries");
-  for (std::size_t m = 0; m < now.count("materials"); ++m) {
-    const std::string key = "materials." + std::to_string(m) + ".type";
-    if (stored->string(key) != now.string(key)) differ(key, stored->string(key));
+  const auto differences = now.differences(*stored, kFreeOnRestart);
+  if (differences.empty()) return;
+  const auto& d = differences.front();
+  now.fail(d.path, "is " + d.here + " but the restart file " + file + " was written with " + d.there +
+                       ": only time.*, output.* and parallel.* keys may change on a restart");
+}
+
+// Projected work of the run from its first time step (`cfl_dt` the smallest CFL step
+// over all ranks), refused when it overflows or cannot finish (the rule of talus rve).
+std::string project_work(const scene::Scene& sc, const mpm::SolverSettings& st, double cfl_dt, double points,
+                         double start_time, std::uint64_t start_steps) {
+  const double dt = std::min(st.dt_max, cfl_dt);
+  const double steps = static_cast<double>(start_steps) + (st.duration - start_time) / dt;
+  const std::string key = st.dt_max < cfl_dt ? "time.dt_max" : "time.duration";
+  return scene::check_work(sc, key, steps, points, "point",
+                           "time.duration / dt = " + scene::number_text(st.duration) + " s / " +
+                               scene::number_text(dt) + " s, dt = min(time.dt_max, the CFL step " +
+                               scene::number_text(cfl_dt) + " s of the fastest material wave)") +
+         ", dt = " + scene::number_text(dt) + " s at the start (it follows the CFL limit)";
+}
+
+// Points of the checkpoint replace the generated ones (restart); every value is checked
+// like scene input. Throws InputError naming the file.
+template <int D>
+void restore_points(mpm::Solver<D>& solver, const RunSetup& setup) {
+  try {
+    auto& pts = solver.points();
+    pts.clear();
+    for (const auto& image : setup.restart->images) {
+      std::span<const std::byte> in(image.data(), image.size());
+      pts.unpack(in, solver.materials());
+      if (!in.empty()) throw std::runtime_error("trailing bytes after the packed points");
+    }
+    for (std::size_t p = 0; p < pts.size(); ++p) {
+      const std::string point = "point " + std::to_string(pts.id[p]);
+      if (pts.material[p] < 0 || static_cast<std::size_t>(pts.material[p]) >= solver.materials().size())
+        throw std::runtime_error(point + " uses material " + std::to_string(pts.material[p]) +
+                                 " but the scene declares " + std::to_string(solver.materials().size()));
+      if (!(pts.mass[p] > 0 && std::isfinite(pts.mass[p]) && pts.volume[p] > 0 && std::isfinite(pts.volume[p])))
+        throw std::runtime_error(point + " has a mass or volume that is not a finite positive number");
+      if (!pts.x(p).allFinite() || !pts.v(p).allFinite() || !pts.sigma(p).allFinite())
+        throw std::runtime_error(point + " has a non-finite position, velocity or stress");
+      if (!solver.grid().contains(pts.x(p))) throw std::runtime_error(point + " lies outside the scene's grid");
+    }
+  } catch (const std::exception& e) {
+    throw InputError("restart file " + setup.restart_file + ": " + e.what());
   }
 }
 
-template <int D>
-int run_solver(mpm::Solver<D>& solver, RunSetup& setup, const int rank) {
-  // Points of the checkpoint replace the generated ones (restart).
-  std::string error;
-  if (setup.restart) {
-    try {
-      auto& pts = solver.points();
-      pts.clear();
-      for (const auto& image : setup.restart->images) {
-        std::span<const std::byte> in(image.data(), image.size());
-        pts.unpack(in, solver.materials());
-        if (!in.empty()) throw std::runtime_error("trailing bytes after the packed points");
-      }
-      for (std::size_t p = 0; p < pts.size(); ++p) {
-        if (pts.material[p] < 0 || static_cast<std::size_t>(pts.material[p]) >= solver.materials().size())
-          throw std::runtime_error("point " + std::to_string(pts.id[p]) + " uses material " +
-                                   std::to_string(pts.material[p]) + " but the scene declares " +
-                                   std::to_string(solver.materials().size()));
-        if (!solver.grid().contains(pts.x(p)))
-          throw std::runtime_error("point " + std::to_string(pts.id[p]) + " lies outside the scene's grid");
-      }
-    } catch (const std::exception& e) {
-      error = "restart file " + setup.restart_file + ": " + e.what();
-    }
+// Reads --restart on every rank and checks it against the scene: dimension, the
+// physics keys, a run that is already finished, the points themselves.
+void read_restart(const scene::Scene& scene, const std::string& file, mpm::AnySolver& solver, RunSetup& setup) {
+  try {
+    setup.restart = mpm::io::read_checkpoint(MPI_COMM_WORLD, file);
+  } catch (const mpm::io::CheckpointError& e) {
+    throw InputError(e.what());
   }
-  error = first_error(MPI_COMM_WORLD, error);
-  if (!error.empty()) {
-    if (rank == 0) std::cerr << "talus run: error: " << error << "\n";
-    return 1;
-  }
-  return run_distributed<D>(solver, setup);
+  setup.restart_file = file;
+  const auto& h = setup.restart->header;
+  const int dim = mpm::scene_dimension(scene);
+  if (h.dimension != dim)
+    throw InputError("restart file " + file + ": written by a " + std::to_string(h.dimension) +
+                     "D scene, but grid.dimension = " + std::to_string(dim));
+  check_restart_compatible(scene, h.scene, file);
+  const double duration = scene.real("time.duration");
+  if (h.time >= duration * (1 - 1e-12))
+    scene.fail("time.duration", scene::number_text(duration) + " s does not extend past the time " +
+                                    scene::number_text(h.time) + " s of the restart file " + file +
+                                    ": nothing to continue (--set time.duration=... to extend the run)");
+  std::visit([&](auto& s) { restore_points(*s, setup); }, solver);
 }
+
+// Step 1 of run_command, on every rank, in phases that end in an agreement on errors
+// (a rank that failed alone must not leave the others waiting in a collective call):
+// the scene and solver; the restart; the projected work. Nothing is written.
+class Validation {
+ public:
+  Validation(const CommandArgs& args, int rank, int size) : args_(args), rank_(rank), size_(size) {}
+
+  // Runs `phase` unless an earlier one failed; then all ranks agree. False on failure.
+  template <class Phase>
+  bool run(const Phase& phase) {
+    if (error_.empty()) {
+      try {
+        phase();
+      } catch (const scene::SceneError& e) {
+        fail(std::string("error in scene input:\n") + e.what(), 2);
+      } catch (const InputError& e) {
+        fail(std::string("error: ") + e.what(), 2);
+      } catch (const std::exception& e) {
+        fail(std::string("error: ") + e.what(), 1);
+      }
+    }
+    error_ = first_error(MPI_COMM_WORLD, error_);
+    MPI_Allreduce(MPI_IN_PLACE, &code_, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return error_.empty();
+  }
+  // The exit status after a failed run(): 2 for bad input; rank 0 prints the message.
+  int report() const {
+    if (rank_ == 0) std::cerr << "talus run: " << error_ << "\n";
+    return code_ == 0 ? 1 : code_;
+  }
+
+  void scene_and_solver() {
+    scene = args_.scene.empty() ? scene::Scene::parse(run_schema(), args_.scene_text, "default scene", args_.sets)
+                                : scene::Scene::load(run_schema(), args_.scene, args_.sets);
+    solver = mpm::build_solver(*scene);
+    std::visit([&](auto& s) { points = s->points().size(); }, solver);
+    if (points < static_cast<std::size_t>(size_))
+      throw scene::SceneError("the scene has " + std::to_string(points) + " material points, fewer than the " +
+                              std::to_string(size_) + " MPI ranks; use fewer ranks or more points per cell");
+    setup.rebalance_every = scene->integer("parallel.rebalance_every");
+    const std::string stem = args_.scene.empty() ? "default" : fs::path(args_.scene).stem().string();
+    setup.out = args_.out.empty() ? fs::path("out") / stem : fs::path(args_.out);
+    if (args_.restart.empty()) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
+  }
+  void restart() {
+    if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);
+  }
+  void work() {
+    double cfl_dt = 0;
+    std::visit([&](auto& s) { cfl_dt = s->stable_dt(); }, solver);
+    MPI_Allreduce(MPI_IN_PLACE, &cfl_dt, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+    const auto h = setup.restart ? setup.restart->header : mpm::io::CheckpointHeader{};
+    const double total = setup.restart ? static_cast<double>(h.points) : static_cast<double>(points);
+    std::visit([&](auto& s) { setup.projection = project_work(*scene, s->settings(), cfl_dt, total, h.time, h.steps); },
+               solver);
+  }
+
+  std::optional<scene::Scene> scene;
+  mpm::AnySolver solver;
+  RunSetup setup;
+  std::size_t points = 0;
+
+ private:
+  void fail(const std::string& message, int code) { error_ = message, code_ = code; }
+  const CommandArgs& args_;
+  int rank_, size_;
+  std::string error_;
+  int code_ = 0;
+};
 
 }  // namespace
 
@@ -124,59 +226,21 @@ int run_command(const CommandArgs& args) {
   MPI_Comm_size(MPI_COMM_WORLD, &size);
 
   // 1. Validate everything on every rank; nothing is written yet.
-  std::string error;
-  int code = 0;
-  std::optional<scene::Scene> scene;
-  mpm::AnySolver solver;
-  RunSetup setup;
-  try {
-    scene = args.scene.empty() ? scene::Scene::parse(run_schema(), args.scene_text, "default scene", args.sets)
-                               : scene::Scene::load(run_schema(), args.scene, args.sets);
-    solver = mpm::build_solver(*scene);
-    std::size_t points = 0;
-    std::visit([&](auto& s) { points = s->points().size(); }, solver);
-    if (points < static_cast<std::size_t>(size))
-      throw scene::SceneError("the scene has " + std::to_string(points) + " material points, fewer than the " +
-                              std::to_string(size) + " MPI ranks; use fewer ranks or more points per cell");
-    setup.rebalance_every = scene->integer("parallel.rebalance_every");
-  } catch (const scene::SceneError& e) {
-    error = std::string("error in scene input:\n") + e.what();
-    code = 2;
-  } catch (const std::exception& e) {
-    error = std::string("error: ") + e.what();
-    code = 1;
-  }
-  if (error.empty() && !args.restart.empty()) {
-    try {
-      setup.restart = mpm::io::read_checkpoint(MPI_COMM_WORLD, args.restart);
-      setup.restart_file = args.restart;
-      const int dim = mpm::scene_dimension(*scene);
-      if (setup.restart->header.dimension != dim)
-        throw mpm::io::CheckpointError("restart file " + args.restart + ": written by a " +
-                                       std::to_string(setup.restart->header.dimension) +
-                                       "D scene, but grid.dimension = " + std::to_string(dim));
-      check_restart_compatible(*scene, setup.restart->header.scene, args.restart);
-    } catch (const std::exception& e) {
-      error = std::string("error: --restart: ") + e.what();
-      code = 1;
-    }
-  }
-  error = first_error(MPI_COMM_WORLD, error);
-  if (!error.empty()) {
-    int worst = code;
-    MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-    if (rank == 0) std::cerr << "talus run: " << error << "\n";
-    return worst == 0 ? 1 : worst;
-  }
+  Validation v(args, rank, size);
+  if (!v.run([&] { v.scene_and_solver(); }) || !v.run([&] { v.restart(); }) || !v.run([&] { v.work(); }))
+    return v.report();
+  RunSetup& setup = v.setup;
+  const scene::Scene& scene = *v.scene;
 
   // 2. Output directory and the full scene beside the results.
-  const std::string stem = args.scene.empty() ? "default" : fs::path(args.scene).stem().string();
-  setup.out = args.out.empty() ? fs::path("out") / stem : fs::path(args.out);
   setup.scene_name = args.scene.empty() ? "default scene" : args.scene;
-  setup.scene_toml = scene->to_toml();
+  setup.scene_toml = scene.to_toml();
+  setup.restart_command = restart_command("run", args, (setup.out / "checkpoint_interrupted.h5").string());
+  if (size > 1) setup.restart_command = "mpirun -np " + std::to_string(size) + " " + setup.restart_command;
   std::string io_error;
   if (rank == 0) {
     try {
+      if (!setup.restart && args.overwrite) remove_owned(setup.out, kRunFiles);
       fs::create_directories(setup.out);
       std::ofstream(setup.out / "scene.toml") << setup.scene_toml;
       if (!fs::exists(setup.out / "scene.toml")) throw std::runtime_error("cannot write " + (setup.out / "scene.toml").string());
@@ -192,7 +256,7 @@ int run_command(const CommandArgs& args) {
 
   // 3. Run. An unexpected error on one rank would leave the others blocked: abort all.
   try {
-    return std::visit([&](auto& s) { return run_solver(*s, setup, rank); }, solver);
+    return std::visit([&](auto& s) { return run_distributed(*s, setup); }, v.solver);
   } catch (const std::exception& e) {
     std::cerr << "talus run: error on rank " << rank << ": " << e.what() << "\n";
     MPI_Abort(MPI_COMM_WORLD, 1);

@@ -10,6 +10,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "app/duration_text.hpp"
+#include "app/interrupt.hpp"
 #include "mpm/io/vtk_output.hpp"
 #include "mpm/parallel/cost_partition.hpp"
 #include "mpm/parallel/grid_reduction.hpp"
@@ -37,15 +39,6 @@ std::string first_error(MPI_Comm comm, const std::string& local_error) {
 }
 
 namespace {
-
-std::string format_seconds(double s) {
-  std::ostringstream o;
-  if (!std::isfinite(s)) return "?";
-  if (s < 120) o << std::fixed << std::setprecision(0) << s << " s";
-  else if (s < 7200) o << std::fixed << std::setprecision(1) << s / 60 << " min";
-  else o << std::fixed << std::setprecision(1) << s / 3600 << " h";
-  return o.str();
-}
 
 // Index of the first output time k*every (k integer) strictly after `time`.
 std::uint64_t next_index_after(double time, double every) {
@@ -76,6 +69,7 @@ class Run {
   void write_checkpoint(const fs::path& file, const std::string& reason);
   void progress(bool force);
   void write_summary(const std::string& status, const std::string& message);
+  int interrupted(int signal);
   std::uint64_t total_points() const;
   void say(const std::string& line) const {
     if (rank_ == 0) std::cout << line << std::endl;
@@ -250,7 +244,7 @@ void Run<D>::progress(bool force) {
   std::ostringstream o;
   o << "step " << solver_.steps() << "  t = " << std::setprecision(4) << solver_.time() << " / "
     << solver_.settings().duration << " s  dt = " << std::setprecision(3) << solver_.dt() << " s  "
-    << std::setprecision(3) << pps << " points/s  ETA " << format_seconds(done > 0 ? std::max(left, 0.0) * wall / done : NAN);
+    << std::setprecision(3) << pps << " points/s  ETA " << duration_text(done > 0 ? std::max(left, 0.0) * wall / done : NAN);
   std::cout << o.str() << std::endl;
 }
 
@@ -301,6 +295,21 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "}\n";
 }
 
+// After SIGINT/SIGTERM on any rank, at the end of a completed step on all of them: the
+// state into checkpoint_interrupted.h5, summary.json "interrupted", the restart command.
+template <int D>
+int Run<D>::interrupted(int signal) {
+  const fs::path file = setup_.out / "checkpoint_interrupted.h5";
+  write_checkpoint(file, "interrupted");
+  std::ostringstream m;
+  m << "interrupted by " << InterruptGuard::name(signal) << " at t = " << solver_.time() << " s (step "
+    << solver_.steps() << ")";
+  write_summary("interrupted", m.str());
+  say("talus run: " + m.str() + "; state written to " + file.string() + "\ntalus run: continue with " +
+      setup_.restart_command);
+  return InterruptGuard::exit_code(signal);
+}
+
 template <int D>
 int Run<D>::run() {
   hook_up();
@@ -315,6 +324,7 @@ int Run<D>::run() {
     m << "talus run: " << setup_.scene_name << ": " << points_total_ << " material points on " << size_
       << " rank(s), " << D << "D, t = " << solver_.time() << " .. " << duration << " s";
     say(m.str());
+    if (!setup_.projection.empty()) say("talus run: projected " + setup_.projection);
   }
   // output.every = 0 still writes the first and the last state.
   if (!setup_.restart) write_output();
@@ -324,6 +334,7 @@ int Run<D>::run() {
   if (setup_.restart && settings.checkpoint_every > 0)
     next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
 
+  const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step
   std::string trouble;
   while (solver_.time() < duration * (1 - 1e-12)) {
     // Re-balance on a fixed step schedule, so a restarted run re-balances where the original did.
@@ -363,6 +374,9 @@ int Run<D>::run() {
       write_checkpoint(setup_.out / name.str(), "interval");
     }
     progress(false);
+    int signal = InterruptGuard::signal_received();
+    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (signal != 0) return interrupted(signal);
   }
 
   // Did any rank fail? (A RemoteTrouble rank has an empty message; the failing rank's wins.)

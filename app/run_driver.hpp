@@ -22,11 +22,14 @@ struct RunSetup {
   long rebalance_every = 100;           // steps, 0 = never
   std::optional<mpm::io::RestartImages> restart;  // from --restart, already read
   std::string restart_file;
+  std::string projection;               // steps x points = point-steps, printed at the start
+  std::string restart_command;          // continues checkpoint_interrupted.h5; printed when interrupted
 };
 
 // Exit codes of the run loop.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitTrouble = 3;  // numerical trouble: checkpoint written, run stopped
+// SIGINT / SIGTERM: checkpoint_interrupted.h5 written, 128 + signal (130, 143).
 
 // Every rank calls this with the full point set built from the scene (or the
 // restart images in setup). Collective on MPI_COMM_WORLD.

@@ -14,10 +14,15 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "app/duration_text.hpp"
+#include "app/interrupt.hpp"
+#include "app/output_directory.hpp"
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/io/rve_vtk.hpp"
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
+#include "scene/budget.hpp"
+#include "scene/number_text.hpp"
 #include "scene/scene.hpp"
 
 namespace talus::app {
@@ -155,11 +160,8 @@ Mat3 velocity_gradient(const scene::Scene& s) {
   return G;
 }
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  return buf;
-}
+// Values written to files: 15 significant digits.
+std::string number(double v) { return scene::number_text(v, 15); }
 
 std::string json_number(double v) { return std::isfinite(v) ? number(v) : "null"; }
 
@@ -171,16 +173,6 @@ std::string json_matrix(const Mat3& m) {
     s += "]";
   }
   return s + "]";
-}
-
-std::string duration_text(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = std::lround(seconds);
-  char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-  else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%lds", s);
-  return buf;
 }
 
 constexpr const char* kStressHeader =
@@ -273,51 +265,79 @@ std::string checkpoint_note(double t) {
   return buf;
 }
 
-// Keys that define the RVE itself (its particles and laws): a restart must see
-// the values of the run it continues. loading.* and output.* may change.
-bool defines_the_rve(const std::string& path) {
-  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour."})
-    if (path.rfind(prefix, 0) == 0) return true;
-  return false;
+// Every file talus rve writes into its output directory (what --overwrite removes).
+const OutputFiles kRveFiles{{"scene.toml", "stress.csv", "stress.csv.tmp", "summary.json", "checkpoint.h5",
+                             "checkpoint.h5.tmp", "rve.pvd", "box.pvd"},
+                            {{"rve_", ".vtu"}, {"box_", ".vtu"}}};
+
+// Heap bytes of an RVE per particle: 2.30 MB measured for the dense 1372-sphere RVE
+// after 1 s of shear (particles, pairs, old pairs, search scratch, rollback copy).
+constexpr double kRveBytesPerParticle = 2.30e6 / 1372;
+
+// Refuses a packing that cannot fit in memory or whose contact cut-off r_c = 2 r_max +
+// skin leaves a box thinner than 2 r_c, naming the key before anything is built.
+void check_packing_fits(const scene::Scene& s) {
+  const bool fcc = s.string("packing.type") == "fcc";
+  const double box = s.real("packing.box");
+  const double d_min = fcc ? s.real("packing.diameter") : s.real("packing.diameter_min");
+  const double d_max = fcc ? s.real("packing.diameter") : s.real("packing.diameter_max");
+  const double count = fcc ? 4.0 * std::pow(static_cast<double>(s.integer("packing.cells")), 3)
+                           : static_cast<double>(s.integer("packing.count"));
+  // random: the generator's placement grid holds one empty list (24 bytes) per cell of side d_max.
+  const double grid_cells = fcc ? 0.0 : std::pow(std::floor(box / d_max), 3);
+  const double bytes = count * kRveBytesPerParticle + 24.0 * grid_cells;
+  const std::string key = fcc ? "packing.cells" : 24.0 * grid_cells > count * kRveBytesPerParticle
+                                                       ? "packing.diameter_max"
+                                                       : "packing.count";
+  scene::check_memory(s, key, bytes, "an RVE of " + scene::number_text(count) + " spheres" +
+                                         (fcc ? "" : " (placed on a grid of " + scene::number_text(grid_cells) +
+                                                         " cells of packing.diameter_max)"));
+  const double skin = s.real("neighbour.skin") > 0 ? s.real("neighbour.skin") : 0.1 * d_min;
+  const double skin_limit = 0.5 * box - d_max;  // box >= 2 r_c = 2 (d_max + skin)
+  if (skin_limit <= 0)
+    s.fail(fcc ? "packing.diameter" : "packing.diameter_max",
+           "spheres of " + scene::number_text(d_max) + " m leave no room for a contact cut-off in a box of " +
+               scene::number_text(box) + " m (packing.box must exceed 2 diameters)");
+  if (skin > skin_limit)
+    s.fail("neighbour.skin", scene::number_text(skin) + " m makes the contact cut-off r_c = d_max + skin wider than " +
+                                 "half the box (packing.box = " + scene::number_text(box) +
+                                 " m): use at most " + scene::upper_limit_text(skin_limit) + " m");
 }
 
-// Value of a key as text, for messages; `equal` compares two scenes exactly.
-std::string value_text(const scene::Scene& s, const scene::Key& k) {
-  switch (k.kind) {
-    case Kind::real: return number(s.real(k.path));
-    case Kind::integer: return std::to_string(s.integer(k.path));
-    case Kind::boolean: return s.boolean(k.path) ? "true" : "false";
-    case Kind::string: return "\"" + s.string(k.path) + "\"";
-    case Kind::real_list: {
-      std::string t = "[";
-      for (double v : s.reals(k.path)) t += (t.size() > 1 ? ", " : "") + number(v);
-      return t + "]";
-    }
-    case Kind::matrix3: {
-      std::string t = "[";
-      for (const auto& row : s.matrix3(k.path)) {
-        t += t.size() > 1 ? ", [" : "[";
-        for (std::size_t c = 0; c < 3; ++c) t += (c ? ", " : "") + number(row[c]);
-        t += "]";
-      }
-      return t + "]";
-    }
-  }
-  return "?";
+// The RVE parameters a checkpoint stores must be those its scene makes: a file whose
+// parameters were edited (an HDF5 kn changed by hand) is refused naming the key.
+void check_stored_params(const dem::RveParams& stored, const dem::RveParams& scene_made, const std::string& file) {
+  const dem::ContactParams &a = stored.contact, &b = scene_made.contact;
+  const std::pair<const char*, std::pair<double, double>> reals[] = {
+      {"contact.kn", {a.kn, b.kn}},
+      {"contact.kt", {a.kt, b.kt}},
+      {"contact.friction", {a.friction, b.friction}},
+      {"contact.normal_damping", {a.normal_damping, b.normal_damping}},
+      {"contact.tangential_damping", {a.tangential_damping, b.tangential_damping}},
+      {"damping.coefficient", {stored.damping, scene_made.damping}},
+      {"neighbour.skin", {stored.skin, scene_made.skin}}};
+  for (const auto& [key, values] : reals)
+    if (values.first != values.second)
+      throw InputError("restart file '" + file + "' stores " + key + " = " + scene::exact_number_text(values.first) +
+                       " in its RVE parameters, but its own scene says " + scene::exact_number_text(values.second) +
+                       ": the file was edited or is corrupt");
+  if (a.normal != b.normal || a.tangential != b.tangential || stored.damping_reference != scene_made.damping_reference)
+    throw InputError("restart file '" + file + "' stores contact laws (contact.normal, contact.tangential, "
+                     "damping.reference) other than its own scene's: the file was edited or is corrupt");
 }
 
-bool equal(const scene::Scene& a, const scene::Scene& b, const scene::Key& k) {
-  if (a.has(k.path) != b.has(k.path)) return false;
-  if (!a.has(k.path)) return true;
-  switch (k.kind) {
-    case Kind::real: return a.real(k.path) == b.real(k.path);
-    case Kind::integer: return a.integer(k.path) == b.integer(k.path);
-    case Kind::boolean: return a.boolean(k.path) == b.boolean(k.path);
-    case Kind::string: return a.string(k.path) == b.string(k.path);
-    case Kind::real_list: return a.reals(k.path) == b.reals(k.path);
-    case Kind::matrix3: return a.matrix3(k.path) == b.matrix3(k.path);
-  }
-  return false;
+// The particles of a checkpoint must be those the scene's packing makes (count, radius,
+// mass): a file whose datasets were cut or edited is refused.
+void check_stored_particles(const dem::Particles& stored, const dem::Particles& made, const std::string& file) {
+  if (stored.size() != made.size())
+    throw InputError("restart file '" + file + "' holds " + std::to_string(stored.size()) +
+                     " particles, but the scene's packing (packing.*) makes " + std::to_string(made.size()) +
+                     ": the file was cut or edited");
+  for (std::size_t i = 0; i < made.size(); ++i)
+    if (stored.radius[i] != made.radius[i] || stored.mass[i] != made.mass[i] || stored.inertia[i] != made.inertia[i])
+      throw InputError("restart file '" + file + "': particle " + std::to_string(i) +
+                       " has another radius, mass or inertia than the scene's packing (packing.*, material.density) "
+                       "gives it: the file was edited");
 }
 
 // Output k (checkpoint k) ends at the DEM step nearest to k output.every
@@ -357,6 +377,154 @@ struct Continuation {
   std::vector<fs::path> dropped_files;                        // .vtu files past the checkpoint
 };
 
+// A fresh RVE from the scene's packing (validated to fit first).
+Rve fresh_rve(const scene::Scene& scene) {
+  check_packing_fits(scene);
+  dem::Packing packing = build_packing(scene);
+  try {
+    return Rve(rve_params(scene), std::move(packing.particles), packing.lattice);
+  } catch (const std::invalid_argument& e) {
+    scene.fail("contact.normal", e.what());
+  }
+}
+
+// The RVE of checkpoint `file`, checked against the scene: the stored scene must agree
+// with it in every key but loading.* and output.*, and the stored parameters and
+// particles must be what that scene makes. Fills cont.record.
+Rve restored_rve(const scene::Scene& scene, const std::string& file, Continuation& cont) {
+  dem::io::RveCheckpoint ckpt;
+  try {
+    ckpt = dem::io::read_rve_checkpoint(file);
+  } catch (const dem::io::RveStateError& e) {
+    throw InputError(std::string("--restart: ") + e.what());
+  }
+  std::optional<scene::Scene> before;
+  try {
+    before = scene::Scene::parse(rve_schema(), ckpt.run.scene_toml, "scene stored in '" + file + "'");
+  } catch (const scene::SceneError& e) {
+    throw InputError("restart file '" + file + "' holds a scene this talus cannot read:\n" + e.what());
+  }
+  const auto differences = scene.differences(*before, {"loading.", "output."});
+  if (!differences.empty()) {
+    const auto& d = differences.front();
+    scene.fail(d.path, "is " + d.here + " but " + d.there + " in the run being continued ('" + file +
+                           "'): every key but loading.* and output.* must match it");
+  }
+  check_stored_params(ckpt.rve.params, rve_params(scene), file);
+  check_stored_particles(ckpt.rve.state.particles, build_packing(scene).particles, file);
+  cont.record = std::move(ckpt.run);
+  try {
+    Rve rve = Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state);
+    // The schedule origin is a round time within half a step of a state the run went through.
+    if (cont.record.schedule_time > rve.time() + before->real("loading.dt"))
+      throw InputError("restart file '" + file + "': its output schedule starts at t = " +
+                       scene::number_text(cont.record.schedule_time) + " s, after the state's time " +
+                       scene::number_text(rve.time()) + " s: the file is corrupt");
+    // Same dt: the original schedule goes on (bitwise the uninterrupted run);
+    // a new dt counts its outputs (and checkpoints) from the checkpoint time.
+    if (before->real("loading.dt") != scene.real("loading.dt")) {
+      // At an output the schedule goes on from the round time it aimed at, not
+      // that time rounded to the old steps; inside an interval (a box-too-thin stop) from the state's time.
+      const bool at_output = cont.record.last_row_time >= 0 ? rve.time() == cont.record.last_row_time
+                                                            : rve.steps() == cont.record.schedule_step;
+      cont.record.schedule_step = rve.steps();
+      cont.record.schedule_time = at_output ? cont.record.scheduled_time : rve.time();
+      cont.record.scheduled_time = cont.record.schedule_time;
+    }
+    return rve;
+  } catch (const std::invalid_argument& e) {
+    throw InputError("restart file '" + file + "' holds an invalid RVE state: " + e.what());
+  }
+}
+
+// The output schedule of the run, refusing one that overflows or cannot finish.
+Schedule plan_schedule(const scene::Scene& scene, const Rve& rve, const Continuation& cont, const std::string& restart,
+                       double critical_dt) {
+  const double dt = scene.real("loading.dt"), duration = scene.real("loading.duration");
+  const double every = scene.real("output.every");
+  Schedule plan;
+  plan.step0 = cont.record.schedule_step;
+  plan.time0 = cont.record.schedule_time;
+  plan.dt = dt;
+  const double remaining = std::round((duration - plan.time0) / dt);
+  // A step far below the critical one is the likelier mistake than a long duration.
+  scene::check_work(scene, dt < 1e-3 * critical_dt ? "loading.dt" : "loading.duration",
+                    static_cast<double>(plan.step0) + std::max(1.0, remaining),
+                    static_cast<double>(rve.particles().size()), "particle",
+                    "loading.duration / loading.dt = " + scene::number_text(duration) + " s / " +
+                        scene::number_text(dt) + " s");
+  plan.total = plan.step0 + static_cast<std::uint64_t>(std::max(1.0, remaining));
+  if (!restart.empty() && (remaining < 1.0 || plan.total <= rve.steps()))
+    scene.fail("loading.duration", scene::number_text(duration) + " s does not extend past the checkpoint time " +
+                                       scene::number_text(rve.time()) + " s of '" + restart +
+                                       "': nothing to continue (--set loading.duration=... to extend the run)");
+  // Each output interval is one advance() call of int steps.
+  if (std::min(static_cast<double>(plan.total - rve.steps()), every / dt + 1.0) + 1.0 >
+      static_cast<double>(std::numeric_limits<int>::max()))
+    scene.fail("output.every", "spans " + scene::number_text(std::round(every / dt)) +
+                                   " DEM steps of loading.dt, more than " +
+                                   std::to_string(std::numeric_limits<int>::max() - 1) +
+                                   " per output; use a shorter interval");
+  return plan;
+}
+
+// What a restart keeps of the directory it writes into: stress.csv rows and ParaView
+// entries up to the checkpoint. In the checkpoint's own directory the rows the run
+// wrote must still be there (a deleted or emptied stress.csv is refused).
+void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own_directory, const std::string& restart,
+                         Continuation& cont) {
+  const std::string t_ckpt = number(rve.time());
+  const std::string t_last = cont.record.last_row_time >= 0 ? number(cont.record.last_row_time) : "";
+  const double t_ckpt_row = std::stod(t_ckpt);  // what a row at the checkpoint reads back as
+  const fs::path file = dir / "stress.csv";
+  if (fs::exists(file)) {
+    std::istringstream in(read_text(file));
+    std::string line, last_kept_t;
+    if (!std::getline(in, line) || line != kStressHeader)
+      throw InputError("'" + file.string() + "' does not start with the stress.csv header of talus rve");
+    cont.csv_kept = line + "\n";
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
+      const std::string t = line.substr(0, line.find(','));
+      double value = 0.0;
+      try {
+        value = std::stod(t);
+      } catch (const std::exception&) {
+        throw InputError("'" + file.string() + "' has a row without a time: '" + line + "'");
+      }
+      if (value > t_ckpt_row) break;  // rows are in time order
+      cont.csv_kept += line + "\n";
+      last_kept_t = t;
+    }
+    if (last_kept_t != t_last && (own_directory || !last_kept_t.empty()))
+      throw InputError("'" + file.string() + "' does not belong to the run of '" + restart +
+                       "' (its last row up to the checkpoint time " + t_ckpt + " s is " +
+                       (last_kept_t.empty() ? std::string("none") : "t = " + last_kept_t + " s") + ", the run's is " +
+                       (t_last.empty() ? std::string("none") : "t = " + t_last + " s") +
+                       "); continue into a new directory with --out");
+  } else if (!t_last.empty()) {
+    if (own_directory)
+      throw InputError("'" + file.string() + "' is missing, but the run of '" + restart + "' wrote rows up to t = " +
+                       t_last + " s there: continue into a new directory with --out (its stress.csv then starts at "
+                       "the checkpoint)");
+    std::cerr << "talus rve: " << file.string() << " starts at the checkpoint (t = " << t_ckpt
+              << " s); the rows before it are in the directory of " << restart << "\n";
+  }
+  if (!vtk) return;
+  auto keep = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& kept) {
+    if (!fs::exists(pvd)) return;
+    for (auto& e : dem::io::RveVtkWriter::read_collection(pvd.string())) {
+      if (e.first <= rve.time()) kept.push_back(std::move(e));
+      else cont.dropped_files.push_back(dir / e.second);
+    }
+  };
+  keep(dir / "rve.pvd", cont.particle_files);
+  keep(dir / "box.pvd", cont.box_files);
+  if (cont.particle_files.size() != cont.box_files.size()) {
+    cont.particle_files.clear(), cont.box_files.clear();  // inconsistent pair: start both afresh
+  }
+}
+
 }  // namespace
 
 int rve_command(const CommandArgs& args) {
@@ -370,132 +538,37 @@ int rve_command(const CommandArgs& args) {
   const double duration = scene.real("loading.duration");
   const double every = scene.real("output.every");
   const double checkpoint_every = scene.real("output.checkpoint_every");
-  if (every < dt) scene.fail("output.every", "is shorter than loading.dt (" + number(dt) + " s)");
+  if (every < dt) scene.fail("output.every", "is shorter than loading.dt (" + scene::number_text(dt) + " s)");
   const Mat3 G = velocity_gradient(scene);
 
-  std::optional<Rve> loaded;
   Continuation cont;
-  if (restart) {
-    // The checkpoint: the RVE's whole state and the record of the run it belongs to.
-    dem::io::RveCheckpoint ckpt = dem::io::read_rve_checkpoint(args.restart);
-    std::optional<scene::Scene> before;
-    try {
-      before = scene::Scene::parse(rve_schema(), ckpt.run.scene_toml, "scene stored in '" + args.restart + "'");
-    } catch (const scene::SceneError& e) {
-      throw std::runtime_error("restart file '" + args.restart + "' holds a scene this talus cannot read:\n" +
-                               e.what());
-    }
-    for (const scene::Key& k : rve_schema().keys())
-      if (defines_the_rve(k.path) && !equal(scene, *before, k))
-        scene.fail(k.path, "is " + value_text(scene, k) + " but " + value_text(*before, k) +
-                               " in the run being continued ('" + args.restart +
-                               "'): packing, material, contact, damping and neighbour keys must match it");
-    try {
-      loaded.emplace(Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state));
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error("restart file '" + args.restart + "' holds an invalid RVE state: " + e.what());
-    }
-    cont.record = std::move(ckpt.run);
-    // Same dt: the original schedule goes on (bitwise the uninterrupted run);
-    // a new dt counts its outputs (and checkpoints) from the checkpoint time.
-    if (before->real("loading.dt") != dt) {
-      // At an output the schedule goes on from the round time it aimed at, not
-      // that time rounded to the old steps; inside an interval (a box-too-thin stop) from the state's time.
-      const bool at_output = cont.record.last_row_time >= 0 ? loaded->time() == cont.record.last_row_time
-                                                            : loaded->steps() == cont.record.schedule_step;
-      cont.record.schedule_step = loaded->steps();
-      cont.record.schedule_time = at_output ? cont.record.scheduled_time : loaded->time();
-      cont.record.scheduled_time = cont.record.schedule_time;
-    }
-  } else {
-    dem::Packing packing = build_packing(scene);
-    try {
-      loaded.emplace(rve_params(scene), std::move(packing.particles), packing.lattice);
-    } catch (const std::invalid_argument& e) {
-      scene.fail("contact.normal", e.what());
-    }
-  }
-  Rve& rve = *loaded;
+  Rve rve = restart ? restored_rve(scene, args.restart, cont) : fresh_rve(scene);
   const double critical_dt = rve.critical_time_step();
   if (!(dt <= critical_dt))
-    scene.fail("loading.dt", number(dt) + " s exceeds the critical time step " + number(critical_dt) +
+    scene.fail("loading.dt", scene::number_text(dt) + " s exceeds the critical time step " +
+                                 scene::number_text(critical_dt) +
                                  " s of the stiffest contact (contact.kn, smallest sphere); use at most " +
-                                 number(critical_dt));
-  Schedule plan;
-  plan.step0 = cont.record.schedule_step;
-  plan.time0 = cont.record.schedule_time;
-  plan.dt = dt;
-  const double remaining = std::round((duration - plan.time0) / dt);
-  plan.total = plan.step0 + static_cast<std::uint64_t>(std::max(1.0, remaining));
-  if (restart && (remaining < 1.0 || plan.total <= rve.steps()))
-    scene.fail("loading.duration", number(duration) + " s does not extend past the checkpoint time " +
-                                       number(rve.time()) + " s of '" + args.restart +
-                                       "': nothing to continue (--set loading.duration=... to extend the run)");
+                                 scene::upper_limit_text(critical_dt));
+  const Schedule plan = plan_schedule(scene, rve, cont, args.restart, critical_dt);
   const std::uint64_t start_step = rve.steps();
-  // Each output interval is one advance() call of int steps.
-  if (std::min(static_cast<double>(plan.total - start_step), every / dt + 1.0) + 1.0 >
-      static_cast<double>(std::numeric_limits<int>::max()))
-    scene.fail("output.every", "spans " + number(std::round(every / dt)) + " DEM steps of loading.dt, more than " +
-                                   std::to_string(std::numeric_limits<int>::max() - 1) +
-                                   " per output; use a shorter interval");
   auto output_step = [&](std::uint64_t k) { return std::min(plan.total, plan.step_of(k, every)); };
 
+  const fs::path checkpoint_dir = restart ? fs::absolute(fs::path(args.restart)).parent_path() : fs::path();
   const fs::path dir = !args.out.empty()     ? fs::path(args.out)
-                       : restart             ? fs::absolute(fs::path(args.restart)).parent_path()
+                       : restart             ? checkpoint_dir
                        : args.scene.empty()  ? fs::path("out/default")
                                              : fs::path("out") / fs::path(args.scene).stem();
   const bool vtk = scene.boolean("output.vtk");
   if (restart) {
-    // Rows and ParaView entries after the checkpoint (from a run that went on
-    // and died later) are dropped; the rest is kept and extended.
-    // A trouble checkpoint may lie inside an output interval: the last row
-    // belonging to it is the record's last_row_time.
-    const std::string t_ckpt = number(rve.time());
-    const std::string t_last = cont.record.last_row_time >= 0 ? number(cont.record.last_row_time) : "";
-    const double t_ckpt_row = std::stod(t_ckpt);  // what a row at the checkpoint reads back as
-    if (fs::exists(dir / "stress.csv")) {
-      const fs::path file = dir / "stress.csv";
-      std::istringstream in(read_text(file));
-      std::string line, last_kept_t;
-      if (!std::getline(in, line) || line != kStressHeader)
-        throw std::runtime_error("'" + file.string() + "' does not start with the stress.csv header of talus rve");
-      cont.csv_kept = line + "\n";
-      while (std::getline(in, line)) {
-        if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
-        const std::string t = line.substr(0, line.find(','));
-        double value = 0.0;
-        try {
-          value = std::stod(t);
-        } catch (const std::exception&) {
-          throw std::runtime_error("'" + file.string() + "' has a row without a time: '" + line + "'");
-        }
-        if (value > t_ckpt_row) break;  // rows are in time order
-        cont.csv_kept += line + "\n";
-        last_kept_t = t;
-      }
-      if (!last_kept_t.empty() && last_kept_t != t_last)
-        throw std::runtime_error("'" + file.string() + "' does not belong to the run of '" + args.restart +
-                                 "' (its last row up to the checkpoint time " + t_ckpt + " s is t = " + last_kept_t +
-                                 " s, the run's is " + (t_last.empty() ? std::string("none") : "t = " + t_last + " s") +
-                                 "); continue into a new directory with --out");
-    }
-    if (vtk) {
-      auto keep = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& kept) {
-        if (!fs::exists(pvd)) return;
-        for (auto& e : dem::io::RveVtkWriter::read_collection(pvd.string())) {
-          if (e.first <= rve.time()) kept.push_back(std::move(e));
-          else cont.dropped_files.push_back(dir / e.second);
-        }
-      };
-      keep(dir / "rve.pvd", cont.particle_files);
-      keep(dir / "box.pvd", cont.box_files);
-      if (cont.particle_files.size() != cont.box_files.size()) {
-        cont.particle_files.clear(), cont.box_files.clear();  // inconsistent pair: start both afresh
-      }
-    }
+    std::error_code ec;
+    const bool own = fs::equivalent(dir, checkpoint_dir, ec);
+    read_earlier_output(dir, rve, vtk, own, args.restart, cont);
+  } else {
+    check_fresh_output(dir, kRveFiles, args.overwrite);
   }
 
   // 2. Outputs.
+  if (!restart && args.overwrite) remove_owned(dir, kRveFiles);
   fs::create_directories(dir);
   {
     std::ofstream toml(dir / "scene.toml");
@@ -522,15 +595,19 @@ int rve_command(const CommandArgs& args) {
   const std::size_t n = rve.particles().size();
   const fs::path ckpt_file = dir / "checkpoint.h5";
   if (restart)
-    std::cerr << "talus rve: continuing " << args.restart << " from t = " << number(rve.time()) << " s (step "
-              << start_step << ")\n";
-  std::cerr << "talus rve: " << n << " particles, " << plan.total << " steps of " << number(dt) << " s (critical "
-            << number(critical_dt) << " s), output every " << number(std::round(every / dt)) << " steps ("
-            << number(every) << " s), checkpoint "
-            << (checkpoint_every > 0 ? "every " + number(checkpoint_every) + " s" : std::string("at the end"))
+    std::cerr << "talus rve: continuing " << args.restart << " from t = " << scene::number_text(rve.time())
+              << " s (step " << start_step << ")\n";
+  std::cerr << "talus rve: " << n << " particles, " << plan.total << " steps of " << scene::number_text(dt)
+            << " s (critical " << scene::number_text(critical_dt) << " s), "
+            << scene::number_text(static_cast<double>(n) * static_cast<double>(plan.total - start_step), 4)
+            << " particle-steps, about " << scene::bytes_text(static_cast<double>(rve.memory_bytes()))
+            << " of memory, output every " << scene::number_text(std::round(every / dt)) << " steps ("
+            << scene::number_text(every) << " s), checkpoint "
+            << (checkpoint_every > 0 ? "every " + scene::number_text(checkpoint_every) + " s" : std::string("at the end"))
             << " -> " << dir.string() << "\n";
 
-  // 3. Time loop: one advance() per output interval.
+  // 3. Time loop: one advance() per output interval; SIGINT/SIGTERM end it after the current one.
+  const InterruptGuard interrupts;
   RunTotals run;
   run.restarted_from = args.restart;
   dem::io::RveRunRecord record = cont.record;
@@ -555,7 +632,7 @@ int rve_command(const CommandArgs& args) {
       run.wall_seconds = seconds_since(t_loop);
       write_checkpoint();
       write_summary(dir / "summary.json", rve, run, dt, critical_dt, "failed");
-      std::cerr << "talus rve: stopped at t = " << number(rve.time()) << " s (step " << rve.steps()
+      std::cerr << "talus rve: stopped at t = " << scene::number_text(rve.time()) << " s (step " << rve.steps()
                 << "): " << e.what() << "\n"
                 << "talus rve: last good state written to " << ckpt_file.string() << "; results so far in "
                 << dir.string() << "\n";
@@ -572,6 +649,15 @@ int rve_command(const CommandArgs& args) {
     next_output = plan.first_after(every, rve.steps());
     csv << stress_row(rve, avg) << std::flush;
     if (vtk) vtk_writer.write(rve);
+    if (const int signal = InterruptGuard::signal_received(); signal != 0 && rve.steps() < plan.total) {
+      run.wall_seconds = seconds_since(t_loop);
+      write_checkpoint();
+      write_summary(dir / "summary.json", rve, run, dt, critical_dt, "interrupted");
+      std::cerr << "talus rve: interrupted by " << InterruptGuard::name(signal) << " at t = "
+                << scene::number_text(rve.time()) << " s (step " << rve.steps() << "); state written to "
+                << ckpt_file.string() << "\ntalus rve: continue with " << restart_command("rve", args, ckpt_file.string()) << "\n";
+      return InterruptGuard::exit_code(signal);
+    }
     if (checkpoint_every > 0 && rve.steps() >= plan.step_of(next_checkpoint, checkpoint_every)) {
       if (rve.steps() < plan.total) write_checkpoint();  // the end writes its own
       next_checkpoint = plan.first_after(checkpoint_every, rve.steps());
@@ -596,8 +682,9 @@ int rve_command(const CommandArgs& args) {
   write_checkpoint();
   run.wall_seconds = seconds_since(t_loop);
   write_summary(dir / "summary.json", rve, run, dt, critical_dt, "completed");
-  std::cout << "talus rve: " << run.steps << " steps of " << n << " particles in " << number(run.wall_seconds)
-            << " s (" << number(seconds_since(t_start)) << " s in all)\n"
+  std::cout << "talus rve: " << run.steps << " steps of " << n << " particles in "
+            << scene::number_text(run.wall_seconds, 4) << " s (" << scene::number_text(seconds_since(t_start), 4)
+            << " s in all)\n"
             << "talus rve: results written to " << dir.string() << "/ (stress.csv, summary.json, scene.toml, "
             << "checkpoint.h5" << (vtk ? ", rve.pvd + box.pvd for ParaView" : "") << ")\n"
             << "talus rve: continue with --restart " << ckpt_file.string()

@@ -33,9 +33,9 @@ std::string check_work(const Scene& scene, const std::string& key, double steps,
   const double work = steps * items;
   const std::string projection = number_text(steps, 4) + " steps x " + number_text(items) + " " + item_name +
                                  "s = " + number_text(work, 4) + " " + item_name + "-steps";
-  if (!std::isfinite(steps) || !(steps >= 0.5))
+  if (!(steps >= 0.5))
     scene.fail(key, "makes a run of " + number_text(steps, 4) + " steps (" + why + "): nothing to compute");
-  if (steps > kMaxSteps || work > 9.2e18)
+  if (!std::isfinite(steps) || steps > kMaxSteps || work > 9.2e18)
     scene.fail(key, "makes a run of " + projection + " (" + why + "), more than the " + number_text(kMaxSteps, 3) +
                         " steps (or 9.2e18 " + item_name + "-steps) a run can count; it would never finish");
   return projection;

@@ -25,7 +25,7 @@ inline constexpr double kMaxSteps = 281474976710656.0;  // 2^48
 // Checks a run of `steps` steps (duration / dt, not rounded) of `items` of `item_name`
 // ("particle", "point") each: throws SceneError at `key` when the count is not finite, below one step
 // or above kMaxSteps, or items x steps overflows a 64-bit counter; `why` says where
-// the step comes from. Returns the projection "N steps x M points = K point-steps".
+// the step comes from (NaN counts as zero, infinity as too many). Returns the projection "N steps x M points = K point-steps".
 std::string check_work(const Scene& scene, const std::string& key, double steps, double items,
                        const std::string& item_name, const std::string& why);
 

@@ -12,6 +12,14 @@ std::string number_text(double value, int digits) {
   return buf;
 }
 
+std::string exact_number_text(double value) {
+  for (int digits = 6; digits < 17; ++digits) {
+    std::string text = number_text(value, digits);
+    if (std::strtod(text.c_str(), nullptr) == value) return text;
+  }
+  return number_text(value, 17);
+}
+
 namespace {
 // The `digits`-digit decimal nearest `limit` on the side `down` asks for. Printing
 // rounds to nearest; stepping one unit in the last place fixes a rounding the wrong way.

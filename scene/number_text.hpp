@@ -8,6 +8,8 @@ namespace talus::scene {
 
 // `value` with `digits` significant digits, %g style.
 std::string number_text(double value, int digits = 6);
+// The shortest text that reads back as exactly `value` (0.99, not 0.98999999999999999).
+std::string exact_number_text(double value);
 // An upper limit printed with `digits` significant digits, rounded down (a lower
 // limit: rounded up), so that the printed figure itself satisfies the limit.
 std::string upper_limit_text(double limit, int digits = 4);

@@ -500,10 +500,10 @@ void Scene::fail(const std::string& path, const std::string& message) const {
 }
 
 namespace {
-// A leaf value as comparable text: numbers by their double value (17 digits).
+// A leaf value as comparable text: numbers by their double value, exactly.
 std::string leaf_text(const toml::node& n) {
-  if (auto d = n.value_exact<double>()) return number_text(*d, 17);
-  if (auto i = n.value_exact<int64_t>()) return number_text(double(*i), 17);
+  if (auto d = n.value_exact<double>()) return exact_number_text(*d);
+  if (auto i = n.value_exact<int64_t>()) return exact_number_text(double(*i));
   if (auto b = n.value_exact<bool>()) return *b ? "true" : "false";
   if (auto str = n.value_exact<std::string>()) return "\"" + *str + "\"";
   if (const auto* arr = n.as_array()) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <utility>
 #include <vector>
@@ -430,6 +431,32 @@ void write_rve_checkpoint(const std::string& path, const RveParams& params, cons
   });
 }
 
+namespace {
+// Past 2^48 steps t + dt no longer adds up (a double has 52 bits); no real run gets there.
+constexpr std::uint64_t kMaxSteps = std::uint64_t{1} << 48;
+
+// The run record is outside input like the state: a schedule origin past the state's
+// step would make the output schedule count down through 2^64 (a hang).
+void check_run_record(const RveCheckpoint& c, const std::string& where) {
+  const Rve::State& s = c.rve.state;
+  const RveRunRecord& r = c.run;
+  if (s.steps > kMaxSteps) fail(where, "dataset 'steps' is " + std::to_string(s.steps) + ", more than 2^48");
+  if (!std::isfinite(s.time) || s.time < 0) fail(where, "dataset 'time' is not a finite time >= 0");
+  if (r.schedule_step > s.steps)
+    fail(where, "dataset 'run/schedule_step' (" + std::to_string(r.schedule_step) + ") lies past the state's step " +
+                    std::to_string(s.steps));
+  if (r.outputs > s.steps)
+    fail(where, "dataset 'run/outputs' (" + std::to_string(r.outputs) + ") exceeds the state's steps");
+  if (!std::isfinite(r.schedule_time) || r.schedule_time < 0 || !std::isfinite(r.scheduled_time) ||
+      r.scheduled_time < r.schedule_time)
+    fail(where, "datasets 'run/schedule_time' and 'run/scheduled_time' are not times with 0 <= schedule_time <= "
+                "scheduled_time");
+  // A row is written at the state's time, so none lies past it; < 0 means no row yet.
+  if (!std::isfinite(r.last_row_time) || r.last_row_time > s.time)
+    fail(where, "dataset 'run/last_row_time' is not a time up to the state's time");
+}
+}  // namespace
+
 RveCheckpoint read_rve_checkpoint(const std::string& path) {
   QuietErrors quiet;
   Handle file(open_state_file(path), H5Fclose);
@@ -444,6 +471,7 @@ RveCheckpoint read_rve_checkpoint(const std::string& path) {
   out.run.schedule_time = read_double(file.get(), "run/schedule_time", where);
   out.run.scheduled_time = read_double(file.get(), "run/scheduled_time", where);
   out.run.last_row_time = read_double(file.get(), "run/last_row_time", where);
+  check_run_record(out, where);
   return out;
 }
 

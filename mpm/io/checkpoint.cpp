@@ -1,6 +1,7 @@
 #include "mpm/io/checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <utility>
@@ -169,6 +170,17 @@ CheckpointHeader read_header(hid_t file_id, const fs::path& file) {
   h.scene = read_attr_string(file_id, "scene", file);
   if (h.dimension != 2 && h.dimension != 3) fail(file, "dimension " + std::to_string(h.dimension) + " is not 2 or 3");
   if (h.ranks < 1) fail(file, "ranks attribute < 1");
+  // Read like scene input: a clock a run could not have reached is refused, not run
+  // (NaN ends a run at once, -1 runs it past its duration). 2^48 steps: see scene/budget.hpp.
+  constexpr std::uint64_t kMaxSteps = std::uint64_t{1} << 48;
+  if (!std::isfinite(h.time) || h.time < 0) fail(file, "time attribute is not a finite time >= 0");
+  if (h.steps > kMaxSteps) fail(file, "steps attribute is more than 2^48");
+  if ((h.steps == 0) != (h.time == 0)) fail(file, "time and steps attributes disagree (one is zero, the other not)");
+  // dt is the last step of the writing process: 0 when it failed in its first step.
+  if (!std::isfinite(h.dt) || h.dt < 0) fail(file, "dt attribute is not a finite step >= 0");
+  if (h.next_output > (std::uint64_t{1} << 53) || h.next_checkpoint > (std::uint64_t{1} << 53))
+    fail(file, "next_output or next_checkpoint attribute is beyond 2^53");
+  if (h.points == 0) fail(file, "points attribute is 0");
   return h;
 }
 

@@ -120,7 +120,7 @@ int check_particles_inside_box(const fs::path& dir, std::size_t count) {
 }
 
 void expect_rejected(const Result& r, const fs::path& out, const std::vector<std::string>& must_name) {
-  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // bad input is exit 2 everywhere
   for (const auto& s : must_name) EXPECT_NE(r.output.find(s), std::string::npos) << "'" << s << "' not in:\n" << r.output;
   EXPECT_FALSE(fs::exists(out)) << "bad input must not create " << out;
 }
@@ -425,7 +425,9 @@ fs::path small_run(const std::string& name) {
 // Refused: non-zero exit, the messages named, the run's files untouched and no new directory.
 void expect_restart_refused(const fs::path& run, const std::string& restart_args, const std::vector<std::string>& must_name) {
   const std::string csv_before = text_of(run / "stress.csv"), summary_before = text_of(run / "summary.json");
-  const fs::path fresh = fresh_dir("restart_refused_out");
+  // One directory per test: ctest -j runs the tests of this file side by side.
+  const fs::path fresh =
+      fresh_dir(std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_refused_out");
   const std::string base = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.4 ";
   expect_rejected(run_talus(base + restart_args + " --out '" + fresh.string() + "'"), fresh, must_name);
   const Result r = run_talus(base + restart_args);  // into the checkpoint's own directory
@@ -534,4 +536,167 @@ TEST(RveRestart, InvalidStateInTheCheckpointIsRefusedNamingIt) {
   const fs::path bad = run / "nan_state.h5";
   talus::dem::io::write_rve_checkpoint(bad.string(), ckpt.rve.params, ckpt.rve.state, ckpt.run);
   expect_restart_refused(run, "--restart '" + bad.string() + "'", {"nan_state.h5", "position x of particle 7"});
+}
+
+// ---- hostile input (issue 6): work, memory, limits, not-a-scene, empty strings ----
+TEST(RveBadInput, WorkThatCannotFinishOrFitIsRefusedNamingTheKey) {
+  const fs::path out = fresh_dir("bad_work");
+  const std::string base = "rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() + "' ";
+  // 2.7e19 steps overflowed the step count (0 steps, "completed") before.
+  expect_rejected(run_talus(base + "--set loading.duration=1e15"), out, {"loading.duration", "never finish", "2.711e+19 steps"});
+  expect_rejected(run_talus(base + "--set loading.dt=1e-300"), out, {"key 'loading.dt'", "never finish"});
+  // A random packing of tiny spheres: the placement grid alone would need ~192 TB.
+  expect_rejected(run_talus(base + "--set packing.type=random --set packing.diameter_min=1e-4 --set packing.diameter_max=1e-4"),
+                  out, {"packing.diameter_max", "of memory, more than the"});
+  // A skin wider than the box allows (exit 1 and a 300-digit number before): the limit is printed.
+  expect_rejected(run_talus(base + "--set neighbour.skin=1e300"), out, {"key 'neighbour.skin'", "use at most 0.8 m"});
+}
+
+TEST(RveBadInput, ThePrintedCriticalStepCanBeUsedVerbatim) {
+  const fs::path out = fresh_dir("critical_verbatim");
+  const std::string base = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --out '" + out.string() + "' ";
+  const Result refused = run_talus(base + "--set loading.dt=0.05 --set output.every=0.1");
+  expect_rejected(refused, out, {"key 'loading.dt'", "use at most "});
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(refused.output, m, std::regex("use at most ([0-9.e+-]+)"))) << refused.output;
+  const std::string limit = m[1];
+  EXPECT_LE(limit.size(), 12u) << "a %g-style figure, not 15 digits: " << limit;
+  const Result r = run_talus(base + "--set loading.dt=" + limit + " --set output.every=0.1 --set loading.duration=0.1");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST(RveBadInput, NotASceneAndEmptyStringsAreRefused) {
+  const fs::path out = fresh_dir("not_a_scene");
+  const fs::path empty = fs::temp_directory_path() / "talus_test_rve_command" / "empty.toml";
+  std::ofstream(empty).close();
+  for (const std::string& target : {std::string("/dev/null"), empty.string(), fs::temp_directory_path().string()})
+    expect_rejected(run_talus("rve '" + target + "' --out '" + out.string() + "'"), out, {target});
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out ''"), out, {"--out: must not be empty"});
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() + "' --restart ''"), out,
+                  {"--restart: must not be empty"});
+  // CLI usage errors are bad input too (CLI11 said 106/109/114).
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() + "' --bogus"), out,
+                  {"--bogus"});
+  expect_rejected(run_talus("rve"), out, {"scene is required"});
+  expect_rejected(run_talus("rve '" + scene("simple_shear_864.toml") + "' --out '" + out.string() + "' --set '[[x]]'"), out,
+                  {"--set"});
+}
+
+// ---- the output directory of a fresh run ----
+TEST(RveOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles) {
+  const fs::path out = fresh_dir("used_dir");
+  const std::string run = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.2 --out '" +
+                          out.string() + "'";
+  ASSERT_EQ(run_talus(run).exit_code, 0);
+  std::ofstream(out / "rve_000099.vtu") << "stale";
+  std::ofstream(out / "notes.txt") << "mine";
+  const std::string summary = text_of(out / "summary.json");
+  const Result refused = run_talus(run);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("holds an earlier run"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--overwrite"), std::string::npos) << refused.output;
+  EXPECT_EQ(text_of(out / "summary.json"), summary);
+  const Result again = run_talus(run + " --overwrite");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(out / "rve_000099.vtu"));  // talus's name: removed
+  EXPECT_EQ(text_of(out / "notes.txt"), "mine");      // not talus's: kept
+  EXPECT_EQ(read_csv(out / "stress.csv").rows.size(), 2u);
+}
+
+// ---- checkpoints read as strictly as scenes ----
+namespace {
+// Rewrites the checkpoint of `run` after `edit` changed it.
+template <class Edit>
+fs::path edited_checkpoint(const fs::path& run, const std::string& name, const Edit& edit) {
+  auto c = talus::dem::io::read_rve_checkpoint((run / "checkpoint.h5").string());
+  edit(c);
+  const fs::path file = run.parent_path() / (name + ".h5");
+  talus::dem::io::write_rve_checkpoint(file.string(), c.rve.params, c.rve.state, c.run);
+  return file;
+}
+}  // namespace
+
+TEST(RveRestart, ACheckpointCutEditedOrWithAHugeScheduleIsRefused) {
+  const fs::path run = small_run("refuse_edited");
+  // Every particle dataset cut to 10 rows (a consistent file, so only the scene can tell).
+  const fs::path cut = edited_checkpoint(run, "cut10", [](talus::dem::io::RveCheckpoint& c) {
+    auto& s = c.rve.state;
+    for (auto* v : {&s.particles.x, &s.particles.v, &s.particles.omega, &s.particles.force, &s.particles.torque, &s.x_at_build})
+      v->resize(10);
+    for (auto* v : {&s.particles.radius, &s.particles.mass, &s.particles.inertia}) v->resize(10);
+    std::erase_if(s.history, [](const auto& h) { return h.j >= 10; });
+  });
+  expect_restart_refused(run, "--restart '" + cut.string() + "'", {"holds 10 particles", "makes 32"});
+  // A schedule origin past the state (hung the output schedule before).
+  const fs::path huge = edited_checkpoint(run, "huge_schedule", [](talus::dem::io::RveCheckpoint& c) {
+    c.run.schedule_step = std::uint64_t{1} << 62;
+  });
+  expect_restart_refused(run, "--restart '" + huge.string() + "'", {"run/schedule_step", "lies past the state's step"});
+  // kn edited in the stored parameters, the stored scene left alone.
+  const fs::path kn = edited_checkpoint(run, "edited_kn", [](talus::dem::io::RveCheckpoint& c) { c.rve.params.contact.kn *= 2; });
+  expect_restart_refused(run, "--restart '" + kn.string() + "'", {"contact.kn = 4e+07", "its own scene says 2e+07"});
+  // Another kn in the scene than the checkpoint's (also for keys outside the old prefix list).
+  expect_restart_refused(run, "--restart '" + (run / "checkpoint.h5").string() + "' --set contact.kn=3e7",
+                         {"key 'contact.kn'", "in the run being continued"});
+}
+
+TEST(RveRestart, AMissingOrEmptiedStressCsvIsRefusedInTheRunsDirectory) {
+  const fs::path run = small_run("csv_lost");
+  const std::string base = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.4 ";
+  const std::string restart = "--restart '" + (run / "checkpoint.h5").string() + "'";
+  const std::string csv = text_of(run / "stress.csv");
+  fs::remove(run / "stress.csv");
+  Result r = run_talus(base + restart);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("stress.csv' is missing"), std::string::npos) << r.output;
+  std::ofstream(run / "stress.csv") << csv.substr(0, csv.find('\n') + 1);  // header only
+  r = run_talus(base + restart);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("does not belong to the run"), std::string::npos) << r.output;
+  // Into a new directory it is allowed, and said: the new stress.csv starts at the checkpoint.
+  const fs::path elsewhere = fresh_dir("csv_lost_elsewhere");
+  r = run_talus(base + restart + " --out '" + elsewhere.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("starts at the checkpoint"), std::string::npos) << r.output;
+  EXPECT_EQ(read_csv(elsewhere / "stress.csv").rows.size(), 2u);
+}
+
+// ---- SIGINT / SIGTERM end a run cleanly ----
+namespace {
+// Starts a long small run into `out`, signals it once it has written a row, returns its exit status.
+int interrupted_run(const fs::path& out, int signal, std::string& log) {
+  const fs::path log_file = out.parent_path() / (out.filename().string() + ".log");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (std::freopen(log_file.c_str(), "w", stderr) == nullptr || std::freopen("/dev/null", "w", stdout) == nullptr)
+      _exit(99);
+    const std::string scene_file = scene("simple_shear_864.toml");
+    execl(TALUS_EXE, TALUS_EXE, "rve", scene_file.c_str(), "--out", out.c_str(), "--set", "packing.cells=2", "--set",
+          "packing.box=0.6", "--set", "output.vtk=false", "--set", "output.every=0.1", "--set",
+          "loading.duration=10000", static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  for (int k = 0; k < 3000 && read_csv(out / "stress.csv").rows.size() < 3; ++k) usleep(20000);
+  kill(pid, signal);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  log = text_of(log_file);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+}  // namespace
+
+TEST(RveInterrupt, SigintAndSigtermWriteACheckpointAndTheRestartCommand) {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    const fs::path out = fresh_dir(signal == SIGINT ? "sigint" : "sigterm");
+    std::string log;
+    EXPECT_EQ(interrupted_run(out, signal, log), 128 + signal) << log;
+    EXPECT_NE(log.find(signal == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"), std::string::npos) << log;
+    EXPECT_NE(log.find("continue with talus rve"), std::string::npos) << log;
+    EXPECT_NE(log.find("--restart " + (out / "checkpoint.h5").string()), std::string::npos) << log;
+    EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
+    // The checkpoint is the state of the last row: a restart continues exactly there.
+    const auto c = talus::dem::io::read_rve_checkpoint((out / "checkpoint.h5").string());
+    EXPECT_EQ(c.run.last_row_time, c.rve.state.time);
+    EXPECT_EQ(read_csv(out / "stress.csv").rows.size(), c.run.outputs);
+  }
 }

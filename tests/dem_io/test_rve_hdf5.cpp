@@ -311,11 +311,12 @@ TEST(RveHdf5, CheckpointRecordRoundTripsAndAStateAloneIsNotACheckpoint) {
   const Rve::State s = hand_made_state(12, 4);
   io::RveRunRecord run;
   run.scene_toml = "[loading]\nduration = 1.0\n# a long scene text " + std::string(5000, 'x') + "\n";
-  run.outputs = 1234567890123ULL;
+  // A record that fits the state (time 1/3 s, step 1234567890123): read-side checks refuse others.
+  run.outputs = 123456789ULL;
   run.schedule_step = 987654321ULL;
-  run.schedule_time = 1.0 / 3.0;
-  run.scheduled_time = 2.0 / 3.0;
-  run.last_row_time = 0.6;
+  run.schedule_time = 0.25;
+  run.scheduled_time = 0.3;
+  run.last_row_time = 0.3;
   io::write_rve_checkpoint(file.string(), odd_params(), s, run);
   EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
   const io::RveCheckpoint c = io::read_rve_checkpoint(file.string());

@@ -17,9 +17,10 @@ endforeach()
 # ---- end-to-end runs of `talus run` on a small collapse (512 points, ~200 steps) ----
 set(scene ${CMAKE_CURRENT_SOURCE_DIR}/small_collapse.toml)
 set(runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
+# --overwrite: a fresh run refuses a directory holding an earlier run (ctest runs again).
 function(talus_run_test name ranks)
   add_test(NAME mpm_run_${name} COMMAND ${TALUS_MPIEXEC} -n ${ranks} $<TARGET_FILE:talus> run ${scene}
-           --out ${runs}/${name} ${ARGN})
+           --out ${runs}/${name} --overwrite ${ARGN})
   set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS ${ranks} FIXTURES_SETUP run_${name})
 endfunction()
 talus_run_test(np1 1)
@@ -61,7 +62,7 @@ talus_trouble_test(trouble_usl_restart_np2
 # A 3D scene through `talus run` on 2 ranks (the elastic column, a few hundred steps):
 # its .pvtu must list both pieces and read back whole (RunCompare.ThreeDimensionalRun).
 add_test(NAME mpm_run_column3d_np2 COMMAND ${TALUS_MPIEXEC} -n 2 $<TARGET_FILE:talus> run
-  ${PROJECT_SOURCE_DIR}/cases/validation/elastic_column_3d.toml --out ${runs}/column3d_np2
+  ${PROJECT_SOURCE_DIR}/cases/validation/elastic_column_3d.toml --out ${runs}/column3d_np2 --overwrite
   --set time.duration=0.05 --set output.every=0.025)
 set_tests_properties(mpm_run_column3d_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_column3d_np2)
 
@@ -84,12 +85,57 @@ function(talus_bad_input_test name code regex)
 endfunction()
 talus_bad_input_test(range 2 "time\\.duration" --set time.duration=-1)
 talus_bad_input_test(unknown_key 2 "parallel\\.rebalance_evry" --set parallel.rebalance_evry=3)
-talus_bad_input_test(missing_restart 1 "nowhere\\.h5: no such file" --restart ${runs}/nowhere.h5)
-talus_bad_input_test(garbage_restart 1 "small_collapse\\.toml: not an HDF5 file" --restart ${scene})
+talus_bad_input_test(missing_restart 2 "nowhere\\.h5: no such file" --restart ${runs}/nowhere.h5)
+talus_bad_input_test(garbage_restart 2 "small_collapse\\.toml: not an HDF5 file" --restart ${scene})
 # One material point on two ranks: refused before anything is written (a rank without points would be a hole in the .pvtu).
 talus_bad_input_test(fewer_points_than_ranks 2 "1 material points, fewer than the 2 MPI ranks"
   --set "bodies.0.max=[0.05, 0.05]" --set bodies.0.points_per_cell=1)
 # A checkpoint restarted on another grid is refused, naming the key.
-talus_bad_input_test(incompatible_restart 1 "was written with grid\\.cells = \\[40, 20\\]"
+talus_bad_input_test(incompatible_restart 2 "key 'grid\\.cells': is \\[40, 21\\] but the restart file .* was written with \\[40, 20\\]"
   --restart ${runs}/np2/checkpoint_00001.h5 --set "grid.cells=[40, 21]")
-set_tests_properties(mpm_run_bad_incompatible_restart PROPERTIES FIXTURES_REQUIRED run_np2)
+# Every physics key is compared (not a hand-written list): a material constant too.
+talus_bad_input_test(restart_other_material 2 "key 'materials\\.0\\.youngs_modulus': is 3e\\+06 but the restart file"
+  --restart ${runs}/np2/checkpoint_00001.h5 --set materials.0.youngs_modulus=3e6)
+# A finished run is refused (it used to run 0 steps, rewrite summary.json, duplicate .pvd entries).
+talus_bad_input_test(restart_finished 2 "key 'time\\.duration': 0\\.1 s does not extend past the time"
+  --restart ${runs}/np2/checkpoint_final.h5)
+set_tests_properties(mpm_run_bad_incompatible_restart mpm_run_bad_restart_other_material mpm_run_bad_restart_finished
+  PROPERTIES FIXTURES_REQUIRED run_np2)
+# ---- hostile input (issue 6): each exits 2 naming the key or file and writes nothing ----
+talus_bad_input_test(tiny_dt_max 2 "key 'time\\.dt_max': makes a run of 1e\\+299 steps.*never finish" --set time.dt_max=1e-300)
+talus_bad_input_test(extreme_material 2 "key 'time\\.duration': makes a run of .*never finish"
+  --set materials.0.youngs_modulus=1e300)
+talus_bad_input_test(huge_grid 2 "key 'grid\\.cells': the grid of 1\\.00001e\\+12 nodes needs about 156 TB of memory"
+  --set "grid.cells=[1000000, 1000000]")
+# The scene's Drucker-Prager material made linear elastic: its friction angle is then a key of another type.
+talus_bad_input_test(other_type_key 2 "small_collapse\\.toml:[0-9]+: key 'materials\\.0\\.friction_angle': belongs to type = drucker_prager only"
+  --set materials.0.type=linear_elastic)
+talus_bad_input_test(z_face_in_2d 2 "key 'boundary\\.z_min\\.type': belongs to grid\\.dimension = 3 only" --set boundary.z_min.type=fixed)
+talus_bad_input_test(vertices_on_box 2 "key 'bodies\\.0\\.vertices': belongs to shape = polygon only"
+  --set "bodies.0.vertices=[0, 0, 1, 0, 0, 1]")
+talus_bad_input_test(reference_spelling 2 "by its index, e\\.g\\. 'materials\\.0\\.youngs_modulus'"
+  "--set" "materials[].youngs_modulus=1e6")
+talus_bad_input_test(usage_error 2 "--bogus" --bogus)
+# Not a scene: a directory, a device, an empty file (each ran the defaults with exit 0 before).
+function(talus_not_a_scene_test name target regex)
+  add_test(NAME mpm_run_bad_${name} COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=$<TARGET_FILE:talus>;run;${target};--out;${runs}/bad_${name}"
+    -DEXPECT_CODE=2 "-DEXPECT_STDERR=${regex}" -DOUT_DIR=${runs}/bad_${name} -DNO_OUTPUT=ON
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+endfunction()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.toml "")
+talus_not_a_scene_test(directory_scene ${CMAKE_CURRENT_SOURCE_DIR} "not a scene file \\(a directory\\)")
+talus_not_a_scene_test(dev_null_scene /dev/null "not a scene file \\(not a regular file\\)")
+talus_not_a_scene_test(empty_scene ${CMAKE_CURRENT_BINARY_DIR}/empty.toml "holds no keys")
+
+# `talus run` end to end where a test needs more than an exit code: a used output
+# directory and --overwrite, checkpoints edited to hold impossible clocks, SIGINT and
+# SIGTERM (also under mpirun) ending a run with a checkpoint and the restart command.
+string(REPLACE ";" " " mpiexec_line "${TALUS_MPIEXEC}")
+add_executable(test_run_command test_run_command.cpp)
+target_link_libraries(test_run_command PRIVATE talus_hdf5 GTest::gtest_main)
+target_compile_definitions(test_run_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>" TALUS_MPIEXEC="${mpiexec_line}"
+                                                    SMALL_COLLAPSE="${scene}")
+add_dependencies(test_run_command talus)
+talus_warnings(test_run_command)
+gtest_discover_tests(test_run_command PROPERTIES TIMEOUT 120 PROCESSORS 2)

@@ -267,6 +267,8 @@ TEST(NumberText, GStyleAndLimitsThatHoldVerbatim) {
   EXPECT_EQ(number_text(3.688e-5), "3.688e-05");
   EXPECT_EQ(number_text(0.5), "0.5");
   EXPECT_EQ(number_text(1e15), "1e+15");
+  EXPECT_EQ(exact_number_text(0.99), "0.99");
+  EXPECT_EQ(std::strtod(exact_number_text(1.0 / 3.0).c_str(), nullptr), 1.0 / 3.0);
   // 3.68849e-05 printed to 4 digits rounds up to 3.688e-05 > 3.68799e-05: the limit text rounds down.
   for (double limit : {3.68799e-5, 3.6885e-5, 1.23456789e-3, 9.99999e-7, 2.0}) {
     const double up = std::strtod(upper_limit_text(limit).c_str(), nullptr);
@@ -297,6 +299,7 @@ TEST(Budget, WorkThatOverflowsOrIsZeroIsRefusedNamingTheKey) {
   EXPECT_NE(work_error(1e13, 1e7).find("never finish"), std::string::npos);  // 1e20 particle-steps
   EXPECT_NE(work_error(0.0, 864).find("nothing to compute"), std::string::npos);
   EXPECT_NE(work_error(NAN, 864).find("nothing to compute"), std::string::npos);
+  EXPECT_NE(work_error(INFINITY, 864).find("never finish"), std::string::npos);
   EXPECT_NE(check_work(s, "loading.duration", 5.4e5, 864, "particle", "x").find("4.666e+08 particle-steps"),
             std::string::npos);
 }

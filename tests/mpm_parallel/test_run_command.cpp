@@ -1,0 +1,179 @@
+// `talus run` end to end where an exit code is not enough (the rest of the bad input is
+// in CMakeLists.txt): a used output directory and --overwrite, checkpoints whose clock
+// was edited, and SIGINT/SIGTERM ending a run cleanly, serial and under mpirun.
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "talus_test_run_command" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / "talus_test_run_command" /
+                       (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
+  const std::string cmd = std::string("'") + TALUS_EXE + "' run '" SMALL_COLLAPSE "' " + args + " > '" + log.string() +
+                          "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(log)};
+}
+
+// Overwrites the double root attribute `name` of an HDF5 checkpoint.
+void set_attribute(const fs::path& file, const char* name, double value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  EXPECT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), 0);
+  H5Aclose(a);
+  H5Fclose(f);
+}
+
+double attribute(const fs::path& file, const char* name) {
+  double value = NAN;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return value;
+  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  if (a >= 0) H5Aread(a, H5T_NATIVE_DOUBLE, &value), H5Aclose(a);
+  H5Fclose(f);
+  return value;
+}
+
+}  // namespace
+
+// Empty strings would mean "the default folder" and "start afresh" (overwriting the run).
+TEST(RunBadInput, EmptyOutAndRestartAreRefused) {
+  for (const std::string& args : {std::string("--out ''"), std::string("--restart '' --out '") +
+                                                              fresh_dir("empty_restart").string() + "'"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(": must not be empty"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "talus_test_run_command" / "empty_restart"));
+}
+
+TEST(RunOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles) {
+  const fs::path out = fresh_dir("used");
+  const std::string args = "--out '" + out.string() + "' --set time.duration=0.01";
+  ASSERT_EQ(run(args).exit_code, 0);
+  std::ofstream(out / "checkpoint_00042.h5") << "stale";  // would restart without complaint
+  std::ofstream(out / "points_00099.pvtu") << "stale";
+  std::ofstream(out / "notes.txt") << "mine";
+  const std::string summary = text_of(out / "summary.json");
+  const Result refused = run(args);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("holds an earlier run"), std::string::npos) << refused.output;
+  EXPECT_EQ(text_of(out / "summary.json"), summary);  // nothing touched
+  const Result again = run(args + " --overwrite");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(out / "checkpoint_00042.h5"));
+  EXPECT_FALSE(fs::exists(out / "points_00099.pvtu"));
+  EXPECT_EQ(text_of(out / "notes.txt"), "mine");
+  EXPECT_TRUE(fs::exists(out / "checkpoint_final.h5"));
+}
+
+TEST(RunRestart, ACheckpointWithAnImpossibleClockIsRefused) {
+  const fs::path out = fresh_dir("clock");
+  ASSERT_EQ(run("--out '" + out.string() + "' --set time.duration=0.01").exit_code, 0);
+  for (const double t : {std::nan(""), -1.0, 1e300}) {
+    const fs::path edited = out.parent_path() / "clock_edited.h5";
+    fs::copy_file(out / "checkpoint_final.h5", edited, fs::copy_options::overwrite_existing);
+    set_attribute(edited, "time", t);
+    const fs::path elsewhere = fresh_dir("clock_restart");
+    const Result r = run("--out '" + elsewhere.string() + "' --restart '" + edited.string() + "' --set time.duration=0.02");
+    EXPECT_EQ(r.exit_code, 2) << t << ": " << r.output;
+    EXPECT_NE(r.output.find(!(t < 1e300) && !std::isnan(t) ? "does not extend past" : "time attribute is not a finite time >= 0"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(elsewhere)) << "bad input must write nothing";
+  }
+}
+
+namespace {
+// Runs a long `talus run` (through mpiexec when `ranks` > 0), signals it once it has
+// taken steps, returns its exit status; `log` gets its output.
+int interrupted(const fs::path& out, int ranks, int signal, std::string& log) {
+  const fs::path log_file = out.parent_path() / (out.filename().string() + ".log");
+  std::string cmd = std::string("exec ") + (ranks > 0 ? std::string(TALUS_MPIEXEC) + " -n " + std::to_string(ranks) + " " : "") +
+                    "'" + TALUS_EXE + "' run '" SMALL_COLLAPSE "' --out '" + out.string() +
+                    "' --set time.duration=1000 > '" + log_file.string() + "' 2>&1";
+  fs::remove(log_file);  // an earlier run's log would say "step " at once
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);  // its own group: the signal goes to mpiexec and every rank, as Ctrl-C would
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  for (int k = 0; k < 3000 && text_of(log_file).find("step ") == std::string::npos; ++k) usleep(20000);
+  usleep(200000);
+  kill(-pid, signal);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  log = text_of(log_file);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void expect_clean_end(const fs::path& out, const std::string& log, const std::string& signal_name) {
+  EXPECT_NE(log.find("interrupted by " + signal_name), std::string::npos) << log;
+  EXPECT_NE(log.find("--restart " + (out / "checkpoint_interrupted.h5").string()), std::string::npos) << log;
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "checkpoint_interrupted.h5"));
+}
+}  // namespace
+
+TEST(RunInterrupt, SigintAndSigtermEndASerialRunWithACheckpointThatRestarts) {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    const fs::path out = fresh_dir(signal == SIGINT ? "sigint" : "sigterm");
+    std::string log;
+    EXPECT_EQ(interrupted(out, 0, signal, log), 128 + signal) << log;
+    expect_clean_end(out, log, signal == SIGINT ? "SIGINT" : "SIGTERM");
+  }
+  // The interrupted state continues: a short extension past it.
+  const fs::path out = fs::temp_directory_path() / "talus_test_run_command" / "sigint";
+  const double t = attribute(out / "checkpoint_interrupted.h5", "time");
+  const Result r = run("--restart '" + (out / "checkpoint_interrupted.h5").string() + "' --out '" + out.string() +
+                       "' --set time.duration=" + std::to_string(t + 0.005));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"finished\""), std::string::npos);
+}
+
+// Under mpiexec, Ctrl-C reaches mpiexec and every rank: all ranks stop after the same
+// step and write one checkpoint. (mpiexec's own status is Open MPI's choice: non-zero.)
+TEST(RunInterrupt, AnInterruptUnderMpiexecEndsEveryRankCleanly) {
+  const fs::path out = fresh_dir("mpi_sigint");
+  std::string log;
+  EXPECT_NE(interrupted(out, 2, SIGINT, log), 0) << log;
+  EXPECT_NE(log.find("interrupted by"), std::string::npos) << log;
+  EXPECT_NE(log.find("continue with mpirun -np 2 talus run"), std::string::npos) << log;
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
+  EXPECT_GT(attribute(out / "checkpoint_interrupted.h5", "time"), 0.0);
+}
