@@ -147,9 +147,25 @@ std::string abstract_path(const std::string& path) {
   return out;
 }
 
+// True when `type` is a type the schema knows: one of the type key's choices, any value
+// of a number (grid.dimension), or, for an open list of names (materials[].type, whose
+// types register elsewhere), a type some key is declared for. An unknown one is a typo
+// the type's own check reports ("unknown material type"), not a reason to call every
+// key of the element misplaced.
+bool declared_type(const Schema& schema, const std::string& type_path, const std::string& type) {
+  const Key* decl = schema.find(type_path);
+  if (!decl || decl->kind != Kind::string) return true;
+  if (!decl->choices.empty()) return std::find(decl->choices.begin(), decl->choices.end(), type) != decl->choices.end();
+  for (const Key& k : schema.keys())
+    if (!k.for_types.empty() && std::find(k.for_types.begin(), k.for_types.end(), type) != k.for_types.end() &&
+        schema.type_key_path(k) == type_path)
+      return true;
+  return false;
+}
+
 // The type that chooses whether per-type key `k` (at concrete `path`) belongs to the
 // scene: the type key's value, or its declared default; nullopt when neither is known
-// (the missing type key is reported on its own).
+// or no key is declared for it (the type key's own check reports those).
 std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, const Key& k,
                                        const std::string& path) {
   const std::string type_path = schema.type_key_path(k);
@@ -157,11 +173,15 @@ std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, 
                                 ? type_path.substr(0, type_path.size() - k.type_key.size() - 1)
                                 : "";
   const std::string prefix = concrete_prefix(path, table);
-  if (auto view = lookup(root, prefix.empty() ? k.type_key : prefix + "." + k.type_key)) return type_text(*view.node());
-  const Key* decl = schema.find(type_path);
-  if (!decl || decl->default_value.empty()) return std::nullopt;
-  const toml::table parsed = toml::parse("v = " + decl->default_value);
-  return type_text(*parsed.get("v"));
+  std::optional<std::string> type;
+  if (auto view = lookup(root, prefix.empty() ? k.type_key : prefix + "." + k.type_key)) {
+    type = type_text(*view.node());
+  } else if (const Key* decl = schema.find(type_path); decl && !decl->default_value.empty()) {
+    const toml::table parsed = toml::parse("v = " + decl->default_value);
+    type = type_text(*parsed.get("v"));
+  }
+  if (type && !declared_type(schema, type_path, *type)) return std::nullopt;
+  return type;
 }
 
 bool belongs(const Key& k, const std::string& type) {

@@ -145,3 +145,9 @@ TEST(SceneKeys, WhatCannotFitInMemoryIsRefusedWithTheFigure) {
   EXPECT_NE(e.find("GB of memory, more than the"), std::string::npos) << e;
   EXPECT_NE(p.find("key 'bodies.0.points_per_cell': up to 1.6008e+07 material points"), std::string::npos) << p;
 }
+
+TEST(SceneKeys, AMistypedMaterialTypeIsReportedAsSuchNotAsMisplacedKeys) {
+  const std::string e = error_of(kGrid + kElastic + kBox, {"materials.0.type=linear_elastc"});
+  EXPECT_NE(e.find("unknown material type 'linear_elastc'"), std::string::npos) << e;
+  EXPECT_EQ(e.find("belongs to"), std::string::npos) << e;
+}

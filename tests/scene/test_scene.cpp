@@ -149,6 +149,13 @@ TEST(SceneTypes, AKeyOfAnotherTypeIsAnErrorNamingKeyLineAndTypes) {
   EXPECT_NE(s.find("--set: key 'materials.1.friction': belongs to type = plastic only"), std::string::npos) << s;
 }
 
+TEST(SceneTypes, AnUndeclaredTypeLeavesItsKeysToTheTypeCheck) {
+  // "elastc" is a typo of the type, not a reason to call stiffness misplaced; the
+  // material factory reports the unknown type. No per-type default or requirement applies.
+  const Scene s = Scene::parse(typed_schema(), "[[materials]]\ntype = \"elastc\"\nstiffness = 1.0\n", "scene.toml");
+  EXPECT_FALSE(s.has("materials.0.friction"));
+}
+
 TEST(SceneTypes, RequiredAndDefaultsApplyOnlyToTheTypesThatHaveTheKey) {
   const Scene s = Scene::parse(typed_schema(),
                                "[[materials]]\ntype = \"elastic\"\nstiffness = 1.0\n"
