@@ -525,6 +525,36 @@ void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own
   }
 }
 
+// The directory with scene.toml and stress.csv: the rows kept of a restart, or the header.
+void start_files(const fs::path& dir, const scene::Scene& scene, const Rve& rve, const std::string& restart,
+                 const std::string& csv_kept) {
+  fs::create_directories(dir);
+  {
+    std::ofstream toml(dir / "scene.toml");
+    toml << "# Full scene as run by talus rve, defaults included\n";
+    if (!restart.empty()) toml << "# continued from " << restart << " at t = " << number(rve.time()) << " s\n";
+    toml << scene.to_toml();
+  }
+  if (!restart.empty() && !csv_kept.empty()) {
+    const fs::path tmp = dir / "stress.csv.tmp";
+    std::ofstream(tmp) << csv_kept;
+    fs::rename(tmp, dir / "stress.csv");
+  } else {
+    std::ofstream(dir / "stress.csv") << kStressHeader << "\n";
+  }
+}
+
+std::string progress_line(const Rve& rve, const RunTotals& run, std::uint64_t total, double elapsed) {
+  const double rate = static_cast<double>(rve.particles().size()) * static_cast<double>(run.steps) / run.dem_seconds;
+  const double eta = elapsed / static_cast<double>(run.steps) * static_cast<double>(total - rve.steps());
+  char line[240];
+  std::snprintf(line, sizeof line, "talus rve: step %llu/%llu (%.1f%%)  t = %.4g s  %.3g particle-steps/s  ETA %s%s\n",
+                static_cast<unsigned long long>(rve.steps()), static_cast<unsigned long long>(total),
+                100.0 * static_cast<double>(rve.steps()) / static_cast<double>(total), rve.time(), rate,
+                duration_text(eta).c_str(), checkpoint_note(run.checkpoint_time).c_str());
+  return line;
+}
+
 }  // namespace
 
 int rve_command(const CommandArgs& args) {
@@ -569,20 +599,7 @@ int rve_command(const CommandArgs& args) {
 
   // 2. Outputs.
   if (!restart && args.overwrite) remove_owned(dir, kRveFiles);
-  fs::create_directories(dir);
-  {
-    std::ofstream toml(dir / "scene.toml");
-    toml << "# Full scene as run by talus rve, defaults included\n";
-    if (restart) toml << "# continued from " << args.restart << " at t = " << number(rve.time()) << " s\n";
-    toml << scene.to_toml();
-  }
-  if (restart && !cont.csv_kept.empty()) {
-    const fs::path tmp = dir / "stress.csv.tmp";
-    std::ofstream(tmp) << cont.csv_kept;
-    fs::rename(tmp, dir / "stress.csv");
-  } else {
-    std::ofstream(dir / "stress.csv") << kStressHeader << "\n";
-  }
+  start_files(dir, scene, rve, args.restart, cont.csv_kept);
   std::ofstream csv(dir / "stress.csv", std::ios::app);
   dem::io::RveVtkWriter vtk_writer(dir.string());
   if (vtk) {
@@ -665,18 +682,7 @@ int rve_command(const CommandArgs& args) {
 
     if (seconds_since(last_progress) >= 2.0 || rve.steps() == plan.total) {
       last_progress = Clock::now();
-      const double rate = static_cast<double>(n) * static_cast<double>(run.steps) / run.dem_seconds;
-      const double elapsed = seconds_since(t_loop);
-      const double eta =
-          elapsed / static_cast<double>(run.steps) * static_cast<double>(plan.total - rve.steps());
-      char line[240];
-      std::snprintf(line, sizeof line,
-                    "talus rve: step %llu/%llu (%.1f%%)  t = %.4g s  %.3g particle-steps/s  ETA %s%s\n",
-                    static_cast<unsigned long long>(rve.steps()), static_cast<unsigned long long>(plan.total),
-                    100.0 * static_cast<double>(rve.steps()) / static_cast<double>(plan.total), rve.time(), rate,
-                    duration_text(eta).c_str(),
-                    checkpoint_note(run.checkpoint_time).c_str());
-      std::cerr << line;
+      std::cerr << progress_line(rve, run, plan.total, seconds_since(t_loop));
     }
   }
   write_checkpoint();

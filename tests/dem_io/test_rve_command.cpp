@@ -700,3 +700,11 @@ TEST(RveInterrupt, SigintAndSigtermWriteACheckpointAndTheRestartCommand) {
     EXPECT_EQ(read_csv(out / "stress.csv").rows.size(), c.run.outputs);
   }
 }
+
+TEST(RveBadInput, AnArrayOfTablesWhereATableIsExpectedIsExitTwo) {
+  const fs::path out = fresh_dir("array_of_tables");
+  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "array_of_tables.toml";
+  std::ofstream(file) << "[[packing]]\ntype = \"fcc\"\n";  // "stoul" and exit 1 before
+  expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
+                  {"array_of_tables.toml:1: key 'packing': expected one table [packing]"});
+}
