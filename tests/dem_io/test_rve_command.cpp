@@ -699,6 +699,16 @@ TEST(RveInterrupt, SigintAndSigtermWriteACheckpointAndTheRestartCommand) {
     EXPECT_EQ(c.run.last_row_time, c.rve.state.time);
     EXPECT_EQ(read_csv(out / "stress.csv").rows.size(), c.run.outputs);
   }
+  // Continued with the printed command (and a duration), the interrupted run writes the
+  // stress.csv of one uninterrupted run, byte for byte.
+  const fs::path out = fs::temp_directory_path() / "talus_test_rve_command" / "sigint", ref = fresh_dir("sigint_ref");
+  const double t = talus::dem::io::read_rve_checkpoint((out / "checkpoint.h5").string()).rve.state.time;
+  const std::string sets = kSmallDense + " --set output.every=0.1 --set loading.duration=" + std::to_string(std::ceil(t) + 0.5);
+  const std::string shear = "rve '" + scene("simple_shear_864.toml") + "'" + sets;
+  const Result r = run_talus(shear + " --restart '" + (out / "checkpoint.h5").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(run_talus(shear + " --out '" + ref.string() + "'").exit_code, 0);
+  EXPECT_EQ(text_of(out / "stress.csv"), text_of(ref / "stress.csv"));
 }
 
 TEST(RveBadInput, AnArrayOfTablesWhereATableIsExpectedIsExitTwo) {
