@@ -9,6 +9,9 @@ add_executable(talus
   run_driver.cpp
   rve_point_output.cpp
   rve_summary.cpp
+  interrupt.cpp
+  duration_text.cpp
+  output_directory.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 # The default scene is the file in cases/, embedded (re-configured when it changes).

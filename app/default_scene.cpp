@@ -12,6 +12,7 @@ int default_command(int argc, char** argv) {
   CommandArgs args;
   args.scene_text = kDefaultSceneText;
   args.out = "out/default";
+  args.overwrite = true;  // the demo replaces its own earlier output
   args.argc = argc;
   args.argv = argv;
   return run_command(args);

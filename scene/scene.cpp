@@ -147,9 +147,25 @@ std::string abstract_path(const std::string& path) {
   return out;
 }
 
+// True when `type` is a type the schema knows: one of the type key's choices, any value
+// of a number (grid.dimension), or, for an open list of names (materials[].type, whose
+// types register elsewhere), a type some key is declared for. An unknown one is a typo
+// the type's own check reports ("unknown material type"), not a reason to call every
+// key of the element misplaced.
+bool declared_type(const Schema& schema, const std::string& type_path, const std::string& type) {
+  const Key* decl = schema.find(type_path);
+  if (!decl || decl->kind != Kind::string) return true;
+  if (!decl->choices.empty()) return std::find(decl->choices.begin(), decl->choices.end(), type) != decl->choices.end();
+  for (const Key& k : schema.keys())
+    if (!k.for_types.empty() && std::find(k.for_types.begin(), k.for_types.end(), type) != k.for_types.end() &&
+        schema.type_key_path(k) == type_path)
+      return true;
+  return false;
+}
+
 // The type that chooses whether per-type key `k` (at concrete `path`) belongs to the
 // scene: the type key's value, or its declared default; nullopt when neither is known
-// (the missing type key is reported on its own).
+// or no key is declared for it (the type key's own check reports those).
 std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, const Key& k,
                                        const std::string& path) {
   const std::string type_path = schema.type_key_path(k);
@@ -157,11 +173,15 @@ std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, 
   const std::string table = dot == std::string::npos ? "" : type_path.substr(0, dot);
   const std::string leaf = type_path.substr(dot == std::string::npos ? 0 : dot + 1);
   const std::string prefix = concrete_prefix(path, table);
-  if (auto view = lookup(root, prefix.empty() ? leaf : prefix + "." + leaf)) return type_text(*view.node());
-  const Key* decl = schema.find(type_path);
-  if (!decl || decl->default_value.empty()) return std::nullopt;
-  const toml::table parsed = toml::parse("v = " + decl->default_value);
-  return type_text(*parsed.get("v"));
+  std::optional<std::string> type;
+  if (auto view = lookup(root, prefix.empty() ? leaf : prefix + "." + leaf)) {
+    type = type_text(*view.node());
+  } else if (const Key* decl = schema.find(type_path); decl && !decl->default_value.empty()) {
+    const toml::table parsed = toml::parse("v = " + decl->default_value);
+    type = type_text(*parsed.get("v"));
+  }
+  if (type && !declared_type(schema, type_path, *type)) return std::nullopt;
+  return type;
 }
 
 bool belongs(const Key& k, const std::string& type) {
@@ -500,10 +520,10 @@ void Scene::fail(const std::string& path, const std::string& message) const {
 }
 
 namespace {
-// A leaf value as comparable text: numbers by their double value (17 digits).
+// A leaf value as comparable text: numbers by their double value, exactly.
 std::string leaf_text(const toml::node& n) {
-  if (auto d = n.value_exact<double>()) return number_text(*d, 17);
-  if (auto i = n.value_exact<int64_t>()) return number_text(double(*i), 17);
+  if (auto d = n.value_exact<double>()) return exact_number_text(*d);
+  if (auto i = n.value_exact<int64_t>()) return exact_number_text(double(*i));
   if (auto b = n.value_exact<bool>()) return *b ? "true" : "false";
   if (auto str = n.value_exact<std::string>()) return "\"" + *str + "\"";
   if (const auto* arr = n.as_array()) {
