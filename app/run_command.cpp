@@ -189,7 +189,11 @@ class Validation {
     setup.rebalance_every = scene->integer("parallel.rebalance_every");
     const std::string stem = args_.scene.empty() ? "default" : fs::path(args_.scene).stem().string();
     setup.out = args_.out.empty() ? fs::path("out") / stem : fs::path(args_.out);
-    if (args_.restart.empty()) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
+    // A restart continues the files of its own directory; any other directory must be
+    // free of earlier output like a fresh run's (its scene.pvd would mix two runs).
+    std::error_code ec;
+    clear_out = args_.restart.empty() || !fs::equivalent(fs::absolute(args_.restart).parent_path(), setup.out, ec);
+    if (clear_out) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
   }
   void restart() {
     if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);
@@ -208,6 +212,7 @@ class Validation {
   mpm::AnySolver solver;
   RunSetup setup;
   std::size_t points = 0;
+  bool clear_out = true;  // setup.out is not the directory of the run being continued
 
  private:
   void fail(const std::string& message, int code) { error_ = message, code_ = code; }
@@ -240,7 +245,7 @@ int run_command(const CommandArgs& args) {
   std::string io_error;
   if (rank == 0) {
     try {
-      if (!setup.restart && args.overwrite) remove_owned(setup.out, kRunFiles);
+      if (v.clear_out && args.overwrite) remove_owned(setup.out, kRunFiles);
       fs::create_directories(setup.out);
       std::ofstream(setup.out / "scene.toml") << setup.scene_toml;
       if (!fs::exists(setup.out / "scene.toml")) throw std::runtime_error("cannot write " + (setup.out / "scene.toml").string());

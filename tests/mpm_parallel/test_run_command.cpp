@@ -101,6 +101,25 @@ TEST(RunOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles
   EXPECT_TRUE(fs::exists(out / "checkpoint_final.h5"));
 }
 
+TEST(RunRestart, IntoAnotherRunsDirectoryIsRefusedUnlessOverwrite) {
+  const fs::path a = fresh_dir("restart_a"), b = fresh_dir("restart_b");
+  ASSERT_EQ(run("--out '" + a.string() + "' --set time.duration=0.01").exit_code, 0);
+  ASSERT_EQ(run("--out '" + b.string() + "' --set time.duration=0.005").exit_code, 0);
+  const std::string restart = "--restart '" + (a / "checkpoint_final.h5").string() + "' --set time.duration=0.015";
+  const std::string pvd = text_of(b / "scene.pvd");
+  const Result refused = run(restart + " --out '" + b.string() + "'");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("holds an earlier run"), std::string::npos) << refused.output;
+  EXPECT_EQ(text_of(b / "scene.pvd"), pvd);
+  const Result r = run(restart + " --out '" + b.string() + "' --overwrite");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(text_of(b / "scene.pvd").find("points_00000.pvtu"), std::string::npos)
+      << "the other run's entries are gone: " << text_of(b / "scene.pvd");
+  // Into its own directory a restart continues without --overwrite.
+  const Result own = run(restart + " --out '" + a.string() + "'");
+  EXPECT_EQ(own.exit_code, 0) << own.output;
+}
+
 TEST(RunRestart, ACheckpointWithAnImpossibleClockIsRefused) {
   const fs::path out = fresh_dir("clock");
   ASSERT_EQ(run("--out '" + out.string() + "' --set time.duration=0.01").exit_code, 0);
