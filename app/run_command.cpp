@@ -246,6 +246,12 @@ int run_command(const CommandArgs& args) {
   if (rank == 0) {
     try {
       if (v.clear_out && args.overwrite) remove_owned(setup.out, kRunFiles);
+      // Not an error (a continuation's first checkpoint may precede its first output), but said.
+      for (const char* series : {"scene.pvd", "grid.pvd"})
+        if (setup.restart && !fs::exists(setup.out / series))
+          std::cerr << "talus run: note: " << (setup.out / series).string()
+                    << " does not exist; it will list only the outputs after t = "
+                    << scene::number_text(setup.restart->header.time) << " s\n";
       fs::create_directories(setup.out);
       std::ofstream(setup.out / "scene.toml") << setup.scene_toml;
       if (!fs::exists(setup.out / "scene.toml")) throw std::runtime_error("cannot write " + (setup.out / "scene.toml").string());

@@ -115,9 +115,12 @@ TEST(RunRestart, IntoAnotherRunsDirectoryIsRefusedUnlessOverwrite) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(text_of(b / "scene.pvd").find("points_00000.pvtu"), std::string::npos)
       << "the other run's entries are gone: " << text_of(b / "scene.pvd");
-  // Into its own directory a restart continues without --overwrite.
+  // Into its own directory a restart continues without --overwrite; a lost scene.pvd is said.
+  fs::remove(a / "scene.pvd");
   const Result own = run(restart + " --out '" + a.string() + "'");
   EXPECT_EQ(own.exit_code, 0) << own.output;
+  EXPECT_NE(own.output.find("scene.pvd does not exist; it will list only the outputs after t ="), std::string::npos)
+      << own.output;
 }
 
 TEST(RunRestart, ACheckpointWithAnImpossibleClockIsRefused) {
