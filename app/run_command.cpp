@@ -251,7 +251,11 @@ class Validation {
     read_rve_point_selection(*scene, setup.rve_points);
     const std::string stem = scene_stem(args_);
     setup.out = args_.out.empty() ? fs::path("out") / stem : fs::path(args_.out);
-    if (args_.restart.empty()) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
+    // A restart continues the files of its own directory; any other directory must be
+    // free of earlier output like a fresh run's (its scene.pvd would mix two runs).
+    std::error_code ec;
+    clear_out = args_.restart.empty() || !fs::equivalent(fs::absolute(args_.restart).parent_path(), setup.out, ec);
+    if (clear_out) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
   }
   void restart() {
     if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);
@@ -270,6 +274,7 @@ class Validation {
   mpm::AnySolver solver;
   RunSetup setup;
   std::size_t points = 0;
+  bool clear_out = true;  // setup.out is not the directory of the run being continued
 
  private:
   void fail(const std::string& message, int code) { error_ = message, code_ = code; }
@@ -306,7 +311,13 @@ int run_command(const CommandArgs& args) {
   std::string io_error;
   if (rank == 0) {
     try {
-      if (!setup.restart && args.overwrite) remove_owned(setup.out, kRunFiles);
+      if (v.clear_out && args.overwrite) remove_owned(setup.out, kRunFiles);
+      // Not an error (a continuation's first checkpoint may precede its first output), but said.
+      for (const char* series : {"scene.pvd", "grid.pvd"})
+        if (setup.restart && !fs::exists(setup.out / series))
+          std::cerr << "talus run: note: " << (setup.out / series).string()
+                    << " does not exist; it will list only the outputs after t = "
+                    << scene::number_text(setup.restart->header.time) << " s\n";
       fs::create_directories(setup.out);
       std::ofstream(setup.out / "scene.toml") << setup.scene_toml;
       if (!fs::exists(setup.out / "scene.toml")) throw std::runtime_error("cannot write " + (setup.out / "scene.toml").string());
