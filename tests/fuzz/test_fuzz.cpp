@@ -1,0 +1,358 @@
+// Bounded fuzzing of the loaders through the real executable: mutated scene files
+// (talus rve, talus run) and mutated checkpoints (RVE checkpoint.h5, MPM
+// checkpoint_final.h5) must never crash (a signal) or hang, and every refusal is
+// an exit status 1 or 2 with a message on stderr. A mutant that is still a valid
+// input may run (exit 0) or stop on numerical trouble (exit 3, the documented
+// stop). Fixed seed and count; TALUS_FUZZ_SEED and TALUS_FUZZ_COUNT (cases per
+// test) override them for long runs. Findings are kept in
+// $TMPDIR/talus_fuzz/<test>/case_N (input, mutation log, stderr).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/fuzz/mutate_hdf5.hpp"
+#include "tests/fuzz/mutate_text.hpp"
+#include "tests/fuzz/subprocess.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace talus::fuzz;
+
+// Small valid scenes: every key written out, so mutations reach all of them, and
+// each run takes well under a second.
+constexpr const char* kRveFcc = R"(
+[packing]
+type = "fcc"
+box = 0.8
+cells = 2
+diameter = 0.2
+[material]
+density = 2650.0
+[contact]
+normal = "hertz"
+kn = 2.0e7
+tangential = "history"
+kt = 2.0e6
+friction = 0.3
+normal_damping = 1.0
+tangential_damping = 1.0
+[damping]
+coefficient = 20.0
+reference = "mean_flow"
+[neighbour]
+skin = 0.02
+[loading]
+velocity_gradient = [[0.0, 0.0, 0.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+duration = 0.02
+dt = 3.688e-5
+[output]
+every = 0.01
+vtk = true
+checkpoint_every = 0.01
+)";
+
+constexpr const char* kRveRandom = R"(
+[packing]
+type = "random"
+box = 1.0
+count = 20
+diameter_min = 0.19
+diameter_max = 0.28
+seed = 3
+[contact]
+normal = "linear"
+kn = 1.0e6
+tangential = "none"
+[loading]
+velocity_gradient = [[-0.03, 0.0, 1.5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+duration = 0.01
+dt = 1.0e-4
+[output]
+every = 0.005
+vtk = false
+checkpoint_every = 0.0
+)";
+
+constexpr const char* kRun2d = R"(
+[time]
+duration = 0.02
+cfl = 0.5
+dt_max = 0.01
+[output]
+every = 0.01
+checkpoint_every = 0.01
+[grid]
+dimension = 2
+origin = [0.0, 0.0]
+spacing = [0.1]
+cells = [10, 6]
+[mpm]
+shape_function = "bspline2"
+scheme = "musl"
+flip = 0.99
+gravity = [0.0, -9.81]
+damping = 0.0
+[boundary.y_min]
+type = "friction"
+friction = 0.4
+[boundary.x_max]
+type = "free"
+[parallel]
+rebalance_every = 5
+[[materials]]
+name = "sand"
+type = "drucker_prager"
+youngs_modulus = 2.0e6
+poisson_ratio = 0.3
+friction_angle = 30.0
+dilatancy_angle = 0.0
+cohesion = 0.0
+cone = "plane_strain"
+[[materials]]
+name = "rubber"
+type = "linear_elastic"
+youngs_modulus = 1.0e6
+poisson_ratio = 0.25
+[[bodies]]
+shape = "box"
+min = [0.0, 0.0]
+max = [0.3, 0.4]
+material = "sand"
+density = 1800.0
+points_per_cell = 2
+[[bodies]]
+shape = "polygon"
+vertices = [0.5, 0.0, 0.8, 0.0, 0.5, 0.3]
+material = "rubber"
+density = 1000.0
+points_per_cell = 2
+velocity = [-0.5, 0.0]
+)";
+
+constexpr const char* kRun3d = R"(
+[time]
+duration = 0.01
+cfl = 0.5
+[output]
+every = 0.005
+checkpoint_every = 0.005
+[grid]
+dimension = 3
+origin = [0.0, 0.0, 0.0]
+spacing = [0.1, 0.1, 0.1]
+cells = [4, 4, 4]
+[mpm]
+shape_function = "linear"
+scheme = "usl"
+[[materials]]
+name = "block"
+type = "linear_elastic"
+youngs_modulus = 1.0e6
+poisson_ratio = 0.3
+[[bodies]]
+shape = "box"
+min = [0.0, 0.0, 0.0]
+max = [0.2, 0.2, 0.2]
+material = "block"
+density = 1000.0
+points_per_cell = 2
+velocity_profile = "quarter_sine_x"
+velocity = [0.1, 0.0, 0.0]
+)";
+
+// A valid run takes < 1 s here (Release) and a few seconds under the sanitizers.
+constexpr double kLimitSeconds = 30.0;
+
+std::uint64_t env_or(const char* name, std::uint64_t fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != '\0' ? std::stoull(v) : fallback;
+}
+
+void write_file(const fs::path& file, const std::string& text) {
+  std::ofstream(file, std::ios::binary) << text;
+}
+
+std::string read_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string last_line(const std::string& text) {
+  const auto end = text.find_last_not_of("\n ");
+  if (end == std::string::npos) return "";
+  const auto start = text.rfind('\n', end);
+  return text.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start == std::string::npos ? 0 : start + 1));
+}
+
+// One test's campaign: its directory, its generator, its tally of outcomes and findings.
+class Campaign {
+ public:
+  explicit Campaign(const std::string& name)
+      : dir_(fs::temp_directory_path() / "talus_fuzz" / name),
+        seed_(env_or("TALUS_FUZZ_SEED", 20261215)),
+        count_(env_or("TALUS_FUZZ_COUNT", 0)) {
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  std::uint64_t count(std::uint64_t fallback) const { return count_ > 0 ? count_ : fallback; }
+  const fs::path& dir() const { return dir_; }
+  // Each case its own generator, so a finding replays from (seed, test, case) alone.
+  Rng rng_for(std::uint64_t k) const {
+    std::seed_seq seq{seed_, std::hash<std::string>{}(dir_.filename().string()), k};
+    return Rng(seq);
+  }
+  fs::path case_dir(std::uint64_t k) const {
+    const fs::path d = dir_ / ("case_" + std::to_string(k));
+    fs::create_directories(d);
+    return d;
+  }
+
+  // Runs `args` (argv after the executable) for case `k` and judges the outcome;
+  // a passing case's directory is removed, a finding's is kept with its log.
+  void run_case(std::uint64_t k, const std::vector<std::string>& args, const std::string& log) {
+    const fs::path d = case_dir(k);
+    std::vector<std::string> argv{TALUS_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const Outcome out = run_with_limit(argv, d / "stderr.txt", kLimitSeconds);
+    ++tally_[out.describe()];
+    if (out.exit_code == 1) exit1_.insert(last_line(out.stderr_text).substr(0, 160));
+    if (out.exit_code == 0) accepted_ += "case " + std::to_string(k) + ":\n" + log;
+    const bool message = out.stderr_text.find_first_not_of(" \n\t") != std::string::npos;
+    const bool ok = !out.timed_out && out.signal == 0 &&
+                    (out.exit_code == 0 || ((out.exit_code == 1 || out.exit_code == 2 || out.exit_code == 3) && message));
+    if (ok) {
+      fs::remove_all(d);
+      return;
+    }
+    std::string command;
+    for (const auto& a : argv) command += a + " ";
+    write_file(d / "mutation.txt", log + "command: " + command + "\n");
+    findings_ += "case " + std::to_string(k) + ": " + out.describe() + (message ? "" : ", no message on stderr") +
+                 "\n  command: " + command + "\n" + log + "  stderr (end): " +
+                 out.stderr_text.substr(out.stderr_text.size() > 600 ? out.stderr_text.size() - 600 : 0) + "\n";
+  }
+
+  // Prints the tally (seen in the CTest log) and fails with every finding.
+  void report(std::uint64_t cases) const {
+    std::string t;
+    for (const auto& [what, n] : tally_) t += "  " + what + ": " + std::to_string(n) + "\n";
+    std::cout << cases << " cases, seed " << seed_ << ", outcomes:\n" << t;
+    // Exit 1 is for files and the machine, exit 2 for bad input: listed, for the reader to judge.
+    if (!exit1_.empty()) std::cout << "exit 1 messages (last lines):\n";
+    for (const auto& m : exit1_) std::cout << "  " << m << "\n";
+    // Mutants that ran: many are harmless (a flipped bit in a comment); the rest are inputs
+    // a stricter loader should refuse.
+    if (!accepted_.empty()) std::cout << "mutants that ran (exit 0):\n" << accepted_;
+    EXPECT_TRUE(findings_.empty()) << "inputs kept in " << dir_.string() << "\n" << findings_;
+  }
+
+ private:
+  fs::path dir_;
+  std::uint64_t seed_, count_;
+  std::map<std::string, int> tally_;
+  std::set<std::string> exit1_;
+  std::string accepted_;
+  std::string findings_;
+};
+
+// A checkpoint to mutate, from a short valid run of `args` into `dir`/base.
+fs::path base_checkpoint(const Campaign& c, const std::vector<std::string>& args, const std::string& file) {
+  std::vector<std::string> argv{TALUS_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.insert(argv.end(), {"--out", (c.dir() / "base").string()});
+  fs::create_directories(c.dir() / "base");
+  const Outcome out = run_with_limit(argv, c.dir() / "base_stderr.txt", kLimitSeconds);
+  EXPECT_EQ(out.describe(), "exit 0") << out.stderr_text;
+  const fs::path ckpt = c.dir() / "base" / file;
+  EXPECT_TRUE(fs::exists(ckpt)) << ckpt;
+  return ckpt;
+}
+
+// The case's copy of `ckpt`, mutated: raw bytes one time in three (HDF5's own
+// checks), else a dataset or attribute through the HDF5 API (talus's checks).
+fs::path mutated_checkpoint(const fs::path& ckpt, const fs::path& dir, Rng& rng, std::string& log) {
+  const fs::path copy = dir / ckpt.filename();
+  if (pick(rng, 3) == 0) {
+    write_file(copy, mutate_bytes(read_file(ckpt), rng, log));
+  } else {
+    fs::copy_file(ckpt, copy, fs::copy_options::overwrite_existing);
+    mutate_hdf5(copy, rng, log);
+  }
+  return copy;
+}
+
+TEST(Fuzz, RveScenes) {
+  Campaign c("rve_scenes");
+  const std::uint64_t n = c.count(60);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Rng rng = c.rng_for(k);
+    std::string log;
+    const fs::path scene = c.case_dir(k) / "scene.toml";
+    const std::string text = mutate_toml(k % 2 ? kRveRandom : kRveFcc, rng, log);
+    write_file(scene, text);
+    std::vector<std::string> args{"rve", scene.string(), "--out", (c.case_dir(k) / "out").string()};
+    // A scene whose duration was cut or deleted runs the default 20 s: valid, but minutes long.
+    if (text.find("\nduration = ") == std::string::npos) args.insert(args.end(), {"--set", "loading.duration=0.02"});
+    c.run_case(k, args, log);
+  }
+  c.report(n);
+}
+
+TEST(Fuzz, RunScenes) {
+  Campaign c("run_scenes");
+  const std::uint64_t n = c.count(24);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Rng rng = c.rng_for(k);
+    std::string log;
+    const fs::path scene = c.case_dir(k) / "scene.toml";
+    write_file(scene, mutate_toml(k % 3 == 2 ? kRun3d : kRun2d, rng, log));
+    c.run_case(k, {"run", scene.string(), "--out", (c.case_dir(k) / "out").string()}, log);
+  }
+  c.report(n);
+}
+
+TEST(Fuzz, RveCheckpoints) {
+  Campaign c("rve_checkpoints");
+  const fs::path scene = c.dir() / "scene.toml";
+  write_file(scene, kRveFcc);
+  const fs::path ckpt = base_checkpoint(c, {"rve", scene.string()}, "checkpoint.h5");
+  if (HasFailure()) return;
+  const std::uint64_t n = c.count(40);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Rng rng = c.rng_for(k);
+    std::string log;
+    const fs::path copy = mutated_checkpoint(ckpt, c.case_dir(k), rng, log);
+    c.run_case(k, {"rve", scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
+                   "--set", "loading.duration=0.03"}, log);
+  }
+  c.report(n);
+}
+
+TEST(Fuzz, RunCheckpoints) {
+  Campaign c("run_checkpoints");
+  const fs::path scene = c.dir() / "scene.toml";
+  write_file(scene, kRun2d);
+  const fs::path ckpt = base_checkpoint(c, {"run", scene.string()}, "checkpoint_final.h5");
+  if (HasFailure()) return;
+  const std::uint64_t n = c.count(24);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Rng rng = c.rng_for(k);
+    std::string log;
+    const fs::path copy = mutated_checkpoint(ckpt, c.case_dir(k), rng, log);
+    c.run_case(k, {"run", scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
+                   "--set", "time.duration=0.03"}, log);
+  }
+  c.report(n);
+}
+
+}  // namespace
