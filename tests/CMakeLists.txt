@@ -1,6 +1,6 @@
 include(GoogleTest)
 add_subdirectory(scene)
-foreach(dir dem dem_io mpm mpm_parallel coupling)
+foreach(dir dem dem_io mpm mpm_parallel coupling fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
