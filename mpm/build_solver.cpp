@@ -155,6 +155,8 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
   st.damping = sc.real("mpm.damping");
   st.volume_change_limit = sc.real("mpm.volume_change_limit");
   st.min_volume_ratio = sc.real("mpm.min_volume_ratio");
+  st.volumetric_smoothing =
+      sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
   st.gravity.setZero();
   if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;

@@ -45,6 +45,11 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, });
+  s.add({.path = "mpm.volumetric_smoothing", .kind = Kind::string,
+         .help = "volumetric rate a point's material sees: its own (none) or the mass-weighted nodal average of "
+                 "the points' tr(grad v) interpolated back (nodal; CB-Geo's pressure smoothing, on the rate), "
+                 "which removes the checkerboard of the pressure",
+         .default_value = "\"none\"", .choices = {"none", "nodal"}});
   s.add({.path = "mpm.volume_change_limit", .kind = Kind::real,
          .help = "the run stops when a point's volume changes by more than this fraction in one step "
                  "(|dJ/J|; the column collapse and slope stay below 1e-3)",

@@ -319,6 +319,7 @@ void Solver<D>::update_stress(double dt, bool updated) {
     G3.setZero();
     G3.template topLeftCorner<D, D>() = G;
   }
+  if (settings_.volumetric_smoothing == VolumetricSmoothing::nodal) smooth_volumetric_rate();
   // Failures are collected and reported after the loop (the first by point order, so
   // the message does not depend on how the loop is split); the step is then restored.
   std::size_t failed = 0;
@@ -329,6 +330,37 @@ void Solver<D>::update_stress(double dt, bool updated) {
   }
   if (failed > 1) first += " (and " + std::to_string(failed - 1) + " more points failed in this step)";
   if (failed > 0) throw std::runtime_error(first);
+}
+
+template <int D>
+void Solver<D>::smooth_volumetric_rate() {
+  // force holds D doubles per node and is not read again in this step after the stress
+  // update (USL/MUSL used it in grid_update, USF recomputes it after): component 0
+  // collects sum N m tr(G), component 1 sum N m. Not the grid mass: that one has the
+  // ghosts folded into their mirrors, these are plain weighted averages.
+  auto sums = grid_.force();
+  std::fill(sums.begin(), sums.end(), 0.0);
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    const double m = points_.mass[p], rate = points_.grad_v(p).trace();
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      sums[D * n] += s.w[std::size_t(a)] * m * rate;
+      sums[D * n + 1] += s.w[std::size_t(a)] * m;
+    }
+  }
+  if (hooks.sum_grid) hooks.sum_grid(sums);
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    double smoothed = 0;
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      if (sums[D * n + 1] > 0) smoothed += s.w[std::size_t(a)] * sums[D * n] / sums[D * n + 1];
+    }
+    auto G3 = points_.grad_v(p);
+    const double shift = (smoothed - G3.trace()) / D;  // in-plane only: plane strain keeps G_zz = 0
+    for (int d = 0; d < D; ++d) G3(d, d) += shift;
+  }
 }
 
 template <int D>

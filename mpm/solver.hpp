@@ -26,6 +26,12 @@
 
 namespace talus::mpm {
 
+// How a point's volumetric rate tr(grad v) enters its constitutive update.
+enum class VolumetricSmoothing {
+  none,   // the point's own
+  nodal,  // mass-weighted nodal average of the points' rates, interpolated back (CB-Geo's pressure smoothing, on the rate)
+};
+
 struct SolverSettings {
   double dt_max = std::numeric_limits<double>::infinity();  // s, user cap
   double cfl = 0.5;            // dt = cfl * min_p h_min / (c_p + |v_p|)
@@ -37,6 +43,7 @@ struct SolverSettings {
   // step (the column collapse and slope stay below 1e-3) and the smallest det F.
   double volume_change_limit = 0.1;
   double min_volume_ratio = 0.1;
+  VolumetricSmoothing volumetric_smoothing = VolumetricSmoothing::none;
   // Read by the run loop, not by step():
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output
@@ -118,6 +125,8 @@ class Solver {
   void remap_momentum();
   // grad v from node velocities (`updated` = velocity_new, else velocity), then F,
   // volume, and stress through the material. Plane strain keeps grad v's z row/column zero.
+  // With settings().volumetric_smoothing = nodal the volumetric part of grad v is
+  // replaced by its nodal average first (smooth_volumetric_rate).
   // Every point is updated; the points that failed (a volume guard, a material's
   // std::runtime_error, a non-finite stress) are reported after the loop in one
   // std::runtime_error naming the first of them (id and position) and their count.
@@ -134,6 +143,12 @@ class Solver {
     std::array<Vec, kMax> grad{};  // dN/dx, 1/m
   };
   void stencil(std::size_t p, Stencil& s) const;
+  // VolumetricSmoothing::nodal: each point's grad_v gets the volumetric part of the
+  // smoothed rate, tr(G) -> sum_I N_Ip theta_I with theta_I = sum_p N_Ip m_p tr(G_p) /
+  // sum_p N_Ip m_p (the grid's force array holds the two sums: free in this phase).
+  // Conserves sum_p m_p tr(G_p) exactly (partition of unity) and leaves an affine
+  // velocity field's rate unchanged.
+  void smooth_volumetric_rate();
   // F, volume, stress and cost of point p from its grad_v; returns why it failed ("" when it did not).
   std::string update_point(std::size_t p, double dt);
   // "material point <id> at (<x>) m", for messages.

@@ -25,6 +25,9 @@ endfunction()
 talus_run_test(np1 1)
 talus_run_test(np2 2)
 talus_run_test(np3 3)
+# Volumetric smoothing sums its nodal averages across ranks: 1 and 3 ranks must agree.
+talus_run_test(smooth_np1 1 --set mpm.volumetric_smoothing=\"nodal\")
+talus_run_test(smooth_np3 3 --set mpm.volumetric_smoothing=\"nodal\")
 # Restart from the mid-run checkpoint (t = 0.05 s) of the 2-rank run, on 2 and on 3 ranks.
 talus_run_test(restart_np2 2 --restart ${runs}/np2/checkpoint_00001.h5)
 talus_run_test(restart_np3_from_np2 3 --restart ${runs}/np2/checkpoint_00001.h5)
@@ -72,7 +75,7 @@ target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}"
 talus_warnings(test_mpm_run_compare)
 add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
 set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
-  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_column3d_np2;run_trouble_np2;run_trouble_usl_np2;run_trouble_every_step_np2;run_trouble_usl_every_step_np2;run_trouble_restart_np2;run_trouble_usl_restart_np2")
+  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_smooth_np1;run_smooth_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_column3d_np2;run_trouble_np2;run_trouble_usl_np2;run_trouble_every_step_np2;run_trouble_usl_every_step_np2;run_trouble_restart_np2;run_trouble_usl_restart_np2")
 
 # ---- bad input: non-zero exit, the key or file named, no output directory ----
 function(talus_bad_input_test name code regex)

@@ -120,6 +120,13 @@ TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
   for (int c : owned) EXPECT_GT(c, 0);
 }
 
+TEST(RunCompare, VolumetricSmoothingAgreesAcrossRankCounts) {
+  const CheckpointPoints smooth1 = final_state("smooth_np1");
+  expect_same_to_roundoff(smooth1, final_state("smooth_np3"), "smoothing, 1 vs 3 ranks");
+  // And it did act: the stresses differ from the unsmoothed run far beyond round-off.
+  EXPECT_GT(relative_difference(final_state("np1").stress, smooth1.stress), 1e-4);
+}
+
 TEST(RunCompare, RestartFromCheckpointEndsBitwiseIdentical) {
   const auto full = final_state("np2"), restarted = final_state("restart_np2");
   ASSERT_EQ(full.id, restarted.id);
