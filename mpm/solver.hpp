@@ -39,6 +39,12 @@ struct SolverSettings {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
   double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
   bool fold_ghosts = true;     // slip/fixed walls by the method of images (boundary.hpp fold_ghosts)
+  // Geostatic stage: until `release_time` (s) a frictionless gate holds the material
+  // on the low side of x = gate_x (m; NaN = no gate: nodes at x >= gate_x get
+  // v_x <= 0) and the local damping is `geostatic_damping` instead of `damping`.
+  double release_time = 0.0;
+  double gate_x = std::numeric_limits<double>::quiet_NaN();
+  double geostatic_damping = 0.0;
   // Volume guards (a step stops when a point breaks one): the largest |dJ/J| of one
   // step (the column collapse and slope stay below 1e-3) and the smallest det F.
   double volume_change_limit = 0.1;
@@ -149,6 +155,9 @@ class Solver {
   // Conserves sum_p m_p tr(G_p) exactly (partition of unity) and leaves an affine
   // velocity field's rate unchanged.
   void smooth_volumetric_rate();
+  // Walls, and the gate while the geostatic stage lasts, on node velocities (D per node).
+  void constrain(std::span<double> v) const;
+  bool geostatic() const { return time_ < settings_.release_time * (1 - 1e-12); }
   // F, volume, stress and cost of point p from its grad_v; returns why it failed ("" when it did not).
   std::string update_point(std::size_t p, double dt);
   // "material point <id> at (<x>) m", for messages.

@@ -8,7 +8,9 @@ add_executable(test_mpm
   test_validation.cpp
   test_boundary.cpp
   test_step_failure.cpp
+  test_geostatic.cpp
   test_point_output.cpp
+  test_scene_keys.cpp
   test_volume_guard.cpp
   test_volumetric_smoothing.cpp
 )

@@ -116,9 +116,9 @@ struct ColumnStress {
   int interior, band;
 };
 
-// cases/collapse/column_dp_2d.toml standing: the grid ends at the column's side
-// (x = 0.2 m, a second slip wall), so it is a laterally confined column; local damping
-// brings it to rest under gravity in `duration` s. The exact static answer is then
+// cases/collapse/column_dp_2d.toml with overrides `sets`, after `duration` s. Standing
+// (the geostatic stage: a frictionless gate at the column's side x = 0.2 m, so it is
+// laterally confined, and local damping), the exact static answer is
 // sigma_yy = -rho0 g (H0 - Y0) with Y0 a point's initial height (the overburden per
 // unit width is conserved under the confined compression).
 ColumnStress column_stress(const std::string& smoothing, double duration, std::vector<std::string> sets) {
@@ -183,9 +183,9 @@ ColumnStress column_stress(const std::string& smoothing, double duration, std::v
 }  // namespace
 
 TEST(VolumetricSmoothing, StandingColumnCarriesItsOverburdenPointByPoint) {
-  // Confined by a second slip wall and damped to rest (max |v| ~ 2 mm/s after 0.3 s).
-  // Without smoothing it stands too (median 3.4 %, 8 Pa scatter at 5-10 cm, printed).
-  const std::vector<std::string> confined = {"grid.cells=[20, 45]", "mpm.damping=0.2"};
+  // The geostatic stage before release: behind the gate and damped to rest (max |v| ~
+  // 2 mm/s after 0.3 s). Without smoothing it stands too (printed).
+  const std::vector<std::string> confined = {"geostatic.duration=0.3", "geostatic.gate_x=0.2", "geostatic.damping=0.2"};
   const ColumnStress smooth = column_stress("nodal", 0.3, confined);
   EXPECT_LE(smooth.median_error, 0.10);  // the 10 %
   EXPECT_LT(smooth.max_speed, 0.01);     // at rest: 1 cm/s moves a point 1 % of a cell per step-second
