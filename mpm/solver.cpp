@@ -451,7 +451,8 @@ std::string Solver<D>::left_grid_failure(std::size_t p, const Vec& x_new, const 
 template <int D>
 std::string Solver<D>::update_point(std::size_t p, double dt) {
   const Matrix3d G3 = points_.grad_v(p);
-  const Eigen::Matrix<double, D, D> step_F = Eigen::Matrix<double, D, D>::Identity() + dt * G3.template topLeftCorner<D, D>();
+  using MatD = Eigen::Matrix<double, D, D>;
+  const MatD step_F = MatD::Identity() + dt * G3.template topLeftCorner<D, D>();
   const double dJ = step_F.determinant() - 1;  // relative volume change of this step
   auto F = points_.F(p);
   F = step_F * F;

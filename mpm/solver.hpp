@@ -29,7 +29,8 @@ namespace talus::mpm {
 // How a point's volumetric rate tr(grad v) enters its constitutive update.
 enum class VolumetricSmoothing {
   none,   // the point's own
-  nodal,  // mass-weighted nodal average of the points' rates, interpolated back (CB-Geo's pressure smoothing, on the rate)
+  nodal,  // mass-weighted nodal average of the points' rates, interpolated back
+          // (CB-Geo's pressure smoothing, on the rate)
 };
 
 struct SolverSettings {

@@ -360,7 +360,8 @@ TEST(StableTimeStep, WaveSpeedSeesEachPointsState) {
   auto expected = [&](int marks) {
     double dt = std::numeric_limits<double>::infinity();
     for (std::size_t p = 0; p < P.size(); ++p) {
-      const double c = elastic.wave_speed(P.mass[p] / P.volume[p], P.state(p)) * (P.material[p] == 1 ? 1.0 + marks : 1.0);
+      const double c0 = elastic.wave_speed(P.mass[p] / P.volume[p], P.state(p));
+      const double c = c0 * (P.material[p] == 1 ? 1.0 + marks : 1.0);
       dt = std::min(dt, 0.25 / (c + P.v(p).norm()));
     }
     return 0.5 * dt;  // default cfl

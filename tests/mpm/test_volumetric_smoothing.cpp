@@ -165,7 +165,8 @@ ColumnStress column_stress(const std::string& smoothing, double duration, std::v
     double sum_n = 0;
     int n = 0;
     for (std::size_t j = 0; j < band.size(); ++j)
-      if (j != i && (band_x[i] - band_x[j]).lpNorm<Eigen::Infinity>() < 0.0075) sum_n += band[j], ++n;  // 8 neighbours at 5 mm
+      // The 8 neighbours on the 5 mm point lattice.
+      if (j != i && (band_x[i] - band_x[j]).lpNorm<Eigen::Infinity>() < 0.0075) sum_n += band[j], ++n;
     if (n < 8) continue;
     local2 += std::pow(band[i] - sum_n / n, 2);
     ++local_n;
