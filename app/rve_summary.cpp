@@ -20,6 +20,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
       sum.particle_steps += s.particle_steps;
       sum.seconds += s.seconds;
       sum.updates += s.updates;
+      sum.resets += s.resets;
       sum.without_pressure += s.without_pressure;
       sum.largest_inertial_number = std::max(sum.largest_inertial_number, s.largest_inertial_number);
       for (int b = 0; b < coupling::RveStatistics::kBins; ++b) sum.histogram[std::size_t(b)] += s.histogram[std::size_t(b)];
@@ -32,9 +33,10 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
   int ranks = 1, rank = 0;
   MPI_Comm_size(comm, &ranks);
   MPI_Comm_rank(comm, &rank);
-  double local[6] = {sum.particle_steps, sum.seconds, double(sum.updates), double(sum.without_pressure), bytes, rves};
-  double total[6];
-  MPI_Reduce(local, total, 6, MPI_DOUBLE, MPI_SUM, 0, comm);
+  double local[7] = {sum.particle_steps, sum.seconds, double(sum.updates), double(sum.without_pressure), bytes, rves,
+                     double(sum.resets)};
+  double total[7];
+  MPI_Reduce(local, total, 7, MPI_DOUBLE, MPI_SUM, 0, comm);
   double largest = 0;
   MPI_Reduce(&sum.largest_inertial_number, &largest, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
   coupling::RveStatistics all;
@@ -50,6 +52,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
     << "  \"rve_time_fraction\": " << num(wall_seconds > 0 ? total[1] / (wall_seconds * ranks) : 0) << ",\n"
     << "  \"rve_updates\": " << num(total[2]) << ",\n"
     << "  \"rve_updates_without_pressure\": " << num(total[3]) << ",\n"
+    << "  \"rve_thin_box_resets\": " << num(total[6]) << ",\n"
     << "  \"inertial_number_max\": " << num(largest) << ",\n"
     << "  \"inertial_number_p95\": " << num(p95) << ",\n"
     << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p) of each RVE's own flow (time_scale included), "

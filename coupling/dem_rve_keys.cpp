@@ -31,6 +31,12 @@ void add_dem_rve_keys(scene::Schema& s) {
   add({.path = "random_rotation", .kind = Kind::boolean,
        .help = "start each point's RVE in a random frame (seeded by the point id), so the body is not one crystal",
        .default_value = "false"});
+  add({.path = "thin_box", .kind = Kind::string,
+       .help = "an RVE box about to become thinner than 2 r_c (large extension; a pair could touch through two "
+               "images): stop the run (the method's limit), or reset: restart that RVE from the prepared packing "
+               "at rest, scaled to its current volume (its fabric and contact history are lost; counted in "
+               "rve_resets and summary.json)",
+       .default_value = "\"stop\"", .choices = {"stop", "reset"}});
   add_rve_keys(s, scope);
   add_preparation_keys(s, scope);
   // Looking inside material points: their RVE particles as a .vtu series.

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numbers>
+#include <random>
 #include <stdexcept>
 
 #include "coupling/rve_state_bytes.hpp"
@@ -31,14 +33,14 @@ namespace {
 // The per-point counters that travel with the RVE (migration, checkpoints).
 struct Counters {
   double inertial_number, pressure, particle_steps;
-  std::int64_t substeps;
+  std::int64_t substeps, resets, reset_due;
   double scatter[9];
 };
 }  // namespace
 
 void RvePointState::pack(std::vector<std::byte>& out) const {
   pack_rve_state(rve_.state(), out);
-  Counters c{inertial_number, pressure, particle_steps, substeps, {}};
+  Counters c{inertial_number, pressure, particle_steps, substeps, resets, reset_due, {}};
   Eigen::Map<Mat3>(c.scatter) = scatter;
   const auto* b = reinterpret_cast<const std::byte*>(&c);
   out.insert(out.end(), b, b + sizeof c);
@@ -61,24 +63,30 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   in = in.subspan(sizeof c);
   inertial_number = c.inertial_number, pressure = c.pressure, particle_steps = c.particle_steps;
   substeps = static_cast<int>(c.substeps);
+  resets = static_cast<int>(c.resets);
+  reset_due = c.reset_due != 0;
   scatter = Eigen::Map<const Mat3>(c.scatter);
-  step_start_.reset();
 }
 
-std::size_t RvePointState::memory_bytes() const {
-  std::size_t b = rve_.memory_bytes();
-  if (step_start_) {
-    const auto& p = step_start_->particles;
-    b += (p.x.capacity() * 5 + step_start_->x_at_build.capacity()) * sizeof(dem::Vec3) +
-         p.radius.capacity() * 3 * sizeof(double) + step_start_->history.capacity() * sizeof(dem::TangentialHistory);
+std::size_t RvePointState::memory_bytes() const { return rve_.memory_bytes(); }  // its rollback copy included
+
+void RvePointState::mark_step_start() {
+  // A reset waits for a step start, so that the step it belongs to can still be rolled back.
+  if (reset_due) {
+    reset_due = false;
+    ++resets;
+    rve_ = DemRve::thin_box_reset(*packing_, rve_);
   }
-  return b;
+  resets_at_mark_ = resets;
+  reset_due_at_mark_ = reset_due;
+  rve_.mark_rollback();
 }
-
-void RvePointState::mark_step_start() { step_start_ = rve_.state(); }
 
 void RvePointState::roll_back_step() {
-  if (step_start_) rve_ = dem::Rve::restore(packing_->params, *step_start_);
+  if (!rve_.has_rollback_mark()) return;
+  rve_.rollback();
+  resets = resets_at_mark_;
+  reset_due = reset_due_at_mark_;
 }
 
 // ---- material ----
@@ -106,6 +114,11 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const double scale = settings_.time_scale;
   const int n = substeps(dt);
   const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
+  if (s.reset_due && !s.rve().has_rollback_mark()) {  // no solver marks steps here (tests, tools)
+    s.reset_due = false;
+    ++s.resets;
+    s.rve() = thin_box_reset(*packing_, s.rve());
+  }
   dem::StressAverage a;
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -115,6 +128,12 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Mat3 sigma = a.contact + a.reynolds;
+  if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
+    // 20 % above the limit: one MPM step's strain (< 1e-2) cannot cross it.
+    const dem::Mat3& L = s.rve().lattice();
+    s.reset_due = std::min({L(0, 0), L(1, 1), L(2, 2)}) < 1.2 * 2.0 * s.rve().cutoff();
+    stats_.resets += s.reset_due;  // (counted when due: a rolled-back step may count one twice)
+  }
   s.substeps = n;
   s.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   s.scatter = a.scatter;
@@ -154,9 +173,40 @@ std::unique_ptr<mpm::MaterialState> DemRve::make_state() const {
   return std::make_unique<RvePointState>(packing_, dem::Rve::restore(packing_->params, packing_->state));
 }
 
+namespace {
+// A uniformly distributed rotation from three uniform numbers (Shoemake 1992, via a unit quaternion).
+Mat3 random_rotation(std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double u1 = u(g), u2 = 2 * std::numbers::pi * u(g), u3 = 2 * std::numbers::pi * u(g);
+  const Eigen::Quaterniond q(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
+                             std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+  return q.normalized().toRotationMatrix();
+}
+}  // namespace
+
+void DemRve::init_state(mpm::StateRef ref) const {
+  if (!settings_.random_rotation) return;
+  // The same packing turned by a rotation of its own (the point id seeds it): the body is not one crystal.
+  auto& s = static_cast<RvePointState&>(*ref.object);
+  const dem::Rve::State& st = packing_->state;
+  s.rve() = dem::Rve(packing_->params, st.particles, st.L, random_rotation(0x7a1c5ull ^ (ref.point_id * 0x9e3779b97f4a7c15ull)));
+}
+
+dem::Rve DemRve::thin_box_reset(const PreparedPacking& packing, const dem::Rve& thin) {
+  // The prepared packing, at rest, scaled isotropically to the thin box's volume.
+  const double scale = std::cbrt(thin.volume() / packing.state.L.determinant());
+  dem::Particles p = packing.state.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] *= scale;
+    p.v[i].setZero(), p.omega[i].setZero(), p.force[i].setZero(), p.torque[i].setZero();
+  }
+  return dem::Rve(packing.params, std::move(p), scale * packing.state.L);
+}
+
 std::vector<mpm::OutputField> DemRve::output_fields() const {
-  return {{"porosity", 1},        {"coordination", 1}, {"inertial_number", 1},
-          {"rve_substeps", 1},    {"rve_cost", 1},     {"stress_scatter", 9}};
+  return {{"porosity", 1},     {"coordination", 1}, {"inertial_number", 1}, {"rve_substeps", 1},
+          {"rve_cost", 1},     {"rve_resets", 1},   {"stress_scatter", 9}};
 }
 
 void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) const {
@@ -166,8 +216,9 @@ void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) cons
   out[2] = s.inertial_number;
   out[3] = s.substeps;
   out[4] = s.particle_steps;
+  out[5] = s.resets;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out[5 + 3 * i + j] = s.scatter(i, j);  // row-major, as VTK tensors
+    for (int j = 0; j < 3; ++j) out[6 + 3 * i + j] = s.scatter(i, j);  // row-major, as VTK tensors
 }
 
 std::optional<mpm::Matrix3d> DemRve::initial_stress(const mpm::StateRef& ref) const {

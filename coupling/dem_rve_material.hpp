@@ -21,6 +21,11 @@ struct DemRveSettings {
   double dt_dem = 0.0;          // DEM step, s (> 0; checked against the packing's critical step)
   double time_scale = 1.0;      // s >= 1: the RVE runs s times faster than the MPM (same strain increments)
   bool random_rotation = false; // each point's RVE starts in a random frame Q0 (seeded by the point id)
+  // A box about to become too thin to be periodic (design.md Validity; large
+  // extension): stop (the paper's limit), or restart the RVE from the prepared
+  // packing scaled to its current volume (fabric and contact history lost).
+  enum class ThinBox { stop, reset };
+  ThinBox thin_box = ThinBox::stop;
 };
 
 // One point's heavy state: its RVE and what the last update measured.
@@ -48,11 +53,15 @@ class RvePointState final : public mpm::MaterialState {
   int substeps = 0;               // DEM substeps of the last MPM step
   double particle_steps = 0.0;    // particle-steps spent since the run started (cumulative)
   dem::Mat3 scatter = dem::Mat3::Zero();  // standard deviation of σ over the substeps, Pa
+  int resets = 0;                 // thin-box resets so far (DemRveSettings::ThinBox::reset)
+  bool reset_due = false;         // the box is near its thin limit: reset at the start of the next step
 
  private:
   std::shared_ptr<const PreparedPacking> packing_;
   dem::Rve rve_;
-  std::optional<dem::Rve::State> step_start_;  // until the RVE offers its own rollback mark
+  int resets_at_mark_ = 0;
+  bool reset_due_at_mark_ = false;
+  friend class DemRve;
 };
 
 class DemRve final : public mpm::Material {
@@ -71,6 +80,7 @@ class DemRve final : public mpm::Material {
   // count, in units of a phenomenological point (~100 ns).
   double cost(const mpm::StateRef& state) const override;
   std::unique_ptr<mpm::MaterialState> make_state() const override;
+  void init_state(mpm::StateRef state) const override;
   std::vector<mpm::OutputField> output_fields() const override;
   void output_values(const mpm::StateRef& state, std::span<double> out) const override;
   std::optional<mpm::Matrix3d> initial_stress(const mpm::StateRef& state) const override;
@@ -78,6 +88,8 @@ class DemRve final : public mpm::Material {
 
   const PreparedPacking& packing() const { return *packing_; }
   const DemRveSettings& settings() const { return settings_; }
+  // The RVE that replaces a thin one: `packing` at rest, scaled to its volume.
+  static dem::Rve thin_box_reset(const PreparedPacking& packing, const dem::Rve& thin);
   // Substeps of one MPM step of dt (s).
   int substeps(double dt) const;
   // Of this rank's points since the material was built (the material table is per rank).
@@ -87,6 +99,7 @@ class DemRve final : public mpm::Material {
   std::shared_ptr<const PreparedPacking> packing_;
   DemRveSettings settings_;
   double mean_diameter_ = 0.0;
+
   // Counted by update(), which is const to the solver; one writer per rank (not
   // yet threaded: a threaded point loop needs one per thread).
   mutable RveStatistics stats_;

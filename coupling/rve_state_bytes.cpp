@@ -9,7 +9,7 @@ namespace talus::coupling {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x74616c7573525645ull;  // "talusRVE"
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;  // 2: Q0 (the initial frame)
 
 template <class T>
 void put(std::vector<std::byte>& out, const T* data, std::size_t count) {
@@ -64,7 +64,7 @@ void pack_rve_state(const dem::Rve::State& s, std::vector<std::byte>& out) {
   const dem::Particles& p = s.particles;
   put_vec(out, p.x), put_vec(out, p.v), put_vec(out, p.omega), put_vec(out, p.force), put_vec(out, p.torque);
   put_vec(out, p.radius), put_vec(out, p.mass), put_vec(out, p.inertia);
-  put_one(out, s.L), put_one(out, s.Q), put_one(out, s.L0), put_one(out, s.basis), put_one(out, s.rebases);
+  put_one(out, s.L), put_one(out, s.Q), put_one(out, s.L0), put_one(out, s.Q0), put_one(out, s.basis), put_one(out, s.rebases);
   put_one(out, s.L_at_build);
   put_vec(out, s.x_at_build);
   put_vec(out, s.history);
@@ -84,6 +84,7 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   p.force = r.vec<dem::Vec3>("force"), p.torque = r.vec<dem::Vec3>("torque");
   p.radius = r.vec<double>("radius"), p.mass = r.vec<double>("mass"), p.inertia = r.vec<double>("inertia");
   s.L = r.one<dem::Mat3>("L"), s.Q = r.one<dem::Mat3>("Q"), s.L0 = r.one<dem::Mat3>("L0");
+  s.Q0 = r.one<dem::Mat3>("Q0");
   s.basis = r.one<dem::IMat3>("basis"), s.rebases = r.one<std::uint64_t>("rebases");
   s.L_at_build = r.one<dem::Mat3>("L_at_build");
   s.x_at_build = r.vec<dem::Vec3>("x_at_build");

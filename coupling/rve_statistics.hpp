@@ -17,6 +17,7 @@ struct RveStatistics {
   double particle_steps = 0.0;
   double seconds = 0.0;              // wall time inside Rve::advance, s
   std::uint64_t updates = 0;         // point updates
+  std::uint64_t resets = 0;          // thin-box resets of RVEs (materials[].rve.thin_box = reset)
   std::uint64_t without_pressure = 0;  // updates of an RVE with p <= 0 under shear (I undefined: a granular gas)
   double largest_inertial_number = 0.0;  // over updates with p > 0
   std::array<double, kBins> histogram{};  // counts (double: summed across ranks with MPI_DOUBLE)

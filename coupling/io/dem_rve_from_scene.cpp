@@ -52,6 +52,7 @@ std::unique_ptr<mpm::Material> DemRve::from_scene(const scene::Scene& sc, const 
                                scene::upper_limit_text(critical) + " s; use at most that, or dt = 0 and dt_fraction");
   s.time_scale = sc.real(prefix + "time_scale");
   s.random_rotation = sc.boolean(prefix + "random_rotation");
+  if (sc.string(prefix + "thin_box") == "reset") s.thin_box = DemRveSettings::ThinBox::reset;
   return std::make_unique<DemRve>(std::move(packing), s);
 }
 

@@ -6,10 +6,11 @@
 #include "coupling/prepared_packing.hpp"
 #include "dem/packing.hpp"
 
-inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6) {
+inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6, const char* tangential = "history") {
   using namespace talus;
   dem::Packing p = dem::fcc_packing(cells, 2.0, 0.2, 2650.0);
   dem::RveParams params;  // its defaults are the seed's material
+  params.contact.tangential = tangential;
   dem::Rve rve(params, std::move(p.particles), p.lattice);
   coupling::PreparedPacking out;
   out.params = params;

@@ -20,12 +20,12 @@ namespace {
 constexpr double kDtDem = 3.688e-5;  // the seed's DEM step, s
 constexpr double kDtMpm = 1e-3;      // an MPM step: 28 substeps of 3.571e-5 s
 
-std::shared_ptr<const coupling::PreparedPacking> packing(int cells = 6) {
-  return std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(cells));
+std::shared_ptr<const coupling::PreparedPacking> packing(int cells = 6, const char* tangential = "history") {
+  return std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(cells, tangential));
 }
 
-DemRve material(double time_scale = 1.0, int cells = 6) {
-  return DemRve(packing(cells), {.dt_dem = kDtDem, .time_scale = time_scale});
+DemRve material(double time_scale = 1.0, int cells = 6, const char* tangential = "history") {
+  return DemRve(packing(cells, tangential), {.dt_dem = kDtDem, .time_scale = time_scale});
 }
 
 mpm::StateRef ref(mpm::MaterialState& s) {
@@ -125,11 +125,14 @@ TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   // A dense FCC packing squeezed along z (contacts, anisotropic stress), then the
   // same state twice: held (grad v = 0) and spun about y. Objectivity: the spun
   // RVE keeps its box and returns the held one's stress rotated, R σ Rᵀ.
-  const DemRve m = material(1.0, 7);
+  // Frictionless contacts: the grains' lab spin stays what it was when the spin
+  // starts (dem/rve.hpp), so with friction they are not at rest in the turning
+  // frame until contact torques have spun them up; translation alone is at rest.
+  const DemRve m = material(1.0, 7, "none");
   auto held = m.make_state();
   Mat3 squeeze = Mat3::Zero();
   squeeze(2, 2) = -0.5;
-  for (int step = 0; step < 40; ++step) m.update(squeeze, kDtMpm, Mat3::Zero(), ref(*held));
+  for (int step = 0; step < 80; ++step) m.update(squeeze, kDtMpm, Mat3::Zero(), ref(*held));
   auto spun = held->clone();
   const Mat3 L0 = static_cast<RvePointState&>(*spun).rve().lattice();
   const double w = 2.0;  // rad/s
