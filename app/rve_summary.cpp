@@ -56,7 +56,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
     << "  \"inertial_number_max\": " << num(largest) << ",\n"
     << "  \"inertial_number_p95\": " << num(p95) << ",\n"
     << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p) of each RVE's own flow (time_scale included), "
-       "over every point update with p > 0; p95 is the upper edge of its 0.1-decade bin\",\n"
+       "over every point update with p above 1 % of the preparation pressure (below: rve_updates_without_pressure, a granular gas); p95 is the upper edge of its 0.1-decade bin\",\n"
     << "  \"rve_memory_bytes_per_point\": " << num(total[5] > 0 ? total[4] / total[5] : 0) << ",\n";
   if (p95 > 1e-2)
     std::cerr << "talus run: warning: the 95th-percentile inertial number of the RVEs is " << scene::number_text(p95, 3)

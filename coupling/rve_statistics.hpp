@@ -18,8 +18,8 @@ struct RveStatistics {
   double seconds = 0.0;              // wall time inside Rve::advance, s
   std::uint64_t updates = 0;         // point updates
   std::uint64_t resets = 0;          // thin-box resets of RVEs (materials[].rve.thin_box = reset)
-  std::uint64_t without_pressure = 0;  // updates of an RVE with p <= 0 under shear (I undefined: a granular gas)
-  double largest_inertial_number = 0.0;  // over updates with p > 0
+  std::uint64_t without_pressure = 0;  // updates of an RVE below 1 % of p0 under shear (I undefined: a granular gas)
+  double largest_inertial_number = 0.0;  // over updates with a pressure
   std::array<double, kBins> histogram{};  // counts (double: summed across ranks with MPI_DOUBLE)
 
   void add_inertial_number(double I) {

@@ -14,6 +14,7 @@
 #include "coupling/dem_rve_material.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/golden_summary.hpp"
 
 using namespace talus;
 
@@ -64,4 +65,16 @@ TEST(ColumnCollapse, DefaultColumnStandsBeforeRelease) {
   std::cout << "column stands: max |v| = " << vmax << " m/s, median |s_yy / overburden - 1| = " << median << " over "
             << misfit.size() << " interior points\n";
   EXPECT_LE(median, 0.10);
+
+  // Regression: 0.05 s after the release (the collapse under way), a golden summary.
+  mpm::run_serial(*solver, release + 0.05);
+  double front = 0.0, height = 0.0, ke = 0.0, mass = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    front = std::max(front, p.x(i)[0]);
+    height = std::max(height, p.x(i)[1]);
+    ke += 0.5 * p.mass[i] * p.v(i).squaredNorm();
+    mass += p.mass[i];
+  }
+  compare_golden("tests/coupling/golden/column_2d_short.txt",
+                 {{"front_m", front}, {"top_m", height}, {"kinetic_energy_J_per_m", ke}, {"mass_kg_per_m", mass}});
 }

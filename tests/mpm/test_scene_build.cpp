@@ -10,6 +10,7 @@
 
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/golden_summary.hpp"
 #include "tests/mpm/load_case.hpp"
 
 using namespace talus;
@@ -28,33 +29,6 @@ double front(const Solver<2>& s) {
   return x;
 }
 
-// Golden summaries (style.md): a few rounded physical scalars of a regression scene,
-// one per line as `name value abs_tol rel_tol  # comment`, kept in tests/mpm/golden/.
-// A value passes when |measured - golden| <= max(abs_tol, rel_tol |golden|). The
-// measured values are printed in the same format so that a deliberate change of the
-// physics can be reviewed and written back.
-void compare_golden(const std::string& file, const std::map<std::string, double>& measured) {
-  const std::string path = std::string(TALUS_SOURCE_DIR) + "/tests/mpm/golden/" + file;
-  std::ifstream in(path);
-  ASSERT_TRUE(in) << "cannot read " << path;
-  std::printf("measured for %s:\n", file.c_str());
-  for (const auto& [k, v] : measured) std::printf("  %s %.4g\n", k.c_str(), v);
-  std::string line;
-  std::size_t seen = 0;
-  while (std::getline(in, line)) {
-    line = line.substr(0, line.find('#'));
-    std::istringstream row(line);
-    std::string name;
-    double value = 0, abs_tol = 0, rel_tol = 0;
-    if (!(row >> name)) continue;
-    ASSERT_TRUE(row >> value >> abs_tol >> rel_tol) << path << ": bad line '" << line << "'";
-    const auto it = measured.find(name);
-    ASSERT_NE(it, measured.end()) << path << " names '" << name << "', which the test does not measure";
-    ++seen;
-    EXPECT_NEAR(it->second, value, std::max(abs_tol, rel_tol * std::abs(value))) << file << ": " << name;
-  }
-  EXPECT_EQ(seen, measured.size()) << path << " misses some of the measured scalars";
-}
 }  // namespace
 
 TEST(SceneBuild, CollapseColumnCoarse) {
@@ -78,7 +52,7 @@ TEST(SceneBuild, CollapseColumnCoarse) {
   EXPECT_GT(runout, 1.5);
   EXPECT_LT(runout, 3.0);
   EXPECT_LT(top, 0.8 * 0.4);  // the column has slumped
-  compare_golden("column_dp_2d_coarse.txt", {{"runout_m", front(*s)},
+  compare_golden("tests/mpm/golden/column_dp_2d_coarse.txt", {{"runout_m", front(*s)},
                                              {"final_height_m", top},
                                              {"kinetic_energy_J_per_m", s->kinetic_energy()},
                                              {"mass_kg_per_m", total_mass(*s)}});
@@ -108,7 +82,7 @@ TEST(SceneBuild, SlopeFailsCoarse) {
     crest = std::max(crest, x[1]);
     if (x[1] > 0.5 + 0.025) toe = std::max(toe, x[0]);
   }
-  compare_golden("slope_dp_2d_coarse.txt", {{"largest_displacement_m", worst},
+  compare_golden("tests/mpm/golden/slope_dp_2d_coarse.txt", {{"largest_displacement_m", worst},
                                             {"crest_height_m", crest},
                                             {"toe_m", toe},
                                             {"kinetic_energy_J_per_m", s->kinetic_energy()},
