@@ -162,8 +162,9 @@ dem::Rve::State run_start(const Rve& rve) {
 
 std::string PreparationStatus::text(double p0) const {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%s t = %.4g s  p/p0 = %.4f  unbalanced = %.3g  porosity = %.4f  Z = %.3f",
-                phase.c_str(), time, pressure / p0, unbalanced_ratio, porosity, coordination);
+  std::snprintf(buf, sizeof buf,
+                "%s t = %.4g s  p/p0 = %.4f  unbalanced = %.3g  porosity = %.4f  Z = %.3f  strain rate %.3g 1/s",
+                phase.c_str(), time, pressure / p0, unbalanced_ratio, porosity, coordination, strain_rate);
   return buf;
 }
 

@@ -35,7 +35,7 @@ struct PreparationStatus {
   double porosity = 0.0;
   double coordination = 0.0;
   double strain_rate = 0.0;          // servo ε̇ of the last window, 1/s
-  std::string text(double p0) const; // one line: phase, t, p/p0, ratio, porosity, Z
+  std::string text(double p0) const; // one line: phase, t, p/p0, ratio, porosity, Z, ε̇
 };
 
 // A preparation that could not run (key "preparation.dt", "damping.coefficient")
