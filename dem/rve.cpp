@@ -27,6 +27,13 @@ std::string number(double v) {
   return buf;
 }
 
+// %.4g of a limit rounded down, so that the printed value passes the check.
+std::string limit_number(double v) {
+  if (!(v > 0) || !std::isfinite(v)) return number(v);
+  const double unit = std::pow(10.0, std::floor(std::log10(v)) - 3);
+  return number(std::floor(v / unit * (1.0 - 1e-15)) * unit);
+}
+
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Rve: " + what);
 }
@@ -150,7 +157,8 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
   delta_ref_ = 0.05 * 2.0 * r_min;
   dt_critical_ = normal_critical_step(delta_ref_);
   if (tangential_ == contact::TangentialLaw::history && c.kt > 0)
-    dt_critical_ = std::min(dt_critical_, 2.0 / std::sqrt(7.0 * c.kt / m_min));
+    dt_critical_ = std::min(dt_critical_, critical_safety * 2.0 / std::sqrt(7.0 * c.kt / m_min));
+  for (double r : p.radius) solid_volume_ += 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
 
 void Rve::check_box(const Mat3& L) const {
@@ -168,7 +176,7 @@ double Rve::normal_critical_step(double delta) const {
   const double k = normal_ == contact::NormalLaw::hertz ? contact::hertz_stiffness(c.kn, delta) : c.kn;
   const double omega_n = std::sqrt(k / m_star_min_);
   const double zeta = c.normal_damping / (2.0 * std::sqrt(k * m_star_min_));
-  return 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  return critical_safety * 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
 }
 
 void Rve::rebuild() {
@@ -337,10 +345,12 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     p.force[i].setZero();
     p.torque[i].setZero();
   }
-  const double gamma_n = params_.contact.normal_damping;
+  const double gamma_n = params_.contact.normal_damping, gamma_t = params_.contact.tangential_damping;
   lf.setZero();
   std::size_t contacts = 0;
-  double deepest = 0.0;
+  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0;  // J, W, J, J
+  double deepest = 0.0, deepest_ratio = 0.0;
+  std::uint32_t deepest_i = 0, deepest_j = 0;
   for (std::uint32_t i = 0; i < n; ++i)
   for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
     const std::uint32_t j = pairs_.j[q];
@@ -350,21 +360,37 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
     const double d2 = l.squaredNorm();
     if (d2 >= reach * reach || d2 == 0.0) {
-      if constexpr (Tangential::has_history) pairs_.spring[q].setZero();
+      if constexpr (Tangential::has_history) {
+        if (dt > 0.0) friction += tangential.energy(pairs_.spring[q]);  // released as the contact opens
+        pairs_.spring[q].setZero();
+      }
       continue;
     }
     const double dist = std::sqrt(d2);
     const Vec3 nrm = l / dist;  // from i to j
     const double delta = reach - dist;
     deepest = std::max(deepest, delta);
+    if (delta > deepest_ratio * std::min(ri, rj)) deepest_ratio = delta / std::min(ri, rj), deepest_i = i, deepest_j = j;
     // Velocity of j's contact point relative to i's in the frame: the image
     // carries c_j, the mean flow adds U' l, spins count relative to the frame
     // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
     const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * (p.omega[i] - w_) + rj * (p.omega[j] - w_)).cross(nrm);
     const double vn = vrel.dot(nrm);
-    const double fn = std::max(0.0, normal.force(delta) + contact::normal_dashpot(gamma_n, vn));  // no attraction
+    const double fel = normal.force(delta);
+    const double fn = std::max(0.0, fel + contact::normal_dashpot(gamma_n, vn));  // no attraction
     const Vec3 vt = vrel - vn * nrm;
+    const Vec3 spring_old = pairs_.spring[q];
+    const double spring_before = tangential.energy(spring_old);
     const Vec3 ft = tangential.force(pairs_.spring[q], nrm, vt, fn, dt);
+    const double spring_after = tangential.energy(pairs_.spring[q]);
+    stored += normal.energy(delta) + spring_after;
+    // Work of the tangential force on the slip over the step (trapezoid, as the
+    // Verlet kicks: exactly the spring's gain while sticking); what the spring
+    // did not store went to the dashpot (γ_t |v_t|² dt, at most the work) and to friction.
+    const double work_t = 0.5 * dt * (spring_old + ft).dot(vt);
+    const double into_dashpot_t = std::min(dt * gamma_t * vt.squaredNorm(), std::max(0.0, work_t));
+    dashpot += dt * (fn - fel) * -vn + into_dashpot_t;
+    friction += work_t - (spring_after - spring_before) - into_dashpot_t;
     const Vec3 fi = ft - fn * nrm;  // force on i from j
     p.force[i] += fi;
     p.force[j] -= fi;
@@ -372,10 +398,20 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     p.torque[i] += ri * tq;
     p.torque[j] += rj * tq;
     lf.noalias() += l * fi.transpose();
+    power += fi.dot(U_ * l) + reach * w_.dot(nrm.cross(ft));
     ++contacts;
   }
   contacts_ = contacts;
+  energy_.stored = stored;
+  if (dt > 0.0) {  // the work of the step at its end point: the sum telescopes to dt (P_end − P_0) / 2
+    energy_.imposed_work += dt * power;
+    energy_.friction += friction;
+    energy_.dashpot += dashpot;
+  }
   deepest_ = deepest;
+  deepest_ratio_ = deepest_ratio;
+  deepest_i_ = deepest_i;
+  deepest_j_ = deepest_j;
 }
 
 std::size_t Rve::count_contacts() const {
@@ -430,8 +466,9 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
   require(n_steps >= 0, "advance: n_steps must be >= 0");
   if (dt > dt_critical_)
-    throw RveError("DEM time step " + std::to_string(dt) + " s exceeds the critical step " +
-                   std::to_string(dt_critical_) + " s of the stiffest contact");
+    throw RveError("DEM time step " + number(dt) + " s exceeds the critical step " + limit_number(dt_critical_) +
+                   " s of the stiffest contact (two-body estimate at an overlap of 5 % of the smallest diameter, x " +
+                   number(critical_safety) + " for the stiffer modes of a dense packing)");
   StressAverage out;
   if (n_steps == 0) return out;
   if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
@@ -472,6 +509,15 @@ void Rve::start_forces(const Mat3& grad_v) {
   Mat3 lf;
   set_frame_rates(grad_v);
   forces(0.0, lf);
+  energy_.kinetic = energy_.kinetic0 = kinetic_energy();
+  energy_.stored0 = energy_.stored;
+}
+
+double Rve::kinetic_energy() const {
+  const Particles& p = particles_;
+  double k = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) k += p.mass[i] * p.v[i].squaredNorm() + p.inertia[i] * p.omega[i].squaredNorm();
+  return 0.5 * k;
 }
 
 Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
@@ -519,15 +565,20 @@ Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   // order), then wrap z, y, x: a wrap keeps c (the lab jump ∓U a is implicit).
   Drift d;
   double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
+  double damping = 0.0, imposed = 0.0;    // J
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3& x = p.x[i];
     Vec3& c = p.v[i];
-    c += (h / p.mass[i]) * (p.force[i] - drag(i));
+    const Vec3 fd = drag(i), before = c;
+    c += (h / p.mass[i]) * (p.force[i] - fd);
+    damping += h * fd.dot(0.5 * (before + c));  // exact share of the kick's change of ½ m |c|²
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
     const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
     x += dt * (f.U * x + f.Rt * c);
+    const double c2 = c.squaredNorm();
     c = f.C * c;
+    imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
     p.omega[i] = f.Rt * p.omega[i];
     for (int a = 2; a >= 0; --a) {
       const double half = 0.5 * f.Lr(a, a);
@@ -544,6 +595,8 @@ Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
     largest2 = std::max(largest2, moved.squaredNorm());
     d.check += x.sum() + c.sum();
   }
+  energy_.damping += damping;
+  energy_.imposed_work += imposed;
   d.largest_move = std::sqrt(largest2);
   d.speed = std::sqrt(fastest2);
   d.flow_step = d.speed * dt;
@@ -588,20 +641,31 @@ void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
   if (!d.intact() || !lf.allFinite())
     fail("RVE state turned non-finite or a particle escaped the box at step " + std::to_string(steps_) +
          " (time step too large?)");
+  if (deepest_ratio_ > overlap_limit)
+    fail("overlap of particles " + std::to_string(deepest_i_) + " and " + std::to_string(deepest_j_) + " reached " +
+         number(deepest_ratio_) + " of the smaller radius at step " + std::to_string(steps_) + ", more than " +
+         number(overlap_limit) + " (spheres passing through each other: reduce the loading rate or the time step)");
+  if (!(volume() > solid_volume_))
+    fail("porosity " + number(porosity()) + " left (0, 1) at step " + std::to_string(steps_) +
+         ": the box volume " + number(volume()) + " m^3 is below the solid volume " + number(solid_volume_) + " m^3");
   // A Hertz contact stiffens with overlap: past the δ of the start-up check
   // the step may no longer be stable for it (a hard collision would gain energy).
   if (deepest_ > delta_ref_ && dt > normal_critical_step(deepest_))
-    fail("DEM time step " + std::to_string(dt) + " s became unstable at step " + std::to_string(steps_) +
-         ": an overlap of " + std::to_string(deepest_) + " m stiffens the Hertz contact to a critical step of " +
-         std::to_string(normal_critical_step(deepest_)) + " s (reduce the time step or the loading rate)");
+    fail("DEM time step " + number(dt) + " s became unstable at step " + std::to_string(steps_) +
+         ": an overlap of " + number(deepest_) + " m stiffens the Hertz contact to a critical step of " +
+         limit_number(normal_critical_step(deepest_)) + " s (reduce the time step or the loading rate)");
 }
 
 void Rve::half_kick(double h) {
   Particles& p = particles_;
+  double damping = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.v[i] += (h / p.mass[i]) * (p.force[i] - drag(i));
+    const Vec3 d = drag(i), before = p.v[i];
+    p.v[i] += (h / p.mass[i]) * (p.force[i] - d);
+    damping += h * d.dot(0.5 * (before + p.v[i]));
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
   }
+  energy_.damping += damping;
 }
 
 void Rve::remove_drift() {
@@ -616,9 +680,10 @@ void Rve::remove_drift() {
   }
   const Vec3 drift = momentum / mass;
   for (auto& v : p.v) v -= drift;
+  energy_.damping += 0.5 * mass * drift.squaredNorm();  // Σ ½m|c|² drops by exactly ½ M |drift|²
 }
 
-void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) const {
+void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   const Particles& p = particles_;
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
@@ -635,12 +700,12 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) const {
   sums.reynolds += sr;
   sums.total.add(sc + sr);
   sums.kinetic_energy = ke;
+  energy_.kinetic = ke;
+  for (std::size_t i = 0; i < p.size(); ++i) energy_.kinetic += 0.5 * p.inertia[i] * p.omega[i].squaredNorm();
 }
 
 double Rve::porosity() const {
-  double solid = 0.0;
-  for (double r : particles_.radius) solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  return 1.0 - solid / volume();
+  return 1.0 - solid_volume_ / volume();
 }
 
 double Rve::coordination() const {
@@ -668,6 +733,7 @@ void Rve::save_state(State& s) const {
   s.time = time_;
   s.steps = steps_;
   s.neighbour_builds = builds_;
+  s.energy = energy_;
 }
 
 void Rve::save_rollback() {
@@ -690,6 +756,7 @@ void Rve::save_rollback() {
   s.time = time_;
   s.steps = steps_;
   s.neighbour_builds = builds_;
+  s.energy = energy_;
 }
 
 void Rve::reset_to_rollback() {
@@ -822,6 +889,7 @@ Rve Rve::restore(RveParams params, const State& s) {
                          ") is not a neighbour at the saved build");
     }
   r.builds_ = s.neighbour_builds;
+  r.energy_ = s.energy;
   r.contacts_ = r.count_contacts();
   return r;
 }

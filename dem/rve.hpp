@@ -54,6 +54,25 @@ struct RveWorkspace {
   std::size_t memory_bytes() const;
 };
 
+// Energy ledger of an RVE since its first step, J. Balance (issue 6 §3):
+//   imposed_work = (kinetic − kinetic0) + (stored − stored0) + friction + dashpot + damping,
+// closed by the integrator to O(dt²) (residual()). imposed_work is the work of
+// U' on the contacts, Σ f·U'l, of the frame spin on their tangential forces,
+// Σ (r_i + r_j) w'·(n × f_t), and of the drift on the fluctuations,
+// −Σ m c'·U'c' (the drift's exact change of ½ m |c'|²).
+struct EnergyLedger {
+  double imposed_work = 0.0;
+  double kinetic = 0.0;   // now: ½ Σ m |c|² + ½ Σ I |ω|² (peculiar translation, lab spin)
+  double stored = 0.0;    // now: normal springs (Hertz ⅖ k_n δ^{5/2}, linear ½ k_n δ²) + tangential |f_t|²/2k_t
+  double friction = 0.0;  // Σ f_t·v_t dt − Δ(spring energy) − tangential dashpot, and springs released as contacts open
+  double dashpot = 0.0;   // normal dashpot, and tangential while sticking
+  double damping = 0.0;   // global damping, and the removal of the net fluctuation momentum
+  double kinetic0 = 0.0, stored0 = 0.0;  // at the first step
+  double residual() const {
+    return imposed_work - (kinetic - kinetic0) - (stored - stored0) - friction - dashpot - damping;
+  }
+};
+
 // Stress and counters averaged over the DEM steps of one advance() call.
 struct StressAverage {
   Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
@@ -134,12 +153,21 @@ class Rve {
   StressAverage measure(const Mat3& grad_v);
 
   // Largest stable Δt of the stiffest contact (s), for the start-up check:
-  // 2/ω (√(1+ζ²) − ζ) of two lightest spheres, normal ω² = k/m* (m* = m/2, Hertz
-  // k = 1.5 k_n √δ_ref at δ_ref = 5 % of the smallest diameter; ζ the normal
-  // dashpot ratio) and tangential ω² = 7 k_t / m (sliding + rolling). advance()
-  // refuses a larger dt, and stops once an overlap deeper than δ_ref makes dt
-  // exceed the critical step at that overlap.
+  // critical_safety × 2/ω (√(1+ζ²) − ζ) of two lightest spheres, normal
+  // ω² = k/m* (m* = m/2, Hertz k = 1.5 k_n √δ_ref at δ_ref = 5 % of the smallest
+  // diameter; ζ the normal dashpot ratio) and tangential ω² = 7 k_t / m (sliding
+  // + rolling). advance() refuses a larger dt, and stops once an overlap deeper
+  // than δ_ref makes dt exceed the critical step at that overlap.
   double critical_time_step() const;
+  // The two-body estimate is the stiffest mode of one pair; a dense packing's
+  // network has stiffer modes and went unstable at 0.93 of it (issue 6, seed-like
+  // dense packing): 0.8 keeps a margin below that.
+  static constexpr double critical_safety = 0.8;
+  // Overlap guard: advance() stops (reset to its start) once a contact's overlap
+  // exceeds this fraction of the smaller radius, spheres on their way through
+  // each other, or the porosity leaves (0, 1). Not an accuracy bound (Hertz is
+  // a small-overlap law): shear at 100x the seed rate reaches 0.25 and runs.
+  static constexpr double overlap_limit = 0.5;
 
   const RveParams& params() const { return params_; }
   const Particles& particles() const { return particles_; }
@@ -182,6 +210,7 @@ class Rve {
   double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
   double skin() const { return skin_; }      // Verlet skin, m
   std::uint64_t neighbour_builds() const { return builds_; }
+  const EnergyLedger& energy() const { return energy_; }  // since the first step (State carries it)
 
   // Whole state for checkpoints: restoring it continues bitwise identically.
   // particles.v is the peculiar velocity c' and particles.omega the lab spin
@@ -199,6 +228,7 @@ class Rve {
     double time = 0.0;
     std::uint64_t steps = 0;
     std::uint64_t neighbour_builds = 0;
+    EnergyLedger energy;
   };
   State state() const;
   static Rve restore(RveParams params, const State& state);
@@ -219,6 +249,9 @@ class Rve {
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
   double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
   double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
+  double deepest_ratio_ = 0.0;       // largest overlap / smaller radius of the last force evaluation
+  std::uint32_t deepest_i_ = 0, deepest_j_ = 0;  // the pair of deepest_ratio_
+  double solid_volume_ = 0.0;        // Σ 4/3 π r³, m³
   Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
   Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
   LatticeReduction reduction_;       // imaging basis chosen at the last build
@@ -232,6 +265,8 @@ class Rve {
   std::size_t contacts_ = 0;
   State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant)
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
+  EnergyLedger energy_;
+  double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
   // Phases of advance() (defined in rve.cpp), in the order a step runs them.
   struct FrameStep;   // lattice, imaging lattice and frame at the end of a step
@@ -247,7 +282,7 @@ class Rve {
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
   void half_kick(double h);
   void remove_drift();
-  void accumulate_stress(const Mat3& lf, StressSums& sums) const;
+  void accumulate_stress(const Mat3& lf, StressSums& sums);  // and the kinetic energy of the ledger
   // Resets the RVE to the start of advance() and throws RveError(what + where it reset to).
   [[noreturn]] void fail(const std::string& what);
 

@@ -14,6 +14,7 @@ struct HertzNormal {
   double kn;  // N/m^1.5
   double force(double delta) const { return hertz_force(kn, delta); }
   double stiffness(double delta) const { return hertz_stiffness(kn, delta); }
+  double energy(double delta) const { return 0.4 * kn * delta * delta * std::sqrt(delta); }  // J, ∫ f dδ
 };
 
 }  // namespace talus::dem::contact

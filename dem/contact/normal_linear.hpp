@@ -10,6 +10,7 @@ struct LinearNormal {
   double kn;  // N/m
   double force(double delta) const { return linear_force(kn, delta); }
   double stiffness(double /*delta*/) const { return kn; }
+  double energy(double delta) const { return 0.5 * kn * delta * delta; }  // J, ∫ f dδ
 };
 
 }  // namespace talus::dem::contact

@@ -42,6 +42,7 @@ struct HistoryTangential {
     if (dt > 0.0) spring = capped.squaredNorm() < total.squaredNorm() ? capped : trial;
     return capped;
   }
+  double energy(const Vec3& spring) const { return kt > 0 ? spring.squaredNorm() / (2.0 * kt) : 0.0; }  // J
 };
 
 }  // namespace talus::dem::contact

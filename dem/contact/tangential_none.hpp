@@ -10,6 +10,7 @@ struct NoTangential {
   Vec3 force(Vec3& /*spring*/, const Vec3& /*n*/, const Vec3& /*vt*/, double /*fn*/, double /*dt*/) const {
     return Vec3::Zero();
   }
+  double energy(const Vec3& /*spring*/) const { return 0.0; }
 };
 
 }  // namespace talus::dem::contact

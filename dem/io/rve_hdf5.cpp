@@ -315,6 +315,12 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
     write_vec3s(h.get(), "force", f, where);
   }
   write_double(g, "time", state.time, where);
+  const EnergyLedger& e = state.energy;
+  for (const auto& [name, value] : {std::pair{"energy_imposed_work", e.imposed_work}, {"energy_kinetic", e.kinetic},
+                                    {"energy_stored", e.stored}, {"energy_friction", e.friction},
+                                    {"energy_dashpot", e.dashpot}, {"energy_damping", e.damping},
+                                    {"energy_kinetic0", e.kinetic0}, {"energy_stored0", e.stored0}})
+    write_double(g, name, value, where);
   write_u64(g, "steps", state.steps, where);
   write_u64(g, "neighbour_builds", state.neighbour_builds, where);
 }
@@ -377,6 +383,12 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
     s.history[m] = TangentialHistory{i[m], j[m], f[m]};
   }
   s.time = read_double(g, "time", where);
+  EnergyLedger& e = s.energy;
+  for (const auto& [name, value] : {std::pair{"energy_imposed_work", &e.imposed_work}, {"energy_kinetic", &e.kinetic},
+                                    {"energy_stored", &e.stored}, {"energy_friction", &e.friction},
+                                    {"energy_dashpot", &e.dashpot}, {"energy_damping", &e.damping},
+                                    {"energy_kinetic0", &e.kinetic0}, {"energy_stored0", &e.stored0}})
+    *value = read_double(g, name, where);
   s.steps = read_u64(g, "steps", where);
   s.neighbour_builds = read_u64(g, "neighbour_builds", where);
   return out;

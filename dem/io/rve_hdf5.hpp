@@ -12,6 +12,7 @@
 //   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
 //   history/{i, j} (K, uint32), history/force (K x 3)
 //   time (s), steps, neighbour_builds (uint64)
+//   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0} (J, EnergyLedger)
 #pragma once
 
 #include <cstdint>

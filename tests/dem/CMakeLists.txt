@@ -12,6 +12,8 @@ add_executable(test_dem
   test_high_rate_guard.cpp
   test_lattice_rebase.cpp
   test_sllod.cpp
+  test_energy_balance.cpp
+  test_overlap_guard.cpp
   test_seed_shear_trajectory.cpp
 )
 target_link_libraries(test_dem PRIVATE talus_dem GTest::gtest_main)

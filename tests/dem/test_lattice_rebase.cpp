@@ -16,6 +16,15 @@ constexpr double seed_dt = 3.688e-5;  // s, the seed cases' DEM step
 // 1/s: γ = 10 in 5400 steps; the flow step stays near 1.7e-3 m, 15 times below 0.25 r_min = 0.025 m.
 constexpr double fast = 50.0;
 
+// The seed's material 100 × stiffer (k_n = 2e9): 100 × the seed rate with the
+// soft k_n drives overlaps past Rve::overlap_limit (half the radius), which
+// these lattice tests are not about; stiffer, the deepest stays near 0.1 r.
+RveParams stiff() {
+  RveParams p;
+  p.contact.kn = 2e9;
+  return p;
+}
+
 Mat3 lower_shear(double rate) {
   Mat3 G = Mat3::Zero();
   G(2, 0) = rate;  // ∂v_z/∂x
@@ -51,7 +60,7 @@ void expect_inside_box(const Rve& rve) {
 // error at γ ≈ 4.4 (Lzz = L/√(1+γ²) < 2 r_c). With the re-basis it runs past γ = 10.
 TEST(LatticeRebase, LowerShearOfTheSeedPackingRunsPastStrainTen) {
   const Packing pk = fcc_packing(6, 2.0, 0.2, 2650.0);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(stiff(), pk.particles, pk.lattice);
   const Mat3 G = lower_shear(fast);
   rve.set_at_rest_in_lab(G);  // the seed's start: collisions with the sliding images
   double thinnest = 2.0;
@@ -81,7 +90,7 @@ TEST(LatticeRebase, LowerShearOfTheSeedPackingRunsPastStrainTen) {
 // Shear the 864 packing to γ = 0.6 (below the gate: no automatic re-basis yet).
 Rve sheared_before_rebase() {
   const Packing pk = fcc_packing(6, 2.0, 0.2, 2650.0);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(stiff(), pk.particles, pk.lattice);
   rve.set_at_rest_in_lab(lower_shear(fast));
   rve.advance(lower_shear(fast), seed_dt, 325);  // γ = 0.60
   return rve;
@@ -126,7 +135,7 @@ TEST(LatticeRebase, UpperShearAndTheSeedLoadingNeverRebase) {
   Mat3 Gu = Mat3::Zero(), Gc = Mat3::Zero();
   Gu(0, 2) = fast;
   Gc(0, 0) = -3.0, Gc(0, 2) = 15.0;  // the seed's, 100 × faster
-  Rve upper(RveParams{}, pk.particles, pk.lattice), complex(RveParams{}, pk.particles, pk.lattice);
+  Rve upper(stiff(), pk.particles, pk.lattice), complex(stiff(), pk.particles, pk.lattice);
   upper.set_at_rest_in_lab(Gu);
   complex.set_at_rest_in_lab(Gc);
   upper.advance(Gu, seed_dt, 6000);  // γ = 11
@@ -145,7 +154,7 @@ TEST(LatticeRebase, RestoreContinuesBitwiseAcrossARebase) {
   original.advance(G, seed_dt, 130);  // γ = 0.84: the gate (γ = 0.88) is 20 steps ahead
   ASSERT_EQ(original.rebases(), 0u);
   const Rve::State saved = original.state();
-  Rve restored = Rve::restore(RveParams{}, saved);
+  Rve restored = Rve::restore(stiff(), saved);
   original.advance(G, seed_dt, 300);
   restored.advance(G, seed_dt, 300);
   ASSERT_EQ(original.rebases(), 1u);
@@ -157,7 +166,7 @@ TEST(LatticeRebase, RestoreContinuesBitwiseAcrossARebase) {
   const Rve::State later = original.state();
   ASSERT_NE(later.x_at_build, later.particles.x);
   EXPECT_EQ(later.rebases, 1u);
-  Rve restored_later = Rve::restore(RveParams{}, later);
+  Rve restored_later = Rve::restore(stiff(), later);
   const StressAverage a = original.advance(G, seed_dt, 300);
   const StressAverage b = restored.advance(G, seed_dt, 300);
   const StressAverage c = restored_later.advance(G, seed_dt, 300);
@@ -181,7 +190,7 @@ TEST(LatticeRebase, RestoreRefusesABasisChangeThatIsNotUnimodular) {
   Rve::State s = sheared_before_rebase().state();
   s.basis = IMat3::Identity();
   s.basis(0, 0) = 2;  // det 2: not a basis of the same lattice
-  EXPECT_THROW(Rve::restore(RveParams{}, s), std::invalid_argument);
+  EXPECT_THROW(Rve::restore(stiff(), s), std::invalid_argument);
 }
 
 TEST(LatticeRebase, GaussReductionFindsTheCubeOfAnIntegerShear) {
