@@ -1,7 +1,7 @@
 # -DTALUS_SANITIZE=ON: AddressSanitizer + UndefinedBehaviorSanitizer on every
 # target (ours and the tests). UB aborts at once (-fno-sanitize-recover), so a
 # finding fails its test instead of scrolling past. Every executable links
-# sanitizer_defaults.cpp (default options, Open MPI leak suppressions), so the
+# sanitizer_defaults.cpp (default options; leak checks off for Open MPI), so the
 # tests run under plain `ctest`, mpiexec included. .ci/run builds it as
 #   cmake -B build-asan -DTALUS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g"
 # (-O1: asserts stay on and the tests stay fast enough).
