@@ -8,7 +8,8 @@ add_executable(test_fuzz
 )
 target_include_directories(test_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_fuzz PRIVATE talus_hdf5 GTest::gtest_main)
-target_compile_definitions(test_fuzz PRIVATE TALUS_EXE="$<TARGET_FILE:talus>")
+target_compile_definitions(test_fuzz PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
+                                             TALUS_FUZZ_DIR="${CMAKE_CURRENT_BINARY_DIR}/cases")
 add_dependencies(test_fuzz talus)
 talus_warnings(test_fuzz)
 gtest_discover_tests(test_fuzz TEST_PREFIX "fuzz." PROPERTIES TIMEOUT 300 LABELS fuzz)

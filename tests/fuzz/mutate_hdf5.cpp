@@ -1,6 +1,7 @@
 #include "tests/fuzz/mutate_hdf5.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -55,6 +56,12 @@ double hostile_value(Rng& rng, bool integer) {
   static const double floats[] = {std::nan(""), INFINITY, -INFINITY, 1e308, -1e308, 1e-308, -1.0, 0.0, -0.0, 1e15};
   static const double ints[] = {0.0, -1.0, 1.8446744073709552e19, 9.2233720368547758e18, 4294967296.0, 1e12, 2.0, 3.0};
   return integer ? ints[pick(rng, std::size(ints))] : floats[pick(rng, std::size(floats))];
+}
+
+std::string shortest(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
 }
 
 // Reads the whole target as doubles (integers and floats alike) or as raw bytes.
@@ -180,7 +187,7 @@ void mutate_numbers(hid_t file, const Target& t, const Values& v, Rng& rng, std:
     write_as(obj, attribute, H5T_NATIVE_DOUBLE, values.data());
     log += "  " + t.name() + ": " + (op == 1 ? std::string("all ") + std::to_string(v.count) + " values"
                                               : "element " + std::to_string(at)) +
-           " set to " + std::to_string(x) + "\n";
+           " set to " + shortest(x) + "\n";
   }
   attribute ? H5Aclose(obj) : H5Dclose(obj);
 }

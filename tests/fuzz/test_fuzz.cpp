@@ -5,7 +5,7 @@
 // input may run (exit 0) or stop on numerical trouble (exit 3, the documented
 // stop). Fixed seed and count; TALUS_FUZZ_SEED and TALUS_FUZZ_COUNT (cases per
 // test) override them for long runs. Findings are kept in
-// $TMPDIR/talus_fuzz/<test>/case_N (input, mutation log, stderr).
+// <build>/tests/fuzz/cases/<test>/case_N (input, mutation log, stderr).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -198,7 +198,7 @@ std::string last_line(const std::string& text) {
 class Campaign {
  public:
   explicit Campaign(const std::string& name)
-      : dir_(fs::temp_directory_path() / "talus_fuzz" / name),
+      : dir_(fs::path(TALUS_FUZZ_DIR) / name),
         seed_(env_or("TALUS_FUZZ_SEED", 20261215)),
         count_(env_or("TALUS_FUZZ_COUNT", 0)) {
     fs::remove_all(dir_);
