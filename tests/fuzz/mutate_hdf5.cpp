@@ -64,7 +64,7 @@ std::string shortest(double x) {
   return buf;
 }
 
-// Reads the whole target as doubles (integers and floats alike) or as raw bytes.
+// Shape (empty dims: scalar) and file type of a target.
 struct Values {
   hid_t type = -1;             // file type (copied)
   std::vector<hsize_t> dims;   // empty: scalar

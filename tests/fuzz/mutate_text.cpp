@@ -54,7 +54,7 @@ std::string truncate(const std::string& s, Rng& rng, std::string& log) {
   return s.substr(0, at);
 }
 
-// Resizes the first array on line `i`: one element dropped, one repeated, emptied or nested.
+// Resizes the array of an assignment line: its last element dropped or repeated, emptied or nested.
 bool resize_array(std::string& line, Rng& rng, std::string& log) {
   const auto open = line.find('['), close = line.rfind(']');
   if (open == std::string::npos || close == std::string::npos || close < open || line.find('=') > open) return false;
@@ -65,7 +65,11 @@ bool resize_array(std::string& line, Rng& rng, std::string& log) {
       body = comma == std::string::npos ? "" : body.substr(0, comma);
       break;
     }
-    case 1: body += body.empty() ? "1.0" : ", " + body.substr(body.rfind(',') == std::string::npos ? 0 : body.rfind(',') + 1); break;
+    case 1: {  // the last element repeated
+      const auto comma = body.rfind(',');
+      body += body.empty() ? "1.0" : ", " + body.substr(comma == std::string::npos ? 0 : comma + 1);
+      break;
+    }
     case 2: body = ""; break;
     default: body = "[" + body + "]"; break;
   }
