@@ -1,6 +1,7 @@
 #include "tests/fuzz/mutate_hdf5.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -57,7 +58,13 @@ double hostile_value(Rng& rng, bool integer) {
   return integer ? ints[pick(rng, std::size(ints))] : floats[pick(rng, std::size(floats))];
 }
 
-// Reads the whole target as doubles (integers and floats alike) or as raw bytes.
+std::string shortest(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+// Shape (empty dims: scalar) and file type of a target.
 struct Values {
   hid_t type = -1;             // file type (copied)
   std::vector<hsize_t> dims;   // empty: scalar
@@ -180,7 +187,7 @@ void mutate_numbers(hid_t file, const Target& t, const Values& v, Rng& rng, std:
     write_as(obj, attribute, H5T_NATIVE_DOUBLE, values.data());
     log += "  " + t.name() + ": " + (op == 1 ? std::string("all ") + std::to_string(v.count) + " values"
                                               : "element " + std::to_string(at)) +
-           " set to " + std::to_string(x) + "\n";
+           " set to " + shortest(x) + "\n";
   }
   attribute ? H5Aclose(obj) : H5Dclose(obj);
 }
