@@ -9,7 +9,7 @@ namespace talus::coupling {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x74616c7573525645ull;  // "talusRVE"
-constexpr std::uint64_t kVersion = 2;  // 2: Q0 (the initial frame)
+constexpr std::uint64_t kVersion = 3;  // 2: Q0 (the initial frame); 3: the energy ledger
 
 template <class T>
 void put(std::vector<std::byte>& out, const T* data, std::size_t count) {
@@ -69,6 +69,7 @@ void pack_rve_state(const dem::Rve::State& s, std::vector<std::byte>& out) {
   put_vec(out, s.x_at_build);
   put_vec(out, s.history);
   put_one(out, s.time), put_one(out, s.steps), put_one(out, s.neighbour_builds);
+  put_one(out, s.energy);
 }
 
 dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
@@ -91,6 +92,7 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   s.history = r.vec<dem::TangentialHistory>("history");
   s.time = r.one<double>("time"), s.steps = r.one<std::uint64_t>("steps");
   s.neighbour_builds = r.one<std::uint64_t>("neighbour_builds");
+  s.energy = r.one<dem::EnergyLedger>("energy");
   return s;  // Rve::restore() checks every invariant of the content
 }
 

@@ -17,4 +17,4 @@ target_compile_definitions(test_prepare_command PRIVATE TALUS_EXE="$<TARGET_FILE
                                                         TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_prepare_command talus)
 talus_warnings(test_prepare_command)
-gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 120)
+gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 900)

@@ -83,3 +83,30 @@ TEST(PrepareCommand, UnconvergedPreparationExits3WithTheFiguresReached) {
   EXPECT_FALSE(fs::exists(dir / "packing.h5")) << r.output;
   EXPECT_FALSE(fs::exists(dir / "packing.h5.tmp")) << r.output;
 }
+
+// `talus` with no arguments: the coupled default column collapse (cases/collapse/column_2d.toml,
+// embedded) into out/default, its packing prepared on the way and kept there (~100 s of CPU).
+TEST(DefaultScene, RunsTheCoupledCollapseAndSaysWhereItWrote) {
+  const fs::path dir = test_dir();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = "cd '" + dir.string() + "' && '" TALUS_EXE "' > log.txt 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(dir / "log.txt");
+  std::stringstream log;
+  log << in.rdbuf();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log.str();
+  EXPECT_NE(log.str().find("out/default"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("128 material points"), std::string::npos) << log.str();
+  EXPECT_TRUE(fs::exists(dir / "out/default/packing_sand.h5"));
+  EXPECT_TRUE(fs::exists(dir / "out/default/scene.pvd"));
+  std::ifstream summary(dir / "out/default/summary.json");
+  std::stringstream js;
+  js << summary.rdbuf();
+  EXPECT_NE(js.str().find("\"status\": \"finished\""), std::string::npos) << js.str();
+  EXPECT_NE(js.str().find("\"rve_particle_steps\""), std::string::npos) << js.str();
+  bool inside = false;  // the RVE of the point at the column's foot, for ParaView
+  for (const auto& e : fs::directory_iterator(dir / "out/default"))
+    inside = inside || (e.path().filename().string().rfind("rve_point_", 0) == 0 && fs::exists(e.path() / "rve.pvd"));
+  EXPECT_TRUE(inside);
+}

@@ -214,18 +214,6 @@ TEST(RveCommand, ComplexLoading463) {
   EXPECT_EQ(check_particles_inside_box(out, 463), 6);
 }
 
-// `talus` with no arguments: the embedded (shortened) 864 simple shear into out/default.
-TEST(RveCommand, DefaultSceneSaysWhereItWrote) {
-  const fs::path cwd = fresh_dir("default_cwd");
-  fs::create_directories(cwd);
-  const Result r = run_talus("", cwd);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("out/default"), std::string::npos) << r.output;
-  const Csv csv = read_csv(cwd / "out/default/stress.csv");
-  EXPECT_EQ(csv.rows.size(), 20u);  // 1 s, one row per 0.05 s
-  EXPECT_TRUE(fs::exists(cwd / "out/default/rve.pvd"));
-}
-
 // Compressing z at 3 1/s thins the box below 2 r_c near t = 0.5 s: clear error naming
 // the axis, non-zero exit, and the last good state on disk as a loadable checkpoint.
 TEST(RveCommand, TooThinBoxStopsWithCheckpoint) {

@@ -69,6 +69,23 @@ add_test(NAME mpm_run_column3d_np2 COMMAND ${TALUS_MPIEXEC} -n 2 $<TARGET_FILE:t
   --set time.duration=0.05 --set output.every=0.025)
 set_tests_properties(mpm_run_column3d_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_column3d_np2)
 
+# ---- the same for RVE-backed points (MPM x DEM): one prepared packing for every run ----
+set(rve_scene ${CMAKE_CURRENT_SOURCE_DIR}/small_rve_collapse.toml)
+set(rve_packing ${runs}/rve_packing_sand.h5)
+add_test(NAME mpm_run_rve_prepare COMMAND $<TARGET_FILE:talus> prepare ${rve_scene} --out ${rve_packing})
+set_tests_properties(mpm_run_rve_prepare PROPERTIES TIMEOUT 120 FIXTURES_SETUP rve_packing)
+function(talus_rve_run_test name ranks)
+  add_test(NAME mpm_run_${name} COMMAND ${TALUS_MPIEXEC} -n ${ranks} $<TARGET_FILE:talus> run ${rve_scene}
+           --out ${runs}/${name} --overwrite --set materials.0.rve.packing_file=\"${rve_packing}\" ${ARGN})
+  set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 300 PROCESSORS ${ranks} FIXTURES_SETUP run_${name}
+                       FIXTURES_REQUIRED rve_packing)
+endfunction()
+talus_rve_run_test(rve_np1 1)
+talus_rve_run_test(rve_np2 2)
+talus_rve_run_test(rve_np3 3)
+talus_rve_run_test(rve_restart_np2 2 --restart ${runs}/rve_np2/checkpoint_00001.h5)
+set_tests_properties(mpm_run_rve_restart_np2 PROPERTIES FIXTURES_REQUIRED "rve_packing;run_rve_np2")
+
 add_executable(test_mpm_run_compare test_run_compare.cpp)
 target_link_libraries(test_mpm_run_compare PRIVATE talus_mpm_io GTest::gtest_main
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML)
@@ -76,7 +93,7 @@ target_compile_definitions(test_mpm_run_compare PRIVATE TALUS_RUNS_DIR="${runs}"
 talus_warnings(test_mpm_run_compare)
 add_test(NAME mpm_run_compare COMMAND test_mpm_run_compare)
 set_tests_properties(mpm_run_compare PROPERTIES TIMEOUT 60
-  FIXTURES_REQUIRED "run_np1;run_np2;run_np3;run_smooth_np1;run_smooth_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_column3d_np2;run_trouble_np2;run_trouble_usl_np2;run_trouble_every_step_np2;run_trouble_usl_every_step_np2;run_trouble_restart_np2;run_trouble_usl_restart_np2")
+  FIXTURES_REQUIRED "run_rve_np1;run_rve_np2;run_rve_np3;run_rve_restart_np2;run_np1;run_np2;run_np3;run_smooth_np1;run_smooth_np3;run_restart_np2;run_restart_np3_from_np2;run_resumed_np2;run_column3d_np2;run_trouble_np2;run_trouble_usl_np2;run_trouble_every_step_np2;run_trouble_usl_every_step_np2;run_trouble_restart_np2;run_trouble_usl_restart_np2")
 
 # ---- bad input: non-zero exit, the key or file named, no output directory ----
 function(talus_bad_input_test name code regex)

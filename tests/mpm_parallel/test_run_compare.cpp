@@ -120,6 +120,32 @@ TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
   for (int c : owned) EXPECT_GT(c, 0);
 }
 
+// RVE-backed points (MPM x DEM): every point's RVE is independent of the others, so
+// the rank count changes only the order of the grid sums; a DEM packing amplifies that
+// round-off (chaotic contacts), which over ~290 MPM steps x ~16 substeps stays far below
+// a physical difference (a migrated point that lost its RVE state would restart from
+// the packing: a difference of order 1).
+TEST(RunCompare, CoupledRunsAgreeAcrossRankCountsAndRestartBitwise) {
+  const auto one = final_state("rve_np1"), two = final_state("rve_np2"), three = final_state("rve_np3");
+  EXPECT_EQ(one.header.steps, three.header.steps);
+  EXPECT_EQ(one.mass, three.mass);
+  const double d2 = relative_difference(one.stress, two.stress), d3 = relative_difference(one.stress, three.stress);
+  std::cout << "coupled: stress 1 vs 2 ranks " << d2 << ", 1 vs 3 ranks " << d3 << ", position 1 vs 3 "
+            << relative_difference(one.position, three.position) << "\n";
+  EXPECT_LT(d2, 1e-6);
+  EXPECT_LT(d3, 1e-6);
+  EXPECT_LT(relative_difference(one.position, three.position), 1e-9);
+  std::vector<int> owned(3, 0);
+  for (int r : three.rank) ++owned.at(static_cast<std::size_t>(r));
+  for (int c : owned) EXPECT_GT(c, 0);
+  // The same rank count from a mid-run checkpoint (every RVE restored from it): bitwise.
+  const auto restarted = final_state("rve_restart_np2");
+  ASSERT_EQ(two.id, restarted.id);
+  EXPECT_EQ(two.position, restarted.position);
+  EXPECT_EQ(two.velocity, restarted.velocity);
+  EXPECT_EQ(two.stress, restarted.stress);
+}
+
 TEST(RunCompare, VolumetricSmoothingAgreesAcrossRankCounts) {
   const CheckpointPoints smooth1 = final_state("smooth_np1");
   expect_same_to_roundoff(smooth1, final_state("smooth_np3"), "smoothing, 1 vs 3 ranks");
