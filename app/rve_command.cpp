@@ -135,6 +135,17 @@ struct RunTotals {
   double checkpoint_time = -1;  // simulated time of the last checkpoint written, s (< 0: none)
 };
 
+// The energy balance since the run started (dem::EnergyLedger, J): work of the imposed
+// deformation = change of kinetic and stored energy + what friction, dashpots and the
+// global damping dissipated; the residual closes it (round-off and O(dt^2)).
+std::string energy_json(const dem::EnergyLedger& e) {
+  return "  \"energy\": {\"imposed_work\": " + json_number(e.imposed_work) + ", \"kinetic_change\": " +
+         json_number(e.kinetic - e.kinetic0) + ", \"stored_change\": " + json_number(e.stored - e.stored0) +
+         ", \"friction\": " + json_number(e.friction) + ", \"dashpot\": " + json_number(e.dashpot) +
+         ", \"damping\": " + json_number(e.damping) + ", \"residual\": " + json_number(e.residual()) +
+         ", \"unit\": \"J\"},\n";
+}
+
 void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, double dt, double critical_dt,
                    const std::string& status) {
   const double n = static_cast<double>(rve.particles().size());
@@ -162,6 +173,7 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
   for (double r : rve.particles().radius) r_min = std::min(r_min, r);
   j << "  \"largest_flow_step\": " << json_number(run.largest_flow_step) << ",\n"
     << "  \"largest_flow_step_over_r_min\": " << json_number(run.largest_flow_step / r_min) << ",\n"
+    << energy_json(rve.energy())
     << "  \"flow_step_limit_over_r_min\": " << json_number(Rve::flow_step_limit) << ",\n";
   if (!run.restarted_from.empty()) j << "  \"restarted_from\": \"" << run.restarted_from << "\",\n";
   if (run.checkpoint_time >= 0) j << "  \"checkpoint_time\": " << json_number(run.checkpoint_time) << ",\n";

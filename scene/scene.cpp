@@ -169,9 +169,16 @@ bool declared_type(const Schema& schema, const std::string& type_path, const std
 std::optional<std::string> chosen_type(const Schema& schema, toml::table& root, const Key& k,
                                        const std::string& path) {
   const std::string type_path = schema.type_key_path(k);
+  // The table that holds the type key, and the type key's name in it: a relative type
+  // key ("type", "grid.dimension") sits in an enclosing table of the key; a full path
+  // with "[]" ("materials[].type") names its table itself.
+  const bool full = k.type_key.find("[]") != std::string::npos;
   const auto dot = type_path.rfind('.');
-  const std::string table = dot == std::string::npos ? "" : type_path.substr(0, dot);
-  const std::string leaf = type_path.substr(dot == std::string::npos ? 0 : dot + 1);
+  const std::string table = full ? type_path.substr(0, dot)
+                            : type_path.size() > k.type_key.size()
+                                ? type_path.substr(0, type_path.size() - k.type_key.size() - 1)
+                                : "";
+  const std::string leaf = full ? type_path.substr(dot + 1) : k.type_key;
   const std::string prefix = concrete_prefix(path, table);
   std::optional<std::string> type;
   if (auto view = lookup(root, prefix.empty() ? leaf : prefix + "." + leaf)) {
