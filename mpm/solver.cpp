@@ -90,6 +90,13 @@ void Solver<D>::step() {
   dt = std::min(dt, settings_.dt_max);
   if (!std::isfinite(dt) || !(dt > 0))
     throw std::runtime_error("cannot choose a time step (no material points, or a zero wave speed)");
+  // A step that cannot move the clock would repeat forever (a corrupt restart gave 2e-154 s).
+  if (!(time_ + dt > time_)) {
+    std::ostringstream m;
+    m << "the time step " << dt << " s is too small to advance the clock from t = " << time_
+      << " s (an absurd wave speed or velocity: check the materials and the restart file)";
+    throw std::runtime_error(m.str());
+  }
   save_backup();
   dt_ = dt;
   if (!dt_logged_) {

@@ -371,3 +371,17 @@ TEST(StableTimeStep, WaveSpeedSeesEachPointsState) {
   EXPECT_DOUBLE_EQ(s->stable_dt(), expected(1));
   EXPECT_LT(s->stable_dt(), 0.75 * expected(0));  // the state-dependent speed did shrink it
 }
+
+// A clock so far along that t + dt == t (a corrupt restart once gave dt = 2e-154 s at
+// t = 0.02 s): the step refuses to run rather than repeat forever.
+TEST(StepFailure, StepTooSmallToMoveTheClockStops) {
+  auto s = make_solver("musl", 999, 1e9);
+  s->restore_clock(1e300, 0);
+  try {
+    s->step();
+    FAIL() << "a step that cannot move the clock ran";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("too small to advance the clock"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s->time(), 1e300);
+}

@@ -122,9 +122,10 @@ TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
 
 // RVE-backed points (MPM x DEM): every point's RVE is independent of the others, so
 // the rank count changes only the order of the grid sums; a DEM packing amplifies that
-// round-off (chaotic contacts), which over ~290 MPM steps x ~16 substeps stays far below
-// a physical difference (a migrated point that lost its RVE state would restart from
-// the packing: a difference of order 1).
+// round-off (chaotic contacts): measured 8.4e-7 (1 vs 2 ranks) and 6.3e-8 (1 vs 3) of the
+// stress after ~290 MPM steps x ~16 substeps. 1e-5 leaves room for that growth and stays
+// far below a physical difference (a migrated point that lost its RVE state would restart
+// from the packing: a difference of order 1).
 TEST(RunCompare, CoupledRunsAgreeAcrossRankCountsAndRestartBitwise) {
   const auto one = final_state("rve_np1"), two = final_state("rve_np2"), three = final_state("rve_np3");
   EXPECT_EQ(one.header.steps, three.header.steps);
@@ -132,8 +133,8 @@ TEST(RunCompare, CoupledRunsAgreeAcrossRankCountsAndRestartBitwise) {
   const double d2 = relative_difference(one.stress, two.stress), d3 = relative_difference(one.stress, three.stress);
   std::cout << "coupled: stress 1 vs 2 ranks " << d2 << ", 1 vs 3 ranks " << d3 << ", position 1 vs 3 "
             << relative_difference(one.position, three.position) << "\n";
-  EXPECT_LT(d2, 1e-6);
-  EXPECT_LT(d3, 1e-6);
+  EXPECT_LT(d2, 1e-5);
+  EXPECT_LT(d3, 1e-5);
   EXPECT_LT(relative_difference(one.position, three.position), 1e-9);
   std::vector<int> owned(3, 0);
   for (int r : three.rank) ++owned.at(static_cast<std::size_t>(r));
