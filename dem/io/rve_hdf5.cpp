@@ -2,6 +2,8 @@
 
 #include <hdf5.h>
 
+#include "hdf5/handle.hpp"
+
 #include <array>
 #include <cstdio>
 #include <cmath>
@@ -25,38 +27,8 @@ constexpr const char* kFormat = "talus.rve_state";
 // added: version 2 is refused.
 constexpr int kVersion = 3;
 
-// Closes an HDF5 identifier on scope exit.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// HDF5 prints its error stack to stderr by default; our messages say it better.
-class QuietErrors {
- public:
-  QuietErrors() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  QuietErrors(const QuietErrors&) = delete;
-  QuietErrors& operator=(const QuietErrors&) = delete;
-  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
+using hdf5::Handle;
+using hdf5::QuietErrors;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw RveStateError("RVE state " + where + ": " + what);

@@ -8,6 +8,8 @@
 
 #include <hdf5.h>
 
+#include "hdf5/handle.hpp"
+
 namespace talus::mpm::io {
 
 namespace fs = std::filesystem;
@@ -17,22 +19,7 @@ namespace {
 constexpr const char* kFormat = "talus-mpm-checkpoint";
 constexpr int kVersion = 1;
 
-// Owns one HDF5 handle; closes it with the matching H5?close.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  operator hid_t() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
+using hdf5::Handle;
 
 [[noreturn]] void fail(const fs::path& file, const std::string& what) {
   throw CheckpointError("checkpoint " + file.string() + ": " + what);
