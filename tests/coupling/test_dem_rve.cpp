@@ -171,3 +171,26 @@ TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   Ra(0, 2) = std::sin(a), Ra(2, 0) = -std::sin(a);
   EXPECT_LT((sigma_spun - Ra * sigma_held * Ra.transpose()).norm(), 1e-4 * sigma_held.norm());
 }
+
+TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {
+  // A rotated copy of the packing (initial frame Q0 = R, a quarter turn about y) under
+  // R G Rᵀ, a lower shear dv_z/dx, against the packing under the upper shear G = dv_x/dz:
+  // the same physics seen turned, so the lab stresses are σ and R σ Rᵀ (objectivity).
+  const DemRve m = material();
+  Mat3 R = Mat3::Zero();
+  R(0, 2) = 1, R(1, 1) = 1, R(2, 0) = -1;
+  const auto p = packing();
+  auto upper = m.make_state();
+  auto turned = std::make_unique<RvePointState>(p, dem::Rve(p->params, p->state.particles, p->state.L, R));
+  const Mat3 G = shear(), GR = R * G * R.transpose();
+  ASSERT_EQ(GR(2, 0), -5.0);  // a lower-triangle shear (of the opposite sense)
+  double largest = 0.0;
+  for (int step = 0; step < 120; ++step) {
+    const Mat3 a = m.update(G, kDtMpm, Mat3::Zero(), ref(*upper));
+    const Mat3 b = m.update(GR, kDtMpm, Mat3::Zero(), ref(*turned));
+    largest = std::max(largest, a.norm());
+    // Round-off of the two frames' arithmetic, relative to the largest stress seen so far.
+    ASSERT_LT((b - R * a * R.transpose()).norm(), 1e-9 * std::max(largest, 1.0)) << "step " << step;
+  }
+  EXPECT_GT(largest, 1.0) << "the shear should load the packing";
+}
