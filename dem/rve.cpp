@@ -721,6 +721,10 @@ std::size_t Rve::memory_bytes() const {
 
 void Rve::save_state(State& s) const {
   s.particles = particles_;
+  save_lattice_and_counters(s);
+}
+
+void Rve::save_lattice_and_counters(State& s) const {
   s.L = L_;
   s.Q = Q_;
   s.L0 = L0_;
@@ -744,19 +748,7 @@ void Rve::save_rollback() {
   s.particles.omega = particles_.omega;
   s.particles.force = particles_.force;
   s.particles.torque = particles_.torque;
-  s.L = L_;
-  s.Q = Q_;
-  s.L0 = L0_;
-  s.Q0 = Q0_;
-  s.basis = B_;
-  s.rebases = rebases_;
-  s.L_at_build = L_build_;
-  s.x_at_build = x_build_;
-  collect_springs(s.history);
-  s.time = time_;
-  s.steps = steps_;
-  s.neighbour_builds = builds_;
-  s.energy = energy_;
+  save_lattice_and_counters(s);
 }
 
 void Rve::reset_to_rollback() {

@@ -293,6 +293,7 @@ class Rve {
   void compute_wraps();
   std::size_t count_contacts() const;
   void save_state(State& s) const;
+  void save_lattice_and_counters(State& s) const;  // all of State but the particles
   void save_rollback();      // the moving part of the state into rollback_ (no allocation once warm)
   void reset_to_rollback();  // the RVE as rollback_ holds it; keeps the copy and the mark
   void collect_springs(std::vector<TangentialHistory>& out) const;  // loaded springs of pairs_
