@@ -8,6 +8,7 @@ add_executable(talus
   run_command.cpp
   run_driver.cpp
   rve_point_output.cpp
+  rve_stress_csv.cpp
   rve_summary.cpp
   interrupt.cpp
   duration_text.cpp

@@ -14,10 +14,12 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "coupling/io/prepared_packing_hdf5.hpp"
 #include "coupling/rve_keys.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
 #include "app/output_directory.hpp"
+#include "app/rve_stress_csv.hpp"
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/io/rve_vtk.hpp"
 #include "dem/packing.hpp"
@@ -35,6 +37,13 @@ const scene::Schema& rve_schema() {
     scene::Schema s("RVE scenes (`talus rve`)");
     // packing
     coupling::add_rve_keys(s, {});
+    s.add({.path = "packing_file", .kind = Kind::string,
+           .help = "prepared packing (talus prepare, or the cache out/<scene>/packing_<material>.h5 of talus run) to "
+                   "start from instead of packing.*: the keys it was prepared with (packing.*, material.density, "
+                   "contact.*, damping.*, neighbour.skin) become this scene's, a scene that sets one otherwise is "
+                   "refused, and its grains start as prepared (at rest relative to the imposed flow, as in a "
+                   "dem_rve material point)",
+           .default_value = "\"\""});
     // loading
     s.add({.path = "loading.velocity_gradient", .kind = Kind::matrix3, .unit = "1/s",
            .help = "imposed lab-frame velocity gradient, row i holds dv_i/dx_j",
@@ -93,35 +102,6 @@ std::string json_matrix(const Mat3& m) {
     s += "]";
   }
   return s + "]";
-}
-
-constexpr const char* kStressHeader =
-    "t,Lxx,Lyy,Lzz,Lxy,Lxz,Lyz,particles,contacts,"
-    "sc_xx,sc_yy,sc_zz,sc_xy,sc_xz,sc_yz,sc_yx,sc_zx,sc_zy,"
-    "sr_xx,sr_yy,sr_zz,sr_xy,sr_xz,sr_yz,kinetic_energy,"
-    "pressure,porosity,coordination,scatter_xx,scatter_yy,scatter_zz,scatter_xy,scatter_xz,scatter_yz,"
-    // The deformation gradient since the start (lab frame), which the L columns stop being
-    // once a thinning box has been re-based, and the number of re-bases so far.
-    "F_xx,F_xy,F_xz,F_yx,F_yy,F_yz,F_zx,F_zy,F_zz,rebases";
-
-std::string stress_row(const Rve& rve, const StressAverage& a) {
-  const Mat3& L = rve.lattice();
-  const Mat3& c = a.contact;
-  const Mat3& r = a.reynolds;
-  const Mat3& d = a.scatter;
-  const double pressure = -(c.trace() + r.trace()) / 3.0;
-  const double values[] = {rve.time(), L(0, 0), L(1, 1), L(2, 2), L(0, 1), L(0, 2), L(1, 2)};
-  std::string row;
-  for (double v : values) row += (row.empty() ? "" : ",") + number(v);
-  row += "," + std::to_string(rve.particles().size()) + "," + std::to_string(a.contacts);
-  for (double v : {c(0, 0), c(1, 1), c(2, 2), c(0, 1), c(0, 2), c(1, 2), c(1, 0), c(2, 0), c(2, 1), r(0, 0), r(1, 1),
-                   r(2, 2), r(0, 1), r(0, 2), r(1, 2), a.kinetic_energy, pressure, rve.porosity(), rve.coordination(),
-                   d(0, 0), d(1, 1), d(2, 2), d(0, 1), d(0, 2), d(1, 2)})
-    row += "," + number(v);
-  const Mat3 F = rve.deformation_gradient();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) row += "," + number(F(i, j));
-  return row + "," + std::to_string(rve.rebases()) + "\n";
 }
 
 struct RunTotals {
@@ -309,8 +289,58 @@ struct Continuation {
   std::vector<fs::path> dropped_files;                        // .vtu files past the checkpoint
 };
 
-// A fresh RVE from the scene's packing (validated to fit first).
-Rve fresh_rve(const scene::Scene& scene) {
+// The scene of a run. With packing_file set, the keys the packing was prepared with
+// become the scene's (placed before the user's --set values, which may not contradict
+// them): a restart, scene.toml and every check then see the packing's values.
+struct RveScene {
+  scene::Scene scene;
+  std::optional<coupling::PreparedPacking> prepared;
+};
+
+RveScene load_rve_scene(const CommandArgs& args) {
+  auto load = [&](const std::vector<std::string>& sets) {
+    return args.scene.empty() ? scene::Scene::parse(rve_schema(), args.scene_text, "default scene", sets)
+                              : scene::Scene::load(rve_schema(), args.scene, sets);
+  };
+  scene::Scene first = load(args.sets);
+  const std::string file = first.string("packing_file");
+  if (file.empty()) return {std::move(first), std::nullopt};
+  coupling::PreparedPacking packing;
+  try {
+    packing = coupling::io::read_prepared_packing(file);
+  } catch (const std::exception& e) {
+    first.fail("packing_file", e.what());
+  }
+  std::vector<std::string> sets;
+  for (const auto& [path, text] : packing.keys) {
+    if (!coupling::defines_the_rve(path)) continue;  // preparation.*: how it was made, not what it is
+    const scene::Key* key = rve_schema().find(path);
+    if (!key) first.fail("packing_file", "'" + file + "' records " + path + ", which talus rve does not know");
+    if (first.origin(path) != "default" && scene::value_text(first, path, key->kind) != text)
+      first.fail(path, "is " + scene::value_text(first, path, key->kind) + " but the packing file " + file +
+                           " was prepared with " + text + "; leave it out (the file's value is used) or prepare again");
+    sets.push_back(path + "=" + text);
+  }
+  sets.insert(sets.end(), args.sets.begin(), args.sets.end());
+  return {load(sets), std::move(packing)};
+}
+
+// The particles the run starts with (what a checkpoint's particles must be).
+dem::Particles initial_particles(const RveScene& rs) {
+  return rs.prepared ? rs.prepared->state.particles : coupling::read_packing(rs.scene, "").particles;
+}
+
+// A fresh RVE: the prepared packing as it is, or the scene's packing (validated to fit
+// first) at rest in the lab.
+Rve fresh_rve(const RveScene& rs) {
+  const scene::Scene& scene = rs.scene;
+  if (rs.prepared) {
+    try {
+      return Rve::restore(coupling::read_rve_params(scene, ""), rs.prepared->state);
+    } catch (const std::invalid_argument& e) {
+      scene.fail("packing_file", e.what());
+    }
+  }
   check_packing_fits(scene);
   dem::Packing packing = coupling::read_packing(scene, "");
   try {
@@ -325,7 +355,8 @@ Rve fresh_rve(const scene::Scene& scene) {
 // The RVE of checkpoint `file`, checked against the scene: the stored scene must agree
 // with it in every key but loading.* and output.*, and the stored parameters and
 // particles must be what that scene makes. Fills cont.record.
-Rve restored_rve(const scene::Scene& scene, const std::string& file, Continuation& cont) {
+Rve restored_rve(const RveScene& rs, const std::string& file, Continuation& cont) {
+  const scene::Scene& scene = rs.scene;
   dem::io::RveCheckpoint ckpt;
   try {
     ckpt = dem::io::read_rve_checkpoint(file);
@@ -345,7 +376,7 @@ Rve restored_rve(const scene::Scene& scene, const std::string& file, Continuatio
                            "'): every key but loading.* and output.* must match it");
   }
   check_stored_params(ckpt.rve.params, coupling::read_rve_params(scene, ""), file);
-  check_stored_particles(ckpt.rve.state.particles, coupling::read_packing(scene, "").particles, file);
+  check_stored_particles(ckpt.rve.state.particles, initial_particles(rs), file);
   cont.record = std::move(ckpt.run);
   try {
     Rve rve = Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state);
@@ -414,7 +445,7 @@ void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own
   if (fs::exists(file)) {
     std::istringstream in(read_text(file));
     std::string line, last_kept_t;
-    if (!std::getline(in, line) || line != kStressHeader)
+    if (!std::getline(in, line) || line != kRveStressHeader)
       throw InputError("'" + file.string() + "' does not start with the stress.csv header of talus rve");
     cont.csv_kept = line + "\n";
     while (std::getline(in, line)) {
@@ -474,7 +505,7 @@ void start_files(const fs::path& dir, const scene::Scene& scene, const Rve& rve,
     std::ofstream(tmp) << csv_kept;
     fs::rename(tmp, dir / "stress.csv");
   } else {
-    std::ofstream(dir / "stress.csv") << kStressHeader << "\n";
+    std::ofstream(dir / "stress.csv") << kRveStressHeader << "\n";
   }
 }
 
@@ -489,34 +520,34 @@ std::string progress_line(const Rve& rve, const RunTotals& run, std::uint64_t to
   return line;
 }
 
-}  // namespace
-
-int rve_command(const CommandArgs& args) {
-  const auto t_start = Clock::now();
-  const bool restart = !args.restart.empty();
-  // 1. Validate everything before writing anything.
-  const scene::Scene scene = args.scene.empty()
-                                 ? scene::Scene::parse(rve_schema(), args.scene_text, "default scene", args.sets)
-                                 : scene::Scene::load(rve_schema(), args.scene, args.sets);
-  const double dt = scene.real("loading.dt");
-  const double duration = scene.real("loading.duration");
-  const double every = scene.real("output.every");
-  const double checkpoint_every = scene.real("output.checkpoint_every");
-  if (every < dt) scene.fail("output.every", "is shorter than loading.dt (" + scene::number_text(dt) + " s)");
-  const Mat3 G = velocity_gradient(scene);
-
+// 1. Everything a run needs, validated before anything is written.
+struct RvePlan {
+  RveScene rs;
   Continuation cont;
-  Rve rve = restart ? restored_rve(scene, args.restart, cont) : fresh_rve(scene);
+  Rve rve;
+  Mat3 G;
+  double dt, duration, every, checkpoint_every, critical_dt;
+  Schedule schedule;
+  fs::path dir;
+  bool vtk;
+};
+
+RvePlan plan_run(const CommandArgs& args) {
+  const bool restart = !args.restart.empty();
+  RveScene rs = load_rve_scene(args);
+  const scene::Scene& scene = rs.scene;
+  const double dt = scene.real("loading.dt");
+  const double every = scene.real("output.every");
+  if (every < dt) scene.fail("output.every", "is shorter than loading.dt (" + scene::number_text(dt) + " s)");
+  Continuation cont;
+  Rve rve = restart ? restored_rve(rs, args.restart, cont) : fresh_rve(rs);
   const double critical_dt = rve.critical_time_step();
   if (!(dt <= critical_dt))
     scene.fail("loading.dt", scene::number_text(dt) + " s exceeds the critical time step " +
                                  scene::number_text(critical_dt) +
                                  " s of the stiffest contact (contact.kn, smallest sphere); use at most " +
                                  scene::upper_limit_text(critical_dt));
-  const Schedule plan = plan_schedule(scene, rve, cont, args.restart, critical_dt);
-  const std::uint64_t start_step = rve.steps();
-  auto output_step = [&](std::uint64_t k) { return std::min(plan.total, plan.step_of(k, every)); };
-
+  const Schedule schedule = plan_schedule(scene, rve, cont, args.restart, critical_dt);
   const fs::path checkpoint_dir = restart ? fs::absolute(fs::path(args.restart)).parent_path() : fs::path();
   const fs::path dir = !args.out.empty()     ? fs::path(args.out)
                        : restart             ? checkpoint_dir
@@ -530,104 +561,164 @@ int rve_command(const CommandArgs& args) {
   } else {
     check_fresh_output(dir, kRveFiles, args.overwrite);
   }
+  const Mat3 G = velocity_gradient(scene);
+  const double duration = scene.real("loading.duration"), checkpoint_every = scene.real("output.checkpoint_every");
+  return RvePlan{std::move(rs), std::move(cont), std::move(rve), G, dt, duration, every, checkpoint_every,
+                 critical_dt, schedule, dir, vtk};
+}
 
-  // 2. Outputs.
-  if (!restart && args.overwrite) remove_owned(dir, kRveFiles);
-  start_files(dir, scene, rve, args.restart, cont.csv_kept);
-  std::ofstream csv(dir / "stress.csv", std::ios::app);
-  dem::io::RveVtkWriter vtk_writer(dir.string());
-  if (vtk) {
-    for (const fs::path& f : cont.dropped_files) fs::remove(f);
-    const bool at_checkpoint = !cont.particle_files.empty() && cont.particle_files.back().first == rve.time();
-    vtk_writer.resume(std::move(cont.particle_files), std::move(cont.box_files));
-    if (!at_checkpoint) vtk_writer.write(rve);  // the starting state: t = 0 or the checkpoint
+// 2. and 3. The outputs and the time loop: one advance() per output interval;
+// SIGINT/SIGTERM end it after the current one.
+class RveLoop {
+ public:
+  RveLoop(RvePlan& p, const CommandArgs& args) : p_(p), args_(args), vtk_writer_(p.dir.string()) {
+    run_.restarted_from = args.restart;
+    record_ = p.cont.record;
+    record_.scene_toml = p.rs.scene.to_toml();
+    ckpt_file_ = p.dir / "checkpoint.h5";
   }
 
-  const std::size_t n = rve.particles().size();
-  const fs::path ckpt_file = dir / "checkpoint.h5";
-  if (restart)
-    std::cerr << "talus rve: continuing " << args.restart << " from t = " << scene::number_text(rve.time())
-              << " s (step " << start_step << ")\n";
-  std::cerr << "talus rve: " << n << " particles, " << plan.total << " steps of " << scene::number_text(dt)
-            << " s (critical " << scene::number_text(critical_dt) << " s), "
-            << scene::number_text(static_cast<double>(n) * static_cast<double>(plan.total - start_step), 4)
-            << " particle-steps, about " << scene::bytes_text(static_cast<double>(rve.memory_bytes()))
-            << " of memory, output every " << scene::number_text(std::round(every / dt)) << " steps ("
-            << scene::number_text(every) << " s), checkpoint "
-            << (checkpoint_every > 0 ? "every " + scene::number_text(checkpoint_every) + " s" : std::string("at the end"))
-            << " -> " << dir.string() << "\n";
-
-  // 3. Time loop: one advance() per output interval; SIGINT/SIGTERM end it after the current one.
-  const InterruptGuard interrupts;
-  RunTotals run;
-  run.restarted_from = args.restart;
-  dem::io::RveRunRecord record = cont.record;
-  record.scene_toml = scene.to_toml();
-  auto write_checkpoint = [&] {
-    dem::io::write_rve_checkpoint(ckpt_file.string(), rve.params(), rve.state(), record);
-    run.checkpoint_time = rve.time();
-  };
-  std::uint64_t next_output = plan.first_after(every, rve.steps());
-  std::uint64_t next_checkpoint = checkpoint_every > 0 ? plan.first_after(checkpoint_every, rve.steps()) : 0;
-  auto last_progress = Clock::now();
-  const auto t_loop = Clock::now();
-  while (rve.steps() < plan.total) {
-    const auto chunk = static_cast<int>(output_step(next_output) - rve.steps());
-    const auto t0 = Clock::now();
-    StressAverage avg;
-    try {
-      avg = rve.advance(G, dt, chunk);
-    } catch (const dem::RveError& e) {
-      // advance() left the RVE at the start of this interval: the last good state.
-      run.dem_seconds += seconds_since(t0);
-      run.wall_seconds = seconds_since(t_loop);
-      write_checkpoint();
-      write_summary(dir / "summary.json", rve, run, dt, critical_dt, "failed");
-      std::cerr << "talus rve: stopped at t = " << scene::number_text(rve.time()) << " s (step " << rve.steps()
-                << "): " << e.what() << "\n"
-                << "talus rve: last good state written to " << ckpt_file.string() << "; results so far in "
-                << dir.string() << "\n";
-      return 3;
-    }
-    run.dem_seconds += seconds_since(t0);
-    run.steps += static_cast<std::uint64_t>(chunk);
-    run.last = avg;
-    run.largest_flow_step = std::max(run.largest_flow_step, avg.largest_flow_step);
-    ++run.outputs;
-    ++record.outputs;
-    record.last_row_time = rve.time();
-    record.scheduled_time = rve.steps() == plan.total ? duration : plan.time0 + static_cast<double>(next_output) * every;
-    next_output = plan.first_after(every, rve.steps());
-    csv << stress_row(rve, avg) << std::flush;
-    if (vtk) vtk_writer.write(rve);
-    if (const int signal = InterruptGuard::signal_received(); signal != 0 && rve.steps() < plan.total) {
-      run.wall_seconds = seconds_since(t_loop);
-      write_checkpoint();
-      write_summary(dir / "summary.json", rve, run, dt, critical_dt, "interrupted");
-      std::cerr << "talus rve: interrupted by " << InterruptGuard::name(signal) << " at t = "
-                << scene::number_text(rve.time()) << " s (step " << rve.steps() << "); state written to "
-                << ckpt_file.string() << "\ntalus rve: continue with " << restart_command("rve", args, ckpt_file.string()) << "\n";
-      return InterruptGuard::exit_code(signal);
-    }
-    if (checkpoint_every > 0 && rve.steps() >= plan.step_of(next_checkpoint, checkpoint_every)) {
-      if (rve.steps() < plan.total) write_checkpoint();  // the end writes its own
-      next_checkpoint = plan.first_after(checkpoint_every, rve.steps());
-    }
-
-    if (seconds_since(last_progress) >= 2.0 || rve.steps() == plan.total) {
-      last_progress = Clock::now();
-      std::cerr << progress_line(rve, run, plan.total, seconds_since(t_loop));
-    }
+  void open_outputs() {
+    if (args_.restart.empty() && args_.overwrite) remove_owned(p_.dir, kRveFiles);
+    start_files(p_.dir, p_.rs.scene, p_.rve, args_.restart, p_.cont.csv_kept);
+    csv_.open(p_.dir / "stress.csv", std::ios::app);
+    if (!p_.vtk) return;
+    for (const fs::path& f : p_.cont.dropped_files) fs::remove(f);
+    const bool at_checkpoint = !p_.cont.particle_files.empty() && p_.cont.particle_files.back().first == p_.rve.time();
+    vtk_writer_.resume(std::move(p_.cont.particle_files), std::move(p_.cont.box_files));
+    if (!at_checkpoint) vtk_writer_.write(p_.rve);  // the starting state: t = 0 or the checkpoint
   }
-  write_checkpoint();
-  run.wall_seconds = seconds_since(t_loop);
-  write_summary(dir / "summary.json", rve, run, dt, critical_dt, "completed");
-  std::cout << "talus rve: " << run.steps << " steps of " << n << " particles in "
+
+  void print_plan() const {
+    const Rve& rve = p_.rve;
+    const std::size_t n = rve.particles().size();
+    if (!args_.restart.empty())
+      std::cerr << "talus rve: continuing " << args_.restart << " from t = " << scene::number_text(rve.time())
+                << " s (step " << rve.steps() << ")\n";
+    std::cerr << "talus rve: " << n << " particles, " << p_.schedule.total << " steps of " << scene::number_text(p_.dt)
+              << " s (critical " << scene::number_text(p_.critical_dt) << " s), "
+              << scene::number_text(static_cast<double>(n) * static_cast<double>(p_.schedule.total - rve.steps()), 4)
+              << " particle-steps, about " << scene::bytes_text(static_cast<double>(rve.memory_bytes()))
+              << " of memory, output every " << scene::number_text(std::round(p_.every / p_.dt)) << " steps ("
+              << scene::number_text(p_.every) << " s), checkpoint "
+              << (p_.checkpoint_every > 0 ? "every " + scene::number_text(p_.checkpoint_every) + " s"
+                                          : std::string("at the end"))
+              << " -> " << p_.dir.string() << "\n";
+  }
+
+  // Returns the exit code.
+  int run() {
+    const InterruptGuard interrupts;
+    const Schedule& plan = p_.schedule;
+    Rve& rve = p_.rve;
+    std::uint64_t next_output = plan.first_after(p_.every, rve.steps());
+    std::uint64_t next_checkpoint = p_.checkpoint_every > 0 ? plan.first_after(p_.checkpoint_every, rve.steps()) : 0;
+    auto last_progress = Clock::now();
+    t_loop_ = Clock::now();
+    while (rve.steps() < plan.total) {
+      const auto chunk = static_cast<int>(std::min(plan.total, plan.step_of(next_output, p_.every)) - rve.steps());
+      const auto t0 = Clock::now();
+      StressAverage avg;
+      try {
+        avg = rve.advance(p_.G, p_.dt, chunk);
+      } catch (const dem::RveError& e) {
+        run_.dem_seconds += seconds_since(t0);
+        return failed(e);
+      }
+      run_.dem_seconds += seconds_since(t0);
+      output(avg, chunk, next_output);
+      next_output = plan.first_after(p_.every, rve.steps());
+      if (const int signal = InterruptGuard::signal_received(); signal != 0 && rve.steps() < plan.total)
+        return interrupted(signal);
+      if (p_.checkpoint_every > 0 && rve.steps() >= plan.step_of(next_checkpoint, p_.checkpoint_every)) {
+        if (rve.steps() < plan.total) write_checkpoint();  // the end writes its own
+        next_checkpoint = plan.first_after(p_.checkpoint_every, rve.steps());
+      }
+      if (seconds_since(last_progress) >= 2.0 || rve.steps() == plan.total) {
+        last_progress = Clock::now();
+        std::cerr << progress_line(rve, run_, plan.total, seconds_since(t_loop_));
+      }
+    }
+    write_checkpoint();
+    run_.wall_seconds = seconds_since(t_loop_);
+    write_summary(p_.dir / "summary.json", rve, run_, p_.dt, p_.critical_dt, "completed");
+    return 0;
+  }
+
+  const RunTotals& totals() const { return run_; }
+  const fs::path& checkpoint_file() const { return ckpt_file_; }
+
+ private:
+  void write_checkpoint() {
+    dem::io::write_rve_checkpoint(ckpt_file_.string(), p_.rve.params(), p_.rve.state(), record_);
+    run_.checkpoint_time = p_.rve.time();
+  }
+
+  // One stress.csv row (and .vtu) for the interval that just ended.
+  void output(const StressAverage& avg, int chunk, std::uint64_t output_index) {
+    const Rve& rve = p_.rve;
+    run_.steps += static_cast<std::uint64_t>(chunk);
+    run_.last = avg;
+    run_.largest_flow_step = std::max(run_.largest_flow_step, avg.largest_flow_step);
+    ++run_.outputs;
+    ++record_.outputs;
+    record_.last_row_time = rve.time();
+    record_.scheduled_time = rve.steps() == p_.schedule.total
+                                 ? p_.duration
+                                 : p_.schedule.time0 + static_cast<double>(output_index) * p_.every;
+    csv_ << rve_stress_row(rve.time(), rve, avg) << std::flush;
+    if (p_.vtk) vtk_writer_.write(rve);
+  }
+
+  // advance() left the RVE at the start of this interval: the last good state.
+  int failed(const dem::RveError& e) {
+    run_.wall_seconds = seconds_since(t_loop_);
+    write_checkpoint();
+    write_summary(p_.dir / "summary.json", p_.rve, run_, p_.dt, p_.critical_dt, "failed");
+    std::cerr << "talus rve: stopped at t = " << scene::number_text(p_.rve.time()) << " s (step " << p_.rve.steps()
+              << "): " << e.what() << "\n"
+              << "talus rve: last good state written to " << ckpt_file_.string() << "; results so far in "
+              << p_.dir.string() << "\n";
+    return 3;
+  }
+
+  int interrupted(int signal) {
+    run_.wall_seconds = seconds_since(t_loop_);
+    write_checkpoint();
+    write_summary(p_.dir / "summary.json", p_.rve, run_, p_.dt, p_.critical_dt, "interrupted");
+    std::cerr << "talus rve: interrupted by " << InterruptGuard::name(signal) << " at t = "
+              << scene::number_text(p_.rve.time()) << " s (step " << p_.rve.steps() << "); state written to "
+              << ckpt_file_.string() << "\ntalus rve: continue with "
+              << restart_command("rve", args_, ckpt_file_.string()) << "\n";
+    return InterruptGuard::exit_code(signal);
+  }
+
+  RvePlan& p_;
+  const CommandArgs& args_;
+  std::ofstream csv_;
+  dem::io::RveVtkWriter vtk_writer_;
+  RunTotals run_;
+  dem::io::RveRunRecord record_;
+  fs::path ckpt_file_;
+  Clock::time_point t_loop_;
+};
+
+}  // namespace
+
+int rve_command(const CommandArgs& args) {
+  const auto t_start = Clock::now();
+  RvePlan plan = plan_run(args);
+  RveLoop loop(plan, args);
+  loop.open_outputs();
+  loop.print_plan();
+  if (const int code = loop.run(); code != 0) return code;
+  const RunTotals& run = loop.totals();
+  std::cout << "talus rve: " << run.steps << " steps of " << plan.rve.particles().size() << " particles in "
             << scene::number_text(run.wall_seconds, 4) << " s (" << scene::number_text(seconds_since(t_start), 4)
             << " s in all)\n"
-            << "talus rve: results written to " << dir.string() << "/ (stress.csv, summary.json, scene.toml, "
-            << "checkpoint.h5" << (vtk ? ", rve.pvd + box.pvd for ParaView" : "") << ")\n"
-            << "talus rve: continue with --restart " << ckpt_file.string()
+            << "talus rve: results written to " << plan.dir.string() << "/ (stress.csv, summary.json, scene.toml, "
+            << "checkpoint.h5" << (plan.vtk ? ", rve.pvd + box.pvd for ParaView" : "") << ")\n"
+            << "talus rve: continue with --restart " << loop.checkpoint_file().string()
             << " --set loading.duration=<longer>\n";
   return 0;
 }

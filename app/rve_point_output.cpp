@@ -1,9 +1,13 @@
 #include "app/rve_point_output.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 #include <limits>
 #include <stdexcept>
 
+#include "app/rve_stress_csv.hpp"
 #include "coupling/dem_rve_material.hpp"
 #include "dem/io/rve_vtk.hpp"
 
@@ -47,7 +51,7 @@ void RvePointOutput<D>::resolve(const mpm::MaterialPoints<D>& points, MPI_Comm c
 }
 
 template <int D>
-void RvePointOutput<D>::write(const mpm::MaterialPoints<D>& points, double time, const fs::path& out) const {
+void RvePointOutput<D>::write(const mpm::MaterialPoints<D>& points, double time, const fs::path& out) {
   for (std::size_t p = 0; p < points.size(); ++p) {
     if (!std::binary_search(ids_.begin(), ids_.end(), points.id[p])) continue;
     const coupling::RvePointState* s = rve_of(points.state_object[p]);
@@ -69,7 +73,31 @@ void RvePointOutput<D>::write(const mpm::MaterialPoints<D>& points, double time,
     const dem::Rve& rve = s->rve();
     writer.write(time, rve.particles(), rve.lattice(),
                  rve.rotation().transpose() * rve.deformation_gradient() * rve.reference_lattice());
+    // A row once the point has been updated (the t = 0 output has no stress average yet).
+    if (s->average.steps > 0)
+      append_stress_row(dir / "stress.csv", points.id[p], time, rve_stress_row(time, rve, s->average));
   }
+}
+
+template <int D>
+void RvePointOutput<D>::append_stress_row(const fs::path& file, std::uint64_t id, double time, const std::string& row) {
+  const auto at = std::lower_bound(csv_started_.begin(), csv_started_.end(), id);
+  if (at == csv_started_.end() || *at != id) {
+    // First row of this point on this rank: keep the file's rows before `time` (another
+    // rank's, or a restarted run's up to its checkpoint), drop those of a run continued earlier.
+    csv_started_.insert(at, id);
+    std::string kept = std::string(kRveStressHeader) + "\n";
+    if (std::ifstream in(file); in) {
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line))
+        if (!line.empty() && std::strtod(line.c_str(), nullptr) < time) kept += line + "\n";
+    }
+    const fs::path tmp = file.string() + ".tmp";
+    std::ofstream(tmp) << kept;
+    fs::rename(tmp, file);
+  }
+  std::ofstream(file, std::ios::app) << row;
 }
 
 template class RvePointOutput<2>;

@@ -1,11 +1,14 @@
 // Looking inside material points: the RVE particles of the points a scene selects
 // (output.rve_points by id, output.rve_near by position) as one ParaView series per
-// point, DIR/rve_point_<id>/rve.pvd and box.pvd, at every output of `talus run`.
+// point, DIR/rve_point_<id>/rve.pvd and box.pvd, at every output of `talus run`, and
+// a stress.csv with the columns of `talus rve` (each row averaged over the substeps of
+// the MPM step that ends at the output).
 // The rank that holds a point writes its files (points migrate between outputs).
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <mpi.h>
@@ -27,12 +30,15 @@ class RvePointOutput {
   // an id that names no RVE-backed point is an error (std::runtime_error).
   void resolve(const mpm::MaterialPoints<D>& points, MPI_Comm comm);
   // Each rank writes the selected points it holds, at simulated time `time` (s).
-  void write(const mpm::MaterialPoints<D>& points, double time, const std::filesystem::path& out) const;
+  void write(const mpm::MaterialPoints<D>& points, double time, const std::filesystem::path& out);
   const std::vector<std::uint64_t>& ids() const { return ids_; }
 
  private:
+  // Appends `row` to point `id`'s stress.csv (header and kept rows first, see .cpp).
+  void append_stress_row(const std::filesystem::path& file, std::uint64_t id, double time, const std::string& row);
   RvePointSelection selection_;
   std::vector<std::uint64_t> ids_;
+  std::vector<std::uint64_t> csv_started_;  // points whose stress.csv this rank has opened (sorted)
 };
 
 }  // namespace talus::app

@@ -34,14 +34,18 @@ namespace {
 struct Counters {
   double inertial_number, pressure, particle_steps;
   std::int64_t substeps, resets, reset_due;
-  double scatter[9];
+  double contact[9], reynolds[9], scatter[9], kinetic_energy;  // the last update's StressAverage
+  std::int64_t contacts;
 };
 }  // namespace
 
 void RvePointState::pack(std::vector<std::byte>& out) const {
   pack_rve_state(rve_.state(), out);
-  Counters c{inertial_number, pressure, particle_steps, substeps, resets, reset_due, {}};
-  Eigen::Map<Mat3>(c.scatter) = scatter;
+  Counters c{inertial_number, pressure, particle_steps, substeps, resets, reset_due, {}, {}, {},
+             average.kinetic_energy, static_cast<std::int64_t>(average.contacts)};
+  Eigen::Map<Mat3>(c.contact) = average.contact;
+  Eigen::Map<Mat3>(c.reynolds) = average.reynolds;
+  Eigen::Map<Mat3>(c.scatter) = average.scatter;
   const auto* b = reinterpret_cast<const std::byte*>(&c);
   out.insert(out.end(), b, b + sizeof c);
 }
@@ -65,7 +69,12 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   substeps = static_cast<int>(c.substeps);
   resets = static_cast<int>(c.resets);
   reset_due = c.reset_due != 0;
-  scatter = Eigen::Map<const Mat3>(c.scatter);
+  average.contact = Eigen::Map<const Mat3>(c.contact);
+  average.reynolds = Eigen::Map<const Mat3>(c.reynolds);
+  average.scatter = Eigen::Map<const Mat3>(c.scatter);
+  average.kinetic_energy = c.kinetic_energy;
+  average.contacts = static_cast<std::size_t>(std::max<std::int64_t>(0, c.contacts));
+  average.steps = static_cast<int>(c.substeps);
 }
 
 std::size_t RvePointState::memory_bytes() const { return rve_.memory_bytes(); }  // its rollback copy included
@@ -136,7 +145,7 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   }
   s.substeps = n;
   s.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
-  s.scatter = a.scatter;
+  s.average = a;
   s.pressure = -sigma.trace() / 3.0;
   // Inertial number of the RVE's own flow (design.md): γ̇ = sqrt(2) |dev D|.
   const Mat3 D = 0.5 * (G + G.transpose());
@@ -220,7 +229,7 @@ void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) cons
   out[4] = s.particle_steps;
   out[5] = s.resets;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out[6 + 3 * i + j] = s.scatter(i, j);  // row-major, as VTK tensors
+    for (int j = 0; j < 3; ++j) out[6 + 3 * i + j] = s.average.scatter(i, j);  // row-major, as VTK tensors
 }
 
 std::optional<mpm::Matrix3d> DemRve::initial_stress(const mpm::StateRef& ref) const {

@@ -52,7 +52,9 @@ class RvePointState final : public mpm::MaterialState {
   double pressure = 0.0;          // Pa, substep average
   int substeps = 0;               // DEM substeps of the last MPM step
   double particle_steps = 0.0;    // particle-steps spent since the run started (cumulative)
-  dem::Mat3 scatter = dem::Mat3::Zero();  // standard deviation of σ over the substeps, Pa
+  // Lab stresses averaged over the substeps, their scatter (standard deviation), the
+  // contacts and kinetic energy at the last substep (rve_point_<id>/stress.csv).
+  dem::StressAverage average;
   int resets = 0;                 // thin-box resets so far (DemRveSettings::ThinBox::reset)
   bool reset_due = false;         // the box is near its thin limit: reset at the start of the next step
 

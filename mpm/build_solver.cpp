@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "mpm/point_generation.hpp"
+#include "mpm/schemes/prescribed_motion.hpp"
 #include "scene/budget.hpp"
 #include "scene/number_text.hpp"
 
@@ -158,6 +159,28 @@ void add_bodies(const scene::Scene& sc, const Grid<D>& grid, const MaterialTable
 
 int scene_dimension(const scene::Scene& sc) { return int(sc.integer("grid.dimension")); }
 
+// [[motion.stages]] of a prescribed motion; in plane strain G's z row and column must be zero.
+template <int D>
+std::vector<MotionStage> motion_stages(const scene::Scene& sc) {
+  std::vector<MotionStage> stages;
+  const std::size_t n = sc.count("motion.stages");
+  if (n == 0) sc.fail("mpm.motion", "prescribed needs at least one [[motion.stages]] (duration, velocity_gradient)");
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string at = "motion.stages." + std::to_string(k) + ".";
+    MotionStage stage;
+    stage.duration = sc.real(at + "duration");
+    const scene::Matrix3 m = sc.matrix3(at + "velocity_gradient");
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        stage.G(i, j) = m[std::size_t(i)][std::size_t(j)];
+        if ((i >= D || j >= D) && stage.G(i, j) != 0)
+          sc.fail(at + "velocity_gradient", "has a non-zero z entry in a 2D (plane strain) scene");
+      }
+    stages.push_back(stage);
+  }
+  return stages;
+}
+
 template <int D>
 std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
   if (scene_dimension(sc) != D) sc.fail("grid.dimension", "does not match the solver being built");
@@ -180,6 +203,16 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
   st.cfl = sc.real("time.cfl");
   st.output_every = sc.real("output.every");
   st.checkpoint_every = sc.real("output.checkpoint_every");
+  st.volume_change_limit = sc.real("mpm.volume_change_limit");
+  st.min_volume_ratio = sc.real("mpm.min_volume_ratio");
+  st.volumetric_smoothing =
+      sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
+  st.gravity.setZero();
+  if (sc.string("mpm.motion") == "prescribed")
+    return std::make_unique<Solver<D>>(std::move(grid), std::move(points), std::move(materials),
+                                       make_shape_function(sc.string("mpm.shape_function")),
+                                       std::make_unique<PrescribedMotion<D>>(motion_stages<D>(sc)), walls_of<D>(sc),
+                                       st);
   st.flip = sc.real("mpm.flip");
   st.damping = sc.real("mpm.damping");
   st.release_time = sc.real("geostatic.duration");
@@ -190,11 +223,6 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
       sc.fail("geostatic.gate_x", "lies outside the grid's x range");
     if (!(st.release_time > 0)) sc.fail("geostatic.gate_x", "a gate needs geostatic.duration > 0");
   }
-  st.volume_change_limit = sc.real("mpm.volume_change_limit");
-  st.min_volume_ratio = sc.real("mpm.min_volume_ratio");
-  st.volumetric_smoothing =
-      sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
-  st.gravity.setZero();
   if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;
 

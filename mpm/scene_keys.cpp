@@ -34,17 +34,31 @@ void add_scene_keys(scene::Schema& s) {
   // method
   s.add({.path = "mpm.shape_function", .kind = Kind::string, .help = "grid shape function",
          .default_value = "\"bspline2\"", .choices = {"linear", "ugimp", "bspline2"}});
+  s.add({.path = "mpm.motion", .kind = Kind::string,
+         .help = "momentum: the grid moves by the momentum balance (a normal run); prescribed: every node moves "
+                 "with v = G(t) x from [[motion.stages]], so each point's grad v is G (an element test of its "
+                 "material; forces, gravity and walls do not act)",
+         .default_value = "\"momentum\"", .choices = {"momentum", "prescribed"}});
+  const std::vector<std::string> momentum{"momentum"}, prescribed{"prescribed"};
+  s.add({.path = "motion.stages[].duration", .kind = Kind::real, .unit = "s",
+         .help = "how long this stage's velocity gradient holds (stages follow each other from t = 0; the grid "
+                 "rests after the last)",
+         .required = true, .min = 0, .min_exclusive = true, .type_key = "mpm.motion", .for_types = prescribed});
+  s.add({.path = "motion.stages[].velocity_gradient", .kind = Kind::matrix3, .unit = "1/s",
+         .help = "lab velocity gradient of the stage, row i holds dv_i/dx_j (2D: the z row and column are zero)",
+         .required = true, .type_key = "mpm.motion", .for_types = prescribed});
   s.add({.path = "mpm.scheme", .kind = Kind::string,
          .help = "update scheme: update stress first / last / modified last", .default_value = "\"musl\"",
-         .choices = {"usf", "usl", "musl"}});
+         .choices = {"usf", "usl", "musl"}, .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.flip", .kind = Kind::real,
          .help = "FLIP fraction of the point velocity update (1 = FLIP, 0 = PIC)", .default_value = "0.99",
-         .min = 0, .max = 1});
+         .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.gravity", .kind = Kind::real_list, .unit = "m/s^2",
-         .help = "gravity, one value per dimension (absent: [0, -9.81] in 2D, [0, 0, -9.81] in 3D)"});
+         .help = "gravity, one value per dimension (absent: [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
+         .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
-         .min = 0, .max = 1, });
+         .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.volumetric_smoothing", .kind = Kind::string,
          .help = "volumetric rate a point's material sees: its own (none) or the mass-weighted nodal average of "
                  "the points' tr(grad v) interpolated back (nodal; CB-Geo's pressure smoothing, on the rate), "
@@ -61,12 +75,12 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "geostatic.duration", .kind = Kind::real, .unit = "s",
          .help = "length of the geostatic stage from t = 0: the gate holds the material and mpm.damping is replaced "
                  "by geostatic.damping; the release is at t = geostatic.duration (0 = no stage)",
-         .default_value = "0.0", .min = 0});
+         .default_value = "0.0", .min = 0, .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "geostatic.gate_x", .kind = Kind::real, .unit = "m",
          .help = "position of a frictionless vertical gate during the stage (material on the low-x side; "
-                 "absent = no gate)"});
+                 "absent = no gate)", .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "geostatic.damping", .kind = Kind::real,
-         .help = "local (Cundall) damping coefficient during the stage", .default_value = "0.0", .min = 0, .max = 1});
+         .help = "local (Cundall) damping coefficient during the stage", .default_value = "0.0", .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
   // boundary conditions, one table per face; the z faces exist in 3D only
   for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) {
     const std::string f = face;

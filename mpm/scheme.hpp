@@ -2,6 +2,7 @@
 // phases in its own order. Registered by name in scheme.cpp.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -19,6 +20,8 @@ class Scheme {
   virtual std::string_view name() const = 0;
   // One explicit step of length dt (s) on `solver`'s grid and points.
   virtual void advance(Solver<D>& solver, double dt) const = 0;
+  // The longest step that may start at `time` (s): a scheme with a schedule ends steps on it.
+  virtual double max_step(double /*time*/) const { return std::numeric_limits<double>::infinity(); }
 };
 
 // "usf" (update stress first), "usl" (update stress last), "musl" (modified USL:

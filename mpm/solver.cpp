@@ -88,6 +88,8 @@ void Solver<D>::step() {
   if (hooks.min_over_ranks) dt = hooks.min_over_ranks(dt);
   const double stable = dt;
   dt = std::min(dt, settings_.dt_max);
+  // Up to a scheme's own schedule (a prescribed motion's next stage), unless that is a round-off sliver away.
+  if (const double rest = scheme_->max_step(time_); rest < dt && rest > 1e-9 * dt) dt = rest;
   if (!std::isfinite(dt) || !(dt > 0))
     throw std::runtime_error("cannot choose a time step (no material points, or a zero wave speed)");
   // A step that cannot move the clock would repeat forever (a corrupt restart gave 2e-154 s).
@@ -276,9 +278,23 @@ void Solver<D>::grid_update(double dt) {
 
 template <int D>
 void Solver<D>::grid_to_particles(double dt) {
+  grid_to_particles(dt, settings_.flip);
+}
+
+template <int D>
+void Solver<D>::prescribe_grid_velocity(const Eigen::Matrix<double, D, D>& G) {
+  auto v = grid_.velocity();
+  auto vn = grid_.velocity_new();
+  for (std::uint32_t n : grid_.active()) {
+    const Vec u = G * grid_.node_position(n);
+    for (int d = 0; d < D; ++d) v[D * n + std::size_t(d)] = vn[D * n + std::size_t(d)] = u[d];
+  }
+}
+
+template <int D>
+void Solver<D>::grid_to_particles(double dt, double flip) {
   const auto v = grid_.velocity();
   const auto vn = grid_.velocity_new();
-  const double flip = settings_.flip;
   for (std::size_t p = 0; p < points_.size(); ++p) {
     const Stencil& s = stencils_[p];
     Vec v_pic = Vec::Zero(), dv = Vec::Zero();

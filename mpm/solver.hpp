@@ -126,8 +126,13 @@ class Solver {
   void compute_grid_forces();
   // velocity_new = velocity + dt force / mass, local damping, walls.
   void grid_update(double dt);
-  // Point velocity (FLIP/PIC blend) and position from the nodes; checks the grid bounds.
+  // Point velocity (FLIP/PIC blend, settings().flip or `flip`) and position from the
+  // nodes; checks the grid bounds.
   void grid_to_particles(double dt);
+  void grid_to_particles(double dt, double flip);
+  // Prescribed motion (an element test): every active node's start and end velocity
+  // is G x_node (D x D block of the lab velocity gradient, 1/s); walls do not act.
+  void prescribe_grid_velocity(const Eigen::Matrix<double, D, D>& G);
   // MUSL: maps the updated point momentum back to the nodes into velocity_new, walls applied.
   void remap_momentum();
   // grad v from node velocities (`updated` = velocity_new, else velocity), then F,

@@ -18,3 +18,12 @@ target_compile_definitions(test_prepare_command PRIVATE TALUS_EXE="$<TARGET_FILE
 add_dependencies(test_prepare_command talus)
 talus_warnings(test_prepare_command)
 gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 900)
+
+# The element test end to end: talus run (prescribed motion) against talus rve.
+add_executable(test_element_command test_element_command.cpp)
+target_link_libraries(test_element_command PRIVATE GTest::gtest_main)
+target_compile_definitions(test_element_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
+                                                        TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_element_command talus)
+talus_warnings(test_element_command)
+gtest_discover_tests(test_element_command PROPERTIES TIMEOUT 600)

@@ -9,6 +9,7 @@ add_executable(test_mpm
   test_boundary.cpp
   test_step_failure.cpp
   test_geostatic.cpp
+  test_prescribed_motion.cpp
   test_point_output.cpp
   test_scene_keys.cpp
   test_volume_guard.cpp
