@@ -72,6 +72,13 @@ class Run {
   void progress(bool force);
   void write_summary(const std::string& status, const std::string& message);
   int interrupted(int signal);
+  // Phases of run():
+  void announce();
+  void schedule_from_start();
+  bool step_everywhere(std::string& trouble);  // false: this or another rank failed the step
+  void outputs_due();
+  int stopped_by_trouble(const std::string& trouble);
+  int finish();
   std::uint64_t total_points() const;
   void say(const std::string& line) const {
     if (rank_ == 0) std::cout << line << std::endl;
@@ -324,21 +331,17 @@ int Run<D>::interrupted(int signal) {
 }
 
 template <int D>
-int Run<D>::run() {
-  hook_up();
-  start();
-  points_total_ = total_points();
-  wall_start_ = last_progress_ = Clock::now();
+void Run<D>::announce() {
+  std::ostringstream m;
+  m << "talus run: " << setup_.scene_name << ": " << points_total_ << " material points on " << size_
+    << " rank(s), " << D << "D, t = " << solver_.time() << " .. " << solver_.settings().duration << " s";
+  say(m.str());
+  if (!setup_.projection.empty()) say("talus run: projected " + setup_.projection);
+}
+
+template <int D>
+void Run<D>::schedule_from_start() {
   const auto& settings = solver_.settings();
-  const double duration = settings.duration;
-  const long every_steps = setup_.rebalance_every;
-  {
-    std::ostringstream m;
-    m << "talus run: " << setup_.scene_name << ": " << points_total_ << " material points on " << size_
-      << " rank(s), " << D << "D, t = " << solver_.time() << " .. " << duration << " s";
-    say(m.str());
-    if (!setup_.projection.empty()) say("talus run: projected " + setup_.projection);
-  }
   // output.every = 0 still writes the first and the last state.
   if (!setup_.restart) write_output();
   // A restart may change output.every / checkpoint_every: never schedule into the past.
@@ -346,75 +349,73 @@ int Run<D>::run() {
     next_output_ = std::max(next_output_, next_index_after(solver_.time(), settings.output_every));
   if (setup_.restart && settings.checkpoint_every > 0)
     next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
+}
 
-  const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step
-  std::string trouble;
-  while (solver_.time() < duration * (1 - 1e-12)) {
-    // Re-balance on a fixed step schedule, so a restarted run re-balances where the original did.
-    if (every_steps > 0 && solver_.steps() > 0 && solver_.steps() % static_cast<std::uint64_t>(every_steps) == 0) {
-      migrated_ += distribution_.rebalance(solver_.points(), solver_.materials());
-      ++rebalances_;
-    }
-    bool failed = false, stepped = false;
-    try {
-      solver_.step();
-      stepped = true;
-      sync_.check();  // end of step: the collective point that meets a failure after the last hook
-    } catch (const mpm::parallel::RemoteTrouble&) {
-      failed = true;
-    } catch (const std::exception& e) {
-      sync_.report_trouble();
-      failed = true;
-      trouble = e.what();
-    }
-    if (failed) {
-      // A step() that threw has restored its start itself; a rank whose step completed
-      // before it learnt of the failure elsewhere undoes it, so that every rank holds the
-      // state at the start of the failing step (the trouble checkpoint restarts into it).
-      if (stepped) solver_.undo_step();
-      break;
-    }
-    if (first_dt_ == 0) first_dt_ = solver_.dt();
-    const double t = solver_.time();
-    if (settings.output_every > 0 && t >= static_cast<double>(next_output_) * settings.output_every * (1 - 1e-12))
-      write_output();
-    if (settings.checkpoint_every > 0 &&
-        t >= static_cast<double>(next_checkpoint_) * settings.checkpoint_every * (1 - 1e-12) &&
-        t < duration * (1 - 1e-12)) {
-      std::ostringstream name;
-      name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
-      next_checkpoint_ = std::max(next_checkpoint_ + 1, next_index_after(t, settings.checkpoint_every));
-      write_checkpoint(setup_.out / name.str(), "interval");
-    }
-    progress(false);
-    int signal = InterruptGuard::signal_received();
-    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-    if (signal != 0) return interrupted(signal);
+template <int D>
+bool Run<D>::step_everywhere(std::string& trouble) {
+  // Re-balance on a fixed step schedule, so a restarted run re-balances where the original did.
+  const long every_steps = setup_.rebalance_every;
+  if (every_steps > 0 && solver_.steps() > 0 && solver_.steps() % static_cast<std::uint64_t>(every_steps) == 0) {
+    migrated_ += distribution_.rebalance(solver_.points(), solver_.materials());
+    ++rebalances_;
   }
-
-  // Did any rank fail? (A RemoteTrouble rank has an empty message; the failing rank's wins.)
-  int failed_local = !trouble.empty() || solver_.time() < duration * (1 - 1e-12), failed_any = 0;
-  MPI_Allreduce(&failed_local, &failed_any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  if (failed_any) {
-    const std::string message = first_error(MPI_COMM_WORLD, trouble);
-    const fs::path file = setup_.out / "checkpoint_trouble.h5";
-    std::string written = file.string();
-    try {
-      write_checkpoint(file, "trouble: " + message);
-    } catch (const std::exception& e) {
-      written = std::string("(could not be written: ") + e.what() + ")";
-    }
-    write_summary("numerical trouble", message);
-    if (rank_ == 0)
-      std::cerr << "talus run: stopped in step " << solver_.steps() + 1 << " (from t = " << solver_.time()
-                << " s): " << message << "\n  state at the start of that step: " << written
-                << "\n  (continue it with --restart after the change the message suggests, via --set)"
-                << (last_checkpoint_.empty() || last_checkpoint_ == written ? ""
-                                                                             : "\n  last good checkpoint: ")
-                << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";
-    return kExitTrouble;
+  bool failed = false, stepped = false;
+  try {
+    solver_.step();
+    stepped = true;
+    sync_.check();  // end of step: the collective point that meets a failure after the last hook
+  } catch (const mpm::parallel::RemoteTrouble&) {
+    failed = true;
+  } catch (const std::exception& e) {
+    sync_.report_trouble();
+    failed = true;
+    trouble = e.what();
   }
+  // A step() that threw has restored its start itself; a rank whose step completed
+  // before it learnt of the failure elsewhere undoes it, so that every rank holds the
+  // state at the start of the failing step (the trouble checkpoint restarts into it).
+  if (failed && stepped) solver_.undo_step();
+  return !failed;
+}
 
+template <int D>
+void Run<D>::outputs_due() {
+  const auto& settings = solver_.settings();
+  const double t = solver_.time(), duration = settings.duration;
+  if (settings.output_every > 0 && t >= static_cast<double>(next_output_) * settings.output_every * (1 - 1e-12))
+    write_output();
+  if (settings.checkpoint_every > 0 &&
+      t >= static_cast<double>(next_checkpoint_) * settings.checkpoint_every * (1 - 1e-12) &&
+      t < duration * (1 - 1e-12)) {
+    std::ostringstream name;
+    name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
+    next_checkpoint_ = std::max(next_checkpoint_ + 1, next_index_after(t, settings.checkpoint_every));
+    write_checkpoint(setup_.out / name.str(), "interval");
+  }
+}
+
+template <int D>
+int Run<D>::stopped_by_trouble(const std::string& trouble) {
+  const std::string message = first_error(MPI_COMM_WORLD, trouble);
+  const fs::path file = setup_.out / "checkpoint_trouble.h5";
+  std::string written = file.string();
+  try {
+    write_checkpoint(file, "trouble: " + message);
+  } catch (const std::exception& e) {
+    written = std::string("(could not be written: ") + e.what() + ")";
+  }
+  write_summary("numerical trouble", message);
+  if (rank_ == 0)
+    std::cerr << "talus run: stopped in step " << solver_.steps() + 1 << " (from t = " << solver_.time()
+              << " s): " << message << "\n  state at the start of that step: " << written
+              << "\n  (continue it with --restart after the change the message suggests, via --set)"
+              << (last_checkpoint_.empty() || last_checkpoint_ == written ? "" : "\n  last good checkpoint: ")
+              << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";
+  return kExitTrouble;
+}
+
+template <int D>
+int Run<D>::finish() {
   progress(true);
   if (last_output_time_ != solver_.time()) write_output();  // the final state, once
   write_checkpoint(setup_.out / "checkpoint_final.h5", "final");
@@ -424,6 +425,32 @@ int Run<D>::run() {
     << setup_.out.string() << "/ (scene.pvd, grid.pvd, summary.json, checkpoint_final.h5)";
   say(m.str());
   return kExitOk;
+}
+
+template <int D>
+int Run<D>::run() {
+  hook_up();
+  start();
+  points_total_ = total_points();
+  wall_start_ = last_progress_ = Clock::now();
+  const double duration = solver_.settings().duration;
+  announce();
+  schedule_from_start();
+  const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step
+  std::string trouble;
+  while (solver_.time() < duration * (1 - 1e-12)) {
+    if (!step_everywhere(trouble)) break;
+    if (first_dt_ == 0) first_dt_ = solver_.dt();
+    outputs_due();
+    progress(false);
+    int signal = InterruptGuard::signal_received();
+    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (signal != 0) return interrupted(signal);
+  }
+  // Did any rank fail? (A RemoteTrouble rank has an empty message; the failing rank's wins.)
+  int failed_local = !trouble.empty() || solver_.time() < duration * (1 - 1e-12), failed_any = 0;
+  MPI_Allreduce(&failed_local, &failed_any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return failed_any ? stopped_by_trouble(trouble) : finish();
 }
 
 }  // namespace
