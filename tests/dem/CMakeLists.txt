@@ -15,6 +15,7 @@ add_executable(test_dem
   test_energy_balance.cpp
   test_overlap_guard.cpp
   test_seed_shear_trajectory.cpp
+  test_stability.cpp
 )
 target_link_libraries(test_dem PRIVATE talus_dem GTest::gtest_main)
 talus_warnings(test_dem)
