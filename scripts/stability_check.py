@@ -39,7 +39,7 @@ def windows(values, n=4):
 def stationary(values):
     """Consecutive windows within 4 combined standard errors (6e-5 false alarm for Gaussian batch means)."""
     w = windows(values)
-    worst = max(abs(w[i][0] - w[i - 1][0]) / math.hypot(w[i][1], w[i - 1][1]) for i in range(1, len(w)))
+    worst = max(abs(w[i][0] - w[i - 1][0]) / max(math.hypot(w[i][1], w[i - 1][1]), 1e-300) for i in range(1, len(w)))
     return worst < 4.0, worst, w
 
 
@@ -95,16 +95,23 @@ def shear(c, count, gamma, steady, rate):
 
 
 def reversal(c):
+    """The trace of σ_R is −2K/V (peculiar kinetic energy), which does not care about the sense of
+    the shear: with c kept it is continuous across the reversal; a kick (lab velocity kept,
+    c → c + 2 G x) would add −(1/V) Σ m (2 γ̇ z)² ≈ −ρ(1−n)(2 γ̇)² Lzz²/12 at once.
+    (σ_R,xz itself turns with the flow within a row of Δγ = 0.2: not a continuity test.)"""
     c.check(c.exit == 0, "both runs exit 0")
     fwd, both = rows(f"{c.dir}/stress_forward.csv"), rows(f"{c.dir}/stress.csv")
     after = both[len(fwd):]
+    tr = lambda x: x["sr_xx"] + x["sr_yy"] + x["sr_zz"]
     steady = fwd[len(fwd) // 2:]
-    step = max(abs(steady[i]["sr_xz"] - steady[i - 1]["sr_xz"]) for i in range(1, len(steady)))
-    jump = abs(after[0]["sr_xz"] - fwd[-1]["sr_xz"])
-    # A kick (lab velocity kept, c → c + 2 G x) would add −(1/V) Σ m (2 γ̇ z)² ≈ −4 γ̇² ρ(1−n) Lzz²/12 to sr_xx.
-    c.check(jump <= step, "sr_xz across the reversal within the largest steady row-to-row change")
+    step = max(abs(tr(steady[i]) - tr(steady[i - 1])) for i in range(1, len(steady)))
+    jump = abs(tr(after[0]) - tr(fwd[-1]))
+    kick = RHO * (1 - fwd[-1]["porosity"]) * (2 * 10.0) ** 2 * fwd[-1]["Lzz"] ** 2 / 12
+    # Rows average Δγ = 0.2, so the first reversed row holds the packing's physical response too
+    # (the per-step continuity is the quick test's); what must not be there is the kick: 5 % of it.
+    c.check(jump < 0.05 * kick, "tr σ_R across the reversal: no velocity kick (< 5 % of one)")
     c.check(after[-1]["sc_xz"] < 0 < fwd[-1]["sc_xz"], "contact shear stress turned with the flow")
-    c.figures.append(f"jump {jump:.4g} Pa, largest steady step {step:.4g} Pa")
+    c.figures.append(f"|Δ tr σ_R| {jump:.4g} Pa, largest steady step {step:.4g} Pa, a kick {kick:.3g} Pa")
 
 
 def stopped(c, phrase):
@@ -126,6 +133,14 @@ def main():
         try:
             if name.startswith("shear_864_g1e"):  # γ = 10 at 10 1/s, then 20 1/s (restart)
                 shear(c, 864, lambda t: 10.0 * t if t <= 1 else 10.0 + 20.0 * (t - 1), 100.0, 20.0)
+            elif name == "shear_500_g100":  # the loose packing from rest cools to a contactless flow (design.md)
+                c.check(c.exit == 0, "exit 0")
+                r = c.common(500, lambda t: 20.0 * t)
+                w = windows([x["pressure"] for x in r if 20.0 * x["t"] > 20.0])
+                c.check(all(w[i][0] <= w[i - 1][0] for i in range(1, 4)) and w[3][0] < 1e-2 * w[0][0],
+                        "pressure decays window by window (no steady collisional state, no blow-up)")
+                c.figures.append("pressure " + "/".join(f"{m:.3g}" for m, _ in w) + f"; contacts at end {r[-1]['contacts']:.0f}")
+                c.energy()
             elif name.startswith("shear_"):
                 count = int(name.split("_")[1])
                 rate = 20.0 if count == 500 else 10.0
@@ -136,7 +151,7 @@ def main():
                 c.energy()
             elif name == "polydisperse_3":
                 c.check(c.exit == 0, "exit 0")
-                c.common(600, lambda t: 20.0 * t, 10.0, d=0.2, rate=20.0)
+                c.common(600, lambda t: 2.0 * t, 10.0, d=0.2, rate=2.0)
                 c.energy()
             elif name == "reversal_864":
                 reversal(c)

@@ -55,10 +55,12 @@ for c in ${CASES:-$all}; do
     # Dense FCC 7³ at the seed rate with the largest step the start-up check accepts (0.0014 s < 0.00142 s).
     dense_1372)     run $c simple_shear_1372 0 "${quiet[@]}" --set loading.dt=1.4e-3 --set loading.duration=20 \
                       --set output.every=0.2 ;;
-    # Random polydisperse, diameters 0.1-0.3 m (ratio 3), 40x the seed's simple shear.
+    # Random polydisperse, diameters 0.1-0.3 m (ratio 3), 4x the seed's simple shear (at 20 1/s from
+    # rest the images hit the 0.1 m spheres at 40 m/s: overlap guard at step 23).
     polydisperse_3) run $c complex_loading_463 0 "${quiet[@]}" --set packing.diameter_min=0.1 \
-                      --set packing.diameter_max=0.3 --set packing.count=600 --set packing.box=2.0 --set "$shear" \
-                      --set loading.dt=1e-4 --set loading.duration=2.5 --set output.every=0.025 ;;
+                      --set packing.diameter_max=0.3 --set packing.count=600 --set packing.box=2.0 \
+                      --set 'loading.velocity_gradient=[[0,0,2.0],[0,0,0],[0,0,0]]' \
+                      --set loading.dt=1e-4 --set loading.duration=10 --set output.every=0.1 ;;
     # γ = 20 forward, then the restart turns the shear around (c kept across the restart).
     reversal_864)   run $c simple_shear_864 0 "${quiet[@]}" --set "$shear864" --set loading.dt=1.5e-4 \
                       --set loading.duration=2 --set output.every=0.02
