@@ -22,6 +22,7 @@
 #include "coupling/preparation_keys.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/io/checkpoint.hpp"
+#include "mpm/io/checkpoint_match.hpp"
 #include "mpm/parallel/parallel_keys.hpp"
 #include "mpm/scene_keys.hpp"
 #include "scene/budget.hpp"
@@ -107,10 +108,14 @@ void restore_points(mpm::Solver<D>& solver, const RunSetup& setup) {
   try {
     auto& pts = solver.points();
     pts.clear();
-    for (const auto& image : setup.restart->images) {
-      std::span<const std::byte> in(image.data(), image.size());
+    const auto& images = setup.restart->images;
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      std::span<const std::byte> in(images[k].data(), images[k].size());
+      const std::size_t first = pts.size();
       pts.unpack(in, solver.materials());
       if (!in.empty()) throw std::runtime_error("trailing bytes after the packed points");
+      mpm::io::check_points_match(pts, first, pts.size() - first, setup.restart->table, setup.restart->first_row[k],
+                                  [&](const auto& x) { return solver.grid().contains(x); });
     }
     for (std::size_t p = 0; p < pts.size(); ++p) {
       const std::string point = "point " + std::to_string(pts.id[p]);

@@ -22,6 +22,7 @@
 #include "dem/io/rve_vtk.hpp"
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
+#include "dem/state_check.hpp"
 #include "scene/budget.hpp"
 #include "scene/number_text.hpp"
 #include "scene/scene.hpp"
@@ -236,28 +237,6 @@ void check_packing_fits(const scene::Scene& s) {
                                  " m): use at most " + scene::upper_limit_text(skin_limit) + " m");
 }
 
-// The RVE parameters a checkpoint stores must be those its scene makes: a file whose
-// parameters were edited (an HDF5 kn changed by hand) is refused naming the key.
-void check_stored_params(const dem::RveParams& stored, const dem::RveParams& scene_made, const std::string& file) {
-  const dem::ContactParams &a = stored.contact, &b = scene_made.contact;
-  const std::pair<const char*, std::pair<double, double>> reals[] = {
-      {"contact.kn", {a.kn, b.kn}},
-      {"contact.kt", {a.kt, b.kt}},
-      {"contact.friction", {a.friction, b.friction}},
-      {"contact.normal_damping", {a.normal_damping, b.normal_damping}},
-      {"contact.tangential_damping", {a.tangential_damping, b.tangential_damping}},
-      {"damping.coefficient", {stored.damping, scene_made.damping}},
-      {"neighbour.skin", {stored.skin, scene_made.skin}}};
-  for (const auto& [key, values] : reals)
-    if (values.first != values.second)
-      throw InputError("restart file '" + file + "' stores " + key + " = " + scene::exact_number_text(values.first) +
-                       " in its RVE parameters, but its own scene says " + scene::exact_number_text(values.second) +
-                       ": the file was edited or is corrupt");
-  if (a.normal != b.normal || a.tangential != b.tangential || stored.damping_reference != scene_made.damping_reference)
-    throw InputError("restart file '" + file + "' stores contact laws (contact.normal, contact.tangential, "
-                     "damping.reference) other than its own scene's: the file was edited or is corrupt");
-}
-
 // The particles of a checkpoint must be those the scene's packing makes (count, radius,
 // mass): a file whose datasets were cut or edited is refused.
 void check_stored_particles(const dem::Particles& stored, const dem::Particles& made, const std::string& file) {
@@ -344,7 +323,15 @@ Rve restored_rve(const scene::Scene& scene, const std::string& file, Continuatio
     scene.fail(d.path, "is " + d.here + " but " + d.there + " in the run being continued ('" + file +
                            "'): every key but loading.* and output.* must match it");
   }
-  check_stored_params(ckpt.rve.params, coupling::read_rve_params(scene, ""), file);
+  if (const std::string d = coupling::rve_params_difference(ckpt.rve.params, coupling::read_rve_params(scene, ""), "",
+                                                            "the checkpoint");
+      !d.empty())
+    throw InputError("restart file '" + file + "': " + d + " (the file was edited or is corrupt)");
+  try {  // the rates the run that wrote it (its own loading.dt) could have reached
+    dem::check_state_rates(ckpt.rve.state, before->real("loading.dt"));
+  } catch (const std::invalid_argument& e) {
+    throw InputError("restart file '" + file + "': dataset " + e.what());
+  }
   check_stored_particles(ckpt.rve.state.particles, coupling::read_packing(scene, "").particles, file);
   cont.record = std::move(ckpt.run);
   try {

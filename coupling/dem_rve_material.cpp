@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "coupling/rve_state_bytes.hpp"
+#include "dem/state_check.hpp"
 
 namespace talus::coupling {
 
@@ -17,8 +18,8 @@ using dem::Mat3;
 
 // ---- per-point state ----
 
-RvePointState::RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve)
-    : packing_(std::move(packing)), rve_(std::move(rve)) {}
+RvePointState::RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve, double dt_dem)
+    : packing_(std::move(packing)), rve_(std::move(rve)), dt_dem_(dt_dem) {}
 
 std::unique_ptr<mpm::MaterialState> RvePointState::clone() const { return std::make_unique<RvePointState>(*this); }
 
@@ -48,10 +49,7 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
 
 void RvePointState::unpack(std::span<const std::byte>& in) {
   dem::Rve::State s = unpack_rve_state(in);
-  if (s.particles.size() != packing_->state.particles.size())
-    throw std::runtime_error("RVE image holds " + std::to_string(s.particles.size()) +
-                             " particles, the material's packing " +
-                             std::to_string(packing_->state.particles.size()));
+  check_against_packing(s);
   try {
     rve_ = dem::Rve::restore(packing_->params, s);
   } catch (const std::invalid_argument& e) {
@@ -66,6 +64,28 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   resets = static_cast<int>(c.resets);
   reset_due = c.reset_due != 0;
   scatter = Eigen::Map<const Mat3>(c.scatter);
+}
+
+void RvePointState::check_against_packing(const dem::Rve::State& s) const {
+  const dem::Particles& made = packing_->state.particles;
+  if (s.particles.size() != made.size())
+    throw std::runtime_error("RVE image holds " + std::to_string(s.particles.size()) +
+                             " particles, the material's packing " + std::to_string(made.size()));
+  // Every point's RVE is a copy of the packing (turned, sheared or re-scaled, never resized).
+  for (std::size_t i = 0; i < made.size(); ++i)
+    if (s.particles.radius[i] != made.radius[i] || s.particles.mass[i] != made.mass[i] ||
+        s.particles.inertia[i] != made.inertia[i])
+      throw std::runtime_error("RVE image: particle " + std::to_string(i) +
+                               " has another radius, mass or inertia than the material's packing gives it");
+  try {
+    dem::check_state_values(s);
+    // Substeps are at most dt_dem; shorter ones (an MPM step below dt_dem) could leave faster
+    // particles, so the bound uses dt_dem / 10: a corrupt value (1e308) is still far past it, and
+    // a state that fast would trip the guard in its next full substep anyway.
+    dem::check_state_rates(s, 0.1 * dt_dem_);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("RVE image: ") + e.what());
+  }
 }
 
 std::size_t RvePointState::memory_bytes() const { return rve_.memory_bytes(); }  // its rollback copy included
@@ -172,7 +192,8 @@ double DemRve::cost(const mpm::StateRef& ref) const {
 
 std::unique_ptr<mpm::MaterialState> DemRve::make_state() const {
   // Every point starts from a copy of the prepared packing.
-  return std::make_unique<RvePointState>(packing_, dem::Rve::restore(packing_->params, packing_->state));
+  return std::make_unique<RvePointState>(packing_, dem::Rve::restore(packing_->params, packing_->state),
+                                         settings_.dt_dem);
 }
 
 namespace {

@@ -31,7 +31,8 @@ struct DemRveSettings {
 // One point's heavy state: its RVE and what the last update measured.
 class RvePointState final : public mpm::MaterialState {
  public:
-  RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve);
+  // dt_dem: the material's DEM step, bounding the rates an unpacked image may hold (0: no bound).
+  RvePointState(std::shared_ptr<const PreparedPacking> packing, dem::Rve rve, double dt_dem = 0.0);
 
   std::unique_ptr<mpm::MaterialState> clone() const override;
   bool copy_from(const mpm::MaterialState& other) override;
@@ -57,8 +58,13 @@ class RvePointState final : public mpm::MaterialState {
   bool reset_due = false;         // the box is near its thin limit: reset at the start of the next step
 
  private:
+  // An image read back (migration, restart) must be a state of this packing with
+  // values a run could have made (dem/state_check.hpp). Throws std::runtime_error.
+  void check_against_packing(const dem::Rve::State& s) const;
+
   std::shared_ptr<const PreparedPacking> packing_;
   dem::Rve rve_;
+  double dt_dem_ = 0.0;
   int resets_at_mark_ = 0;
   bool reset_due_at_mark_ = false;
   friend class DemRve;

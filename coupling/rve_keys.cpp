@@ -1,5 +1,7 @@
 #include "coupling/rve_keys.hpp"
 
+#include "scene/number_text.hpp"
+
 #include <stdexcept>
 
 namespace talus::coupling {
@@ -99,6 +101,31 @@ dem::Packing read_packing(const scene::Scene& s, const std::string& prefix) {
   } catch (const std::invalid_argument& e) {
     s.fail(key("packing.count"), e.what());
   }
+}
+
+std::string rve_params_difference(const dem::RveParams& stored, const dem::RveParams& scene_made,
+                                  const std::string& prefix, const std::string& made_by) {
+  const dem::ContactParams &a = stored.contact, &b = scene_made.contact;
+  auto differ = [&](const char* key, const std::string& was, const std::string& is) {
+    return prefix + key + ": " + made_by + " was made with " + was + ", the scene says " + is;
+  };
+  auto reference = [](dem::DampingReference r) { return r == dem::DampingReference::rest ? "rest" : "mean_flow"; };
+  if (a.normal != b.normal) return differ("contact.normal", a.normal, b.normal);
+  if (a.tangential != b.tangential) return differ("contact.tangential", a.tangential, b.tangential);
+  if (stored.damping_reference != scene_made.damping_reference)
+    return differ("damping.reference", reference(stored.damping_reference), reference(scene_made.damping_reference));
+  const std::pair<const char*, std::pair<double, double>> reals[] = {
+      {"contact.kn", {a.kn, b.kn}},
+      {"contact.kt", {a.kt, b.kt}},
+      {"contact.friction", {a.friction, b.friction}},
+      {"contact.normal_damping", {a.normal_damping, b.normal_damping}},
+      {"contact.tangential_damping", {a.tangential_damping, b.tangential_damping}},
+      {"damping.coefficient", {stored.damping, scene_made.damping}},
+      {"neighbour.skin", {stored.skin, scene_made.skin}}};
+  for (const auto& [key, v] : reals)  // != is false for NaN: a NaN stored value differs too
+    if (!(v.first == v.second))
+      return differ(key, scene::exact_number_text(v.first), scene::exact_number_text(v.second));
+  return "";
 }
 
 bool defines_the_rve(const std::string& path) {

@@ -29,6 +29,14 @@ dem::RveParams read_rve_params(const scene::Scene& scene, const std::string& pre
 // The initial packing of the scene; generator errors name the key that caused them.
 dem::Packing read_packing(const scene::Scene& scene, const std::string& prefix);
 
+// The first RVE parameter in which `stored` (a checkpoint's, a prepared packing's)
+// differs from `scene_made` (read_rve_params of the scene), named by its scene key:
+// "contact.friction: the checkpoint was made with 0.3, the scene says 0.5" (with
+// `made_by` = "the checkpoint", keys under `prefix`); "" when they agree, bit for
+// bit (the same scene value gives the same double). One place for every restart path.
+std::string rve_params_difference(const dem::RveParams& stored, const dem::RveParams& scene_made,
+                                  const std::string& prefix, const std::string& made_by);
+
 // True for the keys (relative to the prefix) that define the RVE's particles and
 // laws: a restart or a prepared packing must agree with the scene on them.
 bool defines_the_rve(const std::string& relative_path);

@@ -25,6 +25,10 @@ std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const 
       sc.fail(prefix + "packing_file", e.what());
     }
     check_packing_matches(p, sc, prefix, file);
+    // The keys it records agree; so must the parameters it holds (an edited /rve/params).
+    if (const std::string d = rve_params_difference(p.params, read_rve_params(sc, prefix), prefix, "the packing file");
+        !d.empty())
+      sc.fail(prefix + "packing_file", "'" + file + "': " + d + " (the file was edited or is corrupt)");
     return std::make_shared<const PreparedPacking>(std::move(p));
   }
   // No file (`talus run` always names one: it prepares and caches it first): prepare in memory.

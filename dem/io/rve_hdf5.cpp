@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include "dem/state_check.hpp"
 #include "hdf5/handle.hpp"
 
 #include <array>
@@ -364,6 +365,13 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
     *value = read_double(g, name, where);
   s.steps = read_u64(g, "steps", where);
   s.neighbour_builds = read_u64(g, "neighbour_builds", where);
+  // Every value read like a scene value (dem/state_check.hpp names the dataset).
+  try {
+    check_param_values(params);
+    check_state_values(s);
+  } catch (const std::invalid_argument& bad) {
+    fail(where, std::string("dataset ") + bad.what());
+  }
   return out;
 }
 
@@ -424,16 +432,13 @@ void write_rve_checkpoint(const std::string& path, const RveParams& params, cons
 }
 
 namespace {
-// Past 2^48 steps t + dt no longer adds up (a double has 52 bits); no real run gets there.
-constexpr std::uint64_t kMaxSteps = std::uint64_t{1} << 48;
 
 // The run record is outside input like the state: a schedule origin past the state's
 // step would make the output schedule count down through 2^64 (a hang).
 void check_run_record(const RveCheckpoint& c, const std::string& where) {
   const Rve::State& s = c.rve.state;
   const RveRunRecord& r = c.run;
-  if (s.steps > kMaxSteps) fail(where, "dataset 'steps' is " + std::to_string(s.steps) + ", more than 2^48");
-  if (!std::isfinite(s.time) || s.time < 0) fail(where, "dataset 'time' is not a finite time >= 0");
+  // steps <= 2^48 and a finite time >= 0: checked with the state (check_state_values).
   if (r.schedule_step > s.steps)
     fail(where, "dataset 'run/schedule_step' (" + std::to_string(r.schedule_step) + ") lies past the state's step " +
                     std::to_string(s.steps));

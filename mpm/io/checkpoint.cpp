@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
 #include <numeric>
+#include <span>
+#include <tuple>
 #include <utility>
 
 #include <hdf5.h>
@@ -171,6 +174,59 @@ CheckpointHeader read_header(hid_t file_id, const fs::path& file) {
   return h;
 }
 
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// Every row of the /points datasets read like scene input; a message names the
+// dataset, the point and the file.
+void check_points_table(const CheckpointPoints& t, const fs::path& file) {
+  const std::size_t n = t.id.size();
+  const auto D = static_cast<std::size_t>(t.header.dimension);
+  if (n != t.header.points || t.rank.size() != n || t.mass.size() != n || t.volume.size() != n ||
+      t.position.size() != n * D || t.velocity.size() != n * D || t.stress.size() != n * 9)
+    fail(file, "the /points datasets do not all hold the " + std::to_string(t.header.points) +
+                   " points of the points attribute (" + std::to_string(D) + " position and velocity components, 9 "
+                   "stress components each)");
+  auto point = [&](std::size_t r) { return "point " + std::to_string(t.id[r]) + " (row " + std::to_string(r) + ")"; };
+  std::vector<std::uint64_t> sorted = t.id;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto dup = std::adjacent_find(sorted.begin(), sorted.end()); dup != sorted.end())
+    fail(file, "dataset /points/id holds the id " + std::to_string(*dup) + " twice (ids are unique)");
+  for (std::size_t r = 0; r < n; ++r) {
+    if (t.rank[r] < 0 || t.rank[r] >= t.header.ranks)
+      fail(file, "dataset /points/rank: " + point(r) + " is on rank " + std::to_string(t.rank[r]) + " of " +
+                     std::to_string(t.header.ranks));
+    for (const auto& [name, v, unit] : {std::tuple{"/points/mass", t.mass[r], "kg"}, {"/points/volume", t.volume[r], "m^3"}})
+      if (!(v > 0) || !std::isfinite(v))
+        fail(file, std::string("dataset ") + name + ": " + point(r) + " has " + g(v) + " " + unit +
+                       ", not a finite value > 0");
+    const std::pair<const char*, std::span<const double>> vectors[] = {
+        {"/points/position", {t.position.data() + r * D, D}},
+        {"/points/velocity", {t.velocity.data() + r * D, D}},
+        {"/points/stress", {t.stress.data() + r * 9, 9}}};
+    for (const auto& [name, values] : vectors)
+      for (double v : values)
+        if (!std::isfinite(v)) fail(file, std::string("dataset ") + name + ": " + point(r) + " holds " + g(v));
+  }
+}
+
+CheckpointPoints read_points_table(hid_t f, const CheckpointHeader& header, const fs::path& file) {
+  CheckpointPoints t;
+  t.header = header;
+  t.id = read_all<std::uint64_t>(f, "/points/id", H5T_NATIVE_UINT64, file);
+  t.rank = read_all<std::int32_t>(f, "/points/rank", H5T_NATIVE_INT32, file);
+  t.mass = read_all<double>(f, "/points/mass", H5T_NATIVE_DOUBLE, file);
+  t.volume = read_all<double>(f, "/points/volume", H5T_NATIVE_DOUBLE, file);
+  t.position = read_all<double>(f, "/points/position", H5T_NATIVE_DOUBLE, file);
+  t.velocity = read_all<double>(f, "/points/velocity", H5T_NATIVE_DOUBLE, file);
+  t.stress = read_all<double>(f, "/points/stress", H5T_NATIVE_DOUBLE, file);
+  check_points_table(t, file);
+  return t;
+}
+
 void check_openable(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) fail(file, "no such file");
@@ -284,8 +340,12 @@ RestartImages read_checkpoint(MPI_Comm comm, const fs::path& file) {
   if (std::accumulate(counts.begin(), counts.end(), std::uint64_t{0}) != out.header.points)
     fail(file, "/packed/counts does not sum to the points attribute");
   out.same_ranks = static_cast<int>(writers) == size;
-  for (std::size_t j = static_cast<std::size_t>(rank); j < writers; j += static_cast<std::size_t>(size))
+  out.table = read_points_table(f, out.header, file);
+  for (std::size_t j = static_cast<std::size_t>(rank); j < writers; j += static_cast<std::size_t>(size)) {
     out.images.push_back(read_bytes(f, offsets[j], offsets[j + 1] - offsets[j], file));
+    out.first_row.push_back(std::accumulate(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(j),
+                                            std::uint64_t{0}));
+  }
   return out;
 }
 
@@ -293,19 +353,9 @@ CheckpointPoints read_checkpoint_points(const fs::path& file) {
   check_openable(file);
   Handle f(H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f.ok()) fail(file, "HDF5 cannot open it (damaged file?)");
-  CheckpointPoints raw;
-  raw.header = read_header(f, file);
-  raw.id = read_all<std::uint64_t>(f, "/points/id", H5T_NATIVE_UINT64, file);
-  raw.rank = read_all<std::int32_t>(f, "/points/rank", H5T_NATIVE_INT32, file);
-  raw.mass = read_all<double>(f, "/points/mass", H5T_NATIVE_DOUBLE, file);
-  raw.volume = read_all<double>(f, "/points/volume", H5T_NATIVE_DOUBLE, file);
-  raw.position = read_all<double>(f, "/points/position", H5T_NATIVE_DOUBLE, file);
-  raw.velocity = read_all<double>(f, "/points/velocity", H5T_NATIVE_DOUBLE, file);
-  raw.stress = read_all<double>(f, "/points/stress", H5T_NATIVE_DOUBLE, file);
+  const CheckpointPoints raw = read_points_table(f, read_header(f, file), file);
   const std::size_t n = raw.id.size();
   const std::size_t D = static_cast<std::size_t>(raw.header.dimension);
-  if (raw.mass.size() != n || raw.position.size() != n * D || raw.stress.size() != n * 9)
-    fail(file, "/points datasets have inconsistent lengths");
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return raw.id[a] < raw.id[b]; });

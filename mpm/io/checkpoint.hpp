@@ -55,8 +55,21 @@ struct CheckpointView {
 void write_checkpoint(MPI_Comm comm, const std::filesystem::path& file, CheckpointHeader header,
                       std::span<const std::byte> packed, std::uint64_t local_points, const CheckpointView& view);
 
+// The readable per-point datasets, in file order (rank slabs one after the other).
+struct CheckpointPoints {
+  CheckpointHeader header;
+  std::vector<std::uint64_t> id;
+  std::vector<std::int32_t> rank;
+  std::vector<double> mass, volume, position, velocity, stress;
+};
+
 struct RestartImages {
   CheckpointHeader header;
+  // /points/*, every row checked like scene input (finite; mass, volume > 0; ids
+  // unique; rank < ranks). The packed points of images[k] must equal rows
+  // first_row[k], first_row[k] + 1, ... (both are written in slot order).
+  CheckpointPoints table;
+  std::vector<std::uint64_t> first_row;
   // pack() images this rank should unpack: its own slab when the rank count is the
   // same as the writer's (bitwise continuation), else writer slabs j with
   // j % ranks == rank (then re-balance).
@@ -68,13 +81,7 @@ struct RestartImages {
 // (missing, not HDF5, not a talus checkpoint, wrong version, inconsistent sizes).
 RestartImages read_checkpoint(MPI_Comm comm, const std::filesystem::path& file);
 
-// Serial: the readable per-point datasets, sorted by id (tests and tools).
-struct CheckpointPoints {
-  CheckpointHeader header;
-  std::vector<std::uint64_t> id;
-  std::vector<std::int32_t> rank;
-  std::vector<double> mass, volume, position, velocity, stress;
-};
+// Serial: the readable per-point datasets (checked as above), sorted by id (tests and tools).
 CheckpointPoints read_checkpoint_points(const std::filesystem::path& file);
 
 }  // namespace talus::mpm::io

@@ -12,6 +12,7 @@ gtest_discover_tests(test_coupling PROPERTIES TIMEOUT 300)
 
 # Command-level test: the real executable.
 add_executable(test_prepare_command test_prepare_command.cpp)
+target_include_directories(test_prepare_command PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_prepare_command PRIVATE talus_coupling_io GTest::gtest_main)
 target_compile_definitions(test_prepare_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
                                                         TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -348,7 +348,7 @@ TEST(PreparedPackingFile, DamagedFilesAreRefusedWithTheirName) {
 
   io::write_prepared_packing(file.string(), p);
   overwrite(file, "rve/L", std::vector<double>(9, std::nan("")));  // caught by the RVE's own invariants
-  EXPECT_NE(read_error(file).find("lattice L is not finite"), std::string::npos) << read_error(file);
+  EXPECT_NE(read_error(file).find("dataset 'L' is not finite"), std::string::npos) << read_error(file);
 
   // An RVE state file is not a prepared packing.
   dem::io::write_rve_file(file.string(), p.params, p.state);

@@ -11,27 +11,20 @@
 #include <sstream>
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
+#include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using Result = talus::test::TalusResult;
 
 // Runs `talus prepare <scene> <args>` in a fresh directory named after the test.
 Result prepare(const std::string& args, const fs::path& dir) {
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string cmd = "cd '" + dir.string() + "' && '" TALUS_EXE "' prepare '" TALUS_SOURCE_DIR
-                          "/tests/coupling/prepare_column.toml' " + args + " > log.txt 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(dir / "log.txt");
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+  return talus::test::run_talus(TALUS_EXE, "prepare '" TALUS_SOURCE_DIR "/tests/coupling/prepare_column.toml' " + args,
+                                dir / "log.txt", dir);
 }
 
 fs::path test_dir() {
@@ -90,12 +83,9 @@ TEST(DefaultScene, RunsTheCoupledCollapseAndSaysWhereItWrote) {
   const fs::path dir = test_dir();
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string cmd = "cd '" + dir.string() + "' && '" TALUS_EXE "' > log.txt 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(dir / "log.txt");
-  std::stringstream log;
-  log << in.rdbuf();
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log.str();
+  const Result r = talus::test::run_talus(TALUS_EXE, "", dir / "log.txt", dir);
+  std::stringstream log(r.output);
+  ASSERT_EQ(r.exit_code, 0) << log.str();
   EXPECT_NE(log.str().find("out/default"), std::string::npos) << log.str();
   EXPECT_NE(log.str().find("128 material points"), std::string::npos) << log.str();
   EXPECT_TRUE(fs::exists(dir / "out/default/packing_sand.h5"));

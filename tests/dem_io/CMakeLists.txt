@@ -12,6 +12,7 @@ gtest_discover_tests(test_dem_io)
 
 # Command-level tests: run the real executable on the seed scenes.
 add_executable(test_rve_command test_rve_command.cpp)
+target_include_directories(test_rve_command PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_rve_command PRIVATE talus_dem_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                                                GTest::gtest_main)
 target_compile_definitions(test_rve_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"

@@ -23,6 +23,7 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include "dem/io/rve_hdf5.hpp"
+#include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
 
@@ -39,27 +40,15 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-std::string text_of(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using talus::test::text_of;
+using Result = talus::test::TalusResult;
 
 // Runs `talus <args>` in `cwd`, capturing its output.
 Result run_talus(const std::string& args, const fs::path& cwd = fs::temp_directory_path()) {
   // One log per test: ctest -j runs the tests of this file in parallel processes.
   const fs::path log = fs::temp_directory_path() / "talus_test_rve_command" /
                        (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
-  fs::create_directories(log.parent_path());
-  const std::string cmd = "cd '" + cwd.string() + "' && '" TALUS_EXE "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(log)};
+  return talus::test::run_talus(TALUS_EXE, args, log, cwd);
 }
 
 std::string scene(const std::string& name) { return std::string(TALUS_SOURCE_DIR) + "/cases/rve/" + name; }
@@ -530,7 +519,7 @@ TEST(RveRestart, InvalidStateInTheCheckpointIsRefusedNamingIt) {
   ckpt.rve.state.particles.x[7].x() = std::numeric_limits<double>::quiet_NaN();
   const fs::path bad = run / "nan_state.h5";
   talus::dem::io::write_rve_checkpoint(bad.string(), ckpt.rve.params, ckpt.rve.state, ckpt.run);
-  expect_restart_refused(run, "--restart '" + bad.string() + "'", {"nan_state.h5", "position x of particle 7"});
+  expect_restart_refused(run, "--restart '" + bad.string() + "'", {"nan_state.h5", "'particles/x' of particle 7 is not finite"});
 }
 
 // ---- hostile input (issue 6): work, memory, limits, not-a-scene, empty strings ----
@@ -629,7 +618,18 @@ TEST(RveRestart, ACheckpointCutEditedOrWithAHugeScheduleIsRefused) {
   expect_restart_refused(run, "--restart '" + huge.string() + "'", {"run/schedule_step", "lies past the state's step"});
   // kn edited in the stored parameters, the stored scene left alone.
   const fs::path kn = edited_checkpoint(run, "edited_kn", [](talus::dem::io::RveCheckpoint& c) { c.rve.params.contact.kn *= 2; });
-  expect_restart_refused(run, "--restart '" + kn.string() + "'", {"contact.kn = 4e+07", "its own scene says 2e+07"});
+  expect_restart_refused(run, "--restart '" + kn.string() + "'", {"contact.kn: the checkpoint was made with 4e+07, the scene says 2e+07"});
+  // A finite spin no guarded run reaches, and an edited friction (issue 6, hostile pass).
+  const fs::path spin = edited_checkpoint(run, "huge_spin", [](talus::dem::io::RveCheckpoint& c) {
+    c.rve.state.particles.omega[2].x() = -1e308;
+  });
+  expect_restart_refused(run, "--restart '" + spin.string() + "'",
+                         {"'particles/omega' of particle 2 turns its surface by", "high-rate guard"});
+  const fs::path mu = edited_checkpoint(run, "edited_mu", [](talus::dem::io::RveCheckpoint& c) {
+    c.rve.params.contact.friction = 0.5;
+  });
+  expect_restart_refused(run, "--restart '" + mu.string() + "'",
+                         {"contact.friction: the checkpoint was made with 0.5, the scene says 0.3"});
   // Another kn in the scene than the checkpoint's (also for keys outside the old prefix list).
   expect_restart_refused(run, "--restart '" + (run / "checkpoint.h5").string() + "' --set contact.kn=3e7",
                          {"key 'contact.kn'", "in the run being continued"});

@@ -229,4 +229,42 @@ void mutate_hdf5(const std::filesystem::path& file, Rng& rng, std::string& log) 
   H5Eset_auto2(H5E_DEFAULT, func, client);
 }
 
+namespace {
+// The whole dataset as doubles (HDF5 converts), with the open handles to write it back.
+struct WholeDataset {
+  hid_t file = -1, set = -1;
+  std::vector<double> values;
+  WholeDataset(const std::filesystem::path& path, const std::string& dataset, unsigned mode) {
+    file = H5Fopen(path.c_str(), mode, H5P_DEFAULT);
+    set = file < 0 ? -1 : H5Dopen2(file, dataset.c_str(), H5P_DEFAULT);
+    if (set < 0) throw std::runtime_error("set_element: no dataset " + dataset + " in " + path.string());
+    const hid_t space = H5Dget_space(set);
+    values.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+    H5Sclose(space);
+    if (H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+      throw std::runtime_error("set_element: cannot read " + dataset);
+  }
+  ~WholeDataset() {
+    if (set >= 0) H5Dclose(set);
+    if (file >= 0) H5Fclose(file);
+  }
+  WholeDataset(const WholeDataset&) = delete;
+  WholeDataset& operator=(const WholeDataset&) = delete;
+};
+}  // namespace
+
+void set_element(const std::filesystem::path& file, const std::string& dataset, std::size_t element, double value) {
+  WholeDataset d(file, dataset, H5F_ACC_RDWR);
+  if (element >= d.values.size()) throw std::runtime_error("set_element: " + dataset + " is shorter");
+  d.values[element] = value;
+  if (H5Dwrite(d.set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data()) < 0)
+    throw std::runtime_error("set_element: cannot write " + dataset);
+}
+
+double get_element(const std::filesystem::path& file, const std::string& dataset, std::size_t element) {
+  WholeDataset d(file, dataset, H5F_ACC_RDONLY);
+  if (element >= d.values.size()) throw std::runtime_error("get_element: " + dataset + " is shorter");
+  return d.values[element];
+}
+
 }  // namespace talus::fuzz

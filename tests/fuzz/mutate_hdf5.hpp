@@ -15,4 +15,11 @@ namespace talus::fuzz {
 // if the file does not open as HDF5 (the caller made it, so that is a test bug).
 void mutate_hdf5(const std::filesystem::path& file, Rng& rng, std::string& log);
 
+// Sets element `element` (row-major) of the numeric dataset `dataset` of `file` to
+// `value`, converted by HDF5 to the dataset's type (a targeted mutation). Throws
+// std::runtime_error if the dataset is missing or shorter.
+void set_element(const std::filesystem::path& file, const std::string& dataset, std::size_t element, double value);
+// The value of that element, as a double.
+double get_element(const std::filesystem::path& file, const std::string& dataset, std::size_t element);
+
 }  // namespace talus::fuzz

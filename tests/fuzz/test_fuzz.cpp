@@ -10,6 +10,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <set>
@@ -194,6 +196,13 @@ std::string last_line(const std::string& text) {
   return text.substr(start == std::string::npos ? 0 : start + 1, end + 1 - (start == std::string::npos ? 0 : start + 1));
 }
 
+// argv of `talus <args>`.
+std::vector<std::string> talus_argv(const std::vector<std::string>& args) {
+  std::vector<std::string> argv{TALUS_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
 // One test's campaign: its directory, its generator, its tally of outcomes and findings.
 class Campaign {
  public:
@@ -221,8 +230,7 @@ class Campaign {
   // a passing case's directory is removed, a finding's is kept with its log.
   void run_case(std::uint64_t k, const std::vector<std::string>& args, const std::string& log) {
     const fs::path d = case_dir(k);
-    std::vector<std::string> argv{TALUS_EXE};
-    argv.insert(argv.end(), args.begin(), args.end());
+    const std::vector<std::string> argv = talus_argv(args);
     const Outcome out = run_with_limit(argv, d / "stderr.txt", kLimitSeconds);
     ++tally_[out.describe()];
     if (out.exit_code == 1) exit1_.insert(last_line(out.stderr_text).substr(0, 160));
@@ -267,8 +275,7 @@ class Campaign {
 
 // A checkpoint to mutate, from a short valid run of `args` into `dir`/base.
 fs::path base_checkpoint(const Campaign& c, const std::vector<std::string>& args, const std::string& file) {
-  std::vector<std::string> argv{TALUS_EXE};
-  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<std::string> argv = talus_argv(args);
   argv.insert(argv.end(), {"--out", (c.dir() / "base").string()});
   fs::create_directories(c.dir() / "base");
   const Outcome out = run_with_limit(argv, c.dir() / "base_stderr.txt", kLimitSeconds);
@@ -321,38 +328,120 @@ TEST(Fuzz, RunScenes) {
   c.report(n);
 }
 
-TEST(Fuzz, RveCheckpoints) {
-  Campaign c("rve_checkpoints");
+// Mutated copies of the checkpoint `file` of a short run of `scene_text` (command
+// `command`), each restarted with `--set extend` into its own directory.
+void checkpoint_campaign(Campaign& c, const char* scene_text, const std::string& command, const std::string& file,
+                         const std::string& extend, std::uint64_t default_count) {
   const fs::path scene = c.dir() / "scene.toml";
-  write_file(scene, kRveFcc);
-  const fs::path ckpt = base_checkpoint(c, {"rve", scene.string()}, "checkpoint.h5");
-  if (HasFailure()) return;
-  const std::uint64_t n = c.count(40);
+  write_file(scene, scene_text);
+  const fs::path ckpt = base_checkpoint(c, {command, scene.string()}, file);
+  if (::testing::Test::HasFailure()) return;
+  const std::uint64_t n = c.count(default_count);
   for (std::uint64_t k = 0; k < n; ++k) {
     Rng rng = c.rng_for(k);
     std::string log;
     const fs::path copy = mutated_checkpoint(ckpt, c.case_dir(k), rng, log);
-    c.run_case(k, {"rve", scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
-                   "--set", "loading.duration=0.03"}, log);
+    c.run_case(k, {command, scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
+                   "--set", extend}, log);
   }
   c.report(n);
 }
 
+TEST(Fuzz, RveCheckpoints) {
+  Campaign c("rve_checkpoints");
+  checkpoint_campaign(c, kRveFcc, "rve", "checkpoint.h5", "loading.duration=0.03", 40);
+}
+
 TEST(Fuzz, RunCheckpoints) {
   Campaign c("run_checkpoints");
+  checkpoint_campaign(c, kRun2d, "run", "checkpoint_final.h5", "time.duration=0.03", 24);
+}
+
+// Issue 6 §2 kept closed: a value no run can write (NaN, +-1e308, a negative mass)
+// in a named dataset, or a stored parameter other than the scene's, must be refused:
+// exit 2, a message naming it, nothing written. Stricter than "no crash" above.
+struct Edit {
+  std::string dataset;
+  std::size_t element;
+  double value;       // NaN: the element's own value times `scale`
+  std::string names;  // what the message must contain
+  double scale = 1.0;
+  long from = -1;     // >= 0: the value of element `from` (a duplicate)
+};
+
+void expect_each_refused(Campaign& c, const fs::path& ckpt, const std::vector<Edit>& edits,
+                         const std::function<std::vector<std::string>(const fs::path&, const fs::path&)>& restart) {
+  for (std::size_t k = 0; k < edits.size(); ++k) {
+    const Edit& e = edits[k];
+    const fs::path d = c.case_dir(k), copy = d / ckpt.filename();
+    fs::copy_file(ckpt, copy, fs::copy_options::overwrite_existing);
+    const double value = e.from >= 0        ? get_element(copy, e.dataset, static_cast<std::size_t>(e.from))
+                         : e.scale != 1.0 ? e.scale * get_element(copy, e.dataset, e.element)
+                                          : e.value;
+    set_element(copy, e.dataset, e.element, value);
+    const Outcome out = run_with_limit(talus_argv(restart(copy, d / "out")), d / "stderr.txt", kLimitSeconds);
+    const std::string what = e.dataset + "[" + std::to_string(e.element) + "] = " + std::to_string(value);
+    EXPECT_EQ(out.describe(), "exit 2") << what << "\n" << out.stderr_text;
+    EXPECT_NE(out.stderr_text.find(e.names), std::string::npos) << what << ": expected '" << e.names << "' in\n"
+                                                                << out.stderr_text;
+    EXPECT_FALSE(fs::exists(d / "out")) << what;
+  }
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TEST(Fuzz, RveCheckpointValuesRefused) {
+  Campaign c("rve_checkpoint_values");
+  const fs::path scene = c.dir() / "scene.toml";
+  write_file(scene, kRveFcc);
+  const fs::path ckpt = base_checkpoint(c, {"rve", scene.string()}, "checkpoint.h5");
+  if (HasFailure()) return;
+  std::vector<Edit> edits;
+  for (const char* v : {"particles/v", "particles/omega", "particles/force", "particles/torque"})
+    for (double value : {kNaN, 1e308, -1e308}) edits.push_back({v, 4, value, std::string("'") + v + "'"});
+  // A finite spin that only looks plausible: its surface would travel 0.37 m per step, more
+  // than a radius (0.1 m), which no run under the high-rate guard produces.
+  edits.push_back({"particles/omega", 7, 1e5, "'particles/omega'"});
+  edits.push_back({"particles/x", 0, kNaN, "'particles/x'"});
+  for (double value : {1e308, -1e308}) edits.push_back({"particles/x", 0, value, "outside the box"});
+  for (const char* v : {"particles/radius", "particles/mass", "particles/inertia"})
+    for (double value : {kNaN, -1.0, 0.0}) edits.push_back({v, 3, value, std::string("'") + v + "'"});
+  for (double value : {kNaN, -1.0}) edits.push_back({"L", 0, value, "'L'"});
+  edits.push_back({"L0", 4, kNaN, "'L0'"});
+  for (double value : {kNaN, -1.0}) edits.push_back({"time", 0, value, "'time'"});
+  edits.push_back({"energy_kinetic", 0, -1e308, "'energy_kinetic'"});
+  edits.push_back({"energy_friction", 0, kNaN, "'energy_friction'"});
+  // Stored parameters changed (x 1.5): named by the scene key they came from.
+  for (const auto& [dataset, key] : std::vector<std::pair<std::string, std::string>>{
+           {"params/kn", "contact.kn"}, {"params/kt", "contact.kt"}, {"params/friction", "contact.friction"},
+           {"params/normal_damping", "contact.normal_damping"},
+           {"params/tangential_damping", "contact.tangential_damping"}, {"params/damping", "damping.coefficient"},
+           {"params/skin", "neighbour.skin"}})
+    edits.push_back({dataset, 0, 0.0, key + ": the checkpoint was made with", 1.5});
+  expect_each_refused(c, ckpt, edits, [&](const fs::path& copy, const fs::path& out) {
+    return std::vector<std::string>{"rve", scene.string(), "--restart", copy.string(), "--out", out.string(),
+                                    "--set", "loading.duration=0.03"};
+  });
+  if (!HasFailure()) fs::remove_all(c.dir());
+}
+
+TEST(Fuzz, RunCheckpointValuesRefused) {
+  Campaign c("run_checkpoint_values");
   const fs::path scene = c.dir() / "scene.toml";
   write_file(scene, kRun2d);
   const fs::path ckpt = base_checkpoint(c, {"run", scene.string()}, "checkpoint_final.h5");
   if (HasFailure()) return;
-  const std::uint64_t n = c.count(24);
-  for (std::uint64_t k = 0; k < n; ++k) {
-    Rng rng = c.rng_for(k);
-    std::string log;
-    const fs::path copy = mutated_checkpoint(ckpt, c.case_dir(k), rng, log);
-    c.run_case(k, {"run", scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
-                   "--set", "time.duration=0.03"}, log);
-  }
-  c.report(n);
+  std::vector<Edit> edits;
+  for (const char* v : {"/points/mass", "/points/volume"})
+    for (double value : {kNaN, -1.0, 0.0, 1e308}) edits.push_back({v, 5, value, v});
+  for (const char* v : {"/points/position", "/points/velocity", "/points/stress"})
+    for (double value : {kNaN, 1e308, -1e308}) edits.push_back({v, 3, value, v});
+  edits.push_back({"/points/id", 1, 0.0, "/points/id", 1.0, 0});  // the id of row 0 twice
+  expect_each_refused(c, ckpt, edits, [&](const fs::path& copy, const fs::path& out) {
+    return std::vector<std::string>{"run", scene.string(), "--restart", copy.string(), "--out", out.string(),
+                                    "--set", "time.duration=0.03"};
+  });
+  if (!HasFailure()) fs::remove_all(c.dir());
 }
 
 }  // namespace

@@ -153,6 +153,7 @@ talus_not_a_scene_test(empty_scene ${CMAKE_CURRENT_BINARY_DIR}/empty.toml "holds
 # SIGTERM (also under mpirun) ending a run with a checkpoint and the restart command.
 string(REPLACE ";" " " mpiexec_line "${TALUS_MPIEXEC}")
 add_executable(test_run_command test_run_command.cpp)
+target_include_directories(test_run_command PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_run_command PRIVATE talus_hdf5 GTest::gtest_main)
 target_compile_definitions(test_run_command PRIVATE TALUS_EXE="$<TARGET_FILE:talus>" TALUS_MPIEXEC="${mpiexec_line}"
                                                     SMALL_COLLAPSE="${scene}")

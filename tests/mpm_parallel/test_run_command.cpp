@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/talus_process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -26,25 +28,13 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-std::string text_of(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using talus::test::text_of;
+using Result = talus::test::TalusResult;
 
 Result run(const std::string& args) {
   const fs::path log = fs::temp_directory_path() / "talus_test_run_command" /
                        (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
-  const std::string cmd = std::string("'") + TALUS_EXE + "' run '" SMALL_COLLAPSE "' " + args + " > '" + log.string() +
-                          "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(log)};
+  return talus::test::run_talus(TALUS_EXE, "run '" SMALL_COLLAPSE "' " + args, log);
 }
 
 // Overwrites the double root attribute `name` of an HDF5 checkpoint.

@@ -1,0 +1,35 @@
+// Values of a stored RVE state (an HDF5 checkpoint, a coupled point's byte image)
+// checked as strictly as scene values, before Rve::restore() checks the
+// structure (lengths, pairs, x_at_build). Each message names the field by its
+// dataset name in the HDF5 layout (dem/io/rve_hdf5.hpp), e.g. 'particles/omega',
+// and the particle; the caller prefixes the file. Throws std::invalid_argument.
+#pragma once
+
+#include "dem/rve.hpp"
+
+namespace talus::dem {
+
+// What no run can write, whatever its time step: non-finite numbers, radii,
+// masses or inertias <= 0, a lattice (L, L0, L_at_build) not upper triangular
+// with a positive diagonal, negative kinetic or stored energy, counters past
+// 2^48 (a double time no longer advances by dt there), more re-bases than steps,
+// a clock whose time and steps disagree about having started.
+void check_state_values(const Rve::State& state);
+
+// The stored parameters of a law: finite, kn > 0, the other constants >= 0
+// (named 'params/kn', ...). Whether they are the scene's is the caller's check.
+void check_param_values(const RveParams& params);
+
+// What the run's guards would not let a state with time step `dt` (s) hold.
+// The high-rate guard stops a step once |c| dt exceeds flow_step_limit r_min,
+// so a saved state has |c_i| dt <= flow_step_limit r_min; the next step's half
+// kick then adds (dt/2) f_i / m_i to a velocity the guard also bounds, so
+// |f_i| dt^2 / (2 m_i) <= 2 flow_step_limit r_min. Spins are not guarded; a
+// surface speed |omega_i| r_i whose travel in one step exceeds a whole smallest
+// radius (4x the guard's translational limit: contacts drive spins through the
+// slip of two guarded particles plus the mean flow across them) is refused, and
+// the torque the same way as the force. `dt` should be the step the state was
+// made with (a restart that changes dt must not refuse a state its own run made).
+void check_state_rates(const Rve::State& state, double dt);
+
+}  // namespace talus::dem
