@@ -154,6 +154,7 @@ TEST(Checkpoint, RoundTripsEachRanksBytesAndReadableFields) {
   for (std::size_t k = 0; k < n; ++k) {
     id[k] = 100 * static_cast<std::uint64_t>(r) + k;
     mass[k] = 1.0 / (1.0 + static_cast<double>(id[k]));
+    volume[k] = 1e-3 * mass[k];  // a point has volume > 0 (the reader refuses 0)
     position[2 * k] = static_cast<double>(id[k]);
     stress[9 * k + 4] = -static_cast<double>(id[k]);
   }
