@@ -6,8 +6,6 @@
 // amplifies that tenfold per 0.01 s, measured, so later rows part as two codes' would).
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,22 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "tests/talus_process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result talus(const std::string& args, const fs::path& dir) {
-  const std::string cmd = "cd '" + dir.string() + "' && '" TALUS_EXE "' " + args + " > log.txt 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(dir / "log.txt");
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+talus::test::TalusResult run_in(const std::string& args, const fs::path& dir) {
+  return talus::test::run_talus(TALUS_EXE, args, dir / "log.txt", dir);
 }
 
 // stress.csv rows by time (rounded to 1e-9 s: the MPM and RVE clocks sum different steps).
@@ -74,11 +64,11 @@ void write_rve_scene(const fs::path& file, const std::string& extra = "") {
 TEST(ElementTest, PointDrivenThroughTheMpmReproducesTalusRveFromTheSamePacking) {
   const fs::path dir = fresh_dir("reproduces");
   // Stage 1 (simple shear 3 1/s) for 0.02 s; the run prepares out/element_test/packing_sand.h5.
-  const Result run = talus("run '" TALUS_SOURCE_DIR "/cases/validation/element_test.toml' --out mpm "
+  const auto mpm = run_in("run '" TALUS_SOURCE_DIR "/cases/validation/element_test.toml' --out mpm "
                            "--set time.duration=0.02 --set output.every=0.01", dir);
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(mpm.exit_code, 0) << mpm.output;
   write_rve_scene(dir / "rve.toml");
-  const Result alone = talus("rve rve.toml --out rve", dir);
+  const auto alone = run_in("rve rve.toml --out rve", dir);
   ASSERT_EQ(alone.exit_code, 0) << alone.output;
   const auto point = read_rows(dir / "mpm" / "rve_point_0" / "stress.csv");
   const auto rve = read_rows(dir / "rve" / "stress.csv");
@@ -103,19 +93,19 @@ TEST(ElementTest, PointDrivenThroughTheMpmReproducesTalusRveFromTheSamePacking) 
 
 TEST(ElementTest, TalusRveRefusesASceneKeyThatContradictsThePackingFile) {
   const fs::path dir = fresh_dir("contradicts");
-  const Result prep = talus("prepare '" TALUS_SOURCE_DIR "/cases/validation/element_test.toml'", dir);
+  const auto prep = run_in("prepare '" TALUS_SOURCE_DIR "/cases/validation/element_test.toml'", dir);
   ASSERT_EQ(prep.exit_code, 0) << prep.output;
   write_rve_scene(dir / "rve.toml", "[contact]\nkn = 2.0e3\n");
-  const Result r = talus("rve rve.toml --out rve", dir);
+  const auto r = run_in("rve rve.toml --out rve", dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("contact.kn"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("packing_sand.h5"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "rve")) << "nothing is written for a refused scene";
   // The same key at the file's value is accepted; a missing file is named.
   write_rve_scene(dir / "rve.toml", "[contact]\nkn = 1.0e3\n");
-  EXPECT_EQ(talus("rve rve.toml --out rve --set loading.duration=1e-3", dir).exit_code, 0);
+  EXPECT_EQ(run_in("rve rve.toml --out rve --set loading.duration=1e-3", dir).exit_code, 0);
   std::ofstream(dir / "missing.toml") << "packing_file = \"nowhere.h5\"\n";
-  const Result missing = talus("rve missing.toml --out missing", dir);
+  const auto missing = run_in("rve missing.toml --out missing", dir);
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_NE(missing.output.find("packing_file"), std::string::npos) << missing.output;
 }
