@@ -145,13 +145,17 @@ def main():
                 count = int(name.split("_")[1])
                 rate = 20.0 if count == 500 else 10.0
                 shear(c, count, lambda t: rate * t, 20.0 if name.endswith("g100") else 1000.0, rate)
-            elif name == "dense_1372":
+            elif name.startswith("dense_1372"):
                 c.check(c.exit == 0, "exit 0")
                 c.common(1372, lambda t: 0.5 * t, 2.0, rate=0.5)
-                c.energy()
+                # At the largest accepted step the seed's start (layers meeting the sliding images)
+                # makes impacts deeper than the start-up overlap the critical step is computed at:
+                # Verlet closes the ledger only to ~4e-3 there, and converges with the step
+                # (quick test: 929, 996, 176, 70 J of 3.4e5 J at crit, /4, /16, /32).
+                c.energy(1e-2 if name == "dense_1372" else 1e-3)
             elif name == "polydisperse_3":
                 c.check(c.exit == 0, "exit 0")
-                c.common(600, lambda t: 2.0 * t, 10.0, d=0.2, rate=2.0)
+                c.common(600, lambda t: 2.0 * t, 20.0, d=0.2, rate=2.0)  # still rising at γ = 10-12
                 c.energy()
             elif name == "reversal_864":
                 reversal(c)

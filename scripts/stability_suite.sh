@@ -29,7 +29,7 @@ run() {  # name scene expected-exit args...
   echo "$rc" > "$out/$name.exit"
 }
 
-all="shear_500_g100 shear_864_g100 dense_1372 polydisperse_3 reversal_864 high_rate_guard thin_box shear_864_g1e3 shear_500_g1e4"
+all="shear_500_g100 shear_864_g100 dense_1372 dense_1372_fine polydisperse_3 reversal_864 high_rate_guard thin_box shear_864_g1e3 shear_500_g1e4"
 touch "$out/runs.txt"
 for c in ${CASES:-$all}; do
   case $c in
@@ -55,12 +55,15 @@ for c in ${CASES:-$all}; do
     # Dense FCC 7³ at the seed rate with the largest step the start-up check accepts (0.0014 s < 0.00142 s).
     dense_1372)     run $c simple_shear_1372 0 "${quiet[@]}" --set loading.dt=1.4e-3 --set loading.duration=20 \
                       --set output.every=0.2 ;;
+    # The same at a sixteenth of that step: where Verlet has converged on the start's impacts.
+    dense_1372_fine) run $c simple_shear_1372 0 "${quiet[@]}" --set loading.dt=8.75e-5 --set loading.duration=20 \
+                      --set output.every=0.2 ;;
     # Random polydisperse, diameters 0.1-0.3 m (ratio 3), 4x the seed's simple shear (at 20 1/s from
     # rest the images hit the 0.1 m spheres at 40 m/s: overlap guard at step 23).
     polydisperse_3) run $c complex_loading_463 0 "${quiet[@]}" --set packing.diameter_min=0.1 \
                       --set packing.diameter_max=0.3 --set packing.count=600 --set packing.box=2.0 \
                       --set 'loading.velocity_gradient=[[0,0,2.0],[0,0,0],[0,0,0]]' \
-                      --set loading.dt=1e-4 --set loading.duration=10 --set output.every=0.1 ;;
+                      --set loading.dt=1e-4 --set loading.duration=20 --set output.every=0.1 ;;
     # γ = 20 forward, then the restart turns the shear around (c kept across the restart).
     reversal_864)   run $c simple_shear_864 0 "${quiet[@]}" --set "$shear864" --set loading.dt=1.5e-4 \
                       --set loading.duration=2 --set output.every=0.02

@@ -334,8 +334,11 @@ TEST(Stability, DenseFcc1372AtTheLargestAcceptedStepStaysStable) {
   EXPECT_GT(peak, 0.0);
   EXPECT_GT(coarse.residual(), -verlet_tolerance * ledger_scale(coarse));  // no energy from nothing
   EXPECT_GT(fine.residual(), -verlet_tolerance * ledger_scale(fine));
-  // Open (issue 6): both close only to ~1 % and 0.4 % of the largest term, the
-  // residual positive (energy lost unaccounted) and not shrinking with dt/4.
+  // Both close only to ~0.3 % of the imposed work: the seed's start (the layers meet the
+  // sliding images at |G x|) makes impacts whose overlaps exceed the start-up one the
+  // critical step is computed at, so Verlet is far from converged there. Not a missing
+  // term: the same run at crit/16 and crit/32 closes to 176 J and 70 J of 3.4e5 J
+  // (5e-4, 2e-4), and its imposed work converges (3.32e5, 3.40e5 J against 1.0e5 J at crit).
 }
 
 // Polydisperse, diameters 0.1-0.3 m (ratio 3): r_c = 2 r_max + skin spans the
@@ -449,3 +452,4 @@ TEST(Stability, IsochoricCompressionStopsAtTheThinBoxWithTheLastGoodStateKept) {
 
 }  // namespace
 }  // namespace talus::dem
+
