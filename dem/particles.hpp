@@ -15,7 +15,7 @@ using Mat3 = Eigen::Matrix3d;
 struct Particles {
   std::vector<Vec3> x;       // position, m (inside the adaptive box after each step)
   // In an Rve (rve.hpp): v the peculiar velocity c' = Qᵀ(v − G x) and omega the
-  // lab spin Qᵀω, both in RVE-frame components; elsewhere lab velocities.
+  // spin relative to the frame Qᵀω − w', both in RVE-frame components; elsewhere lab velocities.
   std::vector<Vec3> v;       // velocity, m/s
   std::vector<Vec3> omega;   // angular velocity, rad/s
   std::vector<Vec3> force;   // contact force of the current step, N

@@ -76,9 +76,11 @@ struct TensorStats {
 // (x' = Qᵀx, c' = Qᵀc, Q_next = Q R) that is x' ← (I + U dt) x' + dt Rᵀ c'
 // (to O(dt³); I + U dt = L_next L⁻¹ keeps the lattice points on the flow
 // exactly), c' ← Rᵀ e^{−G' dt} c' (exact: the shear and Coriolis factor of
-// −(U' + 2W') c'), and the lab spin is kept: Qᵀω ← Rᵀ Qᵀω.
+// −(U' + 2W') c'), and the lab spin is kept: with ω' = Qᵀω − w' the state,
+// ω' ← Rᵀ (ω' + w'_0) − w'_1 (w' of the step's start and end frames).
 struct Rve::FrameStep {
   Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
+  Vec3 w0, w1;       // axial vectors of W' in the start and end frames
   Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
   Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
   Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
@@ -280,11 +282,14 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   // rotated, and a wrap into the new box keeps c.
   const Mat3 Rt = nb.R.transpose();
   const Mat3 Lr = reduced_lattice(nb.L, reduction_of(nb.L));
+  Mat3 U_new, W_new;
+  frame_rates(grad_v, Q_ * nb.R, U_new, W_new);
+  const Vec3 w_new = axial(W_new);  // ω' is relative to the frame's spin, which the new basis changes
   Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3 x = Rt * p.x[i];
     p.v[i] = Rt * p.v[i];
-    p.omega[i] = Rt * p.omega[i];
+    p.omega[i] = Rt * (p.omega[i] + w_) - w_new;
     p.force[i] = Rt * p.force[i];
     p.torque[i] = Rt * p.torque[i];
     for (int a = 2; a >= 0; --a) {  // into the new box, z, y, x
@@ -307,9 +312,11 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
 void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
   require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
   const Mat3 Gp = Q_.transpose() * grad_v * Q_;
+  Mat3 U, W;
+  frame_rates(grad_v, Q_, U, W);
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     particles_.v[i] = -(Gp * particles_.x[i]);
-    particles_.omega[i].setZero();
+    particles_.omega[i] = -axial(W);  // lab spin 0 in a frame that turns with W'
   }
 }
 
@@ -374,7 +381,7 @@ void Rve::forces_with(const Normal& normal, const Tangential& tangential, double
     // Velocity of j's contact point relative to i's in the frame: the image
     // carries c_j, the mean flow adds U' l, spins count relative to the frame
     // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
-    const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * (p.omega[i] - w_) + rj * (p.omega[j] - w_)).cross(nrm);
+    const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * p.omega[i] + rj * p.omega[j]).cross(nrm);
     const double vn = vrel.dot(nrm);
     const double fel = normal.force(delta);
     const double fn = std::max(0.0, fel + contact::normal_dashpot(gamma_n, vn));  // no attraction
@@ -516,19 +523,25 @@ void Rve::start_forces(const Mat3& grad_v) {
 double Rve::kinetic_energy() const {
   const Particles& p = particles_;
   double k = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) k += p.mass[i] * p.v[i].squaredNorm() + p.inertia[i] * p.omega[i].squaredNorm();
-  return 0.5 * k;
+  for (std::size_t i = 0; i < p.size(); ++i) k += p.mass[i] * p.v[i].squaredNorm();
+  return 0.5 * k + spin_energy(w_);
 }
 
 Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
+  // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
+  FrameStep f;
+  const Vec3 w_before = w_;
+  f.W = set_frame_rates(grad_v);
+  // A new grad v (between advance() calls) keeps the spins relative to the frame (design.md):
+  // the lab spins change with w', work the continuum does on the grains.
+  if (w_known_ && w_ != w_before) energy_.imposed_work += spin_energy(w_) - spin_energy(w_before);
+  w_known_ = true;
   // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
   // re-express the RVE in a reduced basis before the step. Upper shear keeps
   // min L_ii = V^(1/3) and never gets here.
   const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
-  if (thinnest < rebase_gate * std::cbrt(volume())) rebase(grad_v);
-  // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
-  FrameStep f;
-  f.W = set_frame_rates(grad_v);
+  if (thinnest < rebase_gate * std::cbrt(volume()) && rebase(grad_v)) f.W = set_frame_rates(grad_v);
+  f.w0 = w_;
   // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
   // update is exact (simple shear) or leaves L untouched; otherwise step the
   // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
@@ -543,6 +556,9 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
     exact_frame_step(Q_, L_, f.W, dt, f.U, f.Q, f.L);
     f.Rt = f.Q.transpose() * Q_;
   }
+  Mat3 U1, W1;
+  frame_rates(grad_v, f.Q, U1, W1);
+  f.w1 = axial(W1);
   check_box(f.L);  // throws before anything of this step changed
   f.Lr = reduced_lattice(f.L, reduction_);
   // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
@@ -579,7 +595,7 @@ Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
     const double c2 = c.squaredNorm();
     c = f.C * c;
     imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
-    p.omega[i] = f.Rt * p.omega[i];
+    p.omega[i] = f.Rt * (p.omega[i] + f.w0) - f.w1;  // the lab spin is kept through the drift
     for (int a = 2; a >= 0; --a) {
       const double half = 0.5 * f.Lr(a, a);
       for (int guard = 0; x[a] >= half; ++guard) {
@@ -628,6 +644,13 @@ void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
   time_ += dt;
   ++steps_;
   set_frame_rates(grad_v);  // of the frame the forces are evaluated in
+}
+
+double Rve::spin_energy(const Vec3& w) const {
+  const Particles& p = particles_;
+  double k = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) k += p.inertia[i] * (p.omega[i] + w).squaredNorm();
+  return 0.5 * k;
 }
 
 Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
@@ -701,7 +724,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   sums.total.add(sc + sr);
   sums.kinetic_energy = ke;
   energy_.kinetic = ke;
-  for (std::size_t i = 0; i < p.size(); ++i) energy_.kinetic += 0.5 * p.inertia[i] * p.omega[i].squaredNorm();
+  energy_.kinetic += spin_energy(w_);
 }
 
 double Rve::porosity() const {

@@ -60,6 +60,8 @@ struct RveWorkspace {
 // U' on the contacts, Σ f·U'l, of the frame spin on their tangential forces,
 // Σ (r_i + r_j) w'·(n × f_t), and of the drift on the fluctuations,
 // −Σ m c'·U'c' (the drift's exact change of ½ m |c'|²).
+// A new grad v between advance() calls adds the change of ½ Σ I |ω' + w'|² its
+// frame spin w' makes (the spins are kept relative to the frame).
 struct EnergyLedger {
   double imposed_work = 0.0;
   double kinetic = 0.0;   // now: ½ Σ m |c|² + ½ Σ I |ω|² (peculiar translation, lab spin)
@@ -89,15 +91,15 @@ struct StressAverage {
 
 // Motion (design.md "Motion", "RVE frame"): SLLOD in the RVE frame. The state
 // of particle i is x' (frame position), c' = Qᵀc (peculiar velocity c = v − G x,
-// frame components; Particles::v holds it) and Qᵀω (the lab spin in frame
-// components; Particles::omega holds it):
-//   ẋ' = c' + U' x',   m ċ' = f' − m (U' + 2 W') c' − c_d c',   I d(Qᵀω)/dt = T' − I w' × Qᵀω,
+// frame components; Particles::v holds it) and ω' = Qᵀω − w' (the spin relative
+// to the frame, w' the axial vector of W'; Particles::omega holds it):
+//   ẋ' = c' + U' x',   m ċ' = f' − m (U' + 2 W') c' − c_d c',   I ω̇' = T' − I w' × ω' − I ẇ',
 // the exact transformation of the lab ẋ = c + G x, m ċ = f − m G c − c_d c,
-// I ω̇ = T. Contacts see spins relative to the frame, ω' = Qᵀω − w' (w' the
-// axial vector of W'), so ω' obeys I ω̇' = T' − I w' × ω' − I ẇ' and a pair
-// turning rigidly with the frame does not slip. A free particle with c = 0
-// follows the mean flow exactly; c and the lab spin are kept when grad_v
-// changes between advance() calls, and across wraps and re-bases.
+// I ω̇ = T. Contacts see ω', so a pair turning rigidly with the frame does not
+// slip. A free particle with c = 0 follows the mean flow exactly. When grad_v
+// changes between advance() calls, c and ω' are kept (the affine flow and the
+// frame's spin follow the new grad_v at once: a reversal is no kick); the lab
+// spin is kept across wraps and re-bases (coordinate changes).
 class Rve {
  public:
   // `L0` upper triangular (columns = lattice vectors); particles inside the box,
@@ -213,8 +215,10 @@ class Rve {
   const EnergyLedger& energy() const { return energy_; }  // since the first step (State carries it)
 
   // Whole state for checkpoints: restoring it continues bitwise identically.
-  // particles.v is the peculiar velocity c' and particles.omega the lab spin
-  // Qᵀω, both RVE-frame components (HDF5 state version 3; before: v' = ẋ').
+  // particles.v is the peculiar velocity c' and particles.omega the spin
+  // relative to the frame ω' = Qᵀω − w', both RVE-frame components (HDF5 state
+  // version 3; before: v' = ẋ'; before December 2026 omega held Qᵀω, the same
+  // for every state without a turning frame, W' = 0, such as prepared packings).
   struct State {
     Particles particles;
     Mat3 L, Q;
@@ -254,6 +258,7 @@ class Rve {
   double solid_volume_ = 0.0;        // Σ 4/3 π r³, m³
   Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
   Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
+  bool w_known_ = false;             // w_ is that of the last step (not after construction or restore)
   LatticeReduction reduction_;       // imaging basis chosen at the last build
   Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
   Mat3 L_build_ = Mat3::Identity(), Lr_build_ = Mat3::Identity();
@@ -278,6 +283,7 @@ class Rve {
   void guard_flow_step(const Drift& d, double dt);
   void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
   Mat3 set_frame_rates(const Mat3& grad_v);  // U_, w_ of the current Q; returns W'
+  double spin_energy(const Vec3& w) const;   // ½ Σ I |ω' + w|², J: the lab spins' energy for the frame spin w
   Vec3 drag(std::size_t i) const;            // global damping force of particle i, N
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
   void half_kick(double h);

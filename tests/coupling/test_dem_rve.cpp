@@ -125,10 +125,9 @@ TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   // A dense FCC packing squeezed along z (contacts, anisotropic stress), then the
   // same state twice: held (grad v = 0) and spun about y. Objectivity: the spun
   // RVE keeps its box and returns the held one's stress rotated, R σ Rᵀ.
-  // Frictionless contacts: the grains' lab spin stays what it was when the spin
-  // starts (dem/rve.hpp), so with friction they are not at rest in the turning
-  // frame until contact torques have spun them up; translation alone is at rest.
-  const DemRve m = material(1.0, 7, "none");
+  // Frictional contacts with tangential springs: the spins are kept relative to the
+  // frame when the spin starts (dem/rve.hpp), so the grains turn with it and nothing slips.
+  const DemRve m = material(1.0, 7, "history");
   auto held = m.make_state();
   Mat3 squeeze = Mat3::Zero();
   squeeze(2, 2) = -0.5;

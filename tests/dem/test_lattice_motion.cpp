@@ -25,20 +25,17 @@ Rve compressed_rve() {
   return Rve(prm, pk.particles, pk.lattice);
 }
 
-// A packing turning rigidly with the spin (c' = 0, lab spin w: at rest in the
+// A packing turning rigidly with the spin (c' = 0, ω' = 0: at rest in the
 // frame) stays at rest in the frame, and its lab stress is the still packing's
 // stress rotated. Expectation from the still packing (G = 0) and Q = exp(W t).
 TEST(LatticeMotion, RigidRotationLeavesTheRveUndeformedAndRotatesItsStress) {
   const double w = 0.5;  // rad/s about y
   Mat3 G = Mat3::Zero();
   G(0, 2) = w, G(2, 0) = -w;  // skew: dv_x/dz = w, dv_z/dx = −w
+  // The packing at rest in its frame (c' = 0, spins relative to the frame ω' = 0):
+  // the spin carries its grains round with it, tangential springs and friction included.
   Rve turning = compressed_rve(), still = compressed_rve();
   const Mat3 L0 = turning.lattice();
-  {  // co-rotating spins: Qᵀω = w' (axial vector of G), so ω' = 0
-    Rve::State s = turning.state();
-    for (auto& om : s.particles.omega) om = Vec3(0.0, w, 0.0);
-    turning = Rve::restore(turning.params(), s);
-  }
   const double dt = 1e-4;
   turning.advance(G, dt, 999);
   still.advance(Mat3::Zero(), dt, 999);
@@ -50,7 +47,7 @@ TEST(LatticeMotion, RigidRotationLeavesTheRveUndeformedAndRotatesItsStress) {
   for (std::size_t i = 0; i < turning.particles().size(); ++i) {
     EXPECT_LT((turning.particles().x[i] - still.particles().x[i]).norm(), 1e-14) << i;
     EXPECT_LT(turning.particles().v[i].norm(), 1e-12) << i;  // c' = 0: at rest in the frame
-    EXPECT_LT((turning.particles().omega[i] - Vec3(0.0, w, 0.0)).norm(), 1e-12) << i;  // ω' = 0
+    EXPECT_LT(turning.particles().omega[i].norm(), 1e-12) << i;  // ω' = 0: turning with the frame
   }
   // Q = exp(W t): rotation by w t about y, to accumulated round-off of 1000 products.
   const double t = 1000 * dt;
