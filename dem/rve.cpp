@@ -337,81 +337,153 @@ void Rve::forces(double dt, Mat3& branch_force_sum) {
   }
 }
 
+namespace {
+
+// What one force evaluation sums over its contacts. Held in locals: the loop
+// stores forces and torques through double pointers, which may alias any
+// double, so sums kept in members or behind a reference would be reloaded and
+// stored again at every pair.
+struct ContactSums {
+  Mat3 lf = Mat3::Zero();  // Σ l f_iᵀ, N m
+  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0;  // J, W, J, J
+  double deepest = 0.0, deepest_ratio = 0.0;
+  std::uint32_t deepest_i = 0, deepest_j = 0;
+  std::size_t contacts = 0;
+};
+
+// The frame and the coefficients every pair reads, copied out of the Rve for the same reason.
+struct PairFrame {
+  Mat3 U;   // U', upper triangular
+  Vec3 w;   // w'
+  double gamma_n, gamma_t, dt;
+};
+
+// Particle i's side of its pairs, loaded once for all of them; force and
+// torque are running sums, stored back after i's pairs (j > i never touches them).
+struct PairSide {
+  Vec3 x, v, spin;  // spin: r_i (Qᵀω_i − w')
+  Vec3 force, torque;
+  double r;
+  std::uint32_t i;
+};
+
+// U l for an upper-triangular U: the same sums as the full product, less the
+// products with its exact zeros (they only add ±0).
+inline Vec3 upper_times(const Mat3& U, const Vec3& l) {
+  return Vec3(U(0, 0) * l[0] + U(0, 1) * l[1] + U(0, 2) * l[2], U(1, 1) * l[1] + U(1, 2) * l[2], U(2, 2) * l[2]);
+}
+
+// Eigen's dot and cross, written out component by component for the contact
+// loop, in Eigen's order of operations (so the same round-off): GCC keeps these
+// in registers, where Eigen's 2+1 packet splitting of a Vec3 shuffles and spills.
+inline double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
+// The force of one touching pair (l the branch vector from i to j through its
+// image, 0 < |l|² = d2 < (r_i + r_j)²) on both particles, into the sums.
 template <class Normal, class Tangential>
-void Rve::forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& lf) {
+inline void contact_pair(const Normal& normal, const Tangential& tangential, const PairFrame& f, PairSide& a,
+                         Particles& p, std::uint32_t j, const Vec3& l, double d2, Vec3& spring, ContactSums& s) {
+  const double ri = a.r, rj = p.radius[j], reach = ri + rj, dt = f.dt;
+  const double dist = std::sqrt(d2);
+  const Vec3 nrm(l[0] / dist, l[1] / dist, l[2] / dist);  // from i to j
+  const double delta = reach - dist;
+  s.deepest = std::max(s.deepest, delta);
+  if (delta > s.deepest_ratio * std::min(ri, rj))
+    s.deepest_ratio = delta / std::min(ri, rj), s.deepest_i = a.i, s.deepest_j = j;
+  // Velocity of j's contact point relative to i's in the frame: the image
+  // carries c_j, the mean flow adds U' l, spins count relative to the frame
+  // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
+  const Vec3 Ul = upper_times(f.U, l);
+  const Vec3 &vj = p.v[j], &oj = p.omega[j];
+  const Vec3 roll = cross3(Vec3(a.spin[0] + rj * (oj[0] - f.w[0]), a.spin[1] + rj * (oj[1] - f.w[1]),
+                                a.spin[2] + rj * (oj[2] - f.w[2])),
+                           nrm);
+  const Vec3 vrel(vj[0] - a.v[0] + Ul[0] - roll[0], vj[1] - a.v[1] + Ul[1] - roll[1],
+                  vj[2] - a.v[2] + Ul[2] - roll[2]);
+  const double vn = dot3(vrel, nrm);
+  const double fel = normal.force(delta);
+  const double fn = std::max(0.0, fel + contact::normal_dashpot(f.gamma_n, vn));  // no attraction
+  const Vec3 vt(vrel[0] - vn * nrm[0], vrel[1] - vn * nrm[1], vrel[2] - vn * nrm[2]);
+  const Vec3 spring_old = spring;
+  const double spring_before = tangential.energy(spring_old);
+  const Vec3 ft = tangential.force(spring, nrm, vt, fn, dt);
+  const double spring_after = tangential.energy(spring);
+  s.stored += normal.energy(delta) + spring_after;
+  // Work of the tangential force on the slip over the step (trapezoid, as the
+  // Verlet kicks: exactly the spring's gain while sticking); what the spring
+  // did not store went to the dashpot (γ_t |v_t|² dt, at most the work) and to friction.
+  const double work_t =
+      0.5 * dt * dot3(Vec3(spring_old[0] + ft[0], spring_old[1] + ft[1], spring_old[2] + ft[2]), vt);
+  const double into_dashpot_t = std::min(dt * f.gamma_t * dot3(vt, vt), std::max(0.0, work_t));
+  s.dashpot += dt * (fn - fel) * -vn + into_dashpot_t;
+  s.friction += work_t - (spring_after - spring_before) - into_dashpot_t;
+  const Vec3 fi(ft[0] - fn * nrm[0], ft[1] - fn * nrm[1], ft[2] - fn * nrm[2]);  // force on i from j
+  const Vec3 tq = cross3(nrm, ft);
+  Vec3 &force_j = p.force[j], &torque_j = p.torque[j];
+  for (int k = 0; k < 3; ++k) {
+    a.force[k] += fi[k];
+    force_j[k] -= fi[k];
+    a.torque[k] += ri * tq[k];
+    torque_j[k] += rj * tq[k];
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) s.lf(r, c) += l[r] * fi[c];
+  s.power += dot3(fi, Ul) + reach * dot3(f.w, tq);
+  ++s.contacts;
+}
+
+}  // namespace
+
+template <class Normal, class Tangential>
+[[gnu::flatten]] void Rve::forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& lf) {
   Particles& p = particles_;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     p.force[i].setZero();
     p.torque[i].setZero();
   }
-  const double gamma_n = params_.contact.normal_damping, gamma_t = params_.contact.tangential_damping;
-  lf.setZero();
-  std::size_t contacts = 0;
-  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0;  // J, W, J, J
-  double deepest = 0.0, deepest_ratio = 0.0;
-  std::uint32_t deepest_i = 0, deepest_j = 0;
-  for (std::uint32_t i = 0; i < n; ++i)
-  for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
-    const std::uint32_t j = pairs_.j[q];
-    const Image e = to_image(pairs_.image[q]) + wraps_[i] - wraps_[j];  // image of j as the particles stand now
-    const Vec3 s = image_shift(Lr_, e);
-    const Vec3 l = p.x[j] + s - p.x[i];  // branch vector through the image
-    const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
-    const double d2 = l.squaredNorm();
-    if (d2 >= reach * reach || d2 == 0.0) {
-      if constexpr (Tangential::has_history) {
-        if (dt > 0.0) friction += tangential.energy(pairs_.spring[q]);  // released as the contact opens
-        pairs_.spring[q].setZero();
+  const PairFrame f{U_, w_, params_.contact.normal_damping, params_.contact.tangential_damping, dt};
+  const Mat3 Lr = Lr_;
+  ContactSums s;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    PairSide a{p.x[i], p.v[i], p.radius[i] * (p.omega[i] - f.w), p.force[i], p.torque[i], p.radius[i], i};
+    const Image wrap_i = wraps_[i];
+    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
+      const std::uint32_t j = pairs_.j[q];
+      const Image e = to_image(pairs_.image[q]) + wrap_i - wraps_[j];  // image of j as the particles stand now
+      const Vec3 l = p.x[j] + image_shift(Lr, e) - a.x;                // branch vector through the image
+      const double reach = a.r + p.radius[j];
+      const double d2 = l.squaredNorm();
+      if (d2 >= reach * reach || d2 == 0.0) {  // (a NaN goes on, into lf, for guard_forces)
+        if constexpr (Tangential::has_history) {
+          // Released as the contact opens; an unloaded spring (most open pairs) has nothing to release.
+          Vec3& spring = pairs_.spring[q];
+          if (spring[0] == 0.0 && spring[1] == 0.0 && spring[2] == 0.0) continue;
+          if (dt > 0.0) s.friction += tangential.energy(spring);
+          spring.setZero();
+        }
+        continue;
       }
-      continue;
+      contact_pair(normal, tangential, f, a, p, j, l, d2, pairs_.spring[q], s);
     }
-    const double dist = std::sqrt(d2);
-    const Vec3 nrm = l / dist;  // from i to j
-    const double delta = reach - dist;
-    deepest = std::max(deepest, delta);
-    if (delta > deepest_ratio * std::min(ri, rj)) deepest_ratio = delta / std::min(ri, rj), deepest_i = i, deepest_j = j;
-    // Velocity of j's contact point relative to i's in the frame: the image
-    // carries c_j, the mean flow adds U' l, spins count relative to the frame
-    // (ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
-    const Vec3 vrel = p.v[j] - p.v[i] + U_ * l - (ri * (p.omega[i] - w_) + rj * (p.omega[j] - w_)).cross(nrm);
-    const double vn = vrel.dot(nrm);
-    const double fel = normal.force(delta);
-    const double fn = std::max(0.0, fel + contact::normal_dashpot(gamma_n, vn));  // no attraction
-    const Vec3 vt = vrel - vn * nrm;
-    const Vec3 spring_old = pairs_.spring[q];
-    const double spring_before = tangential.energy(spring_old);
-    const Vec3 ft = tangential.force(pairs_.spring[q], nrm, vt, fn, dt);
-    const double spring_after = tangential.energy(pairs_.spring[q]);
-    stored += normal.energy(delta) + spring_after;
-    // Work of the tangential force on the slip over the step (trapezoid, as the
-    // Verlet kicks: exactly the spring's gain while sticking); what the spring
-    // did not store went to the dashpot (γ_t |v_t|² dt, at most the work) and to friction.
-    const double work_t = 0.5 * dt * (spring_old + ft).dot(vt);
-    const double into_dashpot_t = std::min(dt * gamma_t * vt.squaredNorm(), std::max(0.0, work_t));
-    dashpot += dt * (fn - fel) * -vn + into_dashpot_t;
-    friction += work_t - (spring_after - spring_before) - into_dashpot_t;
-    const Vec3 fi = ft - fn * nrm;  // force on i from j
-    p.force[i] += fi;
-    p.force[j] -= fi;
-    const Vec3 tq = nrm.cross(ft);
-    p.torque[i] += ri * tq;
-    p.torque[j] += rj * tq;
-    lf.noalias() += l * fi.transpose();
-    power += fi.dot(U_ * l) + reach * w_.dot(nrm.cross(ft));
-    ++contacts;
+    p.force[i] = a.force;
+    p.torque[i] = a.torque;
   }
-  contacts_ = contacts;
-  energy_.stored = stored;
+  lf = s.lf;
+  contacts_ = s.contacts;
+  energy_.stored = s.stored;
   if (dt > 0.0) {  // the work of the step at its end point: the sum telescopes to dt (P_end − P_0) / 2
-    energy_.imposed_work += dt * power;
-    energy_.friction += friction;
-    energy_.dashpot += dashpot;
+    energy_.imposed_work += dt * s.power;
+    energy_.friction += s.friction;
+    energy_.dashpot += s.dashpot;
   }
-  deepest_ = deepest;
-  deepest_ratio_ = deepest_ratio;
-  deepest_i_ = deepest_i;
-  deepest_j_ = deepest_j;
+  deepest_ = s.deepest;
+  deepest_ratio_ = s.deepest_ratio;
+  deepest_i_ = s.deepest_i;
+  deepest_j_ = s.deepest_j;
 }
 
 std::size_t Rve::count_contacts() const {
@@ -551,11 +623,16 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   return f;
 }
 
-Vec3 Rve::drag(std::size_t i) const {
-  const Vec3& c = particles_.v[i];
-  const double cd = params_.damping;
-  return params_.damping_reference == DampingReference::mean_flow ? Vec3(cd * c) : Vec3(cd * (c + U_ * particles_.x[i]));
+namespace {
+
+// Global damping force of a particle (peculiar velocity c at x), N: c_d c', or
+// c_d (c' + U' x') from rest (DampingReference). Its arguments are the loops'
+// locals (kick_drift_wrap, half_kick).
+inline Vec3 drag(double cd, bool from_rest, const Mat3& U, const Vec3& c, const Vec3& x) {
+  return from_rest ? Vec3(cd * (c + U * x)) : Vec3(cd * c);
 }
+
+}  // namespace
 
 Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   Particles& p = particles_;
@@ -563,37 +640,44 @@ Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   // First half kick, the drift (FrameStep: Strang splitting of the force kicks
   // and the exactly integrated linear flow keeps velocity Verlet's second
   // order), then wrap z, y, x: a wrap keeps c (the lab jump ∓U a is implicit).
+  // The step's maps are copied to locals and each particle is read and written
+  // once: the particle stores may alias any double, members included.
   Drift d;
   double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
   double damping = 0.0, imposed = 0.0;    // J
+  const Mat3 U = f.U, Rt = f.Rt, C = f.C, Lr = f.Lr, U_flow = U_;
+  const double half[3] = {0.5 * Lr(0, 0), 0.5 * Lr(1, 1), 0.5 * Lr(2, 2)};
+  const double cd = params_.damping;
+  const bool from_rest = params_.damping_reference == DampingReference::rest;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3& x = p.x[i];
-    Vec3& c = p.v[i];
-    const Vec3 fd = drag(i), before = c;
+    Vec3 x = p.x[i], c = p.v[i];
+    const Vec3 fd = drag(cd, from_rest, U_flow, c, x), before = c;
     c += (h / p.mass[i]) * (p.force[i] - fd);
     damping += h * fd.dot(0.5 * (before + c));  // exact share of the kick's change of ½ m |c|²
-    p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+    const Vec3 omega = p.omega[i] + (h / p.inertia[i]) * p.torque[i];
     const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    x += dt * (f.U * x + f.Rt * c);
+    const Vec3 flow = upper_times(U, x) + Rt * c;  // U upper triangular (FrameStep)
+    x += dt * flow;
     const double c2 = c.squaredNorm();
-    c = f.C * c;
+    c = C * c;
     imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
-    p.omega[i] = f.Rt * p.omega[i];
+    p.omega[i] = Rt * omega;
+    Image w = wraps_[i];
     for (int a = 2; a >= 0; --a) {
-      const double half = 0.5 * f.Lr(a, a);
-      for (int guard = 0; x[a] >= half; ++guard) {
+      for (int guard = 0; x[a] >= half[a]; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x -= f.Lr.col(a), wraps_[i][a] -= 1;
+        x -= Lr.col(a), w[a] -= 1;
       }
-      for (int guard = 0; x[a] < -half; ++guard) {
+      for (int guard = 0; x[a] < -half[a]; ++guard) {
         if (guard == 4) { d.lost = true; break; }
-        x += f.Lr.col(a), wraps_[i][a] += 1;
+        x += Lr.col(a), w[a] += 1;
       }
     }
-    const Vec3 moved = x - image_shift(f.Lr, wraps_[i]) - x_build_[i];
+    const Vec3 moved = x - image_shift(Lr, w) - x_build_[i];
     largest2 = std::max(largest2, moved.squaredNorm());
     d.check += x.sum() + c.sum();
+    p.x[i] = x, p.v[i] = c, wraps_[i] = w;
   }
   energy_.damping += damping;
   energy_.imposed_work += imposed;
@@ -659,10 +743,15 @@ void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
 void Rve::half_kick(double h) {
   Particles& p = particles_;
   double damping = 0.0;
+  const Mat3 U = U_;  // members in locals, as in kick_drift_wrap
+  const double cd = params_.damping;
+  const bool from_rest = params_.damping_reference == DampingReference::rest;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 d = drag(i), before = p.v[i];
-    p.v[i] += (h / p.mass[i]) * (p.force[i] - d);
-    damping += h * d.dot(0.5 * (before + p.v[i]));
+    const Vec3 before = p.v[i];
+    const Vec3 d = drag(cd, from_rest, U, before, p.x[i]);
+    const Vec3 c = before + (h / p.mass[i]) * (p.force[i] - d);
+    damping += h * d.dot(0.5 * (before + c));
+    p.v[i] = c;
     p.omega[i] += (h / p.inertia[i]) * p.torque[i];
   }
   energy_.damping += damping;

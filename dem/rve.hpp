@@ -278,7 +278,6 @@ class Rve {
   void guard_flow_step(const Drift& d, double dt);
   void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
   Mat3 set_frame_rates(const Mat3& grad_v);  // U_, w_ of the current Q; returns W'
-  Vec3 drag(std::size_t i) const;            // global damping force of particle i, N
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
   void half_kick(double h);
   void remove_drift();

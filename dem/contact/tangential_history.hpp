@@ -38,8 +38,14 @@ struct HistoryTangential {
   Vec3 force(Vec3& spring, const Vec3& n, const Vec3& vt, double fn, double dt) const {
     const Vec3 trial = rotate_onto_plane(spring, n) + kt * dt * vt;
     const Vec3 total = trial + tangential_dashpot(gamma_t, vt);
-    const Vec3 capped = coulomb_cap(total, friction * fn);
-    if (dt > 0.0) spring = capped.squaredNorm() < total.squaredNorm() ? capped : trial;
+    // coulomb_cap(total, μ f_n) with its test shared: a sticking contact keeps the trial spring.
+    const double ff = total.squaredNorm(), limit = friction * fn;
+    if (ff <= limit * limit) {
+      if (dt > 0.0) spring = trial;
+      return total;
+    }
+    const Vec3 capped = total * (limit / std::sqrt(ff));
+    if (dt > 0.0) spring = capped.squaredNorm() < ff ? capped : trial;
     return capped;
   }
   double energy(const Vec3& spring) const { return kt > 0 ? spring.squaredNorm() / (2.0 * kt) : 0.0; }  // J
