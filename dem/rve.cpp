@@ -38,6 +38,12 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Rve: " + what);
 }
 
+// The same for a literal, whose message is built only on failure: advance()
+// checks its arguments at every call, and the time loop allocates nothing.
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("Rve: ") + what);
+}
+
 template <class T>
 std::size_t bytes(const std::vector<T>& v) {
   return v.capacity() * sizeof(T);
