@@ -4,7 +4,8 @@
 Runs cases/collapse/column_2d.toml (128 RVE points x 100 spheres) with each given
 build, on 1 rank and then on 2 ranks (mpiexec, one run after the other, each in
 its own --out directory), and prints from their summary.json: the wall time, the
-RVE particle-steps in all and per wall second per rank, the time fraction outside
+RVE particle-steps in all and per wall second per rank (and per CPU second of all
+ranks, measured here with getrusage), the time fraction outside
 the RVEs, the 1-rank / 2-rank speed-up and the ratio to the 1.0e6 particle-steps
 per second of richefeu/mpmxdem on one core of this machine.
 
@@ -21,6 +22,7 @@ from one invocation.
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 
@@ -43,9 +45,14 @@ def measure(build, ranks, packing, out, duration):
     if duration is not None:
         cmd += ["--set", f"time.duration={duration}"]
     print("  " + " ".join(cmd), flush=True)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     run(cmd, out + ".log")
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     with open(os.path.join(out, "summary.json")) as f:
-        return json.load(f)
+        s = json.load(f)
+    # CPU seconds of every rank (start-up included): the figure that a shared, noisy machine repeats.
+    s["cpu_seconds"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return s
 
 
 def main():
@@ -77,15 +84,16 @@ def main():
             rows.append((build, n, s, wall[n] and wall[args.ranks[0]] / wall[n]))
 
     print()
-    head = ("build", "ranks", "MPM steps", "sim time s", "wall s", "RVE particle-steps", "per wall s per rank",
-            "x mpmxdem", "outside RVEs", f"speed-up vs {args.ranks[0]} rank")
+    head = ("build", "ranks", "MPM steps", "sim time s", "wall s", "CPU s", "RVE particle-steps",
+            "per wall s per rank", "x mpmxdem", "per CPU s", "outside RVEs", f"speed-up vs {args.ranks[0]} rank")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for build, n, s, speedup in rows:
         rate = s["rve_particle_steps_per_second_per_rank"]
         print(f"| {build} | {n} | {s['steps']} | {s['simulated_time']:.3f} | {s['wall_seconds']:.1f} | "
-              f"{s['rve_particle_steps']:.3e} | {rate:.3e} | {rate / MPMXDEM_RATE:.2f} | "
-              f"{100 * (1 - s['rve_time_fraction']):.1f} % | {speedup:.2f}x |")
+              f"{s['cpu_seconds']:.1f} | {s['rve_particle_steps']:.3e} | {rate:.3e} | {rate / MPMXDEM_RATE:.2f} | "
+              f"{s['rve_particle_steps'] / s['cpu_seconds']:.3e} | {100 * (1 - s['rve_time_fraction']):.1f} % | "
+              f"{speedup:.2f}x |")
 
 
 if __name__ == "__main__":
