@@ -87,11 +87,11 @@ class Case:
         self.figures.append(f"residual/scale={rel:.2g}")
 
 
-def shear(c, count, gamma, steady, rate):
+def shear(c, count, gamma, steady, rate, tol=1e-3):
     c.check(c.exit == 0, "exit 0")
     if c.exit == 0:
         c.common(count, gamma, steady, rate=rate)
-        c.energy()
+        c.energy(tol)
 
 
 def reversal(c):
@@ -132,8 +132,12 @@ def main():
         c = Case(out, name)
         try:
             if name.startswith("shear_864_g1e"):  # γ = 10 at 10 1/s, then 20 1/s (restart)
-                shear(c, 864, lambda t: 10.0 * t if t <= 1 else 10.0 + 20.0 * (t - 1), 100.0, 20.0)
-            elif name == "shear_500_g100":  # the loose packing from rest cools to a contactless flow (design.md)
+                # The restart continues from the first run's last step (t1 = 3333 dt, just short of 1 s).
+                t1 = max(x["t"] for x in rows(f"{c.dir}/stress.csv") if x["t"] <= 1.0 + 1e-9)
+                # dt = 3e-4 s is twice the γ = 100 case's step: Verlet's O(dt²) residual, 2.1e-4 there,
+                # is ~1e-3 here and grows with the strain (1000 against 100).
+                shear(c, 864, lambda t: 10.0 * t if t <= t1 else 10.0 * t1 + 20.0 * (t - t1), 100.0, 20.0, tol=5e-3)
+            elif name.startswith("shear_500_g1"):  # the loose packing from rest cools to a contactless flow (design.md)
                 c.check(c.exit == 0, "exit 0")
                 r = c.common(500, lambda t: 20.0 * t)
                 w = windows([x["pressure"] for x in r if 20.0 * x["t"] > 20.0])
