@@ -290,12 +290,18 @@ RveScene load_rve_scene(const CommandArgs& args) {
   } catch (const std::exception& e) {
     first.fail("packing_file", e.what());
   }
+  std::string type;  // the packing's type, unquoted
+  for (const auto& [path, text] : packing.keys)
+    if (path == "packing.type") type = text.size() >= 2 ? text.substr(1, text.size() - 2) : text;
   std::vector<std::string> sets;
   for (const auto& [path, text] : packing.keys) {
     if (!coupling::defines_the_rve(path)) continue;  // preparation.*: how it was made, not what it is
     const scene::Key* key = rve_schema().find(path);
     if (!key) first.fail("packing_file", "'" + file + "' records " + path + ", which talus rve does not know");
-    if (first.origin(path) != "default" && scene::value_text(first, path, key->kind) != text)
+    if (!key->for_types.empty() && std::find(key->for_types.begin(), key->for_types.end(), type) == key->for_types.end())
+      continue;  // a key of another packing type (files before the packing keys were per type record them)
+    // (A key of another packing type than the default's is absent from `first`: nobody gave it.)
+    if (first.has(path) && first.origin(path) != "default" && scene::value_text(first, path, key->kind) != text)
       first.fail(path, "is " + scene::value_text(first, path, key->kind) + " but the packing file " + file +
                            " was prepared with " + text + "; leave it out (the file's value is used) or prepare again");
     sets.push_back(path + "=" + text);

@@ -3,36 +3,46 @@
 #include "scene/number_text.hpp"
 
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace talus::coupling {
 
 using scene::Kind;
 
 void add_rve_keys(scene::Schema& s, const KeyScope& scope) {
+  // A key with a type of its own (the packing's) keeps it where the scope has none.
   auto add = [&](scene::Key k) {
     k.path = scope.prefix + k.path;
-    k.type_key = scope.type_key;
-    k.for_types = scope.for_types;
+    if (!scope.type_key.empty() || k.type_key.empty()) k.type_key = scope.type_key, k.for_types = scope.for_types;
     s.add(std::move(k));
   };
-  // packing
-  add({.path = "packing.type", .kind = Kind::string, .help = "initial packing: FCC lattice or random polydisperse",
-       .default_value = "\"fcc\"", .choices = {"fcc", "random"}});
+  // packing: talus rve offers an FCC lattice or a random polydisperse packing, each type
+  // with its own keys; a dem_rve material (a typed scope) prepares random packings only.
+  const bool alone = scope.type_key.empty();
+  const std::vector<std::string> fcc{"fcc"}, random{"random"};
+  const std::string own = alone ? "type" : "";  // packing.type, the packing table's own type key
+  add({.path = "packing.type", .kind = Kind::string,
+       .help = alone ? "initial packing: FCC lattice or random polydisperse" : "initial packing: random polydisperse",
+       .default_value = alone ? "\"fcc\"" : "\"random\"",
+       .choices = alone ? std::vector<std::string>{"fcc", "random"} : random});
   add({.path = "packing.box", .kind = Kind::real, .unit = "m", .help = "side of the initial cubic box",
        .default_value = "2.0", .min = 0.0, .min_exclusive = true});
-  add({.path = "packing.cells", .kind = Kind::integer, .help = "fcc: unit cells per side (4 spheres each)",
-       .default_value = "6", .min = 1, .max = 100});
-  add({.path = "packing.diameter", .kind = Kind::real, .unit = "m", .help = "fcc: sphere diameter",
-       .default_value = "0.2", .min = 0.0, .min_exclusive = true});
+  if (alone) {
+    add({.path = "packing.cells", .kind = Kind::integer, .help = "fcc: unit cells per side (4 spheres each)",
+         .default_value = "6", .min = 1, .max = 100, .type_key = own, .for_types = fcc});
+    add({.path = "packing.diameter", .kind = Kind::real, .unit = "m", .help = "fcc: sphere diameter",
+         .default_value = "0.2", .min = 0.0, .min_exclusive = true, .type_key = own, .for_types = fcc});
+  }
   add({.path = "packing.count", .kind = Kind::integer, .help = "random: number of spheres",
-       .default_value = "463", .min = 1, .max = 10000000});
+       .default_value = "463", .min = 1, .max = 10000000, .type_key = own, .for_types = random});
   add({.path = "packing.diameter_min", .kind = Kind::real, .unit = "m",
        .help = "random: smallest diameter (uniform in [min, max])", .default_value = "0.19", .min = 0.0,
-       .min_exclusive = true});
+       .min_exclusive = true, .type_key = own, .for_types = random});
   add({.path = "packing.diameter_max", .kind = Kind::real, .unit = "m", .help = "random: largest diameter",
-       .default_value = "0.28", .min = 0.0, .min_exclusive = true});
+       .default_value = "0.28", .min = 0.0, .min_exclusive = true, .type_key = own, .for_types = random});
   add({.path = "packing.seed", .kind = Kind::integer, .help = "random: generator seed (same seed, same packing)",
-       .default_value = "1", .min = 0});
+       .default_value = "1", .min = 0, .type_key = own, .for_types = random});
   // material
   add({.path = "material.density", .kind = Kind::real, .unit = "kg/m3", .help = "solid density of the spheres",
        .default_value = "2650.0", .min = 0.0, .min_exclusive = true});

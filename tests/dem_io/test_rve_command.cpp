@@ -530,8 +530,12 @@ TEST(RveBadInput, WorkThatCannotFinishOrFitIsRefusedNamingTheKey) {
   expect_rejected(run_talus(base + "--set loading.duration=1e15"), out, {"loading.duration", "never finish", "2.711e+19 steps"});
   expect_rejected(run_talus(base + "--set loading.dt=1e-300"), out, {"key 'loading.dt'", "never finish"});
   // A random packing of tiny spheres: the placement grid alone would need ~192 TB.
-  expect_rejected(run_talus(base + "--set packing.type=random --set packing.diameter_min=1e-4 --set packing.diameter_max=1e-4"),
-                  out, {"packing.diameter_max", "of memory, more than the"});
+  const std::string random = "rve '" + scene("complex_loading_463.toml") + "' --out '" + out.string() + "' ";
+  expect_rejected(run_talus(random + "--set packing.diameter_min=1e-4 --set packing.diameter_max=1e-4"), out,
+                  {"packing.diameter_max", "of memory, more than the"});
+  // The keys of the other packing type are refused, not ignored: FCC has no count, random no cells.
+  expect_rejected(run_talus(base + "--set packing.count=100"), out, {"key 'packing.count'", "random only"});
+  expect_rejected(run_talus(random + "--set packing.cells=3"), out, {"key 'packing.cells'", "fcc only"});
   // A skin wider than the box allows (exit 1 and a 300-digit number before): the limit is printed.
   expect_rejected(run_talus(base + "--set neighbour.skin=1e300"), out, {"key 'neighbour.skin'", "use at most 0.8 m"});
 }
