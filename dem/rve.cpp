@@ -87,6 +87,7 @@ struct TensorStats {
 struct Rve::FrameStep {
   Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
   Vec3 w0, w1;       // axial vectors of W' in the start and end frames
+  Mat3 U1;           // U' in the end frame (the rates the step's forces are evaluated with)
   Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
   Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
   Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
@@ -632,8 +633,8 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
     exact_frame_step(Q_, L_, f.W, dt, f.U, f.Q, f.L);
     f.Rt = f.Q.transpose() * Q_;
   }
-  Mat3 U1, W1;
-  frame_rates(grad_v, f.Q, U1, W1);
+  Mat3 W1;
+  frame_rates(grad_v, f.Q, f.U1, W1);
   f.w1 = axial(W1);
   check_box(f.L);  // throws before anything of this step changed
   f.Lr = reduced_lattice(f.L, reduction_);
@@ -728,11 +729,13 @@ void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
   // Round-off makes the product drift from orthonormal (7e-11 after 2e6
   // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
   // squares the error. W = 0 skips it: Q stays exactly what it was.
-  if ((steps_ + 1) % drift_interval == 0 && !f.W.isZero(0.0))
-    Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
+  const bool reorthonormalize = (steps_ + 1) % drift_interval == 0 && !f.W.isZero(0.0);
+  if (reorthonormalize) Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
   time_ += dt;
   ++steps_;
-  set_frame_rates(grad_v);  // of the frame the forces are evaluated in
+  // The rates of the frame the forces are evaluated in: frame_step's for f.Q, unless Q was just corrected.
+  if (reorthonormalize) set_frame_rates(grad_v);
+  else U_ = f.U1, w_ = f.w1;
 }
 
 double Rve::spin_energy(const Vec3& w) const {
