@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include "hdf5/fixed_string.hpp"
 #include "hdf5/handle.hpp"
 
 #include <algorithm>
@@ -82,26 +83,17 @@ double read_double(hid_t loc, const std::string& path, const std::string& file) 
 
 std::string read_text(hid_t loc, const std::string& path, const std::string& file) {
   Handle set(open_dataset(loc, path, file), H5Dclose);
-  Handle type(H5Dget_type(set.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+  const hdf5::FixedString s = hdf5::read_fixed_string(set.get(), false);
+  if (s.status == hdf5::FixedString::Status::not_fixed_string)
     fail(file, "dataset '" + path + "' is not a fixed-length string");
-  std::string s(H5Tget_size(type.get()), '\0');
-  if (H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) < 0)
-    fail(file, "cannot read dataset '" + path + "' (corrupt file?)");
-  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
-  return s;
+  if (s.status == hdf5::FixedString::Status::unreadable) fail(file, "cannot read dataset '" + path + "' (corrupt file?)");
+  return s.text;
 }
 
 void check_format(hid_t loc, const std::string& file) {
   if (H5Aexists(loc, "format") <= 0) fail(file, "missing attribute 'format' (not a talus prepared packing)");
   Handle attr(H5Aopen(loc, "format", H5P_DEFAULT), H5Aclose);
-  Handle type(H5Aget_type(attr.get()), H5Tclose);
-  std::string s;
-  if (H5Tget_class(type.get()) == H5T_STRING && H5Tis_variable_str(type.get()) <= 0) {
-    s.assign(H5Tget_size(type.get()), '\0');
-    H5Aread(attr.get(), type.get(), s.data());
-    s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
-  }
+  const std::string s = hdf5::read_fixed_string(attr.get(), true).text;  // "" when not a string
   if (s != kFormat) fail(file, "attribute 'format' is '" + s + "', expected '" + kFormat + "'");
   if (H5Aexists(loc, "version") <= 0) fail(file, "missing attribute 'version'");
   int version = 0;

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include "dem/state_check.hpp"
+#include "hdf5/fixed_string.hpp"
 #include "hdf5/handle.hpp"
 
 #include <array>
@@ -192,25 +193,19 @@ Mat3 read_mat3(hid_t loc, const std::string& path, const std::string& where) {
 
 std::string read_string(hid_t loc, const std::string& path, const std::string& where) {
   Handle set(open_dataset(loc, path, where), H5Dclose);
-  Handle type(H5Dget_type(set.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+  const hdf5::FixedString s = hdf5::read_fixed_string(set.get(), false);
+  if (s.status == hdf5::FixedString::Status::not_fixed_string)
     fail(where, "dataset '" + path + "' is not a fixed-length string");
-  std::string s(H5Tget_size(type.get()), '\0');
-  if (H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) < 0)
-    fail(where, "cannot read dataset '" + path + "' (corrupt file?)");
-  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
-  return s;
+  if (s.status == hdf5::FixedString::Status::unreadable) fail(where, "cannot read dataset '" + path + "' (corrupt file?)");
+  return s.text;
 }
 
 void check_format(hid_t loc, const std::string& where) {
   if (H5Aexists(loc, "format") <= 0) fail(where, "missing attribute 'format' (not a talus RVE state)");
   Handle attr(H5Aopen(loc, "format", H5P_DEFAULT), H5Aclose);
-  Handle type(H5Aget_type(attr.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
-    fail(where, "attribute 'format' is not a string");
-  std::string s(H5Tget_size(type.get()), '\0');
-  H5Aread(attr.get(), type.get(), s.data());
-  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
+  const hdf5::FixedString format = hdf5::read_fixed_string(attr.get(), true);
+  if (format.status == hdf5::FixedString::Status::not_fixed_string) fail(where, "attribute 'format' is not a string");
+  const std::string& s = format.text;
   if (s != kFormat) fail(where, "attribute 'format' is '" + s + "', expected '" + kFormat + "'");
   int version = 0;
   if (H5Aexists(loc, "version") <= 0) fail(where, "missing attribute 'version'");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
 #include <numeric>
 #include <span>
@@ -11,6 +10,7 @@
 
 #include <hdf5.h>
 
+#include "hdf5/fixed_string.hpp"
 #include "hdf5/handle.hpp"
 
 namespace talus::mpm::io {
@@ -66,14 +66,11 @@ T read_attr(hid_t loc, const char* name, hid_t type, const fs::path& file) {
 std::string read_attr_string(hid_t loc, const char* name, const fs::path& file) {
   if (H5Aexists(loc, name) <= 0) fail(file, std::string("attribute '") + name + "' is missing (not a talus checkpoint?)");
   Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
-  Handle type(H5Aget_type(attr), H5Tclose);
-  if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) > 0)
+  const hdf5::FixedString value = hdf5::read_fixed_string(attr, true);
+  if (value.status == hdf5::FixedString::Status::not_fixed_string)
     fail(file, std::string("attribute '") + name + "' is not a fixed-length string");
-  const std::size_t n = H5Tget_size(type);
-  std::string value(n, '\0');
-  check(H5Aread(attr, type, value.data()), file, std::string("cannot read attribute ") + name);
-  value.resize(std::strlen(value.c_str()));
-  return value;
+  if (value.status != hdf5::FixedString::Status::ok) fail(file, std::string("cannot read attribute ") + name);
+  return value.text;
 }
 
 // ---- datasets: a global array of `rows` x cols, each rank writes its rows ----
