@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/csv_table.hpp"
 #include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
@@ -27,22 +28,8 @@ talus::test::TalusResult run_in(const std::string& args, const fs::path& dir) {
 
 // stress.csv rows by time (rounded to 1e-9 s: the MPM and RVE clocks sum different steps).
 std::map<long, std::map<std::string, double>> read_rows(const fs::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::stringstream h(line); std::getline(h, line, ',');) names.push_back(line);
   std::map<long, std::map<std::string, double>> rows;
-  while (std::getline(in, line)) {
-    std::map<std::string, double> row;
-    std::stringstream r(line);
-    for (const std::string& n : names) {
-      std::string v;
-      std::getline(r, v, ',');
-      row[n] = std::stod(v);
-    }
-    rows[std::lround(row["t"] * 1e9)] = row;
-  }
+  for (auto& row : talus::test::read_csv(file).rows) rows[std::lround(row.at("t") * 1e9)] = std::move(row);
   return rows;
 }
 

@@ -23,6 +23,7 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include "dem/io/rve_hdf5.hpp"
+#include "tests/csv_table.hpp"
 #include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
@@ -53,28 +54,8 @@ Result run_talus(const std::string& args, const fs::path& cwd = fs::temp_directo
 
 std::string scene(const std::string& name) { return std::string(TALUS_SOURCE_DIR) + "/cases/rve/" + name; }
 
-struct Csv {
-  std::vector<std::string> columns;
-  std::vector<std::map<std::string, double>> rows;
-  std::string header;
-};
-
-Csv read_csv(const fs::path& file) {
-  Csv csv;
-  std::ifstream in(file);
-  std::getline(in, csv.header);
-  std::stringstream h(csv.header);
-  for (std::string c; std::getline(h, c, ',');) csv.columns.push_back(c);
-  for (std::string line; std::getline(in, line);) {
-    std::stringstream l(line);
-    std::map<std::string, double> row;
-    std::size_t k = 0;
-    for (std::string v; std::getline(l, v, ','); ++k) row[csv.columns.at(k)] = std::stod(v);
-    EXPECT_EQ(k, csv.columns.size()) << line;
-    csv.rows.push_back(row);
-  }
-  return csv;
-}
+using talus::test::Csv;
+using talus::test::read_csv;
 
 // Every .vtu listed in rve.pvd: `count` particles, all inside the adaptive box of that output.
 int check_particles_inside_box(const fs::path& dir, std::size_t count) {
