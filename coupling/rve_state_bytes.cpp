@@ -1,5 +1,7 @@
 #include "coupling/rve_state_bytes.hpp"
 
+#include "dem/rve_state_fields.hpp"
+
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -9,7 +11,8 @@ namespace talus::coupling {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x74616c7573525645ull;  // "talusRVE"
-constexpr std::uint64_t kVersion = 3;  // 2: Q0 (the initial frame); 3: the energy ledger
+// 2: Q0 (the initial frame); 3: the energy ledger; 4 on: dem/rve_state_fields.hpp (3 still reads).
+constexpr std::uint64_t kVersion = dem::state_version;
 
 template <class T>
 void put(std::vector<std::byte>& out, const T* data, std::size_t count) {
@@ -56,43 +59,36 @@ struct Reader {
   }
 };
 
+// Each field in the order of the tables: vectors as a count and their
+// elements, every other value as a count of one.
+template <class T>
+void put_field(std::vector<std::byte>& out, const std::vector<T>& v) { put_vec(out, v); }
+template <class T>
+void put_field(std::vector<std::byte>& out, const T& v) { put_one(out, v); }
+template <class T>
+void take_field(Reader& r, const char* field, std::vector<T>& v) { v = r.vec<T>(field); }
+template <class T>
+void take_field(Reader& r, const char* field, T& v) { v = r.one<T>(field); }
+
 }  // namespace
 
 void pack_rve_state(const dem::Rve::State& s, std::vector<std::byte>& out) {
   put_one(out, kMagic);
   put_one(out, kVersion);
-  const dem::Particles& p = s.particles;
-  put_vec(out, p.x), put_vec(out, p.v), put_vec(out, p.omega), put_vec(out, p.force), put_vec(out, p.torque);
-  put_vec(out, p.radius), put_vec(out, p.mass), put_vec(out, p.inertia);
-  put_one(out, s.L), put_one(out, s.Q), put_one(out, s.L0), put_one(out, s.Q0), put_one(out, s.basis), put_one(out, s.rebases);
-  put_one(out, s.L_at_build);
-  put_vec(out, s.x_at_build);
-  put_vec(out, s.history);
-  put_one(out, s.time), put_one(out, s.steps), put_one(out, s.neighbour_builds);
-  put_one(out, s.energy);
+  dem::for_each_state_field(s, [&](const dem::FieldInfo&, const auto& value) { put_field(out, value); });
 }
 
 dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   Reader r{in};
   if (r.one<std::uint64_t>("magic") != kMagic) throw std::runtime_error("not an RVE state image (bad magic word)");
   const auto version = r.one<std::uint64_t>("version");
-  if (version != kVersion)
+  if (version < dem::oldest_state_version || version > kVersion)
     throw std::runtime_error("RVE state image version " + std::to_string(version) + " (this talus reads " +
-                             std::to_string(kVersion) + ")");
+                             std::to_string(dem::oldest_state_version) + " to " + std::to_string(kVersion) + ")");
   dem::Rve::State s;
-  dem::Particles& p = s.particles;
-  p.x = r.vec<dem::Vec3>("x"), p.v = r.vec<dem::Vec3>("v"), p.omega = r.vec<dem::Vec3>("omega");
-  p.force = r.vec<dem::Vec3>("force"), p.torque = r.vec<dem::Vec3>("torque");
-  p.radius = r.vec<double>("radius"), p.mass = r.vec<double>("mass"), p.inertia = r.vec<double>("inertia");
-  s.L = r.one<dem::Mat3>("L"), s.Q = r.one<dem::Mat3>("Q"), s.L0 = r.one<dem::Mat3>("L0");
-  s.Q0 = r.one<dem::Mat3>("Q0");
-  s.basis = r.one<dem::IMat3>("basis"), s.rebases = r.one<std::uint64_t>("rebases");
-  s.L_at_build = r.one<dem::Mat3>("L_at_build");
-  s.x_at_build = r.vec<dem::Vec3>("x_at_build");
-  s.history = r.vec<dem::TangentialHistory>("history");
-  s.time = r.one<double>("time"), s.steps = r.one<std::uint64_t>("steps");
-  s.neighbour_builds = r.one<std::uint64_t>("neighbour_builds");
-  s.energy = r.one<dem::EnergyLedger>("energy");
+  dem::for_each_state_field(s, [&](const dem::FieldInfo& info, auto& value) {
+    if (version >= static_cast<std::uint64_t>(info.since)) take_field(r, info.name, value);
+  });
   return s;  // Rve::restore() checks every invariant of the content
 }
 

@@ -1,5 +1,8 @@
 #include "dem/rve.hpp"
 
+#include "dem/rve_state_fields.hpp"
+#include "dem/state_check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -858,29 +861,29 @@ void Rve::save_lattice_and_counters(State& s) const {
   s.steps = steps_;
   s.neighbour_builds = builds_;
   s.energy = energy_;
+  s.frame_spin = w_;
+  s.frame_spin_known = w_known_;
 }
 
 void Rve::save_rollback() {
-  // Everything of save_state() but the constant radius, mass and inertia.
+  // Everything of save_state() but the constant fields (radius, mass, inertia).
   State& s = rollback_;
-  s.particles.x = particles_.x;
-  s.particles.v = particles_.v;
-  s.particles.omega = particles_.omega;
-  s.particles.force = particles_.force;
-  s.particles.torque = particles_.torque;
+  for_each_field(particle_fields, [&](const auto& field) {
+    if (!field.info.constant) field.get(s.particles) = field.get(particles_);
+  });
   save_lattice_and_counters(s);
 }
 
 void Rve::reset_to_rollback() {
   State s = std::move(rollback_);
-  s.particles.radius = particles_.radius;
-  s.particles.mass = particles_.mass;
-  s.particles.inertia = particles_.inertia;
+  for_each_field(particle_fields, [&](const auto& field) {
+    if (field.info.constant) field.get(s.particles) = field.get(particles_);
+  });
   const bool marked = marked_;
   *this = restore(params_, s);
-  std::vector<double>().swap(s.particles.radius);  // constant: not kept twice
-  std::vector<double>().swap(s.particles.mass);
-  std::vector<double>().swap(s.particles.inertia);
+  for_each_field(particle_fields, [&](const auto& field) {  // constant: not kept twice
+    if (field.info.constant) std::remove_reference_t<decltype(field.get(s.particles))>().swap(field.get(s.particles));
+  });
   rollback_ = std::move(s);
   marked_ = marked;
 }
@@ -915,56 +918,13 @@ void Rve::compute_wraps() {
   }
 }
 
-namespace {
-
-void require_finite(const std::vector<Vec3>& field, const char* name) {
-  for (std::size_t i = 0; i < field.size(); ++i)
-    require(field[i].allFinite(), std::string("restore: ") + name + " of particle " + std::to_string(i) +
-                                      " is not finite");
-}
-
-void require_lattice(const Mat3& L, const char* name) {
-  require(L.allFinite(), std::string("restore: ") + name + " is not finite");
-  require(L(1, 0) == 0 && L(2, 0) == 0 && L(2, 1) == 0, std::string("restore: ") + name + " is not upper triangular");
-  require(L(0, 0) > 0 && L(1, 1) > 0 && L(2, 2) > 0, std::string("restore: ") + name + " has a diagonal entry <= 0");
-}
-
-}  // namespace
-
 Rve Rve::restore(RveParams params, const State& s) {
   // A checkpoint is outside input: check every invariant the RVE relies on, so
-  // a corrupt one gives a message rather than garbage physics.
+  // a corrupt one gives a message rather than garbage physics. The fields'
+  // own invariants are the table's (rve_state_fields.hpp, state_check.cpp).
   const Particles& p = s.particles;
   const std::size_t n = p.size();
-  require(p.v.size() == n && p.omega.size() == n && p.force.size() == n && p.torque.size() == n &&
-              p.radius.size() == n && p.mass.size() == n && p.inertia.size() == n,
-          "restore: particle fields differ in length");
-  require(s.x_at_build.size() == n, "restore: x_at_build does not match the particles");
-  require_finite(p.x, "position x");
-  require_finite(p.v, "velocity v");
-  require_finite(p.omega, "angular velocity omega");
-  require_finite(p.force, "force");
-  require_finite(p.torque, "torque");
-  require_finite(s.x_at_build, "x_at_build");
-  require_lattice(s.L, "lattice L");
-  require_lattice(s.L_at_build, "L_at_build");
-  require_lattice(s.L0, "reference lattice L0");
-  require(s.basis.determinant() == 1, "restore: basis change B does not have det B = 1");
-  // Orthonormal to 1e-12: advance() keeps |QᵀQ − I| near 1e-15 (Newton-Schulz).
-  require(s.Q.allFinite() && (s.Q.transpose() * s.Q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12,
-          "restore: frame rotation Q is not orthonormal (|QᵀQ − I| > 1e-12)");
-  require(s.Q.determinant() > 0, "restore: frame rotation Q is a reflection (det Q < 0)");
-  require(s.Q0.allFinite() && (s.Q0.transpose() * s.Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
-              s.Q0.determinant() > 0,
-          "restore: initial frame Q0 is not a rotation");
-  require(std::isfinite(s.time) && s.time >= 0, "restore: time is not a finite time >= 0");
-  for (std::size_t k = 0; k < s.history.size(); ++k) {
-    const TangentialHistory& h = s.history[k];
-    require(h.i < h.j && h.j < n, "restore: history entry " + std::to_string(k) + " names the pair (" +
-                                      std::to_string(h.i) + ", " + std::to_string(h.j) + "), not i < j < " +
-                                      std::to_string(n));
-    require(h.force.allFinite(), "restore: history entry " + std::to_string(k) + " has a non-finite force");
-  }
+  check_state_fields(s, StateNames::api, true, "Rve: restore: ");
   // Inside the box of L (a wrap may land within round-off of a face).
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a)
@@ -1002,6 +962,8 @@ Rve Rve::restore(RveParams params, const State& s) {
     }
   r.builds_ = s.neighbour_builds;
   r.energy_ = s.energy;
+  r.w_ = s.frame_spin;
+  r.w_known_ = s.frame_spin_known;
   r.contacts_ = r.count_contacts();
   return r;
 }

@@ -214,11 +214,14 @@ class Rve {
   std::uint64_t neighbour_builds() const { return builds_; }
   const EnergyLedger& energy() const { return energy_; }  // since the first step (State carries it)
 
-  // Whole state for checkpoints: restoring it continues bitwise identically.
-  // particles.v is the peculiar velocity c' and particles.omega the spin
-  // relative to the frame ω' = Qᵀω − w', both RVE-frame components (HDF5 state
-  // version 3; before: v' = ẋ'; before December 2026 omega held Qᵀω, the same
-  // for every state without a turning frame, W' = 0, such as prepared packings).
+  // Whole state for checkpoints: restoring it continues bitwise identically,
+  // the energy ledger included. particles.v is the peculiar velocity c' and
+  // particles.omega the spin relative to the frame ω' = Qᵀω − w', both RVE-frame
+  // components (state version 3; before: v' = ẋ'; before December 2026 omega
+  // held Qᵀω, the same for every state without a turning frame, W' = 0, such as
+  // prepared packings). Its fields are described once in dem/rve_state_fields.hpp
+  // (name, unit, shape, invariant, the version that added them): files, byte
+  // images, checks and the rollback copy follow that table.
   struct State {
     Particles particles;
     Mat3 L, Q;
@@ -233,6 +236,10 @@ class Rve {
     std::uint64_t steps = 0;
     std::uint64_t neighbour_builds = 0;
     EnergyLedger energy;
+    // w' of the last step's end frame (rad/s): a new grad v books the change of
+    // the lab spins' energy against it (version 4; unknown in a version-3 state).
+    Vec3 frame_spin = Vec3::Zero();
+    bool frame_spin_known = false;
   };
   State state() const;
   static Rve restore(RveParams params, const State& state);

@@ -1,5 +1,7 @@
 #include "dem/state_check.hpp"
 
+#include "dem/rve_state_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,44 +26,90 @@ std::string g(double v) {
   throw std::invalid_argument("'" + field + "' " + what);
 }
 
-void finite_vectors(const std::vector<Vec3>& v, const char* field) {
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (!v[i].allFinite()) refuse(field, "of particle " + std::to_string(i) + " is not finite");
-}
+// The checks of one field, by its type and invariant (rve_state_fields.hpp).
+struct FieldCheck {
+  const FieldInfo& info;
+  StateNames names;
+  bool restore;
+  const std::string& prefix;
+  std::size_t particles;
 
-void positive_scalars(const std::vector<double>& v, const char* field, const char* unit) {
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (!(v[i] > 0) || !std::isfinite(v[i]))
-      refuse(field, "of particle " + std::to_string(i) + " is " + g(v[i]) + " " + unit + ", not a finite value > 0");
-}
+  [[noreturn]] void refuse(const std::string& what) const {
+    const std::string name = names == StateNames::files ? "'" + std::string(info.name) + "'" : info.title;
+    throw std::invalid_argument(prefix + name + " " + what);
+  }
+  void length(std::size_t n) const {
+    if (restore && info.extent == Extent::particles && n != particles)
+      refuse("does not match the particles: " + std::to_string(n) + " entries for " + std::to_string(particles) +
+             " particles");
+  }
 
-void lattice(const Mat3& L, const char* field) {
-  if (!L.allFinite()) refuse(field, "is not finite");
-  if (L(1, 0) != 0 || L(2, 0) != 0 || L(2, 1) != 0) refuse(field, "is not upper triangular");
-  if (!(L(0, 0) > 0 && L(1, 1) > 0 && L(2, 2) > 0))
-    refuse(field, "has a diagonal entry <= 0 (det = " + g(L.determinant()) + " m^3, a cell needs det > 0)");
-}
+  void operator()(const std::vector<Vec3>& v) const {
+    length(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!v[i].allFinite()) refuse("of particle " + std::to_string(i) + " is not finite");
+  }
+  void operator()(const std::vector<double>& v) const {
+    length(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!(v[i] > 0) || !std::isfinite(v[i]))
+        refuse("of particle " + std::to_string(i) + " is " + g(v[i]) + " " + info.unit + ", not a finite value > 0");
+  }
+  void operator()(const Vec3& v) const {
+    if (!v.allFinite()) refuse("is not finite");
+  }
+  void operator()(const Mat3& m) const {
+    if (info.invariant == Invariant::rotation) return rotation(m);
+    if (!m.allFinite()) refuse("is not finite");
+    if (info.invariant != Invariant::lattice) return;
+    if (m(1, 0) != 0 || m(2, 0) != 0 || m(2, 1) != 0) refuse("is not upper triangular");
+    if (!(m(0, 0) > 0 && m(1, 1) > 0 && m(2, 2) > 0))
+      refuse("has a diagonal entry <= 0 (det = " + g(m.determinant()) + " m^3, a cell needs det > 0)");
+  }
+  // Orthonormal to 1e-12: advance() keeps |QᵀQ − I| near 1e-15 (Newton-Schulz).
+  void rotation(const Mat3& q) const {
+    if (!restore) {
+      if (!q.allFinite()) refuse("is not finite");
+      return;
+    }
+    if (!q.allFinite() || !((q.transpose() * q - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12))
+      refuse("is not orthonormal (|QᵀQ − I| > 1e-12)");
+    if (!(q.determinant() > 0)) refuse("is a reflection (det < 0)");
+  }
+  void operator()(const IMat3& b) const {
+    if (restore && b.determinant() != 1) refuse("does not have det = 1");
+  }
+  void operator()(std::uint64_t n) const {
+    if (n > kMaxCount) refuse("is " + std::to_string(n) + ", more than 2^48");
+  }
+  void operator()(double t) const {
+    if (!std::isfinite(t) || t < 0) refuse("is " + g(t) + " s, not a finite time >= 0");
+  }
+  void operator()(bool) const {}
+  void operator()(const std::vector<TangentialHistory>& h) const {
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      if (restore && !(h[k].i < h[k].j && h[k].j < particles))
+        refuse("entry " + std::to_string(k) + " names the pair (" + std::to_string(h[k].i) + ", " +
+               std::to_string(h[k].j) + "), not i < j < " + std::to_string(particles));
+      if (!h[k].force.allFinite()) refuse("entry " + std::to_string(k) + " has a non-finite force");
+    }
+  }
+  void operator()(const EnergyLedger& e) const {
+    for (const LedgerTerm& term : ledger_terms) {
+      const double v = e.*term.value;
+      const std::string name = names == StateNames::files ? "'" + std::string(term.name) + "'" : term.name;
+      if (!std::isfinite(v)) throw std::invalid_argument(prefix + name + " is not finite");
+      if (term.non_negative && v < 0)
+        throw std::invalid_argument(prefix + name + " is " + g(v) + " J, but a kinetic or stored energy is >= 0");
+    }
+  }
+};
 
-void energies(const EnergyLedger& e) {
-  const std::pair<const char*, double> all[] = {
-      {"energy_imposed_work", e.imposed_work}, {"energy_kinetic", e.kinetic}, {"energy_stored", e.stored},
-      {"energy_friction", e.friction},         {"energy_dashpot", e.dashpot}, {"energy_damping", e.damping},
-      {"energy_kinetic0", e.kinetic0},         {"energy_stored0", e.stored0}};
-  for (const auto& [field, v] : all)
-    if (!std::isfinite(v)) refuse(field, "is not finite");
-  // Sums of squares and of spring energies; the dissipations are differences that round-off may make negative.
-  for (const auto& [field, v] : {all[1], all[2], all[6], all[7]})
-    if (v < 0) refuse(field, "is " + g(v) + " J, but a kinetic or stored energy is >= 0");
-}
-
+// What relates fields to each other.
 void counters(const Rve::State& s) {
-  if (s.steps > kMaxCount) refuse("steps", "is " + std::to_string(s.steps) + ", more than 2^48");
-  if (s.neighbour_builds > kMaxCount)
-    refuse("neighbour_builds", "is " + std::to_string(s.neighbour_builds) + ", more than 2^48");
   // frame_step() re-bases at most once per step.
   if (s.rebases > s.steps)
     refuse("rebases", "is " + std::to_string(s.rebases) + ", more than the " + std::to_string(s.steps) + " steps");
-  if (!std::isfinite(s.time) || s.time < 0) refuse("time", "is " + g(s.time) + " s, not a finite time >= 0");
   if ((s.steps == 0) != (s.time == 0))
     refuse("time", "(" + g(s.time) + " s) and 'steps' (" + std::to_string(s.steps) +
                        ") disagree: one is zero, the other not");
@@ -86,25 +134,14 @@ void bounded(const std::pair<double, std::size_t>& travel, double limit, const c
 
 }  // namespace
 
+void check_state_fields(const Rve::State& s, StateNames names, bool restore, const std::string& prefix) {
+  for_each_state_field(s, [&](const FieldInfo& info, const auto& value) {
+    FieldCheck{info, names, restore, prefix, s.particles.size()}(value);
+  });
+}
+
 void check_state_values(const Rve::State& s) {
-  const Particles& p = s.particles;
-  finite_vectors(p.x, "particles/x");
-  finite_vectors(p.v, "particles/v");
-  finite_vectors(p.omega, "particles/omega");
-  finite_vectors(p.force, "particles/force");
-  finite_vectors(p.torque, "particles/torque");
-  finite_vectors(s.x_at_build, "x_at_build");
-  positive_scalars(p.radius, "particles/radius", "m");
-  positive_scalars(p.mass, "particles/mass", "kg");
-  positive_scalars(p.inertia, "particles/inertia", "kg m^2");
-  lattice(s.L, "L");
-  lattice(s.L0, "L0");
-  lattice(s.L_at_build, "L_at_build");
-  if (!s.Q.allFinite()) refuse("Q", "is not finite");
-  if (!s.Q0.allFinite()) refuse("Q0", "is not finite");
-  for (std::size_t k = 0; k < s.history.size(); ++k)
-    if (!s.history[k].force.allFinite()) refuse("history/force", "of entry " + std::to_string(k) + " is not finite");
-  energies(s.energy);
+  check_state_fields(s, StateNames::files, false);
   counters(s);
 }
 

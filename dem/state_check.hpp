@@ -5,9 +5,22 @@
 // and the particle; the caller prefixes the file. Throws std::invalid_argument.
 #pragma once
 
+#include <string>
+
 #include "dem/rve.hpp"
 
 namespace talus::dem {
+
+// Which names the messages use: a file's dataset names ('particles/omega'), or
+// the API's words for Rve::restore() ("angular velocity omega").
+enum class StateNames { files, api };
+
+// The per-field checks of dem/rve_state_fields.hpp, in that table's order,
+// each message "<prefix><field> <what is wrong>". `restore` adds what an Rve
+// relies on beyond a value no run can write: one entry per particle, rotations
+// orthonormal to 1e-12 (det > 0), det B = 1, springs on pairs i < j < N.
+// Throws std::invalid_argument.
+void check_state_fields(const Rve::State& state, StateNames names, bool restore, const std::string& prefix = "");
 
 // What no run can write, whatever its time step: non-finite numbers, radii,
 // masses or inertias <= 0, a lattice (L, L0, L_at_build) not upper triangular

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include "dem/rve_state_fields.hpp"
 #include "dem/state_check.hpp"
 #include "hdf5/fixed_string.hpp"
 #include "hdf5/handle.hpp"
@@ -26,8 +27,9 @@ constexpr const char* kFormat = "talus.rve_state";
 // Version 3 (SLLOD): particles/v holds the peculiar velocity c' and
 // particles/omega the lab spin Qᵀω (version 2 held frame velocities ẋ' and
 // frame-relative spins, which would restart with a velocity kick), and Q0 was
-// added: version 2 is refused.
-constexpr int kVersion = 3;
+// added: version 2 is refused. Version 4 added frame_spin; later versions:
+// dem/rve_state_fields.hpp (state_version), which also says what each holds.
+constexpr int kVersion = state_version;
 
 using hdf5::Handle;
 using hdf5::QuietErrors;
@@ -42,7 +44,9 @@ void write_array(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_
                  std::vector<hsize_t> dims, const std::string& where) {
   Handle space(dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                H5Sclose);
-  Handle set(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Handle links(H5Pcreate(H5P_LINK_CREATE), H5Pclose);  // "particles/x" creates "particles"
+  H5Pset_create_intermediate_group(links.get(), 1);
+  Handle set(H5Dcreate2(loc, name.c_str(), file_type, space.get(), links.get(), H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
   if (!set.ok()) fail(where, "cannot create dataset '" + name + "' (does it exist already?)");
   hsize_t n = 1;
   for (hsize_t d : dims) n *= d;
@@ -200,7 +204,7 @@ std::string read_string(hid_t loc, const std::string& path, const std::string& w
   return s.text;
 }
 
-void check_format(hid_t loc, const std::string& where) {
+int check_format(hid_t loc, const std::string& where) {
   if (H5Aexists(loc, "format") <= 0) fail(where, "missing attribute 'format' (not a talus RVE state)");
   Handle attr(H5Aopen(loc, "format", H5P_DEFAULT), H5Aclose);
   const hdf5::FixedString format = hdf5::read_fixed_string(attr.get(), true);
@@ -211,12 +215,104 @@ void check_format(hid_t loc, const std::string& where) {
   if (H5Aexists(loc, "version") <= 0) fail(where, "missing attribute 'version'");
   Handle vattr(H5Aopen(loc, "version", H5P_DEFAULT), H5Aclose);
   H5Aread(vattr.get(), H5T_NATIVE_INT, &version);
-  if (version != kVersion)
-    fail(where, "format version " + std::to_string(version) + " (this talus reads version " +
-                    std::to_string(kVersion) +
+  if (version < oldest_state_version || version > kVersion)
+    fail(where, "format version " + std::to_string(version) + " (this talus reads versions " +
+                    std::to_string(oldest_state_version) + " to " + std::to_string(kVersion) +
                     (version == 2 ? "; version 2 stored frame velocities, version 3 the peculiar velocity c'" : "") +
                     ")");
+  return version;
 }
+
+// ---- the fields of Rve::State (dem/rve_state_fields.hpp), by type ----
+
+void write_field(hid_t g, const FieldInfo& f, const std::vector<Vec3>& v, const std::string& where) {
+  write_vec3s(g, f.name, v, where);
+}
+void write_field(hid_t g, const FieldInfo& f, const std::vector<double>& v, const std::string& where) {
+  write_doubles(g, f.name, v, where);
+}
+void write_field(hid_t g, const FieldInfo& f, const Mat3& m, const std::string& where) {
+  write_mat3(g, f.name, m, where);
+}
+void write_field(hid_t g, const FieldInfo& f, const IMat3& m, const std::string& where) {
+  std::array<std::int64_t, 9> rows{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) rows[static_cast<std::size_t>(3 * r + c)] = m(r, c);
+  write_array(g, f.name, H5T_NATIVE_INT64, H5T_STD_I64LE, rows.data(), {3, 3}, where);
+}
+void write_field(hid_t g, const FieldInfo& f, std::uint64_t v, const std::string& where) {
+  write_u64(g, f.name, v, where);
+}
+void write_field(hid_t g, const FieldInfo& f, double v, const std::string& where) { write_double(g, f.name, v, where); }
+void write_field(hid_t g, const FieldInfo& f, bool v, const std::string& where) {
+  const std::uint8_t b = v ? 1 : 0;
+  write_array(g, f.name, H5T_NATIVE_UINT8, H5T_STD_U8LE, &b, {}, where);
+}
+void write_field(hid_t g, const FieldInfo& f, const Vec3& v, const std::string& where) {
+  write_array(g, f.name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v.data(), {3}, where);
+}
+void write_field(hid_t g, const FieldInfo& f, const std::vector<TangentialHistory>& h, const std::string& where) {
+  std::vector<std::uint32_t> i, j;
+  std::vector<Vec3> force;
+  i.reserve(h.size()), j.reserve(h.size()), force.reserve(h.size());
+  for (const TangentialHistory& t : h) i.push_back(t.i), j.push_back(t.j), force.push_back(t.force);
+  const std::string group = f.name;
+  write_array(g, group + "/i", H5T_NATIVE_UINT32, H5T_STD_U32LE, i.data(), {i.size()}, where);
+  write_array(g, group + "/j", H5T_NATIVE_UINT32, H5T_STD_U32LE, j.data(), {j.size()}, where);
+  write_vec3s(g, group + "/force", force, where);
+}
+void write_field(hid_t g, const FieldInfo&, const EnergyLedger& e, const std::string& where) {
+  for (const LedgerTerm& term : ledger_terms) write_double(g, term.name, e.*term.value, where);
+}
+
+// Reads each type of field; `particles` sizes the per-particle ones.
+struct FieldReader {
+  hid_t g;
+  hsize_t particles;
+  const std::string& where;
+
+  hsize_t length(const FieldInfo& f) const {
+    return f.extent == Extent::particles ? particles : leading_length(g, f.name, where);
+  }
+  void operator()(const FieldInfo& f, std::vector<Vec3>& v) const { v = read_vec3s(g, f.name, length(f), where); }
+  void operator()(const FieldInfo& f, std::vector<double>& v) const { v = read_doubles(g, f.name, length(f), where); }
+  void operator()(const FieldInfo& f, Mat3& m) const { m = read_mat3(g, f.name, where); }
+  void operator()(const FieldInfo& f, IMat3& m) const {
+    std::array<std::int64_t, 9> rows{};
+    read_array(g, f.name, H5T_INTEGER, H5T_NATIVE_INT64, rows.data(), {3, 3}, where);
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) m(r, k) = rows[static_cast<std::size_t>(3 * r + k)];
+  }
+  void operator()(const FieldInfo& f, std::uint64_t& v) const { v = read_u64(g, f.name, where); }
+  void operator()(const FieldInfo& f, double& v) const { v = read_double(g, f.name, where); }
+  void operator()(const FieldInfo& f, bool& v) const {
+    std::uint8_t b = 0;
+    read_array(g, f.name, H5T_INTEGER, H5T_NATIVE_UINT8, &b, {}, where);
+    if (b > 1) fail(where, "dataset '" + std::string(f.name) + "' is " + std::to_string(b) + ", not 0 or 1");
+    v = b == 1;
+  }
+  void operator()(const FieldInfo& f, Vec3& v) const {
+    read_array(g, f.name, H5T_FLOAT, H5T_NATIVE_DOUBLE, v.data(), {3}, where);
+  }
+  void operator()(const FieldInfo& f, std::vector<TangentialHistory>& h) const {
+    const std::string group = f.name;
+    const hsize_t k = leading_length(g, group + "/i", where);
+    std::vector<std::uint32_t> i(k), j(k);
+    read_array(g, group + "/i", H5T_INTEGER, H5T_NATIVE_UINT32, i.data(), {k}, where);
+    read_array(g, group + "/j", H5T_INTEGER, H5T_NATIVE_UINT32, j.data(), {k}, where);
+    const std::vector<Vec3> force = read_vec3s(g, group + "/force", k, where);
+    h.resize(k);
+    for (std::size_t m = 0; m < k; ++m) {
+      if (i[m] >= particles || j[m] >= particles)
+        fail(where, "dataset '" + group + "/i' or '" + group + "/j' names particle " +
+                        std::to_string(std::max(i[m], j[m])) + " of " + std::to_string(particles));
+      h[m] = TangentialHistory{i[m], j[m], force[m]};
+    }
+  }
+  void operator()(const FieldInfo&, EnergyLedger& e) const {
+    for (const LedgerTerm& term : ledger_terms) e.*term.value = read_double(g, term.name, where);
+  }
+};
 
 const char* reference_name(DampingReference r) { return r == DampingReference::rest ? "rest" : "mean_flow"; }
 
@@ -242,62 +338,13 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
     write_string(p.get(), "damping_reference", reference_name(params.damping_reference), where);
     write_double(p.get(), "skin", params.skin, where);
   }
-  {
-    const Particles& s = state.particles;
-    Handle p(make_group(g, "particles", where), H5Gclose);
-    write_vec3s(p.get(), "x", s.x, where);
-    write_vec3s(p.get(), "v", s.v, where);
-    write_vec3s(p.get(), "omega", s.omega, where);
-    write_vec3s(p.get(), "force", s.force, where);
-    write_vec3s(p.get(), "torque", s.torque, where);
-    write_doubles(p.get(), "radius", s.radius, where);
-    write_doubles(p.get(), "mass", s.mass, where);
-    write_doubles(p.get(), "inertia", s.inertia, where);
-  }
-  write_mat3(g, "L", state.L, where);
-  write_mat3(g, "Q", state.Q, where);
-  write_mat3(g, "L0", state.L0, where);
-  write_mat3(g, "Q0", state.Q0, where);
-  {
-    std::array<std::int64_t, 9> rows{};
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) rows[static_cast<std::size_t>(3 * r + c)] = state.basis(r, c);
-    write_array(g, "basis", H5T_NATIVE_INT64, H5T_STD_I64LE, rows.data(), {3, 3}, where);
-  }
-  write_u64(g, "rebases", state.rebases, where);
-  write_mat3(g, "L_at_build", state.L_at_build, where);
-  write_vec3s(g, "x_at_build", state.x_at_build, where);
-  {
-    Handle h(make_group(g, "history", where), H5Gclose);
-    std::vector<std::uint32_t> i, j;
-    std::vector<Vec3> f;
-    i.reserve(state.history.size());
-    j.reserve(state.history.size());
-    f.reserve(state.history.size());
-    for (const TangentialHistory& t : state.history) {
-      i.push_back(t.i);
-      j.push_back(t.j);
-      f.push_back(t.force);
-    }
-    write_array(h.get(), "i", H5T_NATIVE_UINT32, H5T_STD_U32LE, i.data(), {i.size()}, where);
-    write_array(h.get(), "j", H5T_NATIVE_UINT32, H5T_STD_U32LE, j.data(), {j.size()}, where);
-    write_vec3s(h.get(), "force", f, where);
-  }
-  write_double(g, "time", state.time, where);
-  const EnergyLedger& e = state.energy;
-  for (const auto& [name, value] : {std::pair{"energy_imposed_work", e.imposed_work}, {"energy_kinetic", e.kinetic},
-                                    {"energy_stored", e.stored}, {"energy_friction", e.friction},
-                                    {"energy_dashpot", e.dashpot}, {"energy_damping", e.damping},
-                                    {"energy_kinetic0", e.kinetic0}, {"energy_stored0", e.stored0}})
-    write_double(g, name, value, where);
-  write_u64(g, "steps", state.steps, where);
-  write_u64(g, "neighbour_builds", state.neighbour_builds, where);
+  for_each_state_field(state, [&](const FieldInfo& info, const auto& value) { write_field(g, info, value, where); });
 }
 
 RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   QuietErrors quiet;
   const hid_t g = group;
-  check_format(g, where);
+  const int version = check_format(g, where);
   RveSnapshot out;
   RveParams& params = out.params;
   ContactParams& c = params.contact;
@@ -316,50 +363,10 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   params.skin = read_double(g, "params/skin", where);
 
   Rve::State& s = out.state;
-  const hsize_t n = leading_length(g, "particles/radius", where);
-  s.particles.x = read_vec3s(g, "particles/x", n, where);
-  s.particles.v = read_vec3s(g, "particles/v", n, where);
-  s.particles.omega = read_vec3s(g, "particles/omega", n, where);
-  s.particles.force = read_vec3s(g, "particles/force", n, where);
-  s.particles.torque = read_vec3s(g, "particles/torque", n, where);
-  s.particles.radius = read_doubles(g, "particles/radius", n, where);
-  s.particles.mass = read_doubles(g, "particles/mass", n, where);
-  s.particles.inertia = read_doubles(g, "particles/inertia", n, where);
-  s.L = read_mat3(g, "L", where);
-  s.Q = read_mat3(g, "Q", where);
-  s.L0 = read_mat3(g, "L0", where);
-  s.Q0 = read_mat3(g, "Q0", where);
-  {
-    std::array<std::int64_t, 9> rows{};
-    read_array(g, "basis", H5T_INTEGER, H5T_NATIVE_INT64, rows.data(), {3, 3}, where);
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) s.basis(r, k) = rows[static_cast<std::size_t>(3 * r + k)];
-  }
-  s.rebases = read_u64(g, "rebases", where);
-  s.L_at_build = read_mat3(g, "L_at_build", where);
-  s.x_at_build = read_vec3s(g, "x_at_build", leading_length(g, "x_at_build", where), where);
-
-  const hsize_t k = leading_length(g, "history/i", where);
-  std::vector<std::uint32_t> i(k), j(k);
-  read_array(g, "history/i", H5T_INTEGER, H5T_NATIVE_UINT32, i.data(), {k}, where);
-  read_array(g, "history/j", H5T_INTEGER, H5T_NATIVE_UINT32, j.data(), {k}, where);
-  const std::vector<Vec3> f = read_vec3s(g, "history/force", k, where);
-  s.history.resize(k);
-  for (std::size_t m = 0; m < k; ++m) {
-    if (i[m] >= n || j[m] >= n)
-      fail(where, "dataset 'history/i' or 'history/j' names particle " + std::to_string(std::max(i[m], j[m])) +
-                      " of " + std::to_string(n));
-    s.history[m] = TangentialHistory{i[m], j[m], f[m]};
-  }
-  s.time = read_double(g, "time", where);
-  EnergyLedger& e = s.energy;
-  for (const auto& [name, value] : {std::pair{"energy_imposed_work", &e.imposed_work}, {"energy_kinetic", &e.kinetic},
-                                    {"energy_stored", &e.stored}, {"energy_friction", &e.friction},
-                                    {"energy_dashpot", &e.dashpot}, {"energy_damping", &e.damping},
-                                    {"energy_kinetic0", &e.kinetic0}, {"energy_stored0", &e.stored0}})
-    *value = read_double(g, name, where);
-  s.steps = read_u64(g, "steps", where);
-  s.neighbour_builds = read_u64(g, "neighbour_builds", where);
+  const FieldReader reader{g, leading_length(g, "particles/radius", where), where};
+  for_each_state_field(s, [&](const FieldInfo& info, auto& value) {
+    if (version >= info.since) reader(info, value);
+  });
   // Every value read like a scene value (dem/state_check.hpp names the dataset).
   try {
     check_param_values(params);

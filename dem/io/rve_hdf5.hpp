@@ -3,16 +3,20 @@
 // hid_t held in an int64_t, so the coupling can write thousands of RVEs into
 // sub-groups of one checkpoint file per rank.
 //
-// Layout of one RVE group (row-major matrices, lab = RVE-frame components):
-//   attribute format = "talus.rve_state", attribute version = 3 (versions 1 and 2 are refused)
+// Layout of one RVE group (row-major matrices, lab = RVE-frame components); the
+// state's datasets are those of the field table dem/rve_state_fields.hpp (its
+// names, units, shapes and the version that added each):
+//   attribute format = "talus.rve_state", attribute version = 4 (3 still reads;
+//     versions 1 and 2 are refused)
 //   params/{normal, tangential, damping_reference} (strings)
 //   params/{kn, kt, friction, normal_damping, tangential_damping, damping, skin} (scalars)
 //   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N);
-//     v the peculiar velocity c', omega the lab spin Qᵀω (Rve::State)
-//   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
+//     v the peculiar velocity c', omega the spin relative to the frame (Rve::State)
+//   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (N x 3)
 //   history/{i, j} (K, uint32), history/force (K x 3)
 //   time (s), steps, neighbour_builds (uint64)
 //   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0} (J, EnergyLedger)
+//   frame_spin (3, rad/s), frame_spin_known (uint8) (version 4)
 #pragma once
 
 #include <cstdint>

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "coupling/dem_rve_material.hpp"
+#include "coupling/rve_state_bytes.hpp"
 #include "seed_packing.hpp"
 
 using namespace talus;
@@ -192,4 +194,39 @@ TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {
     ASSERT_LT((b - R * a * R.transpose()).norm(), 1e-9 * std::max(largest, 1.0)) << "step " << step;
   }
   EXPECT_GT(largest, 1.0) << "the shear should load the packing";
+}
+
+// The byte image follows the state's field table (dem/rve_state_fields.hpp): the
+// frame spin round-trips exactly, and an image of version 3 (coupled checkpoints
+// written before the frame spin was stored: the same fields without the last
+// two) still unpacks, the frame spin unknown.
+TEST(DemRve, StateImageOfVersionThreeStillUnpacks) {
+  dem::Rve rve = dem::Rve::restore(packing()->params, packing()->state);
+  Mat3 G = shear();
+  G(2, 0) = -1.0;  // a spin, so that w' is not zero
+  rve.advance(G, kDtDem, 200);
+  const dem::Rve::State s = rve.state();
+  ASSERT_TRUE(s.frame_spin_known);
+  ASSERT_GT(s.frame_spin.norm(), 0.0);
+  std::vector<std::byte> bytes;
+  coupling::pack_rve_state(s, bytes);
+  std::span<const std::byte> in(bytes);
+  const dem::Rve::State back = coupling::unpack_rve_state(in);
+  EXPECT_TRUE(in.empty());
+  EXPECT_EQ(back.frame_spin, s.frame_spin);
+  EXPECT_TRUE(back.frame_spin_known);
+  EXPECT_EQ(back.energy.imposed_work, s.energy.imposed_work);
+
+  // Version 3: drop frame_spin (count + 3 doubles) and frame_spin_known (count + 1 byte).
+  std::vector<std::byte> v3(bytes.begin(), bytes.end() - (8 + 24) - (8 + 1));
+  const std::uint64_t three = 3;
+  std::memcpy(v3.data() + 24, &three, sizeof three);  // magic (count, word), then version (count, word)
+  std::span<const std::byte> in3(v3);
+  const dem::Rve::State old = coupling::unpack_rve_state(in3);
+  EXPECT_TRUE(in3.empty());
+  EXPECT_FALSE(old.frame_spin_known);
+  EXPECT_EQ(old.frame_spin, dem::Vec3::Zero());
+  EXPECT_EQ(old.particles.x, s.particles.x);
+  EXPECT_EQ(old.energy.imposed_work, s.energy.imposed_work);
+  EXPECT_NO_THROW(dem::Rve::restore(packing()->params, old).advance(G, kDtDem, 10));
 }

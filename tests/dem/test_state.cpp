@@ -239,3 +239,48 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
 
 }  // namespace
 }  // namespace talus::dem
+
+namespace talus::dem {
+namespace {
+
+void expect_same_ledger(const EnergyLedger& a, const EnergyLedger& b) {
+  EXPECT_EQ(a.imposed_work, b.imposed_work);
+  EXPECT_EQ(a.kinetic, b.kinetic);
+  EXPECT_EQ(a.stored, b.stored);
+  EXPECT_EQ(a.friction, b.friction);
+  EXPECT_EQ(a.dashpot, b.dashpot);
+  EXPECT_EQ(a.damping, b.damping);
+  EXPECT_EQ(a.kinetic0, b.kinetic0);
+  EXPECT_EQ(a.stored0, b.stored0);
+}
+
+// Issue 12: a restart is bitwise in the energy ledger too. The state is saved
+// between two advance() calls whose gradients spin the frame differently (an MPM
+// step boundary): the continuation books the lab spins' energy change against
+// the saved frame spin w', as the uninterrupted run does (without w' in the
+// state, imposed_work differs by 27 J of 673 J here: measured).
+TEST(RveState, RestoreContinuesEveryLedgerTermBitwiseWhenTheSpinChanges) {
+  Packing pk = fcc_packing(3, 1.0, 0.2, 2650.0);
+  Mat3 G1 = Mat3::Zero(), G2 = Mat3::Zero();
+  G1(0, 2) = 2.0, G1(2, 0) = 0.5;  // spin (G_xz − G_zx)/2 about y
+  G2(0, 2) = 1.0, G2(2, 0) = -1.5, G2(0, 1) = 0.4, G2(1, 0) = -0.4;  // another spin, about y and z
+  const double dt = 3.688e-5;
+  Rve original(RveParams{}, pk.particles, pk.lattice);
+  original.set_at_rest_in_lab(G1);
+  original.advance(G1, dt, 4000);
+  ASSERT_GT(original.contact_count(), 0u);
+  const Rve::State saved = original.state();
+  EXPECT_TRUE(saved.frame_spin_known);
+  EXPECT_GT(saved.frame_spin.norm(), 0.0);
+  Rve restored = Rve::restore(RveParams{}, saved);
+  for (const Mat3& G : {G2, G1, G2}) {
+    original.advance(G, dt, 300);
+    restored.advance(G, dt, 300);
+  }
+  expect_bitwise_equal(original, restored);
+  expect_same_ledger(original.energy(), restored.energy());
+  EXPECT_NE(original.energy().imposed_work, saved.energy.imposed_work);
+}
+
+}  // namespace
+}  // namespace talus::dem

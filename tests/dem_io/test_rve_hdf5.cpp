@@ -52,6 +52,10 @@ Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
   s.time = 1.0 / 3.0;
   s.steps = 1234567890123ULL;
   s.neighbour_builds = 77;
+  s.energy = {awkward(rng), 1.0 + awkward(rng), 2.0 + awkward(rng), awkward(rng), awkward(rng), awkward(rng),
+              1.0 + awkward(rng), 2.0 + awkward(rng)};
+  s.frame_spin = vec();
+  s.frame_spin_known = true;
   return s;
 }
 
@@ -108,6 +112,9 @@ void expect_same_state(const Rve::State& a, const Rve::State& b) {
   EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.neighbour_builds, b.neighbour_builds);
+  EXPECT_EQ(std::memcmp(&a.energy, &b.energy, sizeof(EnergyLedger)), 0);
+  EXPECT_EQ(std::memcmp(a.frame_spin.data(), b.frame_spin.data(), sizeof(Vec3)), 0);
+  EXPECT_EQ(a.frame_spin_known, b.frame_spin_known);
 }
 
 std::string error_reading(const fs::path& file) {
@@ -307,7 +314,7 @@ TEST(RveHdf5, VersionOneFileIsRefused) {
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
   set_version(file, 1);
   const std::string e = error_reading(file);
-  EXPECT_NE(e.find("format version 1 (this talus reads version 3)"), std::string::npos) << e;
+  EXPECT_NE(e.find("format version 1 (this talus reads versions 3 to 4)"), std::string::npos) << e;
 }
 
 // Version 2 files hold frame velocities ẋ', not the peculiar c': refused by name.
@@ -316,9 +323,40 @@ TEST(RveHdf5, VersionTwoFileIsRefused) {
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
   set_version(file, 2);
   const std::string e = error_reading(file);
-  EXPECT_NE(e.find("format version 2 (this talus reads version 3; version 2 stored frame velocities"),
+  EXPECT_NE(e.find("format version 2 (this talus reads versions 3 to 4; version 2 stored frame velocities"),
             std::string::npos)
       << e;
+}
+
+// A version-3 file (today's checkpoints before the frame spin was stored)
+// still loads: everything it holds exactly, the frame spin unknown (as every
+// restore of version 3 did), and the RVE continues.
+TEST(RveHdf5, VersionThreeFileLoadsWithTheFrameSpinUnknown) {
+  Packing pack = fcc_packing(2, 0.6, 0.2, 2650.0);
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 0.5, G(2, 0) = 0.3;
+  Rve rve(RveParams{}, pack.particles, pack.lattice);
+  rve.advance(G, 3.688e-5, 50);
+  const fs::path file = scratch("version3.h5");
+  io::save_rve(file.string(), rve);
+  {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    H5Ldelete(f, "frame_spin", H5P_DEFAULT);
+    H5Ldelete(f, "frame_spin_known", H5P_DEFAULT);
+    H5Fclose(f);
+  }
+  set_version(file, 3);
+  Rve::State expected = rve.state();
+  ASSERT_TRUE(expected.frame_spin_known);
+  expected.frame_spin = Vec3::Zero();
+  expected.frame_spin_known = false;
+  const io::RveSnapshot read = io::read_rve_file(file.string());
+  expect_same_state(expected, read.state);
+  Rve restored = Rve::restore(read.params, read.state);
+  EXPECT_NO_THROW(restored.advance(G, 3.688e-5, 50));
+  // Without the two datasets a version-4 file is incomplete: named.
+  set_version(file, 4);
+  EXPECT_NE(error_reading(file).find("missing dataset 'frame_spin'"), std::string::npos) << error_reading(file);
 }
 
 // The checkpoint of `talus rve`: the RVE state plus the run record, exactly.
