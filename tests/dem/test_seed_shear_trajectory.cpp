@@ -145,6 +145,39 @@ TEST(SeedShearTrajectory, LowerShearMirrorsUpperShearParticleByParticle) {
   EXPECT_LT(worst_stress, 5e-3 * rms) << "Pa";
 }
 
+// Issue 11 §1: the 0.1 s window means of lower shear over the first second
+// mirror those of upper shear within 2 % each (the issue's bar), the whole
+// stress σ_c + σ_R compared as P σ P. The mirror swaps σ_xz and σ_zx: the
+// contact stress of a loose packing is not symmetric early on (σ_xz 37 Pa,
+// σ_zx 61 Pa in the first window), so comparing σ_xz with σ_xz reads 65 %
+// there, the "5 % on average" the issue saw. Measured with the mapping: 0.06 %
+// mean, 0.20 % worst window (the tangential springs' twist and the δ w' × n of
+// the frame-relative spins, test above).
+TEST(SeedShearTrajectory, LowerShearWindowMeansMirrorUpperShearWithinTwoPercentOverTheFirstSecond) {
+  Mat3 Gl = Mat3::Zero();
+  Gl(2, 0) = rate;
+  const Mat3 Gu = upper_shear(), P = mirror();
+  Rve upper = seed_rve(Gu, 20.0), lower = seed_rve(Gl, 20.0);
+  long done = 0;
+  double worst = 0.0, worst_unswapped = 0.0;  // relative to the window's |σ|
+  for (int w = 1; w <= 10; ++w) {
+    const long n = window_end(w, 0.1) - done;
+    const StressAverage su = upper.advance(Gu, seed_dt, static_cast<int>(n));
+    const StressAverage sl = lower.advance(Gl, seed_dt, static_cast<int>(n));
+    done += n;
+    const Mat3 su_total = su.contact + su.reynolds, sl_total = sl.contact + sl.reynolds;
+    const Mat3 mirrored = P * su_total * P;
+    ASSERT_GT(mirrored.norm(), 1.0) << "a stress in every window (Pa), at " << 0.1 * w << " s";
+    const double gap = (sl_total - mirrored).norm() / mirrored.norm();
+    EXPECT_LT(gap, 0.02) << "window ending at " << 0.1 * w << " s";
+    worst = std::max(worst, gap);
+    worst_unswapped = std::max(worst_unswapped, (sl_total - P * su_total.transpose() * P).norm() / mirrored.norm());
+  }
+  std::printf("first second, 0.1 s windows: worst |σ_lower − P σ_upper P| / |σ| = %.3g (σ_xz for σ_xz: %.3g)\n",
+              worst, worst_unswapped);
+  EXPECT_GT(worst_unswapped, 0.1);  // the check has power: the unswapped comparison is far off
+}
+
 // 10–20 s means of lower and upper shear (mirrored) within their scatter: the
 // standard deviation of the 0.1 s window means over those 10 s.
 TEST(SeedShearTrajectory, LowerShearMeansMatchUpperShearOverTenToTwentySeconds) {
