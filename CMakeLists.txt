@@ -17,6 +17,7 @@ include(TalusDependencies)
 
 enable_testing()
 
+add_subdirectory(text)
 add_subdirectory(scene)
 add_subdirectory(dem)
 add_subdirectory(mpm)

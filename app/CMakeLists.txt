@@ -11,6 +11,9 @@ add_executable(talus
   rve_stress_csv.cpp
   rve_summary.cpp
   interrupt.cpp
+  continue_command.cpp
+  json_text.cpp
+  rve_memory.cpp
   duration_text.cpp
   output_directory.cpp
 )

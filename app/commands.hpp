@@ -36,14 +36,6 @@ struct CommandArgs {
   char** argv = nullptr;
 };
 
-// "talus <command> SCENE --set '...' ... --restart FILE": the command that continues a
-// run from `checkpoint` with the same scene and overrides (printed when a run is interrupted).
-inline std::string restart_command(const std::string& command, const CommandArgs& args, const std::string& checkpoint) {
-  std::string line = "talus " + command + " " + (args.scene.empty() ? std::string("<scene>") : args.scene);
-  for (const std::string& set : args.sets) line += " --set '" + set + "'";
-  return line + " --restart " + checkpoint;
-}
-
 // `talus rve SCENE`: one RVE alone. Returns the process exit code.
 int rve_command(const CommandArgs& args);
 // `[mpirun -np N] talus run SCENE`: an MPM scene. Returns the process exit code.

@@ -1,13 +1,19 @@
 #include "app/interrupt.hpp"
 
+#include <atomic>
 #include <csignal>
+
+#include "dem/rve.hpp"
 
 namespace talus::app {
 
 namespace {
-volatile std::sig_atomic_t received = 0;
+// Lock-free, so the handler may store into it; the RVE substep loop reads it
+// (dem::RveWorkspace::cancel), so even one long advance() ends within a substep.
+std::atomic<int> received{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 
-extern "C" void on_signal(int signal) { received = signal; }
+extern "C" void on_signal(int signal) { received.store(signal); }
 
 struct sigaction previous_int {}, previous_term {};
 
@@ -24,14 +30,16 @@ InterruptGuard::InterruptGuard() {
   received = 0;
   install(SIGINT, previous_int);
   install(SIGTERM, previous_term);
+  dem::Rve::workspace().cancel = &received;
 }
 
 InterruptGuard::~InterruptGuard() {
+  dem::Rve::workspace().cancel = nullptr;
   sigaction(SIGINT, &previous_int, nullptr);
   sigaction(SIGTERM, &previous_term, nullptr);
 }
 
-int InterruptGuard::signal_received() { return received; }
+int InterruptGuard::signal_received() { return received.load(); }
 
 const char* InterruptGuard::name(int signal) {
   return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";

@@ -1,7 +1,9 @@
 // SIGINT and SIGTERM during a time loop: the first one only raises a flag, so the
 // loop ends cleanly at its next safe point (a final checkpoint, summary.json status
 // "interrupted", the restart command printed, exit 128 + signal); a second one
-// kills the process as usual.
+// kills the process as usual. The flag also cancels the RVE advance() running on
+// this thread (dem::RveCancelled, the RVE reset), so one long step or output
+// interval is no wait: the loop rolls it back and checkpoints the last finished one.
 #pragma once
 
 namespace talus::app {

@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <variant>
@@ -15,7 +18,10 @@
 #include <mpi.h>
 
 #include "app/commands.hpp"
+#include "app/continue_command.hpp"
+#include "app/duration_text.hpp"
 #include "app/output_directory.hpp"
+#include "app/rve_memory.hpp"
 #include "app/run_driver.hpp"
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
@@ -25,6 +31,7 @@
 #include "mpm/io/checkpoint_match.hpp"
 #include "mpm/parallel/parallel_keys.hpp"
 #include "mpm/scene_keys.hpp"
+#include "mpm/time_reached.hpp"
 #include "scene/budget.hpp"
 #include "scene/number_text.hpp"
 #include "scene/scene.hpp"
@@ -101,6 +108,46 @@ std::string project_work(const scene::Scene& sc, const mpm::SolverSettings& st, 
          ", dt = " + scene::number_text(dt) + " s at the start (it follows the CFL limit)";
 }
 
+// RVE particle-steps of the run from its first step (the cost of a coupled run): per MPM
+// step of dt each point of a dem_rve material takes n_sub = ceil(dt / (s dt_DEM)) substeps of
+// its packing's particles. "" without such points; refused (naming the material's rve.dt)
+// past what a run can count. `spread`: the points are spread over the ranks (a restart),
+// else every rank holds them all.
+template <int D>
+std::string project_rve_work(const scene::Scene& sc, const mpm::Solver<D>& solver, double dt, double mpm_steps,
+                             bool spread) {
+  std::string text;
+  const auto& materials = solver.materials();
+  for (std::size_t m = 0; m < materials.size(); ++m) {
+    const auto* rve = dynamic_cast<const coupling::DemRve*>(materials[m].get());
+    if (!rve) continue;
+    double points = static_cast<double>(std::count(solver.points().material.begin(), solver.points().material.end(),
+                                                   static_cast<std::int32_t>(m)));
+    if (spread) MPI_Allreduce(MPI_IN_PLACE, &points, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    if (points == 0) continue;
+    const std::string at = "materials." + std::to_string(m) + ".rve.";
+    const std::string key = at + (sc.has(at + "dt") ? "dt" : "dt_fraction");
+    double substeps = std::numeric_limits<double>::infinity();
+    try {
+      substeps = rve->substeps(dt);
+    } catch (const std::runtime_error&) {  // more than an int: refused below with the figure
+    }
+    const double particles = static_cast<double>(rve->packing().state.particles.size());
+    const coupling::DemRveSettings& st = rve->settings();
+    const std::string work = scene::check_work(
+        sc, key, mpm_steps * substeps, points * particles, "RVE particle",
+        scene::number_text(mpm_steps, 4) + " MPM steps x " + scene::number_text(substeps, 4) +
+            " DEM substeps of " + scene::number_text(st.dt_dem) + " s" +
+            (st.time_scale > 1 ? " at time_scale " + scene::number_text(st.time_scale) : std::string()));
+    // The cost model of DemRve::cost: (45 + 20 Z) ns per particle-step, Z the coordination.
+    const double seconds = mpm_steps * substeps * points * particles * (45.0 + 20.0 * rve->packing().coordination) * 1e-9;
+    text += "\n  material '" + materials[m]->name() + "': " + scene::number_text(points) + " RVE points x " +
+            scene::number_text(particles) + " spheres, " + scene::number_text(substeps, 4) +
+            " DEM substeps per MPM step: " + work + ", about " + duration_text(seconds) + " of CPU time";
+  }
+  return text;
+}
+
 // Points of the checkpoint replace the generated ones (restart); every value is checked
 // like scene input. Throws InputError naming the file.
 template <int D>
@@ -149,7 +196,7 @@ void read_restart(const scene::Scene& scene, const std::string& file, mpm::AnySo
                      "D scene, but grid.dimension = " + std::to_string(dim));
   check_restart_compatible(scene, h.scene, file);
   const double duration = scene.real("time.duration");
-  if (h.time >= duration * (1 - 1e-12))
+  if (mpm::time_reached(h.time, duration))
     scene.fail("time.duration", scene::number_text(duration) + " s does not extend past the time " +
                                     scene::number_text(h.time) + " s of the restart file " + file +
                                     ": nothing to continue (--set time.duration=... to extend the run)");
@@ -190,6 +237,20 @@ std::vector<std::string> packing_overrides(const scene::Scene& scene, const std:
   return sets;
 }
 
+// Before any packing is prepared or loaded (a dem_rve material does when built): the
+// checks of build_solver that need no material, and the memory of every dem_rve
+// material's RVEs, one per point (each rank builds every point before keeping its share).
+void check_before_materials(const scene::Scene& scene, const std::string& stem, int ranks) {
+  const std::map<std::string, std::size_t> points = mpm::check_scene_before_materials(scene);
+  for (const coupling::RveMaterial& m : coupling::rve_materials(scene, stem)) {
+    const double n = static_cast<double>(points.at(m.name));
+    if (n == 0) continue;
+    check_rves_fit(scene, m.prefix, n * ranks,
+                   scene::number_text(n) + " material points of material '" + m.name + "'" +
+                       (ranks > 1 ? " on each of " + std::to_string(ranks) + " ranks" : std::string()));
+  }
+}
+
 // output.rve_points (ids) and output.rve_near (positions), checked like scene input.
 void read_rve_point_selection(const scene::Scene& scene, RvePointSelection& out) {
   if (scene.has("output.rve_points"))
@@ -201,6 +262,28 @@ void read_rve_point_selection(const scene::Scene& scene, RvePointSelection& out)
     out.near = scene.reals("output.rve_near");
     if (out.near.size() % static_cast<std::size_t>(mpm::scene_dimension(scene)))
       scene.fail("output.rve_near", "needs grid.dimension values per position");
+  }
+}
+
+// output.rve_near inside the grid, and every selected id an RVE-backed point
+// (collective: the points may be spread over the ranks after a restart).
+template <int D>
+void check_rve_point_selection(const scene::Scene& scene, const mpm::Solver<D>& solver, const RvePointSelection& sel) {
+  const auto& grid = solver.grid();
+  for (std::size_t k = 0; k + D <= sel.near.size(); k += D)
+    for (int d = 0; d < D; ++d) {
+      const double x = sel.near[k + std::size_t(d)];
+      if (!(x >= grid.origin()[d] && x <= grid.upper()[d]))
+        scene.fail("output.rve_near", "position " + std::to_string(k / D) + " lies outside the grid (coordinate " +
+                                          std::to_string(d) + " = " + scene::number_text(x) + " m, the grid spans " +
+                                          scene::number_text(grid.origin()[d]) + " to " +
+                                          scene::number_text(grid.upper()[d]) + " m)");
+    }
+  RvePointOutput<D> probe(sel);
+  try {
+    probe.resolve(solver.points(), MPI_COMM_WORLD);
+  } catch (const RvePointSelectionError& e) {
+    scene.fail(e.key, e.what());
   }
 }
 
@@ -243,6 +326,7 @@ class Validation {
                                  : scene::Scene::load(run_schema(), args_.scene, sets);
     };
     scene = load(args_.sets);
+    check_before_materials(*scene, scene_stem(args_), size_);
     std::vector<std::string> sets = args_.sets;
     for (std::string& s : packing_overrides(*scene, scene_stem(args_))) sets.push_back(std::move(s));
     if (sets.size() > args_.sets.size()) scene = load(sets);
@@ -255,7 +339,10 @@ class Validation {
     setup.rebalance_every = scene->integer("parallel.rebalance_every");
     read_rve_point_selection(*scene, setup.rve_points);
     const std::string stem = scene_stem(args_);
-    setup.out = args_.out.empty() ? fs::path("out") / stem : fs::path(args_.out);
+    // Without --out a restart continues in its checkpoint's own folder (as talus rve does).
+    setup.out = !args_.out.empty()          ? fs::path(args_.out)
+                : !args_.restart.empty() ? fs::absolute(args_.restart).parent_path()
+                                         : fs::path("out") / stem;
     // A restart continues the files of its own directory; any other directory must be
     // free of earlier output like a fresh run's (its scene.pvd would mix two runs).
     std::error_code ec;
@@ -265,14 +352,23 @@ class Validation {
   void restart() {
     if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);
   }
+  void rve_points() {
+    std::visit([&](auto& s) { check_rve_point_selection(*scene, *s, setup.rve_points); }, solver);
+  }
   void work() {
     double cfl_dt = 0;
     std::visit([&](auto& s) { cfl_dt = s->stable_dt(); }, solver);
     MPI_Allreduce(MPI_IN_PLACE, &cfl_dt, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
     const auto h = setup.restart ? setup.restart->header : mpm::io::CheckpointHeader{};
     const double total = setup.restart ? static_cast<double>(h.points) : static_cast<double>(points);
-    std::visit([&](auto& s) { setup.projection = project_work(*scene, s->settings(), cfl_dt, total, h.time, h.steps); },
-               solver);
+    std::visit(
+        [&](auto& s) {
+          const auto& st = s->settings();
+          setup.projection = project_work(*scene, st, cfl_dt, total, h.time, h.steps);
+          const double dt = std::min(st.dt_max, cfl_dt);
+          setup.projection += project_rve_work(*scene, *s, dt, (st.duration - h.time) / dt, setup.restart.has_value());
+        },
+        solver);
   }
 
   std::optional<scene::Scene> scene;
@@ -303,7 +399,8 @@ int run_command(const CommandArgs& args) {
 
   // 1. Validate everything on every rank; nothing is written yet.
   Validation v(args, rank, size);
-  if (!v.run([&] { v.scene_and_solver(); }) || !v.run([&] { v.restart(); }) || !v.run([&] { v.work(); }))
+  if (!v.run([&] { v.scene_and_solver(); }) || !v.run([&] { v.restart(); }) || !v.run([&] { v.rve_points(); }) ||
+      !v.run([&] { v.work(); }))
     return v.report();
   RunSetup& setup = v.setup;
   const scene::Scene& scene = *v.scene;
@@ -311,21 +408,30 @@ int run_command(const CommandArgs& args) {
   // 2. Output directory and the full scene beside the results.
   setup.scene_name = args.scene.empty() ? "default scene" : args.scene;
   setup.scene_toml = scene.to_toml();
-  setup.restart_command = restart_command("run", args, (setup.out / "checkpoint_interrupted.h5").string());
+  setup.restart_command =
+      continue_command("run", args, setup.out.string(), (setup.out / "checkpoint_interrupted.h5").string());
   if (size > 1) setup.restart_command = "mpirun -np " + std::to_string(size) + " " + setup.restart_command;
   std::string io_error;
   if (rank == 0) {
     try {
-      if (v.clear_out && args.overwrite) remove_owned(setup.out, kRunFiles);
+      if (v.clear_out && args.overwrite) remove_owned(setup.out);
       // Not an error (a continuation's first checkpoint may precede its first output), but said.
       for (const char* series : {"scene.pvd", "grid.pvd"})
         if (setup.restart && !fs::exists(setup.out / series))
           std::cerr << "talus run: note: " << (setup.out / series).string()
                     << " does not exist; it will list only the outputs after t = "
                     << scene::number_text(setup.restart->header.time) << " s\n";
+      if (scene.string("mpm.motion") != "prescribed" && scene.real("geostatic.duration") > 0 &&
+          mpm::time_reached(scene.real("geostatic.duration"), scene.real("time.duration")))
+        std::cerr << "talus run: note: geostatic.duration = " << scene::number_text(scene.real("geostatic.duration"))
+                  << " s is not shorter than time.duration = " << scene::number_text(scene.real("time.duration"))
+                  << " s: the whole run is the geostatic stage, the body is never released\n";
+      const auto manifest = std::make_shared<OutputManifest>(setup.out, kRunFiles);
       fs::create_directories(setup.out);
       std::ofstream(setup.out / "scene.toml") << setup.scene_toml;
       if (!fs::exists(setup.out / "scene.toml")) throw std::runtime_error("cannot write " + (setup.out / "scene.toml").string());
+      manifest->record();
+      setup.record_outputs = [manifest] { manifest->record(); };
     } catch (const std::exception& e) {
       io_error = std::string("output directory ") + setup.out.string() + ": " + e.what();
     }

@@ -13,12 +13,15 @@
 #include "app/rve_summary.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
+#include "app/json_text.hpp"
+#include "dem/rve.hpp"
 #include "mpm/io/vtk_output.hpp"
 #include "mpm/parallel/cost_partition.hpp"
 #include "mpm/parallel/grid_reduction.hpp"
 #include "mpm/parallel/point_distribution.hpp"
 #include "mpm/parallel/step_sync.hpp"
 #include "mpm/point_output.hpp"
+#include "mpm/time_reached.hpp"
 
 namespace talus::app {
 
@@ -45,7 +48,7 @@ namespace {
 // Index of the first output time k*every (k integer) strictly after `time`.
 std::uint64_t next_index_after(double time, double every) {
   // The small relative slack keeps an output exactly at k*every from being repeated.
-  return static_cast<std::uint64_t>(std::floor(time / every * (1 + 1e-12) + 1e-12)) + 1;
+  return static_cast<std::uint64_t>(std::floor(time / every * (1 + mpm::kTimeReachedTolerance) + mpm::kTimeReachedTolerance)) + 1;
 }
 
 template <int D>
@@ -222,6 +225,7 @@ void Run<D>::write_output() {
   }
   rve_output_.write(pts, t, setup_.out);
   MPI_Barrier(MPI_COMM_WORLD);
+  if (setup_.record_outputs) setup_.record_outputs();
   last_output_time_ = t;
   const double every = solver_.settings().output_every;
   next_output_ = every > 0 ? std::max(next_output_ + 1, next_index_after(t, every)) : next_output_ + 1;
@@ -246,6 +250,7 @@ void Run<D>::write_checkpoint(const fs::path& file, const std::string& reason) {
   mpm::io::CheckpointView view{pts.id, pts.mass, pts.volume, pts.position, pts.velocity, pts.stress};
   mpm::io::write_checkpoint(MPI_COMM_WORLD, file, h, packed, pts.size(), view);
   last_checkpoint_ = file.string();
+  if (setup_.record_outputs) setup_.record_outputs();
 }
 
 template <int D>
@@ -277,16 +282,6 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
   const std::string rve_json = rve_summary_json<D>(solver_.materials(), solver_.points(), wall, MPI_COMM_WORLD);
   if (rank_ != 0) return;
   const std::uint64_t steps = solver_.steps() - start_steps_;
-  auto json_string = [](const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-      if (c == '"' || c == '\\') o += '\\', o += c;
-      else if (c == '\n') o += "\\n";
-      else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-      else o += c;
-    }
-    return o + "\"";
-  };
   std::ofstream f(setup_.out / "summary.json");
   f << std::setprecision(10);
   f << "{\n"
@@ -313,6 +308,8 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "  \"restart_from\": " << json_string(setup_.restart_file) << ",\n"
     << "  \"last_checkpoint\": " << json_string(last_checkpoint_) << "\n"
     << "}\n";
+  f.close();
+  if (setup_.record_outputs) setup_.record_outputs();
 }
 
 // After SIGINT/SIGTERM on any rank, at the end of a completed step on all of them: the
@@ -366,6 +363,9 @@ bool Run<D>::step_everywhere(std::string& trouble) {
     sync_.check();  // end of step: the collective point that meets a failure after the last hook
   } catch (const mpm::parallel::RemoteTrouble&) {
     failed = true;
+  } catch (const dem::RveCancelled&) {  // SIGINT/SIGTERM inside an RVE: the step is undone, not trouble
+    sync_.report_trouble();
+    failed = true;
   } catch (const std::exception& e) {
     sync_.report_trouble();
     failed = true;
@@ -382,11 +382,11 @@ template <int D>
 void Run<D>::outputs_due() {
   const auto& settings = solver_.settings();
   const double t = solver_.time(), duration = settings.duration;
-  if (settings.output_every > 0 && t >= static_cast<double>(next_output_) * settings.output_every * (1 - 1e-12))
+  if (settings.output_every > 0 && mpm::time_reached(t, static_cast<double>(next_output_) * settings.output_every))
     write_output();
   if (settings.checkpoint_every > 0 &&
-      t >= static_cast<double>(next_checkpoint_) * settings.checkpoint_every * (1 - 1e-12) &&
-      t < duration * (1 - 1e-12)) {
+      mpm::time_reached(t, static_cast<double>(next_checkpoint_) * settings.checkpoint_every) &&
+      !mpm::time_reached(t, duration)) {
     std::ostringstream name;
     name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
     next_checkpoint_ = std::max(next_checkpoint_ + 1, next_index_after(t, settings.checkpoint_every));
@@ -408,7 +408,8 @@ int Run<D>::stopped_by_trouble(const std::string& trouble) {
   if (rank_ == 0)
     std::cerr << "talus run: stopped in step " << solver_.steps() + 1 << " (from t = " << solver_.time()
               << " s): " << message << "\n  state at the start of that step: " << written
-              << "\n  (continue it with --restart after the change the message suggests, via --set)"
+              << "\n  (a change of time.*, output.* or parallel.* keys continues it: --restart it with --set; any other key, "
+                 "such as materials.N.rve.dt, is part of the stored physics: change it in the scene and run afresh)"
               << (last_checkpoint_.empty() || last_checkpoint_ == written ? "" : "\n  last good checkpoint: ")
               << (last_checkpoint_ == written ? "" : last_checkpoint_) << "\n";
   return kExitTrouble;
@@ -438,17 +439,24 @@ int Run<D>::run() {
   schedule_from_start();
   const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step
   std::string trouble;
-  while (solver_.time() < duration * (1 - 1e-12)) {
-    if (!step_everywhere(trouble)) break;
+  auto signal_anywhere = [] {
+    int signal = InterruptGuard::signal_received();
+    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return signal;
+  };
+  while (!mpm::time_reached(solver_.time(), duration)) {
+    if (!step_everywhere(trouble)) {
+      // A signal that cancelled the step on some rank: every rank holds its start.
+      if (const int signal = signal_anywhere(); signal != 0) return interrupted(signal);
+      break;
+    }
     if (first_dt_ == 0) first_dt_ = solver_.dt();
     outputs_due();
     progress(false);
-    int signal = InterruptGuard::signal_received();
-    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-    if (signal != 0) return interrupted(signal);
+    if (const int signal = signal_anywhere(); signal != 0) return interrupted(signal);
   }
   // Did any rank fail? (A RemoteTrouble rank has an empty message; the failing rank's wins.)
-  int failed_local = !trouble.empty() || solver_.time() < duration * (1 - 1e-12), failed_any = 0;
+  int failed_local = !trouble.empty() || !mpm::time_reached(solver_.time(), duration), failed_any = 0;
   MPI_Allreduce(&failed_local, &failed_any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   return failed_any ? stopped_by_trouble(trouble) : finish();
 }

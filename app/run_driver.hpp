@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -26,6 +27,7 @@ struct RunSetup {
   RvePointSelection rve_points;         // output.rve_points / output.rve_near
   std::string projection;               // steps x points = point-steps, printed at the start
   std::string restart_command;          // continues checkpoint_interrupted.h5; printed when interrupted
+  std::function<void()> record_outputs; // rank 0: lists what the run wrote in `out` (its manifest); else empty
 };
 
 // Exit codes of the run loop.

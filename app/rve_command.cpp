@@ -14,11 +14,14 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "app/continue_command.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "coupling/rve_keys.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
+#include "app/json_text.hpp"
 #include "app/output_directory.hpp"
+#include "app/rve_memory.hpp"
 #include "app/rve_stress_csv.hpp"
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/io/rve_vtk.hpp"
@@ -93,18 +96,6 @@ Mat3 velocity_gradient(const scene::Scene& s) {
 // Values written to files: 15 significant digits.
 std::string number(double v) { return scene::number_text(v, 15); }
 
-std::string json_number(double v) { return std::isfinite(v) ? number(v) : "null"; }
-
-std::string json_matrix(const Mat3& m) {
-  std::string s = "[";
-  for (int i = 0; i < 3; ++i) {
-    s += i ? ", [" : "[";
-    for (int j = 0; j < 3; ++j) s += (j ? ", " : "") + json_number(m(i, j));
-    s += "]";
-  }
-  return s + "]";
-}
-
 struct RunTotals {
   std::uint64_t steps = 0;  // DEM steps of this invocation (a restart counts from the checkpoint)
   double dem_seconds = 0.0;
@@ -133,7 +124,7 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
   const double rate = run.dem_seconds > 0 ? n * static_cast<double>(run.steps) / run.dem_seconds : 0.0;
   std::ostringstream j;
   j << "{\n"
-    << "  \"status\": \"" << status << "\",\n"
+    << "  \"status\": " << json_string(status) << ",\n"
     << "  \"particles\": " << rve.particles().size() << ",\n"
     << "  \"steps\": " << rve.steps() << ",\n"
     << "  \"steps_this_run\": " << run.steps << ",\n"
@@ -156,7 +147,7 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
     << "  \"largest_flow_step_over_r_min\": " << json_number(run.largest_flow_step / r_min) << ",\n"
     << energy_json(rve.energy())
     << "  \"flow_step_limit_over_r_min\": " << json_number(Rve::flow_step_limit) << ",\n";
-  if (!run.restarted_from.empty()) j << "  \"restarted_from\": \"" << run.restarted_from << "\",\n";
+  if (!run.restarted_from.empty()) j << "  \"restarted_from\": " << json_string(run.restarted_from) << ",\n";
   if (run.checkpoint_time >= 0) j << "  \"checkpoint_time\": " << json_number(run.checkpoint_time) << ",\n";
   if (run.last) {
     const StressAverage& a = *run.last;
@@ -171,21 +162,12 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
 }
 
 // "  checkpoint t = 3 s" for the progress line ("" before the first one).
-std::string checkpoint_note(double t) {
-  if (t < 0) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "  checkpoint t = %.4g s", t);
-  return buf;
-}
+std::string checkpoint_note(double t) { return t < 0 ? "" : "  checkpoint t = " + scene::number_text(t, 4) + " s"; }
 
 // Every file talus rve writes into its output directory (what --overwrite removes).
 const OutputFiles kRveFiles{{"scene.toml", "stress.csv", "stress.csv.tmp", "summary.json", "checkpoint.h5",
                              "checkpoint.h5.tmp", "rve.pvd", "box.pvd"},
                             {{"rve_", ".vtu"}, {"box_", ".vtu"}}};
-
-// Heap bytes of an RVE per particle: 2.30 MB measured for the dense 1372-sphere RVE
-// after 1 s of shear (particles, pairs, old pairs, search scratch, rollback copy).
-constexpr double kRveBytesPerParticle = 2.30e6 / 1372;
 
 // Refuses a packing that cannot fit in memory or whose contact cut-off r_c = 2 r_max +
 // skin leaves a box thinner than 2 r_c, naming the key before anything is built.
@@ -194,17 +176,7 @@ void check_packing_fits(const scene::Scene& s) {
   const double box = s.real("packing.box");
   const double d_min = fcc ? s.real("packing.diameter") : s.real("packing.diameter_min");
   const double d_max = fcc ? s.real("packing.diameter") : s.real("packing.diameter_max");
-  const double count = fcc ? 4.0 * std::pow(static_cast<double>(s.integer("packing.cells")), 3)
-                           : static_cast<double>(s.integer("packing.count"));
-  // random: the generator's placement grid holds one empty list (24 bytes) per cell of side d_max.
-  const double grid_cells = fcc ? 0.0 : std::pow(std::floor(box / d_max), 3);
-  const double bytes = count * kRveBytesPerParticle + 24.0 * grid_cells;
-  const std::string key = fcc ? "packing.cells" : 24.0 * grid_cells > count * kRveBytesPerParticle
-                                                       ? "packing.diameter_max"
-                                                       : "packing.count";
-  scene::check_memory(s, key, bytes, "an RVE of " + scene::number_text(count) + " spheres" +
-                                         (fcc ? "" : " (placed on a grid of " + scene::number_text(grid_cells) +
-                                                         " cells of packing.diameter_max)"));
+  check_rves_fit(s, "", 1, "");
   const double skin = s.real("neighbour.skin") > 0 ? s.real("neighbour.skin") : 0.1 * d_min;
   const double skin_limit = 0.5 * box - d_max;  // box >= 2 r_c = 2 (d_max + skin)
   if (skin_limit <= 0)
@@ -561,7 +533,7 @@ RvePlan plan_run(const CommandArgs& args) {
 }
 
 // 2. and 3. The outputs and the time loop: one advance() per output interval;
-// SIGINT/SIGTERM end it after the current one.
+// SIGINT/SIGTERM cancel the current one (rolled back) and checkpoint the last output.
 class RveLoop {
  public:
   RveLoop(RvePlan& p, const CommandArgs& args) : p_(p), args_(args), vtk_writer_(p.dir.string()) {
@@ -572,8 +544,10 @@ class RveLoop {
   }
 
   void open_outputs() {
-    if (args_.restart.empty() && args_.overwrite) remove_owned(p_.dir, kRveFiles);
+    if (args_.restart.empty() && args_.overwrite) remove_owned(p_.dir);
+    manifest_.emplace(p_.dir, kRveFiles);
     start_files(p_.dir, p_.rs.scene, p_.rve, args_.restart, p_.cont.csv_kept);
+    manifest_->record();
     csv_.open(p_.dir / "stress.csv", std::ios::app);
     if (!p_.vtk) return;
     for (const fs::path& f : p_.cont.dropped_files) fs::remove(f);
@@ -617,6 +591,9 @@ class RveLoop {
       } catch (const dem::RveError& e) {
         run_.dem_seconds += seconds_since(t0);
         return failed(e);
+      } catch (const dem::RveCancelled&) {  // the interval is rolled back: the last output is the last good state
+        run_.dem_seconds += seconds_since(t0);
+        return interrupted(InterruptGuard::signal_received());
       }
       run_.dem_seconds += seconds_since(t0);
       output(avg, chunk, next_output);
@@ -634,7 +611,7 @@ class RveLoop {
     }
     write_checkpoint();
     run_.wall_seconds = seconds_since(t_loop_);
-    write_summary(p_.dir / "summary.json", rve, run_, p_.dt, p_.critical_dt, "completed");
+    write_summary("completed");
     return 0;
   }
 
@@ -645,6 +622,11 @@ class RveLoop {
   void write_checkpoint() {
     dem::io::write_rve_checkpoint(ckpt_file_.string(), p_.rve.params(), p_.rve.state(), record_);
     run_.checkpoint_time = p_.rve.time();
+    manifest_->record();
+  }
+  void write_summary(const std::string& status) {
+    talus::app::write_summary(p_.dir / "summary.json", p_.rve, run_, p_.dt, p_.critical_dt, status);
+    manifest_->record();
   }
 
   // One stress.csv row (and .vtu) for the interval that just ended.
@@ -667,7 +649,7 @@ class RveLoop {
   int failed(const dem::RveError& e) {
     run_.wall_seconds = seconds_since(t_loop_);
     write_checkpoint();
-    write_summary(p_.dir / "summary.json", p_.rve, run_, p_.dt, p_.critical_dt, "failed");
+    write_summary("failed");
     std::cerr << "talus rve: stopped at t = " << scene::number_text(p_.rve.time()) << " s (step " << p_.rve.steps()
               << "): " << e.what() << "\n"
               << "talus rve: last good state written to " << ckpt_file_.string() << "; results so far in "
@@ -678,11 +660,11 @@ class RveLoop {
   int interrupted(int signal) {
     run_.wall_seconds = seconds_since(t_loop_);
     write_checkpoint();
-    write_summary(p_.dir / "summary.json", p_.rve, run_, p_.dt, p_.critical_dt, "interrupted");
+    write_summary("interrupted");
     std::cerr << "talus rve: interrupted by " << InterruptGuard::name(signal) << " at t = "
               << scene::number_text(p_.rve.time()) << " s (step " << p_.rve.steps() << "); state written to "
               << ckpt_file_.string() << "\ntalus rve: continue with "
-              << restart_command("rve", args_, ckpt_file_.string()) << "\n";
+              << continue_command("rve", args_, p_.dir.string(), ckpt_file_.string()) << "\n";
     return InterruptGuard::exit_code(signal);
   }
 
@@ -693,6 +675,7 @@ class RveLoop {
   RunTotals run_;
   dem::io::RveRunRecord record_;
   fs::path ckpt_file_;
+  std::optional<OutputManifest> manifest_;  // what this run wrote into p_.dir
   Clock::time_point t_loop_;
 };
 

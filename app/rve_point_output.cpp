@@ -35,7 +35,7 @@ void RvePointOutput<D>::resolve(const mpm::MaterialPoints<D>& points, MPI_Comm c
       if (d2 < mine.distance) mine.distance = d2, id = points.id[p];
     }
     MPI_Allreduce(&mine, &best, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm);
-    if (!std::isfinite(best.distance)) throw std::runtime_error("output.rve_near: the scene has no RVE-backed point");
+    if (!std::isfinite(best.distance)) throw RvePointSelectionError("output.rve_near", "the scene has no RVE-backed point (no material of type dem_rve in a body)");
     MPI_Bcast(&id, 1, MPI_UINT64_T, best.rank, comm);
     ids_.push_back(id);
   }
@@ -46,7 +46,9 @@ void RvePointOutput<D>::resolve(const mpm::MaterialPoints<D>& points, MPI_Comm c
     int here = 0, anywhere = 0;
     for (std::size_t p = 0; p < points.size(); ++p) here |= points.id[p] == id && rve_of(points.state_object[p]);
     MPI_Allreduce(&here, &anywhere, 1, MPI_INT, MPI_MAX, comm);
-    if (!anywhere) throw std::runtime_error("output.rve_points: no RVE-backed material point has id " + std::to_string(id));
+    if (!anywhere)
+      throw RvePointSelectionError("output.rve_points", "no RVE-backed material point has id " + std::to_string(id) +
+                                                          " (ids count the points of all bodies from 0, in body order)");
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,13 @@
 #include "mpm/material_points.hpp"
 
 namespace talus::app {
+
+// A selection that names no RVE-backed point: `key` is the scene key at fault.
+class RvePointSelectionError : public std::runtime_error {
+ public:
+  RvePointSelectionError(std::string key, const std::string& what) : std::runtime_error(what), key(std::move(key)) {}
+  std::string key;
+};
 
 struct RvePointSelection {
   std::vector<std::uint64_t> ids;  // output.rve_points
@@ -27,7 +35,8 @@ class RvePointOutput {
  public:
   explicit RvePointOutput(RvePointSelection selection) : selection_(std::move(selection)) {}
   // Collective: resolves each position to the nearest RVE-backed point (its id);
-  // an id that names no RVE-backed point is an error (std::runtime_error).
+  // an id that names no RVE-backed point, or a position with none to be near, throws
+  // RvePointSelectionError (talus run calls this while validating, for exit 2).
   void resolve(const mpm::MaterialPoints<D>& points, MPI_Comm comm);
   // Each rank writes the selected points it holds, at simulated time `time` (s).
   void write(const mpm::MaterialPoints<D>& points, double time, const std::filesystem::path& out);

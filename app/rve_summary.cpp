@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/json_text.hpp"
 #include "coupling/dem_rve_material.hpp"
 #include "scene/number_text.hpp"
 
@@ -44,7 +45,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
   all.largest_inertial_number = largest;
   if (rank != 0) return "";
   const double p95 = all.quantile(0.95);
-  auto num = [](double v) { return std::isfinite(v) ? scene::number_text(v, 10) : std::string("null"); };
+  auto num = [](double v) { return json_number(v, 10); };
   std::ostringstream j;
   j << "  \"rve_particle_steps\": " << num(total[0]) << ",\n"
     << "  \"rve_particle_steps_per_second_per_rank\": " << num(wall_seconds > 0 ? total[0] / wall_seconds / ranks : 0)

@@ -1,4 +1,4 @@
-# dem/: the adaptive periodic DEM RVE. Never includes mpm/.
+# dem/: the adaptive periodic DEM RVE. Never includes mpm/ (text/: the number formatter).
 # Core (no I/O headers): owned by the dem core.
 add_library(talus_dem
   particles.cpp
@@ -11,7 +11,7 @@ add_library(talus_dem
   state_check.cpp
 )
 target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(talus_dem PUBLIC Eigen3::Eigen)
+target_link_libraries(talus_dem PUBLIC Eigen3::Eigen PRIVATE talus_text)
 talus_warnings(talus_dem)
 
 # RVE state I/O (HDF5, VTK): the only dem files that see those headers.

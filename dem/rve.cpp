@@ -12,6 +12,7 @@
 #include "dem/contact/normal_linear.hpp"
 #include "dem/contact/tangential_history.hpp"
 #include "dem/contact/tangential_none.hpp"
+#include "text/number_text.hpp"
 
 namespace talus::dem {
 namespace {
@@ -20,19 +21,9 @@ constexpr int drift_interval = 100;   // steps between removals of the fluctuati
 constexpr double tilt_limit = 0.6;    // re-reduce the imaging basis past this tilt (flip hysteresis)
 constexpr const char* axis_name[3] = {"x", "y", "z"};
 
-// %.4g: enough to read a message by.
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-// %.4g of a limit rounded down, so that the printed value passes the check.
-std::string limit_number(double v) {
-  if (!(v > 0) || !std::isfinite(v)) return number(v);
-  const double unit = std::pow(10.0, std::floor(std::log10(v)) - 3);
-  return number(std::floor(v / unit * (1.0 - 1e-15)) * unit);
-}
+// 4 digits: enough to read a message by; a limit rounded down passes the check.
+std::string number(double v) { return text::number_text(v, 4); }
+std::string limit_number(double v) { return text::upper_limit_text(v, 4); }
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Rve: " + what);
@@ -545,6 +536,11 @@ void Rve::fail(const std::string& what) {
   throw RveError(what + "; RVE reset to step " + std::to_string(steps_));
 }
 
+void Rve::cancelled() {
+  reset_to_rollback();
+  throw RveCancelled();
+}
+
 StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   require(grad_v.allFinite(), "advance: non-finite velocity gradient");
   require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
@@ -558,7 +554,9 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
   start_forces(grad_v);
   StressSums sums;
+  const std::atomic<int>* cancel = workspace().cancel;
   for (int step = 0; step < n_steps; ++step) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
     const FrameStep frame = frame_step(grad_v, dt);
     const Drift drift = kick_drift_wrap(frame, dt);
     guard_flow_step(drift, dt);

@@ -3,6 +3,7 @@
 // live on one MPI rank (one per material point). Conventions: ../shared/design.md.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -51,6 +52,9 @@ struct TangentialHistory {
 struct RveWorkspace {
   NeighbourSearch search;
   PairList pairs;  // the new list, built here and copied to the Rve at its own size
+  // The caller's stop request (a signal handler's flag), or none: advance() checks
+  // it once per substep and, when nonzero, resets the RVE and throws RveCancelled.
+  const std::atomic<int>* cancel = nullptr;
   std::size_t memory_bytes() const;
 };
 
@@ -290,6 +294,7 @@ class Rve {
   void accumulate_stress(const Mat3& lf, StressSums& sums);  // and the kinetic energy of the ledger
   // Resets the RVE to the start of advance() and throws RveError(what + where it reset to).
   [[noreturn]] void fail(const std::string& what);
+  [[noreturn]] void cancelled();  // the same reset, then RveCancelled
 
   void check_box(const Mat3& L) const;
   double normal_critical_step(double delta) const;  // of the lightest pair at overlap delta, s
@@ -313,6 +318,13 @@ class Rve {
 class RveError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// advance() stopped at RveWorkspace::cancel, the RVE reset as for an RveError. Not a
+// runtime_error, so no handler of numerical trouble mistakes it for one.
+class RveCancelled : public std::exception {
+ public:
+  const char* what() const noexcept override { return "RVE advance cancelled by the caller"; }
 };
 
 }  // namespace talus::dem

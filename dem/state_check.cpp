@@ -8,17 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "text/number_text.hpp"
+
 namespace talus::dem {
 namespace {
 
 // Past 2^48 steps t + dt no longer adds up (a double has 52 bits); no real run gets there.
 constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 48;
 
-std::string g(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string g(double v) { return text::number_text(v, 4); }
 
 [[noreturn]] void refuse(const std::string& field, const std::string& what) {
   throw std::invalid_argument("'" + field + "' " + what);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 #include <memory>
 #include <variant>
 
@@ -20,6 +22,12 @@ using AnySolver = std::variant<std::unique_ptr<Solver<2>>, std::unique_ptr<Solve
 AnySolver build_solver(const scene::Scene& scene);
 template <int D>
 std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& scene);
+
+// Every check of build_solver that needs no built material (grid, material names,
+// bodies and their points, settings, the gate, motion stages): talus prepare and
+// the budgets of talus run make them before a dem_rve material prepares or loads
+// its packing. Returns the material points of each material name.
+std::map<std::string, std::size_t> check_scene_before_materials(const scene::Scene& scene);
 
 // Dimension of the scene (grid.dimension).
 int scene_dimension(const scene::Scene& scene);

@@ -97,7 +97,7 @@ void add_scene_keys(scene::Schema& s) {
   // materials: each type declares the keys it takes
   const std::vector<std::string> phenomenological = {"linear_elastic", "drucker_prager"};
   const std::vector<std::string> dp = {"drucker_prager"};
-  s.add({.path = "materials[].name", .kind = Kind::string, .help = "name bodies refer to", .required = true});
+  s.add({.path = "materials[].name", .kind = Kind::string, .help = "name bodies refer to: letters, digits, _ - + . (it names files: packing_<name>.h5)", .required = true});
   s.add({.path = "materials[].type", .kind = Kind::string,
          .help = "constitutive model: linear_elastic, drucker_prager, dem_rve (an RVE-backed point)", .required = true});
   s.add({.path = "materials[].youngs_modulus", .kind = Kind::real, .unit = "Pa", .help = "Young's modulus E",

@@ -23,6 +23,7 @@
 #include "mpm/material_points.hpp"
 #include "mpm/scheme.hpp"
 #include "mpm/shape_function.hpp"
+#include "mpm/time_reached.hpp"
 
 namespace talus::mpm {
 
@@ -163,7 +164,7 @@ class Solver {
   void smooth_volumetric_rate();
   // Walls, and the gate while the geostatic stage lasts, on node velocities (D per node).
   void constrain(std::span<double> v) const;
-  bool geostatic() const { return time_ < settings_.release_time * (1 - 1e-12); }
+  bool geostatic() const { return !time_reached(time_, settings_.release_time); }
   // F, volume, stress and cost of point p from its grad_v; returns why it failed ("" when it did not).
   std::string update_point(std::size_t p, double dt);
   // "material point <id> at (<x>) m", for messages.

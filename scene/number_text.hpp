@@ -1,18 +1,14 @@
-// Numbers in messages: %g-style significant digits (3.688e-05, never 0.000037), and
-// limits rounded toward the safe side, so a printed limit can be used verbatim.
+// The number formatter of scene messages: text/number_text.hpp, under the scene's
+// namespace (the scene code and its many callers name it scene::number_text).
 #pragma once
 
-#include <string>
+#include "text/number_text.hpp"
 
 namespace talus::scene {
 
-// `value` with `digits` significant digits, %g style.
-std::string number_text(double value, int digits = 6);
-// The shortest text that reads back as exactly `value` (0.99, not 0.98999999999999999).
-std::string exact_number_text(double value);
-// An upper limit printed with `digits` significant digits, rounded down (a lower
-// limit: rounded up), so that the printed figure itself satisfies the limit.
-std::string upper_limit_text(double limit, int digits = 4);
-std::string lower_limit_text(double limit, int digits = 4);
+using text::exact_number_text;
+using text::lower_limit_text;
+using text::number_text;
+using text::upper_limit_text;
 
 }  // namespace talus::scene

@@ -12,6 +12,7 @@
 
 #include "hdf5/fixed_string.hpp"
 #include "hdf5/handle.hpp"
+#include "text/number_text.hpp"
 
 namespace talus::mpm::io {
 
@@ -171,11 +172,7 @@ CheckpointHeader read_header(hid_t file_id, const fs::path& file) {
   return h;
 }
 
-std::string g(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string g(double v) { return text::number_text(v, 4); }
 
 // Every row of the /points datasets read like scene input; a message names the
 // dataset, the point and the file.

@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include "mpm/solver.hpp"
+#include "mpm/time_reached.hpp"
 
 namespace talus::mpm {
 
@@ -51,7 +52,7 @@ class PrescribedMotion final : public Scheme<D> {
   // round-off of a boundary belongs to the next stage.
   std::size_t stage_at(double time) const {
     std::size_t k = 0;
-    while (k < ends_.size() && time >= ends_[k] * (1 - 1e-12)) ++k;
+    while (k < ends_.size() && time_reached(time, ends_[k])) ++k;
     return k;
   }
   std::vector<MotionStage> stages_;

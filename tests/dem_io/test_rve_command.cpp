@@ -552,12 +552,14 @@ TEST(RveBadInput, NotASceneAndEmptyStringsAreRefused) {
 }
 
 // ---- the output directory of a fresh run ----
-TEST(RveOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles) {
+// --overwrite removes what a talus run wrote there (its manifest, talus_manifest.txt),
+// nothing else: a file with talus's name that no run wrote refuses it, named, untouched.
+TEST(RveOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyWhatTalusWrote) {
   const fs::path out = fresh_dir("used_dir");
   const std::string run = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.2 --out '" +
                           out.string() + "'";
-  ASSERT_EQ(run_talus(run).exit_code, 0);
-  std::ofstream(out / "rve_000099.vtu") << "stale";
+  ASSERT_EQ(run_talus(run + " --set output.vtk=true").exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "rve.pvd"));
   std::ofstream(out / "notes.txt") << "mine";
   const std::string summary = text_of(out / "summary.json");
   const Result refused = run_talus(run);
@@ -565,10 +567,20 @@ TEST(RveOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles
   EXPECT_NE(refused.output.find("holds an earlier run"), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("--overwrite"), std::string::npos) << refused.output;
   EXPECT_EQ(text_of(out / "summary.json"), summary);
+  std::ofstream(out / "rve_000099.vtu") << "mine too";
+  const Result blocked = run_talus(run + " --overwrite");
+  EXPECT_EQ(blocked.exit_code, 2) << blocked.output;
+  EXPECT_NE(blocked.output.find("rve_000099.vtu has a name talus writes and no talus run wrote it"), std::string::npos)
+      << blocked.output;
+  EXPECT_EQ(text_of(out / "rve_000099.vtu"), "mine too");
+  EXPECT_EQ(text_of(out / "summary.json"), summary);
+  fs::remove(out / "rve_000099.vtu");
   const Result again = run_talus(run + " --overwrite");
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_FALSE(fs::exists(out / "rve_000099.vtu"));  // talus's name: removed
-  EXPECT_EQ(text_of(out / "notes.txt"), "mine");      // not talus's: kept
+  for (const auto& e : fs::directory_iterator(out))  // the first run's ParaView files: listed, removed
+    EXPECT_EQ(e.path().extension().string().find("vt"), std::string::npos) << e.path();
+  EXPECT_FALSE(fs::exists(out / "rve.pvd"));
+  EXPECT_EQ(text_of(out / "notes.txt"), "mine");  // not talus's: kept
   EXPECT_EQ(read_csv(out / "stress.csv").rows.size(), 2u);
 }
 

@@ -52,3 +52,24 @@ TEST(Geostatic, GateOutsideTheGridIsRefusedNamingTheKey) {
     EXPECT_NE(std::string(e.what()).find("geostatic.gate_x"), std::string::npos) << e.what();
   }
 }
+
+// A gate holds a body at its face: one through the body (here the middle of the 0.2 m
+// column) would cut it in two, and is refused naming the key and the body's extent;
+// at the face itself it is the scene's own gate. check_scene_before_materials (what
+// talus prepare runs) refuses it the same way.
+TEST(Geostatic, GateThroughABodyIsRefusedNamingTheKey) {
+  const auto scene = load_case("cases/collapse/column_dp_2d.toml", {"geostatic.duration=0.1", "geostatic.gate_x=0.1"});
+  for (int k = 0; k < 2; ++k) {
+    try {
+      if (k == 0) mpm::build_solver_of<2>(scene);
+      else mpm::check_scene_before_materials(scene);
+      FAIL() << "accepted a gate through the column";
+    } catch (const scene::SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("key 'geostatic.gate_x': 0.1 m lies inside body 0 (x from 0 to 0.2 m)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_NO_THROW(
+      mpm::build_solver_of<2>(load_case("cases/collapse/column_dp_2d.toml", {"geostatic.duration=0.1", "geostatic.gate_x=0.2"})));
+}

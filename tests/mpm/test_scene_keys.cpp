@@ -151,3 +151,18 @@ TEST(SceneKeys, AMistypedMaterialTypeIsReportedAsSuchNotAsMisplacedKeys) {
   EXPECT_NE(e.find("unknown material type 'linear_elastc'"), std::string::npos) << e;
   EXPECT_EQ(e.find("belongs to"), std::string::npos) << e;
 }
+
+// A material name names files (packing_<name>.h5): a path, a newline or a quote in it
+// is refused naming the key (issue 12: "x/../../../../escape" wrote outside the output
+// folder); ordinary names pass.
+TEST(SceneKeys, AMaterialNameIsANameNotAPath) {
+  for (const std::string name : {"x/../../../../escape", "..", ".hidden", "a\\nb", "quo\\\"te", "it's", "a b"}) {
+    const std::string toml = "\"" + name + "\"";
+    const std::string e = error_of(kGrid + kElastic + kBox, {"materials.0.name=" + toml, "bodies.0.material=" + toml});
+    EXPECT_NE(e.find("key 'materials.0.name': '"), std::string::npos) << name << ": " << e;
+    EXPECT_NE(e.find("is not a name"), std::string::npos) << name << ": " << e;
+  }
+  for (const std::string name : {"rock", "sand_2", "fine-sand", "k0.5"})
+    EXPECT_EQ(error_of(kGrid + kElastic + kBox, {"materials.0.name=\"" + name + "\"", "bodies.0.material=\"" + name + "\""}), "")
+        << name;
+}

@@ -160,3 +160,15 @@ target_compile_definitions(test_run_command PRIVATE TALUS_EXE="$<TARGET_FILE:tal
 add_dependencies(test_run_command talus)
 talus_warnings(test_run_command)
 gtest_discover_tests(test_run_command PROPERTIES TIMEOUT 120 PROCESSORS 2)
+
+# The command-level hard cases of issue 12 (interrupts inside a long step, projections,
+# refusals before anything is written or prepared), on the prepared packing above.
+add_executable(test_run_hard_cases test_run_hard_cases.cpp)
+target_include_directories(test_run_hard_cases PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
+target_link_libraries(test_run_hard_cases PRIVATE talus_hdf5 GTest::gtest_main)
+target_compile_definitions(test_run_hard_cases PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
+  TALUS_MPIEXEC="${mpiexec_line}" TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SMALL_COLLAPSE="${scene}"
+  SMALL_RVE_COLLAPSE="${rve_scene}" RVE_PACKING="${rve_packing}")
+add_dependencies(test_run_hard_cases talus)
+talus_warnings(test_run_hard_cases)
+gtest_discover_tests(test_run_hard_cases PROPERTIES TIMEOUT 300 PROCESSORS 2 FIXTURES_REQUIRED rve_packing)

@@ -71,24 +71,41 @@ TEST(RunBadInput, EmptyOutAndRestartAreRefused) {
   EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "talus_test_run_command" / "empty_restart"));
 }
 
-TEST(RunOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyTalusFiles) {
+// --overwrite removes what a talus run wrote there (its manifest), nothing else: entries
+// with talus's names that no run wrote (issue 12: a user's points_of_interest/,
+// points_notes.txt, rve_point_mine/, a stale checkpoint) refuse it, named, untouched.
+TEST(RunOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyWhatTalusWrote) {
   const fs::path out = fresh_dir("used");
   const std::string args = "--out '" + out.string() + "' --set time.duration=0.01";
-  ASSERT_EQ(run(args).exit_code, 0);
-  std::ofstream(out / "checkpoint_00042.h5") << "stale";  // would restart without complaint
-  std::ofstream(out / "points_00099.pvtu") << "stale";
+  ASSERT_EQ(run("--out '" + out.string() + "' --set time.duration=0.06").exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "checkpoint_00001.h5"));  // at 0.05 s: the shorter run below writes none
+  ASSERT_TRUE(fs::exists(out / "talus_manifest.txt"));
   std::ofstream(out / "notes.txt") << "mine";
   const std::string summary = text_of(out / "summary.json");
   const Result refused = run(args);
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("holds an earlier run"), std::string::npos) << refused.output;
   EXPECT_EQ(text_of(out / "summary.json"), summary);  // nothing touched
+  fs::create_directories(out / "points_of_interest");
+  std::ofstream(out / "points_of_interest" / "a.csv") << "mine";
+  std::ofstream(out / "points_notes.txt") << "mine";
+  fs::create_directories(out / "rve_point_mine");
+  std::ofstream(out / "checkpoint_00042.h5") << "stale";  // would restart without complaint
+  const Result blocked = run(args + " --overwrite");
+  EXPECT_EQ(blocked.exit_code, 2) << blocked.output;
+  for (const char* name : {"checkpoint_00042.h5", "points_notes.txt", "points_of_interest/", "rve_point_mine/"})
+    EXPECT_NE(blocked.output.find(name), std::string::npos) << name << "\n" << blocked.output;
+  EXPECT_NE(blocked.output.find("no talus run wrote them"), std::string::npos) << blocked.output;
+  EXPECT_EQ(text_of(out / "points_of_interest" / "a.csv"), "mine");
+  EXPECT_EQ(text_of(out / "summary.json"), summary);
+  for (const char* name : {"checkpoint_00042.h5", "points_notes.txt", "points_of_interest", "rve_point_mine"})
+    fs::remove_all(out / name);
   const Result again = run(args + " --overwrite");
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_FALSE(fs::exists(out / "checkpoint_00042.h5"));
-  EXPECT_FALSE(fs::exists(out / "points_00099.pvtu"));
+  EXPECT_FALSE(fs::exists(out / "checkpoint_00001.h5"));  // the earlier run's: removed
   EXPECT_EQ(text_of(out / "notes.txt"), "mine");
   EXPECT_TRUE(fs::exists(out / "checkpoint_final.h5"));
+  EXPECT_NE(text_of(out / "talus_manifest.txt").find("checkpoint_final.h5\n"), std::string::npos);
 }
 
 TEST(RunRestart, IntoAnotherRunsDirectoryIsRefusedUnlessOverwrite) {

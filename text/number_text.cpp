@@ -1,10 +1,10 @@
-#include "scene/number_text.hpp"
+#include "text/number_text.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
-namespace talus::scene {
+namespace talus::text {
 
 std::string number_text(double value, int digits) {
   char buf[40];
@@ -39,4 +39,4 @@ std::string rounded_limit(double limit, int digits, bool down) {
 std::string upper_limit_text(double limit, int digits) { return rounded_limit(limit, digits, true); }
 std::string lower_limit_text(double limit, int digits) { return rounded_limit(limit, digits, false); }
 
-}  // namespace talus::scene
+}  // namespace talus::text

@@ -1,0 +1,263 @@
+// The command-level hard cases of issue 12, end to end: long work ends within a
+// substep on SIGINT/SIGTERM (a checkpoint of the last finished step, a continue line
+// that continues the same run), the projection counts RVE particle-steps and memory,
+// bad input is refused before anything is written or prepared (exit 2, the key named).
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/talus_process.hpp"
+
+namespace fs = std::filesystem;
+using talus::test::text_of;
+using Result = talus::test::TalusResult;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "talus_test_run_hard_cases" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+std::string test_name() { return ::testing::UnitTest::GetInstance()->current_test_info()->name(); }
+
+Result talus(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / "talus_test_run_hard_cases" / (test_name() + ".log");
+  return talus::test::run_talus(TALUS_EXE, args, log);
+}
+
+// The coupled test scene on its prepared packing (the fixture mpm_run_rve_prepare).
+const std::string kRveRun = std::string("run '") + SMALL_RVE_COLLAPSE + "' --set 'materials.0.rve.packing_file=\"" +
+                            RVE_PACKING + "\"'";
+
+double attribute(const fs::path& file, const char* name) {
+  double value = NAN;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return value;
+  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  if (a >= 0) H5Aread(a, H5T_NATIVE_DOUBLE, &value), H5Aclose(a);
+  H5Fclose(f);
+  return value;
+}
+
+// Starts `argv` (stderr and stdout into `log`) in its own process group, waits until the
+// log shows `ready`, sends `signal` to the group and returns the exit status (-1: killed
+// after 120 s, i.e. the signal did not end it).
+int signalled(const std::vector<std::string>& argv, const fs::path& log, const std::string& ready, int signal) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr || dup2(fileno(stderr), fileno(stdout)) < 0) _exit(99);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    _exit(98);
+  }
+  setpgid(pid, pid);
+  for (int k = 0; k < 6000 && text_of(log).find(ready) == std::string::npos; ++k) usleep(20000);
+  usleep(500000);  // inside the long step by now
+  kill(-pid, signal);
+  int status = 0;
+  for (int k = 0; k < 1200; ++k) {  // 120 s
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    usleep(100000);
+  }
+  kill(-pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+std::vector<std::string> words(const std::string& exe_prefix, std::vector<std::string> rest) {
+  std::vector<std::string> argv;
+  std::string w;
+  for (char c : exe_prefix + " ") {
+    if (c == ' ') {
+      if (!w.empty()) argv.push_back(w);
+      w.clear();
+    } else {
+      w += c;
+    }
+  }
+  for (std::string& r : rest) argv.push_back(std::move(r));
+  return argv;
+}
+
+}  // namespace
+
+// One MPM step of minutes (materials.0.rve.dt = 1e-9 s: ~1e5 substeps of 128 RVEs): the
+// signal is seen inside the substep loop, the step rolls back, and the checkpoint is the
+// start (t = 0, step 0: no step could have finished). Serial and on 2 ranks.
+TEST(RunHardCases, ASignalEndsARunInsideALongRveStepWithTheLastFinishedStep) {
+  for (const int ranks : {1, 2}) {
+    const fs::path out = fresh_dir("long_step_np" + std::to_string(ranks));
+    const fs::path log = out.parent_path() / (out.filename().string() + ".log");
+    const std::string prefix = ranks == 1 ? std::string(TALUS_EXE) : std::string(TALUS_MPIEXEC) + " -n 2 " + TALUS_EXE;
+    const int code = signalled(words(prefix, {"run", SMALL_RVE_COLLAPSE, "--out", out.string(), "--set",
+                                              std::string("materials.0.rve.packing_file=\"") + RVE_PACKING + "\"",
+                                              "--set", "materials.0.rve.dt=1e-9"}),
+                               log, "projected", SIGINT);
+    const std::string text = text_of(log);
+    ASSERT_NE(code, -1) << "the run did not end on SIGINT\n" << text;
+    if (ranks == 1) EXPECT_EQ(code, 130) << text;
+    // The projection counts what the run costs: RVE particle-steps, not only point-steps.
+    EXPECT_NE(text.find("RVE particle-steps"), std::string::npos) << text;
+    EXPECT_NE(text.find("of CPU time"), std::string::npos) << text;
+    // (mpiexec hands SIGINT on to the ranks as SIGTERM.)
+    EXPECT_NE(text.find(ranks == 1 ? "interrupted by SIGINT at t = 0 s (step 0)" : " at t = 0 s (step 0)"),
+              std::string::npos)
+        << text;
+    const fs::path ckpt = out / "checkpoint_interrupted.h5";
+    EXPECT_EQ(attribute(ckpt, "time"), 0.0);
+    EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
+    // The printed command continues the same run: same folder (--out), same checkpoint.
+    EXPECT_NE(text.find(" --out " + out.string() + " --restart " + ckpt.string()), std::string::npos) << text;
+  }
+}
+
+// talus rve with output.every = 50 s (an interval of minutes): SIGINT cancels the interval,
+// the RVE is rolled back to its start and checkpointed there (today: nothing saved).
+TEST(RunHardCases, ASignalEndsALongRveOutputIntervalWithACheckpoint) {
+  const fs::path out = fresh_dir("rve_long_interval");
+  const fs::path log = out.parent_path() / "rve_long_interval.log";
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/cases/rve/simple_shear_864.toml";
+  const std::vector<std::string> args = {"--set", "output.vtk=false", "--set", "output.every=50", "--set",
+                                         "loading.duration=100"};
+  std::vector<std::string> argv = {TALUS_EXE, "rve", scene, "--out", out.string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const int code = signalled(argv, log, "particle-steps", SIGTERM);
+  const std::string text = text_of(log);
+  ASSERT_EQ(code, 143) << text;
+  EXPECT_NE(text.find("interrupted by SIGTERM at t = 0 s (step 0)"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));
+  const std::string line = text.substr(text.find("continue with ") + 14);
+  EXPECT_NE(line.find(" --out " + out.string() + " --restart " + (out / "checkpoint.h5").string()), std::string::npos)
+      << text;
+  // It continues: a short extension from the t = 0 checkpoint, in the same folder.
+  const Result r = talus("rve '" + scene + "' --set output.vtk=false --set output.every=0.05 --set loading.duration=0.1 "
+                         "--restart '" + (out / "checkpoint.h5").string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"completed\""), std::string::npos);
+}
+
+// Without --out a restart continues in its checkpoint's own folder (not out/<scene>).
+TEST(RunHardCases, ARestartWithoutOutContinuesInTheCheckpointsFolder) {
+  const fs::path out = fresh_dir("restart_here"), cwd = fresh_dir("restart_cwd");
+  fs::create_directories(cwd);
+  const Result first = talus(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+                             "' --set time.duration=0.01");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const fs::path log = cwd / "log.txt";
+  const Result r = talus::test::run_talus(TALUS_EXE, std::string("run '") + SMALL_COLLAPSE + "' --restart '" +
+                                                         (out / "checkpoint_final.h5").string() +
+                                                         "' --set time.duration=0.02", log, cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(cwd / "out")) << "the continuation went to out/<scene>";
+  EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"finished\""), std::string::npos);
+  EXPECT_NE(text_of(out / "summary.json").find("\"restart_from\": \"" + (out / "checkpoint_final.h5").string()),
+            std::string::npos)
+      << text_of(out / "summary.json");
+}
+
+// Bad input of the coupled surface: exit 2, the key named, nothing written or prepared.
+TEST(RunHardCases, BadSelectionsAndNamesAreRefusedNamingTheKey) {
+  struct Case {
+    std::string sets, key;
+  };
+  const std::vector<Case> cases = {
+      {"--set 'output.rve_points=[100000]'", "key 'output.rve_points'"},   // no such point (was MPI_ABORT, exit 1)
+      {"--set 'output.rve_near=[9.0, 0.02]'", "key 'output.rve_near'"},    // outside the 0.5 m grid
+      {"--set 'materials.0.name=\"x/../../../../escape\"' --set 'bodies.0.material=\"x/../../../../escape\"'",
+       "key 'materials.0.name'"},                                          // a path, not a name
+      {"--set 'materials.0.name=\"a\\nb\"' --set 'bodies.0.material=\"a\\nb\"'", "key 'materials.0.name'"},
+      {"--set geostatic.gate_x=0.05", "key 'geostatic.gate_x'"},           // through the column (0 .. 0.1 m)
+      {"--set materials.0.rve.dt=1e-300", "key 'materials.0.rve.dt'"},     // was exit 3
+      {"--set materials.0.rve.packing.count=10000000", "key 'materials.0.rve.packing.count'"},  // 128 x 1e7 spheres
+  };
+  for (const Case& c : cases) {
+    const fs::path out = fresh_dir("bad_selection");
+    const Result r = talus(kRveRun + " --out '" + out.string() + "' " + c.sets);
+    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.key), std::string::npos) << c.sets << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.sets << ": bad input must write nothing";
+  }
+  // On a scene without RVE-backed points, rve_near has nothing to be near.
+  const fs::path out = fresh_dir("bad_near");
+  const Result r = talus(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+                         "' --set 'output.rve_near=[0.1, 0.1]'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'output.rve_near': the scene has no RVE-backed point"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// The memory of 128 RVEs of 1e7 spheres is refused with the figure, before any sphere is placed.
+TEST(RunHardCases, WhatCannotFitIsRefusedWithTheFigureBeforeThePreparation) {
+  const fs::path out = fresh_dir("too_big");
+  const Result r = talus(std::string("run '") + SMALL_RVE_COLLAPSE + "' --out '" + out.string() +
+                         "' --set materials.0.rve.packing.count=10000000");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'materials.0.rve.packing.count': 128 RVEs of 1e+07 spheres (128 material points of "
+                          "material 'sand')"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("TB of memory, more than the"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("preparing"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// talus prepare validates the scene as talus run does, and checks where it writes before
+// preparing: no packing file, .tmp or folder is left by a refusal.
+TEST(RunHardCases, PrepareRefusesWhatRunRefusesBeforePreparing) {
+  const fs::path dir = fresh_dir("prepare_bad");
+  fs::create_directories(dir);
+  const fs::path file = dir / "packing.h5";
+  struct Case {
+    std::string args, key;
+  };
+  std::ofstream(dir / "a_file") << "not a folder";
+  const std::vector<Case> cases = {
+      {"--set 'bodies.0.material=\"gravel\"'", "key 'bodies.0.material': no [[materials]] entry is named 'gravel'"},
+      {"--set geostatic.gate_x=5.0", "key 'geostatic.gate_x': lies outside the grid"},
+      {"--set 'materials.0.name=\"../up\"' --set 'bodies.0.material=\"../up\"'", "key 'materials.0.name'"},
+  };
+  for (const Case& c : cases) {
+    const Result r = talus(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + file.string() + "' " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.key), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(file));
+    EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  }
+  const fs::path under_a_file = dir / "a_file" / "packing.h5";
+  const Result r = talus(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + under_a_file.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is a file, not a directory"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("p/p0"), std::string::npos) << "refused after preparing:\n" << r.output;
+}
+
+// The talus rve summary is valid JSON whatever the path: restarted_from escaped.
+TEST(RunHardCases, TheRveSummaryEscapesAPathWithAQuote) {
+  const fs::path out = fresh_dir("with\"quote");
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/cases/rve/simple_shear_864.toml";
+  const std::string small = " --set packing.cells=2 --set packing.box=0.6 --set output.vtk=false --set output.every=0.1";
+  const std::string quoted_out = "'" + out.string() + "'";
+  ASSERT_EQ(talus("rve '" + scene + "'" + small + " --set loading.duration=0.1 --out " + quoted_out).exit_code, 0);
+  const Result r = talus("rve '" + scene + "'" + small + " --set loading.duration=0.2 --restart '" +
+                         (out / "checkpoint.h5").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = text_of(out / "summary.json");
+  EXPECT_NE(json.find("\"restarted_from\": \"" + fs::path(out.parent_path()).string() + "/with\\\"quote/checkpoint.h5\""),
+            std::string::npos)
+      << json;
+}
