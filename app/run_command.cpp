@@ -327,6 +327,18 @@ class Validation {
     };
     scene = load(args_.sets);
     check_before_materials(*scene, scene_stem(args_), size_);
+    // The output directory and the restart file before a packing is prepared (which may take long).
+    std::error_code ec;
+    if (!args_.restart.empty() && !fs::is_regular_file(args_.restart, ec))
+      throw InputError("--restart " + args_.restart + ": no such file (a checkpoint_*.h5 of talus run)");
+    // Without --out a restart continues in its checkpoint's own folder (as talus rve does).
+    setup.out = !args_.out.empty()          ? fs::path(args_.out)
+                : !args_.restart.empty() ? fs::absolute(args_.restart).parent_path()
+                                         : fs::path("out") / scene_stem(args_);
+    // A restart continues the files of its own directory; any other directory must be
+    // free of earlier output like a fresh run's (its scene.pvd would mix two runs).
+    clear_out = args_.restart.empty() || !fs::equivalent(fs::absolute(args_.restart).parent_path(), setup.out, ec);
+    if (clear_out) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
     std::vector<std::string> sets = args_.sets;
     for (std::string& s : packing_overrides(*scene, scene_stem(args_))) sets.push_back(std::move(s));
     if (sets.size() > args_.sets.size()) scene = load(sets);
@@ -338,16 +350,6 @@ class Validation {
                               std::to_string(size_) + " MPI ranks; use fewer ranks or more points per cell");
     setup.rebalance_every = scene->integer("parallel.rebalance_every");
     read_rve_point_selection(*scene, setup.rve_points);
-    const std::string stem = scene_stem(args_);
-    // Without --out a restart continues in its checkpoint's own folder (as talus rve does).
-    setup.out = !args_.out.empty()          ? fs::path(args_.out)
-                : !args_.restart.empty() ? fs::absolute(args_.restart).parent_path()
-                                         : fs::path("out") / stem;
-    // A restart continues the files of its own directory; any other directory must be
-    // free of earlier output like a fresh run's (its scene.pvd would mix two runs).
-    std::error_code ec;
-    clear_out = args_.restart.empty() || !fs::equivalent(fs::absolute(args_.restart).parent_path(), setup.out, ec);
-    if (clear_out) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
   }
   void restart() {
     if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);

@@ -443,6 +443,15 @@ std::string Solver<D>::volume_failure(std::size_t p, double J, double dJ, double
 
 template <int D>
 std::string Solver<D>::left_grid_failure(std::size_t p, const Vec& x_new, const Vec& x_old) const {
+  if (!x_new.allFinite()) {  // no wall, no CFL: a value turned NaN (a corrupt state, a material out of range)
+    std::ostringstream m;
+    m << "material point " << points_.id[p] << " (from (" << x_old.transpose().format(kRow) << ") m, material "
+      << materials_[std::size_t(points_.material[p])]->name() << ", mass " << points_.mass[p] << ", volume "
+      << points_.volume[p] << ") got a position that is not a number at t = " << time_
+      << " s: its velocity or the grid's turned NaN, from a non-finite mass, volume or stress (check the restart file "
+         "and the material's keys, materials.*), not from the time step";
+    return m.str();
+  }
   int face = 0;
   for (int d = D - 1; d >= 0; --d) {
     if (x_new[d] < grid_.origin()[d]) face = 2 * d;

@@ -33,7 +33,7 @@ fs::path fresh_dir(const std::string& name) {
 
 std::string test_name() { return ::testing::UnitTest::GetInstance()->current_test_info()->name(); }
 
-Result talus(const std::string& args) {
+Result run_cli(const std::string& args) {
   const fs::path log = fs::temp_directory_path() / "talus_test_run_hard_cases" / (test_name() + ".log");
   return talus::test::run_talus(TALUS_EXE, args, log);
 }
@@ -111,7 +111,9 @@ TEST(RunHardCases, ASignalEndsARunInsideALongRveStepWithTheLastFinishedStep) {
                                log, "projected", SIGINT);
     const std::string text = text_of(log);
     ASSERT_NE(code, -1) << "the run did not end on SIGINT\n" << text;
-    if (ranks == 1) EXPECT_EQ(code, 130) << text;
+    if (ranks == 1) {
+      EXPECT_EQ(code, 130) << text;
+    }
     // The projection counts what the run costs: RVE particle-steps, not only point-steps.
     EXPECT_NE(text.find("RVE particle-steps"), std::string::npos) << text;
     EXPECT_NE(text.find("of CPU time"), std::string::npos) << text;
@@ -146,7 +148,7 @@ TEST(RunHardCases, ASignalEndsALongRveOutputIntervalWithACheckpoint) {
   EXPECT_NE(line.find(" --out " + out.string() + " --restart " + (out / "checkpoint.h5").string()), std::string::npos)
       << text;
   // It continues: a short extension from the t = 0 checkpoint, in the same folder.
-  const Result r = talus("rve '" + scene + "' --set output.vtk=false --set output.every=0.05 --set loading.duration=0.1 "
+  const Result r = run_cli("rve '" + scene + "' --set output.vtk=false --set output.every=0.05 --set loading.duration=0.1 "
                          "--restart '" + (out / "checkpoint.h5").string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"completed\""), std::string::npos);
@@ -156,7 +158,7 @@ TEST(RunHardCases, ASignalEndsALongRveOutputIntervalWithACheckpoint) {
 TEST(RunHardCases, ARestartWithoutOutContinuesInTheCheckpointsFolder) {
   const fs::path out = fresh_dir("restart_here"), cwd = fresh_dir("restart_cwd");
   fs::create_directories(cwd);
-  const Result first = talus(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+  const Result first = run_cli(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
                              "' --set time.duration=0.01");
   ASSERT_EQ(first.exit_code, 0) << first.output;
   const fs::path log = cwd / "log.txt";
@@ -188,14 +190,14 @@ TEST(RunHardCases, BadSelectionsAndNamesAreRefusedNamingTheKey) {
   };
   for (const Case& c : cases) {
     const fs::path out = fresh_dir("bad_selection");
-    const Result r = talus(kRveRun + " --out '" + out.string() + "' " + c.sets);
+    const Result r = run_cli(kRveRun + " --out '" + out.string() + "' " + c.sets);
     EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
     EXPECT_NE(r.output.find(c.key), std::string::npos) << c.sets << "\n" << r.output;
     EXPECT_FALSE(fs::exists(out)) << c.sets << ": bad input must write nothing";
   }
   // On a scene without RVE-backed points, rve_near has nothing to be near.
   const fs::path out = fresh_dir("bad_near");
-  const Result r = talus(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+  const Result r = run_cli(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
                          "' --set 'output.rve_near=[0.1, 0.1]'");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("key 'output.rve_near': the scene has no RVE-backed point"), std::string::npos) << r.output;
@@ -205,7 +207,7 @@ TEST(RunHardCases, BadSelectionsAndNamesAreRefusedNamingTheKey) {
 // The memory of 128 RVEs of 1e7 spheres is refused with the figure, before any sphere is placed.
 TEST(RunHardCases, WhatCannotFitIsRefusedWithTheFigureBeforeThePreparation) {
   const fs::path out = fresh_dir("too_big");
-  const Result r = talus(std::string("run '") + SMALL_RVE_COLLAPSE + "' --out '" + out.string() +
+  const Result r = run_cli(std::string("run '") + SMALL_RVE_COLLAPSE + "' --out '" + out.string() +
                          "' --set materials.0.rve.packing.count=10000000");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("key 'materials.0.rve.packing.count': 128 RVEs of 1e+07 spheres (128 material points of "
@@ -233,14 +235,14 @@ TEST(RunHardCases, PrepareRefusesWhatRunRefusesBeforePreparing) {
       {"--set 'materials.0.name=\"../up\"' --set 'bodies.0.material=\"../up\"'", "key 'materials.0.name'"},
   };
   for (const Case& c : cases) {
-    const Result r = talus(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + file.string() + "' " + c.args);
+    const Result r = run_cli(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + file.string() + "' " + c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.key), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(fs::exists(file));
     EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
   }
   const fs::path under_a_file = dir / "a_file" / "packing.h5";
-  const Result r = talus(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + under_a_file.string() + "'");
+  const Result r = run_cli(std::string("prepare '") + SMALL_RVE_COLLAPSE + "' --out '" + under_a_file.string() + "'");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("is a file, not a directory"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("p/p0"), std::string::npos) << "refused after preparing:\n" << r.output;
@@ -252,8 +254,8 @@ TEST(RunHardCases, TheRveSummaryEscapesAPathWithAQuote) {
   const std::string scene = std::string(TALUS_SOURCE_DIR) + "/cases/rve/simple_shear_864.toml";
   const std::string small = " --set packing.cells=2 --set packing.box=0.6 --set output.vtk=false --set output.every=0.1";
   const std::string quoted_out = "'" + out.string() + "'";
-  ASSERT_EQ(talus("rve '" + scene + "'" + small + " --set loading.duration=0.1 --out " + quoted_out).exit_code, 0);
-  const Result r = talus("rve '" + scene + "'" + small + " --set loading.duration=0.2 --restart '" +
+  ASSERT_EQ(run_cli("rve '" + scene + "'" + small + " --set loading.duration=0.1 --out " + quoted_out).exit_code, 0);
+  const Result r = run_cli("rve '" + scene + "'" + small + " --set loading.duration=0.2 --restart '" +
                          (out / "checkpoint.h5").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string json = text_of(out / "summary.json");
