@@ -69,8 +69,9 @@ struct MpiSession {
   bool owner = false;
 };
 
-// Every file talus run writes into its output directory (what --overwrite removes):
-// per-output piece folders points_NNNNN/ included.
+// The names talus run writes into its output directory (per-output piece folders
+// points_NNNNN/ included): an entry with one of them that the manifest does not list
+// blocks --overwrite (output_directory.hpp).
 const OutputFiles kRunFiles{{"scene.toml", "summary.json", "scene.pvd", "grid.pvd"},
                             {{"points_", ""}, {"grid_", ".vtr"}, {"checkpoint_", ""}, {"rve_point_", ""}}};
 

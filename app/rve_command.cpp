@@ -164,7 +164,8 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
 // "  checkpoint t = 3 s" for the progress line ("" before the first one).
 std::string checkpoint_note(double t) { return t < 0 ? "" : "  checkpoint t = " + scene::number_text(t, 4) + " s"; }
 
-// Every file talus rve writes into its output directory (what --overwrite removes).
+// The names talus rve writes into its output directory: an entry with one of them that
+// the manifest does not list blocks --overwrite (output_directory.hpp).
 const OutputFiles kRveFiles{{"scene.toml", "stress.csv", "stress.csv.tmp", "summary.json", "checkpoint.h5",
                              "checkpoint.h5.tmp", "rve.pvd", "box.pvd"},
                             {{"rve_", ".vtu"}, {"box_", ".vtu"}}};

@@ -1,6 +1,7 @@
 // Too-thin boxes stop with a named axis; state()/restore() and copies continue bitwise.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <limits>
 #include <string>
 #include <utility>
@@ -235,6 +236,50 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
   EXPECT_THROW(rve.advance(Mat3(-30.0 * Mat3::Identity()), 1e-3, 1000), RveError);
   EXPECT_EQ(rve.steps(), marked.steps);
   EXPECT_EQ(rve.state().particles.x, marked.particles.x);
+}
+
+// A caller's cancellation flag (RveWorkspace::cancel, set by talus's signal handler) is
+// seen within one substep: advance() resets the RVE to its start (or to the mark) and
+// throws RveCancelled, which is no RveError; the reset state then continues exactly as an
+// RVE that was never cancelled.
+TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
+  Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 0.5;
+  Rve rve(RveParams{}, pk.particles, pk.lattice), reference(RveParams{}, pk.particles, pk.lattice);
+  rve.set_at_rest_in_lab(G);
+  reference.set_at_rest_in_lab(G);
+  rve.advance(G, 3.688e-5, 2000);
+  reference.advance(G, 3.688e-5, 2000);
+  const Rve::State start = rve.state();
+  std::atomic<int> flag{0};
+  Rve::workspace().cancel = &flag;
+  flag = 2;  // SIGINT
+  bool cancelled = false;
+  try {
+    rve.advance(G, 3.688e-5, 1000);
+  } catch (const RveError&) {
+    ADD_FAILURE() << "a cancellation is no numerical trouble";
+  } catch (const RveCancelled&) {
+    cancelled = true;
+  }
+  EXPECT_TRUE(cancelled);
+  EXPECT_EQ(rve.steps(), start.steps);
+  EXPECT_EQ(rve.state().particles.x, start.particles.x);
+  EXPECT_EQ(rve.state().particles.v, start.particles.v);
+  // With a mark (the coupling's step start) it resets to the mark.
+  flag = 0;
+  rve.mark_rollback();
+  rve.advance(G, 3.688e-5, 10);
+  flag = 15;  // SIGTERM
+  EXPECT_THROW(rve.advance(G, 3.688e-5, 10), RveCancelled);
+  EXPECT_EQ(rve.steps(), start.steps);
+  flag = 0;
+  Rve::workspace().cancel = nullptr;
+  rve.rollback();
+  rve.advance(G, 3.688e-5, 500);
+  reference.advance(G, 3.688e-5, 500);
+  expect_bitwise_equal(rve, reference);
 }
 
 }  // namespace
