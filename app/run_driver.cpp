@@ -11,6 +11,9 @@
 #include <sstream>
 
 #include "app/rve_summary.hpp"
+#include "coupling/dem_rve_material.hpp"
+#include "coupling/rve_effects.hpp"
+#include "mpm/effects_in_force.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
 #include "mpm/io/vtk_output.hpp"
@@ -101,6 +104,18 @@ class Run {
   std::uint64_t points_total_ = 0;
   double last_output_time_ = -1;
   double comm_seconds_ = 0;  // this rank's time in grid sums and dt agreement
+  // summary.json's phase times, this rank's wall seconds: inside solver_.step(), re-balancing
+  // (communication), writing outputs and checkpoints.
+  double step_seconds_ = 0, rebalance_seconds_ = 0, output_seconds_ = 0;
+  std::string effects_json() const;
+  std::string phase_seconds_json();
+};
+
+// Adds the wall time of its scope to `into`, however the scope ends.
+struct AddSeconds {
+  double& into;
+  Clock::time_point t0 = Clock::now();
+  ~AddSeconds() { into += std::chrono::duration<double>(Clock::now() - t0).count(); }
 };
 
 template <int D>
@@ -159,6 +174,7 @@ void Run<D>::start() {
 
 template <int D>
 void Run<D>::write_output() {
+  const AddSeconds timed{output_seconds_};
   const auto& pts = solver_.points();
   const std::size_t n = pts.size();
   std::vector<double> pos(3 * n, 0.0), vel(3 * n, 0.0), stress(9 * n), pressure(n), cost(n);
@@ -229,6 +245,7 @@ void Run<D>::write_output() {
 
 template <int D>
 void Run<D>::write_checkpoint(const fs::path& file, const std::string& reason) {
+  const AddSeconds timed{output_seconds_};
   const auto& pts = solver_.points();
   std::vector<std::size_t> slots(pts.size());
   std::iota(slots.begin(), slots.end(), std::size_t{0});
@@ -275,6 +292,7 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
   MPI_Reduce(&ke_local, &ke, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   MPI_Reduce(&comm_seconds_, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   const std::string rve_json = rve_summary_json<D>(solver_.materials(), solver_.points(), wall, MPI_COMM_WORLD);
+  const std::string phases = phase_seconds_json();  // collective
   if (rank_ != 0) return;
   const std::uint64_t steps = solver_.steps() - start_steps_;
   auto json_string = [](const std::string& s) {
@@ -303,6 +321,7 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "  \"wall_seconds\": " << wall << ",\n"
     << "  \"points_per_second\": " << (wall > 0 ? static_cast<double>(steps * points_total_) / wall : 0) << ",\n"
     << "  \"communication_seconds\": " << comm_max << ",\n"
+    << effects_json() << phases
     << "  \"dt\": " << solver_.dt() << ",\n"
     << "  \"first_dt\": " << first_dt_ << ",\n"
     << "  \"kinetic_energy\": " << ke << ",\n"
@@ -313,6 +332,44 @@ void Run<D>::write_summary(const std::string& status, const std::string& message
     << "  \"restart_from\": " << json_string(setup_.restart_file) << ",\n"
     << "  \"last_checkpoint\": " << json_string(last_checkpoint_) << "\n"
     << "}\n";
+}
+
+// "effects": the MPM effects of the run and the RVE effects of each dem_rve material.
+template <int D>
+std::string Run<D>::effects_json() const {
+  std::string rve;
+  const auto& materials = solver_.materials();
+  for (std::size_t m = 0; m < materials.size(); ++m)
+    if (const auto* r = dynamic_cast<const coupling::DemRve*>(materials[m].get()))
+      rve += (rve.empty() ? "" : ", ") + std::string("\"materials.") + std::to_string(m) +
+             "\": " + coupling::json_name_list(coupling::rve_effects_in_force(r->packing().params));
+  return "  \"effects\": {\"mpm\": " +
+         coupling::json_name_list(mpm::effects_in_force<D>(solver_.settings(), solver_.walls())) + ", \"rve\": {" +
+         rve + "}},\n";
+}
+
+// "phase_seconds": the mean over ranks of each rank's wall seconds per phase (collective).
+// rve_stepping is the time inside Rve::advance (neighbour_search is part of it); grid is
+// the rest of the MPM step outside its communication; communication adds re-balancing.
+template <int D>
+std::string Run<D>::phase_seconds_json() {
+  double rve = 0, search = 0;
+  for (const auto& m : solver_.materials())
+    if (const auto* r = dynamic_cast<const coupling::DemRve*>(m.get()))
+      rve += r->statistics().seconds, search += r->statistics().search_seconds;
+  double local[5] = {rve, search, step_seconds_ - rve - comm_seconds_, comm_seconds_ + rebalance_seconds_,
+                     output_seconds_};
+  double sum[5];
+  MPI_Reduce(local, sum, 5, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  if (rank_ != 0) return "";
+  std::ostringstream o;
+  o << std::setprecision(6) << "  \"phase_seconds\": {\"rve_stepping\": " << sum[0] / size_
+    << ", \"neighbour_search\": " << sum[1] / size_ << ", \"grid\": " << sum[2] / size_
+    << ", \"communication\": " << sum[3] / size_ << ", \"output\": " << sum[4] / size_ << "},\n"
+    << "  \"phase_note\": \"mean over ranks of wall seconds; rve_stepping includes neighbour_search; grid is the "
+       "MPM step outside the RVEs and communication; communication includes re-balancing; output includes "
+       "checkpoints\",\n";
+  return o.str();
 }
 
 // After SIGINT/SIGTERM on any rank, at the end of a completed step on all of them: the
@@ -356,11 +413,13 @@ bool Run<D>::step_everywhere(std::string& trouble) {
   // Re-balance on a fixed step schedule, so a restarted run re-balances where the original did.
   const long every_steps = setup_.rebalance_every;
   if (every_steps > 0 && solver_.steps() > 0 && solver_.steps() % static_cast<std::uint64_t>(every_steps) == 0) {
+    const AddSeconds timed{rebalance_seconds_};
     migrated_ += distribution_.rebalance(solver_.points(), solver_.materials());
     ++rebalances_;
   }
   bool failed = false, stepped = false;
   try {
+    const AddSeconds timed{step_seconds_};
     solver_.step();
     stepped = true;
     sync_.check();  // end of step: the collective point that meets a failure after the last hook

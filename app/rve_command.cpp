@@ -15,6 +15,7 @@
 
 #include "app/commands.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
+#include "coupling/rve_effects.hpp"
 #include "coupling/rve_keys.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
@@ -108,6 +109,7 @@ std::string json_matrix(const Mat3& m) {
 struct RunTotals {
   std::uint64_t steps = 0;  // DEM steps of this invocation (a restart counts from the checkpoint)
   double dem_seconds = 0.0;
+  double output_seconds = 0.0;  // stress.csv rows, ParaView files, checkpoints
   double wall_seconds = 0.0;
   int outputs = 0;          // stress.csv rows of this invocation
   std::optional<StressAverage> last;
@@ -123,7 +125,8 @@ std::string energy_json(const dem::EnergyLedger& e) {
   return "  \"energy\": {\"imposed_work\": " + json_number(e.imposed_work) + ", \"kinetic_change\": " +
          json_number(e.kinetic - e.kinetic0) + ", \"stored_change\": " + json_number(e.stored - e.stored0) +
          ", \"friction\": " + json_number(e.friction) + ", \"dashpot\": " + json_number(e.dashpot) +
-         ", \"damping\": " + json_number(e.damping) + ", \"residual\": " + json_number(e.residual()) +
+         ", \"damping\": " + json_number(e.damping) + ", \"rolling\": " + json_number(e.rolling) +
+         ", \"residual\": " + json_number(e.residual()) +
          ", \"unit\": \"J\"},\n";
 }
 
@@ -143,6 +146,11 @@ void write_summary(const fs::path& file, const Rve& rve, const RunTotals& run, d
     << "  \"critical_dt\": " << json_number(critical_dt) << ",\n"
     << "  \"wall_seconds\": " << json_number(run.wall_seconds) << ",\n"
     << "  \"dem_seconds\": " << json_number(run.dem_seconds) << ",\n"
+    << "  \"effects\": " << coupling::json_name_list(coupling::rve_effects_in_force(rve.params())) << ",\n"
+    << "  \"phase_seconds\": {\"rve_stepping\": " << json_number(run.dem_seconds)
+    << ", \"neighbour_search\": " << json_number(rve.neighbour_seconds()) << ", \"output\": "
+    << json_number(run.output_seconds) << "},\n"
+    << "  \"phase_note\": \"wall seconds of this invocation; rve_stepping (Rve::advance) includes neighbour_search\",\n"
     << "  \"particle_steps_per_second\": " << json_number(rate) << ",\n"
     << "  \"memory_bytes\": " << rve.memory_bytes() << ",\n"
     << "  \"lattice\": " << json_matrix(rve.lattice()) << ",\n"
@@ -290,9 +298,12 @@ RveScene load_rve_scene(const CommandArgs& args) {
   } catch (const std::exception& e) {
     first.fail("packing_file", e.what());
   }
-  std::string type;  // the packing's type, unquoted
-  for (const auto& [path, text] : packing.keys)
-    if (path == "packing.type") type = text.size() >= 2 ? text.substr(1, text.size() - 2) : text;
+  auto recorded = [&](const std::string& key_path) {  // the packing's value of a key, unquoted ("" = none)
+    for (const auto& [path, text] : packing.keys)
+      if (path == key_path) return text.size() >= 2 && text.front() == '"' ? text.substr(1, text.size() - 2) : text;
+    return std::string();
+  };
+  const std::string type = recorded("packing.type");
   std::vector<std::string> sets;
   for (const auto& [path, text] : packing.keys) {
     if (!coupling::defines_the_rve(path)) continue;  // preparation.*: how it was made, not what it is
@@ -300,6 +311,11 @@ RveScene load_rve_scene(const CommandArgs& args) {
     if (!key) first.fail("packing_file", "'" + file + "' records " + path + ", which talus rve does not know");
     if (!key->for_types.empty() && std::find(key->for_types.begin(), key->for_types.end(), type) == key->for_types.end())
       continue;  // a key of another packing type (files before the packing keys were per type record them)
+    if (!key->switched_on.empty()) {  // a key of an effect the packing's laws switch off (older files record them)
+      const std::string value = recorded(rve_schema().type_key_path(scene::switch_condition(*key)));
+      if (!value.empty() && std::find(key->switched_on.begin(), key->switched_on.end(), value) == key->switched_on.end())
+        continue;
+    }
     // (A key of another packing type than the default's is absent from `first`: nobody gave it.)
     if (first.has(path) && first.origin(path) != "default" && scene::value_text(first, path, key->kind) != text)
       first.fail(path, "is " + scene::value_text(first, path, key->kind) + " but the packing file " + file +
@@ -619,7 +635,9 @@ class RveLoop {
         return failed(e);
       }
       run_.dem_seconds += seconds_since(t0);
+      const auto t_out = Clock::now();
       output(avg, chunk, next_output);
+      run_.output_seconds += seconds_since(t_out);
       next_output = plan.first_after(p_.every, rve.steps());
       if (const int signal = InterruptGuard::signal_received(); signal != 0 && rve.steps() < plan.total)
         return interrupted(signal);
@@ -643,8 +661,10 @@ class RveLoop {
 
  private:
   void write_checkpoint() {
+    const auto t_out = Clock::now();
     dem::io::write_rve_checkpoint(ckpt_file_.string(), p_.rve.params(), p_.rve.state(), record_);
     run_.checkpoint_time = p_.rve.time();
+    run_.output_seconds += seconds_since(t_out);
   }
 
   // One stress.csv row (and .vtu) for the interval that just ended.

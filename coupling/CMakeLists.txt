@@ -2,6 +2,7 @@
 # RVE-backed MPM material (dem_rve), RVE preparation.
 add_library(talus_coupling
   rve_keys.cpp
+  rve_effects.cpp
   rve_state_bytes.cpp
   dem_rve_keys.cpp
   dem_rve_material.cpp

@@ -150,12 +150,14 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   }
   dem::StressAverage a;
   const auto t0 = std::chrono::steady_clock::now();
+  const double search0 = s.rve().neighbour_seconds();
   try {
     a = s.rve().advance(G, dt / scale / n, n);
   } catch (const dem::RveError& e) {
     throw std::runtime_error(std::string("its RVE stopped: ") + e.what());
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.search_seconds += s.rve().neighbour_seconds() - search0;
   const Mat3 sigma = a.contact + a.reynolds;
   if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
     // 20 % above the limit: one MPM step's strain (< 1e-2) cannot cross it.

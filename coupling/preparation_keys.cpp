@@ -106,6 +106,10 @@ void check_packing_matches(const PreparedPacking& packing, const scene::Scene& s
   const std::string again = "; prepare it again (talus prepare) or use the scene it was made for";
   for (const auto& [path, text] : scene_keys) {
     const auto it = find(packing.keys, path);
+    // A key declared after the file was made (the effect switches) is absent from it; the file
+    // ran the key's default, the physics before the key existed.
+    if (it == packing.keys.end() && recorded_keys().find(path) && recorded_keys().find(path)->default_value == text)
+      continue;
     if (it == packing.keys.end())
       s.fail(prefix + path, "is " + text + " but the packing file " + file + " does not record it" + again);
     if (it->second != text)

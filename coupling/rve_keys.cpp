@@ -3,6 +3,7 @@
 #include "scene/number_text.hpp"
 
 #include <stdexcept>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -55,21 +56,49 @@ void add_rve_keys(scene::Schema& s, const KeyScope& scope) {
   add({.path = "contact.tangential", .kind = Kind::string,
        .help = "tangential law: incremental spring with history and Coulomb cap, or none",
        .default_value = "\"history\"", .choices = {"history", "none"}});
+  // Effects (design.md "Effects a scene declares"): a key of an effect the scene does not
+  // declare is refused naming its switch (contact.kt with contact.tangential = "none").
+  const std::vector<std::string> history{"history"}, rolling{"elastic_plastic"}, viscous{"viscous"};
   add({.path = "contact.kt", .kind = Kind::real, .unit = "N/m", .help = "tangential stiffness",
-       .default_value = "2.0e6", .min = 0.0});
+       .default_value = "2.0e6", .min = 0.0, .switch_key = "tangential", .switched_on = history});
   add({.path = "contact.friction", .kind = Kind::real,
        .help = "Coulomb friction coefficient mu: tangential force capped at mu f_n", .default_value = "0.3",
-       .min = 0.0});
+       .min = 0.0, .switch_key = "tangential", .switched_on = history});
   add({.path = "contact.normal_damping", .kind = Kind::real, .unit = "N s/m", .help = "normal dashpot (0 = none)",
        .default_value = "0.0", .min = 0.0});
   add({.path = "contact.tangential_damping", .kind = Kind::real, .unit = "N s/m",
-       .help = "tangential dashpot (0 = none)", .default_value = "0.0", .min = 0.0});
+       .help = "tangential dashpot (0 = none)", .default_value = "0.0", .min = 0.0, .switch_key = "tangential",
+       .switched_on = history});
+  add({.path = "contact.rolling", .kind = Kind::string,
+       .help = "rolling resistance: none, or elastic_plastic (Ai et al. 2011 model C: rolling spring k_r = 2.25 "
+               "k_n' mu_r^2 R_r^2, torque capped at mu_r R_r f_n, R_r = r_i r_j/(r_i + r_j); needs effects.rotation)",
+       .default_value = "\"none\"", .choices = {"none", "elastic_plastic"}});
+  add({.path = "contact.rolling_friction", .kind = Kind::real,
+       .help = "rolling friction coefficient mu_r: rolling torque capped at mu_r R_r f_n", .required = true,
+       .min = 0.0, .switch_key = "rolling", .switched_on = rolling});
+  add({.path = "contact.rolling_damping", .kind = Kind::real,
+       .help = "rolling dashpot eta_r as a fraction of the critical 2 sqrt(I_r k_r) (0 = none; acts below the cap)",
+       .default_value = "0.0", .min = 0.0, .max = 1.0, .switch_key = "rolling", .switched_on = rolling});
   // global damping (paper Eq. 14)
+  add({.path = "damping.type", .kind = Kind::string,
+       .help = "global damping of the particles' motion: viscous (paper Eq. 14) or none",
+       .default_value = "\"viscous\"", .choices = {"viscous", "none"}});
   add({.path = "damping.coefficient", .kind = Kind::real, .unit = "N s/m",
-       .help = "global viscous damping c in m a + c (v - v_ref) = f", .default_value = "20.0", .min = 0.0});
+       .help = "global viscous damping c in m a + c (v - v_ref) = f", .default_value = "20.0", .min = 0.0,
+       .switch_key = "type", .switched_on = viscous});
   add({.path = "damping.reference", .kind = Kind::string,
        .help = "v_ref: mean_flow = U x (imposed flow), rest = 0 (paper's literal Eq. 14)",
-       .default_value = "\"mean_flow\"", .choices = {"mean_flow", "rest"}});
+       .default_value = "\"mean_flow\"", .choices = {"mean_flow", "rest"}, .switch_key = "type",
+       .switched_on = viscous});
+  // effects of the particles' motion and of the stress
+  add({.path = "effects.rotation", .kind = Kind::boolean,
+       .help = "particles rotate under their contact torques (false: their spins stay as they start, at rest in "
+               "the lab; cheaper, and stiffer in shear)",
+       .default_value = "true"});
+  add({.path = "effects.reynolds_stress", .kind = Kind::boolean,
+       .help = "the stress includes the Reynolds (kinetic) part sigma_R of the fluctuations (false: sigma = "
+               "sigma_c, the sr_ columns are zero)",
+       .default_value = "true"});
   // neighbour search
   add({.path = "neighbour.skin", .kind = Kind::real, .unit = "m",
        .help = "Verlet skin; 0 = 0.1 x smallest diameter", .default_value = "0.0", .min = 0.0});
@@ -81,13 +110,28 @@ dem::RveParams read_rve_params(const scene::Scene& s, const std::string& prefix)
   p.contact.normal = s.string(key("contact.normal"));
   p.contact.kn = s.real(key("contact.kn"));
   p.contact.tangential = s.string(key("contact.tangential"));
-  p.contact.kt = s.real(key("contact.kt"));
-  p.contact.friction = s.real(key("contact.friction"));
   p.contact.normal_damping = s.real(key("contact.normal_damping"));
-  p.contact.tangential_damping = s.real(key("contact.tangential_damping"));
-  p.damping = s.real(key("damping.coefficient"));
-  p.damping_reference = s.string(key("damping.reference")) == "rest" ? dem::DampingReference::rest
-                                                                      : dem::DampingReference::mean_flow;
+  if (p.contact.tangential == "history") {  // the keys of a declared effect only (the others are refused)
+    p.contact.kt = s.real(key("contact.kt"));
+    p.contact.friction = s.real(key("contact.friction"));
+    p.contact.tangential_damping = s.real(key("contact.tangential_damping"));
+  }
+  p.rotation = s.boolean(key("effects.rotation"));
+  p.reynolds_stress = s.boolean(key("effects.reynolds_stress"));
+  p.contact.rolling = s.string(key("contact.rolling"));
+  if (p.contact.rolling != "none") {
+    if (!p.rotation) s.fail(key("contact.rolling"), "resists the rotation of particles, but " + key("effects.rotation") +
+                                                       " = false (set it true, or contact.rolling = \"none\")");
+    p.contact.rolling_friction = s.real(key("contact.rolling_friction"));
+    p.contact.rolling_damping = s.real(key("contact.rolling_damping"));
+  }
+  if (s.string(key("damping.type")) == "viscous") {
+    p.damping = s.real(key("damping.coefficient"));
+    p.damping_reference = s.string(key("damping.reference")) == "rest" ? dem::DampingReference::rest
+                                                                        : dem::DampingReference::mean_flow;
+  } else {
+    p.damping = 0.0;
+  }
   p.skin = s.real(key("neighbour.skin"));
   return p;
 }
@@ -120,26 +164,36 @@ std::string rve_params_difference(const dem::RveParams& stored, const dem::RvePa
     return prefix + key + ": " + made_by + " was made with " + was + ", the scene says " + is;
   };
   auto reference = [](dem::DampingReference r) { return r == dem::DampingReference::rest ? "rest" : "mean_flow"; };
+  auto on_off = [](bool on) { return on ? "true" : "false"; };
   if (a.normal != b.normal) return differ("contact.normal", a.normal, b.normal);
   if (a.tangential != b.tangential) return differ("contact.tangential", a.tangential, b.tangential);
+  if (a.rolling != b.rolling) return differ("contact.rolling", a.rolling, b.rolling);
+  if (stored.rotation != scene_made.rotation)
+    return differ("effects.rotation", on_off(stored.rotation), on_off(scene_made.rotation));
+  if (stored.reynolds_stress != scene_made.reynolds_stress)
+    return differ("effects.reynolds_stress", on_off(stored.reynolds_stress), on_off(scene_made.reynolds_stress));
   if (stored.damping_reference != scene_made.damping_reference)
     return differ("damping.reference", reference(stored.damping_reference), reference(scene_made.damping_reference));
-  const std::pair<const char*, std::pair<double, double>> reals[] = {
-      {"contact.kn", {a.kn, b.kn}},
-      {"contact.kt", {a.kt, b.kt}},
-      {"contact.friction", {a.friction, b.friction}},
-      {"contact.normal_damping", {a.normal_damping, b.normal_damping}},
-      {"contact.tangential_damping", {a.tangential_damping, b.tangential_damping}},
-      {"damping.coefficient", {stored.damping, scene_made.damping}},
-      {"neighbour.skin", {stored.skin, scene_made.skin}}};
-  for (const auto& [key, v] : reals)  // != is false for NaN: a NaN stored value differs too
-    if (!(v.first == v.second))
+  // The keys of an effect neither declares are compared by nobody (the scene cannot set them).
+  const bool history = b.tangential == "history", rolling = b.rolling != "none";
+  const std::tuple<const char*, bool, std::pair<double, double>> reals[] = {
+      {"contact.kn", true, {a.kn, b.kn}},
+      {"contact.kt", history, {a.kt, b.kt}},
+      {"contact.friction", history, {a.friction, b.friction}},
+      {"contact.normal_damping", true, {a.normal_damping, b.normal_damping}},
+      {"contact.tangential_damping", history, {a.tangential_damping, b.tangential_damping}},
+      {"contact.rolling_friction", rolling, {a.rolling_friction, b.rolling_friction}},
+      {"contact.rolling_damping", rolling, {a.rolling_damping, b.rolling_damping}},
+      {"damping.coefficient", true, {stored.damping, scene_made.damping}},
+      {"neighbour.skin", true, {stored.skin, scene_made.skin}}};
+  for (const auto& [key, in_force, v] : reals)  // != is false for NaN: a NaN stored value differs too
+    if (in_force && !(v.first == v.second))
       return differ(key, scene::exact_number_text(v.first), scene::exact_number_text(v.second));
   return "";
 }
 
 bool defines_the_rve(const std::string& path) {
-  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour."})
+  for (const char* prefix : {"packing.", "material.", "contact.", "damping.", "neighbour.", "effects."})
     if (path.rfind(prefix, 0) == 0) return true;
   return false;
 }

@@ -9,7 +9,7 @@ namespace talus::coupling {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x74616c7573525645ull;  // "talusRVE"
-constexpr std::uint64_t kVersion = 3;  // 2: Q0 (the initial frame); 3: the energy ledger
+constexpr std::uint64_t kVersion = 4;  // 2: Q0 (the initial frame); 3: the energy ledger; 4: rolling springs and work
 
 template <class T>
 void put(std::vector<std::byte>& out, const T* data, std::size_t count) {

@@ -16,6 +16,7 @@ struct RveStatistics {
 
   double particle_steps = 0.0;
   double seconds = 0.0;              // wall time inside Rve::advance, s
+  double search_seconds = 0.0;       // of which in neighbour-list builds, s
   std::uint64_t updates = 0;         // point updates
   std::uint64_t resets = 0;          // thin-box resets of RVEs (materials[].rve.thin_box = reset)
   std::uint64_t without_pressure = 0;  // updates of an RVE below 1 % of p0 under shear (I undefined: a granular gas)

@@ -20,6 +20,7 @@ struct PairList {
   std::vector<std::uint32_t> j;      // partner j > i of each pair
   std::vector<PairImage> image;
   std::vector<Vec3> spring;          // tangential history: force on i from j, N
+  std::vector<Vec3> rolling;         // rolling history M_r, torque on i, N m (empty without rolling resistance)
   std::vector<std::uint32_t> first;  // pairs of particle i: [first[i], first[i+1])
   Image largest_image = Image::Zero();  // max |n_k| over all ghosts (>= 1), for the rebuild test
   std::size_t size() const { return j.size(); }

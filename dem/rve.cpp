@@ -1,6 +1,7 @@
 #include "dem/rve.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,6 +11,7 @@
 #include "dem/contact/dashpot.hpp"
 #include "dem/contact/normal_hertz.hpp"
 #include "dem/contact/normal_linear.hpp"
+#include "dem/contact/rolling_resistance.hpp"
 #include "dem/contact/tangential_history.hpp"
 #include "dem/contact/tangential_none.hpp"
 
@@ -55,7 +57,7 @@ std::size_t particle_bytes(const Particles& p) {
 }
 
 std::size_t pair_bytes(const PairList& p) {
-  return bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
+  return bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.rolling) + bytes(p.first);
 }
 
 // The axial vector w of a skew W (W y = w × y).
@@ -115,11 +117,15 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
   const ContactParams& c = params_.contact;
   normal_ = contact::normal_law(c.normal);
   tangential_ = contact::tangential_law(c.tangential);
+  rolling_ = contact::rolling_law(c.rolling);
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn must be positive");
   require(c.kt >= 0 && std::isfinite(c.kt), "contact.kt must be >= 0");
   require(c.friction >= 0 && std::isfinite(c.friction), "contact.friction must be >= 0");
   require(c.normal_damping >= 0 && c.tangential_damping >= 0, "contact dashpots must be >= 0");
   require(params_.damping >= 0 && std::isfinite(params_.damping), "damping must be >= 0");
+  require(c.rolling_friction >= 0 && std::isfinite(c.rolling_friction), "contact.rolling_friction must be >= 0");
+  require(c.rolling_damping >= 0 && c.rolling_damping <= 1, "contact.rolling_damping must be in [0, 1]");
+  require(params_.rotation || rolling_ == contact::RollingLaw::none, "rolling resistance needs effects.rotation");
   require(params_.skin >= 0 && std::isfinite(params_.skin), "skin must be >= 0");
 
   Particles& p = particles_;
@@ -196,8 +202,10 @@ void Rve::rebuild() {
   x_build_ = particles_.x;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
   RveWorkspace& ws = workspace();
+  const auto t0 = std::chrono::steady_clock::now();
   ws.search.build(particles_.x, particles_.radius, Lr_, rc_, skin_, ws.pairs);
   adopt_pairs(ws.pairs);
+  search_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   built_ = true;
   ++builds_;
 }
@@ -221,25 +229,31 @@ void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
 }  // namespace
 
 void Rve::adopt_pairs(PairList& built) {
-  // Carry the tangential springs over by particle pair (one image per pair).
+  // Carry the tangential (and rolling) springs over by particle pair (one image per pair).
+  const bool rolls = rolling_ != contact::RollingLaw::none;
+  if (rolls) built.rolling.assign(built.size(), Vec3::Zero());
   if (built_ && !pairs_.first.empty())
     for (std::uint32_t i = 0; i + 1 < built.first.size(); ++i)
       for (std::uint32_t q = built.first[i]; q < built.first[i + 1]; ++q)
         for (std::uint32_t o = pairs_.first[i]; o < pairs_.first[i + 1]; ++o)
           if (pairs_.j[o] == built.j[q]) {
             built.spring[q] = pairs_.spring[o];
+            if (rolls) built.rolling[q] = pairs_.rolling[o];
             break;
           }
   assign_fitted(pairs_.j, built.j);
   assign_fitted(pairs_.image, built.image);
   assign_fitted(pairs_.spring, built.spring);
+  if (rolls) assign_fitted(pairs_.rolling, built.rolling);
   assign_fitted(pairs_.first, built.first);
   pairs_.largest_image = built.largest_image;
 }
 
 void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
+  const bool rolls = !pairs_.rolling.empty();
+  auto loaded_at = [&](std::uint32_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
   std::size_t loaded = 0;
-  for (const Vec3& f : pairs_.spring) loaded += f.isZero(0.0) ? 0 : 1;
+  for (std::uint32_t q = 0; q < pairs_.size(); ++q) loaded += loaded_at(q) ? 1 : 0;
   if (out.capacity() < loaded || out.capacity() > 2 * loaded + 256) {  // no 2x slack kept (assign_fitted)
     std::vector<TangentialHistory> fresh;
     fresh.reserve(loaded + loaded / 8);
@@ -249,7 +263,7 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
   if (pairs_.first.empty()) return;
   for (std::uint32_t i = 0; i + 1 < pairs_.first.size(); ++i)
     for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q)
-      if (!pairs_.spring[q].isZero(0.0)) out.push_back({i, pairs_.j[q], pairs_.spring[q]});
+      if (loaded_at(q)) out.push_back({i, pairs_.j[q], pairs_.spring[q], rolls ? pairs_.rolling[q] : Vec3::Zero()});
 }
 
 bool Rve::install_springs(const std::vector<TangentialHistory>& springs) {
@@ -257,7 +271,10 @@ bool Rve::install_springs(const std::vector<TangentialHistory>& springs) {
   for (const TangentialHistory& h : springs) {
     bool found = false;
     for (std::uint32_t q = pairs_.first[h.i]; q < pairs_.first[h.i + 1] && !found; ++q)
-      if (pairs_.j[q] == h.j) pairs_.spring[q] = h.force, found = true;
+      if (pairs_.j[q] == h.j) {
+        pairs_.spring[q] = h.force, found = true;
+        if (!pairs_.rolling.empty()) pairs_.rolling[q] = h.rolling;
+      }
     all = all && found;
   }
   return all;
@@ -306,6 +323,7 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
     p.x[i] = x;
   }
   for (auto& f : pairs_.spring) f = Rt * f;  // carried over by pair in rebuild()
+  for (auto& m : pairs_.rolling) m = Rt * m;
   Q_ = Q_ * nb.R;
   L_ = nb.L;
   B_ = B_ * nb.B;
@@ -340,15 +358,18 @@ bool Rve::wants_rebuild(double largest_displacement) const {
 void Rve::forces(double dt, Mat3& branch_force_sum) {
   const ContactParams& c = params_.contact;
   const contact::HistoryTangential history{c.kt, c.friction, c.tangential_damping};
-  if (normal_ == contact::NormalLaw::hertz) {
-    const contact::HertzNormal n{c.kn};
-    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
-    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
-  } else {
-    const contact::LinearNormal n{c.kn};
-    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
-    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
-  }
+  // The declared laws, chosen once per call: one instantiation of the pair loop each.
+  auto with_rolling = [&](const auto& n, const auto& t) {
+    if (rolling_ == contact::RollingLaw::elastic_plastic)
+      forces_with(n, t, contact::RollingSpring{c.rolling_friction, c.rolling_damping}, dt, branch_force_sum);
+    else forces_with(n, t, contact::NoRolling{}, dt, branch_force_sum);
+  };
+  auto with_tangential = [&](const auto& n) {
+    if (tangential_ == contact::TangentialLaw::history) with_rolling(n, history);
+    else with_rolling(n, contact::NoTangential{});
+  };
+  if (normal_ == contact::NormalLaw::hertz) with_tangential(contact::HertzNormal{c.kn});
+  else with_tangential(contact::LinearNormal{c.kn});
 }
 
 namespace {
@@ -359,7 +380,7 @@ namespace {
 // stored again at every pair.
 struct ContactSums {
   Mat3 lf = Mat3::Zero();  // Σ l f_iᵀ, N m
-  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0;  // J, W, J, J
+  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0, rolling = 0.0;  // J, W, J, J, J
   double deepest = 0.0, deepest_ratio = 0.0;
   std::uint32_t deepest_i = 0, deepest_j = 0;
   std::size_t contacts = 0;
@@ -397,9 +418,29 @@ inline Vec3 cross3(const Vec3& a, const Vec3& b) {
 
 // The force of one touching pair (l the branch vector from i to j through its
 // image, 0 < |l|² = d2 < (r_i + r_j)²) on both particles, into the sums.
-template <class Normal, class Tangential>
-inline void contact_pair(const Normal& normal, const Tangential& tangential, const PairFrame& f, PairSide& a,
-                         Particles& p, std::uint32_t j, const Vec3& l, double d2, Vec3& spring, ContactSums& s) {
+// Rolling resistance of the pair (rolling_resistance.hpp) into i's running torque and j's:
+// M_r on i, −M_r on j, no force; its work on the relative spin into s.rolling.
+template <class Normal>
+inline void rolling_pair(const Normal& normal, const contact::RollingSpring& rolling, PairSide& a, Particles& p,
+                         std::uint32_t j, const Vec3& nrm, double delta, double fn, double dt, Vec3& spring,
+                         ContactSums& s) {
+  const double ri = a.r, rj = p.radius[j];
+  const Vec3 spin_rel = p.omega[a.i] - p.omega[j];  // ω'_i − ω'_j: the frame's spin cancels
+  const double Rr = contact::rolling_radius(ri, rj);
+  const double kr = contact::rolling_stiffness(rolling.mu_r, normal.stiffness(delta), Rr);
+  const double Ir =
+      1.0 / (1.0 / (p.inertia[a.i] + p.mass[a.i] * ri * ri) + 1.0 / (p.inertia[j] + p.mass[j] * rj * rj));
+  const Vec3 old = spring;
+  const Vec3 m = rolling.torque(spring, nrm, spin_rel, kr, Rr, fn, contact::rolling_dashpot(rolling.eta_r, Ir, kr), dt);
+  s.rolling -= 0.5 * dt * dot3(Vec3(old[0] + m[0], old[1] + m[1], old[2] + m[2]), spin_rel);  // trapezoid
+  a.torque += m;
+  p.torque[j] -= m;
+}
+
+template <class Normal, class Tangential, class Rolling>
+inline void contact_pair(const Normal& normal, const Tangential& tangential, const Rolling& rolling,
+                         const PairFrame& f, PairSide& a, Particles& p, std::uint32_t j, const Vec3& l, double d2,
+                         Vec3& spring, Vec3* rolling_spring, ContactSums& s) {
   const double ri = a.r, rj = p.radius[j], reach = ri + rj, dt = f.dt;
   const double dist = std::sqrt(d2);
   const Vec3 nrm(l[0] / dist, l[1] / dist, l[2] / dist);  // from i to j
@@ -444,13 +485,15 @@ inline void contact_pair(const Normal& normal, const Tangential& tangential, con
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r) s.lf(r, c) += l[r] * fi[c];
   s.power += dot3(fi, Ul) + reach * dot3(f.w, tq);
+  if constexpr (Rolling::has_history) rolling_pair(normal, rolling, a, p, j, nrm, delta, fn, dt, *rolling_spring, s);
   ++s.contacts;
 }
 
 }  // namespace
 
-template <class Normal, class Tangential>
-[[gnu::flatten]] void Rve::forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& lf) {
+template <class Normal, class Tangential, class Rolling>
+[[gnu::flatten]] void Rve::forces_with(const Normal& normal, const Tangential& tangential, const Rolling& rolling,
+                                       double dt, Mat3& lf) {
   Particles& p = particles_;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -470,6 +513,7 @@ template <class Normal, class Tangential>
       const double reach = a.r + p.radius[j];
       const double d2 = l.squaredNorm();
       if (d2 >= reach * reach || d2 == 0.0) {  // (a NaN goes on, into lf, for guard_forces)
+        if constexpr (Rolling::has_history) pairs_.rolling[q].setZero();  // its work is booked as it was done
         if constexpr (Tangential::has_history) {
           // Released as the contact opens; an unloaded spring (most open pairs) has nothing to release.
           Vec3& spring = pairs_.spring[q];
@@ -479,7 +523,9 @@ template <class Normal, class Tangential>
         }
         continue;
       }
-      contact_pair(normal, tangential, f, a, p, j, l, d2, pairs_.spring[q], s);
+      Vec3* rolling_spring = nullptr;
+      if constexpr (Rolling::has_history) rolling_spring = &pairs_.rolling[q];
+      contact_pair(normal, tangential, rolling, f, a, p, j, l, d2, pairs_.spring[q], rolling_spring, s);
     }
     p.force[i] = a.force;
     p.torque[i] = a.torque;
@@ -491,6 +537,7 @@ template <class Normal, class Tangential>
     energy_.imposed_work += dt * s.power;
     energy_.friction += s.friction;
     energy_.dashpot += s.dashpot;
+    energy_.rolling += s.rolling;
   }
   deepest_ = s.deepest;
   deepest_ratio_ = s.deepest_ratio;
@@ -528,7 +575,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   double ke = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const Vec3& u = particles_.v[i];
-    reynolds.noalias() -= particles_.mass[i] * u * u.transpose();
+    if (params_.reynolds_stress) reynolds.noalias() -= particles_.mass[i] * u * u.transpose();
     ke += 0.5 * particles_.mass[i] * u.squaredNorm();
   }
   StressAverage out;
@@ -671,12 +718,13 @@ Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
   const double half[3] = {0.5 * Lr(0, 0), 0.5 * Lr(1, 1), 0.5 * Lr(2, 2)};
   const double cd = params_.damping;
   const bool from_rest = params_.damping_reference == DampingReference::rest;
+  const double turn = params_.rotation ? h : 0.0;  // effects.rotation = false: torques turn nobody
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3 x = p.x[i], c = p.v[i];
     const Vec3 fd = drag(cd, from_rest, U_flow, c, x), before = c;
     c += (h / p.mass[i]) * (p.force[i] - fd);
     damping += h * fd.dot(0.5 * (before + c));  // exact share of the kick's change of ½ m |c|²
-    const Vec3 omega = p.omega[i] + (h / p.inertia[i]) * p.torque[i];
+    const Vec3 omega = p.omega[i] + (turn / p.inertia[i]) * p.torque[i];
     const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
     const Vec3 flow = upper_times(U, x) + Rt * c;  // U upper triangular (FrameStep)
@@ -777,13 +825,14 @@ void Rve::half_kick(double h) {
   const Mat3 U = U_;  // members in locals, as in kick_drift_wrap
   const double cd = params_.damping;
   const bool from_rest = params_.damping_reference == DampingReference::rest;
+  const double turn = params_.rotation ? h : 0.0;  // effects.rotation = false: torques turn nobody
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3 before = p.v[i];
     const Vec3 d = drag(cd, from_rest, U, before, p.x[i]);
     const Vec3 c = before + (h / p.mass[i]) * (p.force[i] - d);
     damping += h * d.dot(0.5 * (before + c));
     p.v[i] = c;
-    p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+    if (turn > 0.0) p.omega[i] += (turn / p.inertia[i]) * p.torque[i];
   }
   energy_.damping += damping;
 }
@@ -807,9 +856,10 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   const Particles& p = particles_;
   Mat3 reynolds = Mat3::Zero();
   double ke = 0.0;
+  const bool with_reynolds = params_.reynolds_stress;  // effects.reynolds_stress
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3& u = p.v[i];  // peculiar velocity c
-    reynolds.noalias() -= p.mass[i] * u * u.transpose();
+    if (with_reynolds) reynolds.noalias() -= p.mass[i] * u * u.transpose();
     ke += 0.5 * p.mass[i] * u.squaredNorm();
   }
   // Stress of this step, in the lab frame (paper Eqs. 20-21).

@@ -24,6 +24,9 @@ struct ContactParams {
   double friction = 0.3;                // Coulomb μ: |f_t| ≤ μ |f_n|
   double normal_damping = 0.0;          // N s/m, normal dashpot (0 = none)
   double tangential_damping = 0.0;      // N s/m, tangential dashpot (0 = none)
+  std::string rolling = "none";         // rolling resistance: "none" | "elastic_plastic" (rolling_resistance.hpp)
+  double rolling_friction = 0.0;        // μ_r: |M_r| ≤ μ_r R_r f_n
+  double rolling_damping = 0.0;         // η_r, rolling dashpot as a fraction of critical (0 = none)
 };
 
 enum class DampingReference {
@@ -36,6 +39,8 @@ struct RveParams {
   double damping = 20.0;  // global viscous coefficient c, N s/m
   DampingReference damping_reference = DampingReference::mean_flow;
   double skin = 0.0;      // Verlet skin, m; 0 = 0.1 × smallest diameter
+  bool rotation = true;         // particles rotate (false: torques do not turn them; lab spins stay as they start)
+  bool reynolds_stress = true;  // σ_R is summed into the stress (false: σ = σ_c, sr_ columns zero)
 };
 
 // Tangential spring of one contact, keyed by the particle pair (i < j); it
@@ -43,6 +48,7 @@ struct RveParams {
 struct TangentialHistory {
   std::uint32_t i = 0, j = 0;
   Vec3 force = Vec3::Zero();  // tangential force on i from j, N (lab components of the RVE frame)
+  Vec3 rolling = Vec3::Zero();  // rolling spring M_r, torque on i, N m (zero without rolling resistance)
 };
 
 // Scratch of the neighbour search (ghosts, cell grid) and of the spring
@@ -70,8 +76,12 @@ struct EnergyLedger {
   double dashpot = 0.0;   // normal dashpot, and tangential while sticking
   double damping = 0.0;   // global damping, and the removal of the net fluctuation momentum
   double kinetic0 = 0.0, stored0 = 0.0;  // at the first step
+  // Work of the rolling torques on the pairs' relative rotation, −Σ M_r·(ω'_i − ω'_j) dt, elastic
+  // part included: the rolling spring is no potential (its k_r follows the Hertz overlap), so
+  // `stored` leaves it out and this term holds all the spins lose to rolling resistance.
+  double rolling = 0.0;
   double residual() const {
-    return imposed_work - (kinetic - kinetic0) - (stored - stored0) - friction - dashpot - damping;
+    return imposed_work - (kinetic - kinetic0) - (stored - stored0) - friction - dashpot - damping - rolling;
   }
 };
 
@@ -212,6 +222,8 @@ class Rve {
   double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
   double skin() const { return skin_; }      // Verlet skin, m
   std::uint64_t neighbour_builds() const { return builds_; }
+  // Wall time this object spent in neighbour-list builds, s (summary.json's phase times; not state).
+  double neighbour_seconds() const { return search_seconds_; }
   const EnergyLedger& energy() const { return energy_; }  // since the first step (State carries it)
 
   // Whole state for checkpoints: restoring it continues bitwise identically.
@@ -250,6 +262,7 @@ class Rve {
 
   contact::NormalLaw normal_ = contact::NormalLaw::hertz;
   contact::TangentialLaw tangential_ = contact::TangentialLaw::history;
+  contact::RollingLaw rolling_ = contact::RollingLaw::none;
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
   double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
   double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
@@ -267,6 +280,7 @@ class Rve {
   PairList pairs_;
   bool built_ = false;
   std::uint64_t builds_ = 0;
+  double search_seconds_ = 0.0;      // wall time in rebuild(), s
   std::size_t contacts_ = 0;
   State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant)
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
@@ -306,8 +320,9 @@ class Rve {
   bool install_springs(const std::vector<TangentialHistory>& springs);
   void adopt_pairs(PairList& built);  // pairs_ = built (its springs set from pairs_ by pair)
   void forces(double dt, Mat3& branch_force_sum);
-  template <class Normal, class Tangential>
-  void forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& branch_force_sum);
+  template <class Normal, class Tangential, class Rolling>
+  void forces_with(const Normal& normal, const Tangential& tangential, const Rolling& rolling, double dt,
+                   Mat3& branch_force_sum);
 };
 
 class RveError : public std::runtime_error {

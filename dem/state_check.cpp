@@ -46,7 +46,7 @@ void energies(const EnergyLedger& e) {
   const std::pair<const char*, double> all[] = {
       {"energy_imposed_work", e.imposed_work}, {"energy_kinetic", e.kinetic}, {"energy_stored", e.stored},
       {"energy_friction", e.friction},         {"energy_dashpot", e.dashpot}, {"energy_damping", e.damping},
-      {"energy_kinetic0", e.kinetic0},         {"energy_stored0", e.stored0}};
+      {"energy_kinetic0", e.kinetic0},         {"energy_stored0", e.stored0},  {"energy_rolling", e.rolling}};
   for (const auto& [field, v] : all)
     if (!std::isfinite(v)) refuse(field, "is not finite");
   // Sums of squares and of spring energies; the dissipations are differences that round-off may make negative.
@@ -104,6 +104,8 @@ void check_state_values(const Rve::State& s) {
   if (!s.Q0.allFinite()) refuse("Q0", "is not finite");
   for (std::size_t k = 0; k < s.history.size(); ++k)
     if (!s.history[k].force.allFinite()) refuse("history/force", "of entry " + std::to_string(k) + " is not finite");
+  for (std::size_t k = 0; k < s.history.size(); ++k)
+    if (!s.history[k].rolling.allFinite()) refuse("history/rolling", "of entry " + std::to_string(k) + " is not finite");
   energies(s.energy);
   counters(s);
 }
@@ -115,6 +117,8 @@ void check_param_values(const RveParams& params) {
                                                  {"params/friction", c.friction},
                                                  {"params/normal_damping", c.normal_damping},
                                                  {"params/tangential_damping", c.tangential_damping},
+                                                 {"params/rolling_friction", c.rolling_friction},
+                                                 {"params/rolling_damping", c.rolling_damping},
                                                  {"params/damping", params.damping},
                                                  {"params/skin", params.skin}};
   for (const auto& [field, v] : rest)

@@ -62,7 +62,7 @@ Walls<D> walls_of(const scene::Scene& sc) {
   for (int f = 0; f < 2 * D; ++f) {
     const std::string p = std::string("boundary.") + face_name(f);
     w[std::size_t(f)].kind = wall_kind(sc.string(p + ".type"));
-    w[std::size_t(f)].friction = sc.real(p + ".friction");
+    if (w[std::size_t(f)].kind == Wall::Kind::friction) w[std::size_t(f)].friction = sc.real(p + ".friction");
   }
   return w;
 }
@@ -223,7 +223,9 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
       sc.fail("geostatic.gate_x", "lies outside the grid's x range");
     if (!(st.release_time > 0)) sc.fail("geostatic.gate_x", "a gate needs geostatic.duration > 0");
   }
-  if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
+  st.with_gravity = sc.boolean("effects.gravity");
+  if (!st.with_gravity) st.gravity.setZero();
+  else if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;
 
   return std::make_unique<Solver<D>>(std::move(grid), std::move(points), std::move(materials),

@@ -53,9 +53,14 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.flip", .kind = Kind::real,
          .help = "FLIP fraction of the point velocity update (1 = FLIP, 0 = PIC)", .default_value = "0.99",
          .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
+  // Effects (design.md "Effects a scene declares"): gravity here; wall friction is declared per face by
+  // boundary.<face>.type = "friction", volumetric smoothing by mpm.volumetric_smoothing = "nodal".
+  s.add({.path = "effects.gravity", .kind = Kind::boolean,
+         .help = "gravity acts on the material (false: no body force is computed, mpm.gravity is refused)",
+         .default_value = "true", .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.gravity", .kind = Kind::real_list, .unit = "m/s^2",
          .help = "gravity, one value per dimension (absent: [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
-         .type_key = "mpm.motion", .for_types = momentum});
+         .type_key = "mpm.motion", .for_types = momentum, .switch_key = "effects.gravity", .switched_on = {"true"}});
   s.add({.path = "mpm.damping", .kind = Kind::real,
          .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
@@ -92,7 +97,8 @@ void add_scene_keys(scene::Schema& s) {
     s.add({.path = "boundary." + f + ".friction", .kind = Kind::real,
            .help = "Coulomb friction coefficient of a friction wall on the " + f + " face", .default_value = "0.0",
            .min = 0, .type_key = z ? "grid.dimension" : "",
-           .for_types = z ? std::vector<std::string>{"3"} : std::vector<std::string>{}});
+           .for_types = z ? std::vector<std::string>{"3"} : std::vector<std::string>{}, .switch_key = "type",
+           .switched_on = {"friction"}});
   }
   // materials: each type declares the keys it takes
   const std::vector<std::string> phenomenological = {"linear_elastic", "drucker_prager"};

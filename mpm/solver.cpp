@@ -186,6 +186,7 @@ void Solver<D>::particles_to_grid(bool with_forces) {
   auto mom = grid_.momentum();
   auto force = grid_.force();
   const Vec g = settings_.gravity.template head<D>();
+  const bool with_gravity = settings_.with_gravity;  // effects.gravity
   if (stencils_.size() < points_.size()) stencils_.resize(points_.size());
   for (std::size_t p = 0; p < points_.size(); ++p) {
     Stencil& s = stencils_[p];
@@ -200,7 +201,8 @@ void Solver<D>::particles_to_grid(bool with_forces) {
       mass[n] += w * m;
       for (int d = 0; d < D; ++d) mom[D * n + std::size_t(d)] += w * m * v[d];
       if (with_forces) {
-        const Vec f = -V * (sig * s.grad[std::size_t(a)]) + w * m * g;
+        Vec f = -V * (sig * s.grad[std::size_t(a)]);
+        if (with_gravity) f += w * m * g;
         for (int d = 0; d < D; ++d) force[D * n + std::size_t(d)] += f[d];
       }
     }
@@ -242,6 +244,7 @@ void Solver<D>::compute_grid_forces() {
   auto force = grid_.force();
   std::fill(force.begin(), force.end(), 0.0);
   const Vec g = settings_.gravity.template head<D>();
+  const bool with_gravity = settings_.with_gravity;  // effects.gravity
   for (std::size_t p = 0; p < points_.size(); ++p) {
     const Stencil& s = stencils_[p];
     const double m = points_.mass[p];
@@ -249,7 +252,8 @@ void Solver<D>::compute_grid_forces() {
     const double V = points_.volume[p];
     for (int a = 0; a < s.count; ++a) {
       const std::size_t n = s.node[std::size_t(a)];
-      const Vec f = -V * (sig * s.grad[std::size_t(a)]) + s.w[std::size_t(a)] * m * g;
+      Vec f = -V * (sig * s.grad[std::size_t(a)]);
+      if (with_gravity) f += s.w[std::size_t(a)] * m * g;
       for (int d = 0; d < D; ++d) force[D * n + std::size_t(d)] += f[d];
     }
   }

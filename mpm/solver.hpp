@@ -38,6 +38,7 @@ struct SolverSettings {
   double cfl = 0.5;            // dt = cfl * min_p h_min / (c_p + |v_p|)
   double flip = 0.99;          // FLIP fraction of the velocity update (1 = FLIP, 0 = PIC)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s^2 (first D components used)
+  bool with_gravity = true;    // effects.gravity: false = the body force is not computed (gravity unused)
   double damping = 0.0;        // local (Cundall) damping coefficient, 0 = off
   bool fold_ghosts = true;     // slip/fixed walls by the method of images (boundary.hpp fold_ghosts)
   // Geostatic stage: until `release_time` (s) a frictionless gate holds the material

@@ -111,6 +111,7 @@ std::string suggestion(const Schema& schema, const std::string& schema_path, con
 std::optional<std::string> type_text(const toml::node& n) {
   if (auto str = n.value_exact<std::string>()) return *str;
   if (auto i = n.value_exact<int64_t>()) return std::to_string(*i);
+  if (auto b = n.value_exact<bool>()) return *b ? "true" : "false";  // an effect's on/off switch
   return std::nullopt;
 }
 
@@ -237,8 +238,26 @@ struct Checker {
     }
   }
 
-  // A per-type key given for an element of another type is an error naming the types that have it.
+  // A per-type key given for an element of another type is an error naming the types that have it;
+  // an effect's key given while its switch is off is an error naming the switch.
   bool check_type(const Key& k, const std::string& path, const toml::node& n) {
+    return check_switch(k, path, n) && check_own_type(k, path, n);
+  }
+
+  bool check_switch(const Key& k, const std::string& path, const toml::node& n) {
+    if (k.switched_on.empty()) return true;
+    const Key cond = switch_condition(k);
+    const auto value = chosen_type(schema, root, cond, path);
+    if (!value || belongs(cond, *value)) return true;
+    std::string on;
+    for (const auto& t : k.switched_on) on += (on.empty() ? "" : " or ") + t;
+    const std::string switch_path = concrete_example(schema.type_key_path(cond), indices_of(path));
+    error(path, n, "is a key of an effect this scene does not declare: " + switch_path + " = " + *value +
+                       " (remove the key, or set " + switch_path + " = " + on + ")");
+    return false;
+  }
+
+  bool check_own_type(const Key& k, const std::string& path, const toml::node& n) {
     if (k.for_types.empty()) return true;
     const auto type = chosen_type(schema, root, k, path);
     if (!type || belongs(k, *type)) return true;
@@ -463,9 +482,14 @@ Scene Scene::parse(const Schema& schema, const std::string& text, const std::str
         const auto type = chosen_type(schema, *scene.table_, k, p);
         if (!type || !belongs(k, *type)) continue;
       }
+      if (!k.switched_on.empty()) {  // and only while its effect is switched on
+        const Key cond = switch_condition(k);
+        const auto value = chosen_type(schema, *scene.table_, cond, p);
+        if (!value || !belongs(cond, *value)) continue;
+      }
       if (k.required)
         checker.errors.push_back(where_within(*scene.table_, p, name) + ": key '" + p + "' is required: " + k.help +
-                                 (k.for_types.empty() ? "" : " " + type_note(k)));
+                                 (type_note(k).empty() ? "" : " " + type_note(k)));
       else if (!k.default_value.empty()) insert_default(*scene.table_, p, k.default_value);
     }
   }

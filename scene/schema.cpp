@@ -56,11 +56,27 @@ std::string Schema::type_key_path(const Key& key) const {
   throw std::logic_error("scene key " + key.path + ": no enclosing table declares its type key '" + key.type_key + "'");
 }
 
+namespace {
+std::string only_note(const std::string& key, const std::vector<std::string>& values) {
+  std::string list;
+  for (const auto& t : values) list += (list.empty() ? "" : ", ") + t;
+  return "(" + key + " = " + list + " only)";
+}
+}  // namespace
+
 std::string type_note(const Key& key) {
-  if (key.for_types.empty()) return "";
-  std::string types;
-  for (const auto& t : key.for_types) types += (types.empty() ? "" : ", ") + t;
-  return "(" + key.type_key + " = " + types + " only)";
+  std::string note = key.for_types.empty() ? "" : only_note(key.type_key, key.for_types);
+  if (!key.switched_on.empty()) note += (note.empty() ? "" : " ") + only_note(key.switch_key, key.switched_on);
+  return note;
+}
+
+Key switch_condition(const Key& key) {
+  Key k = key;
+  k.type_key = key.switch_key;
+  k.for_types = key.switched_on;
+  k.switch_key.clear();
+  k.switched_on.clear();
+  return k;
 }
 
 namespace {
@@ -91,7 +107,7 @@ std::string reference_markdown(const Schema& schema) {
   for (const Key& k : schema.keys()) {
     std::string def = k.required ? "**required**" : (k.default_value.empty() ? "—" : "`" + k.default_value + "`");
     md << "| `" << k.path << "` | " << kind_name(k.kind) << " | " << k.unit << " | " << range_text(k)
-       << " | " << def << " | " << k.help << (k.for_types.empty() ? "" : " " + type_note(k)) << " |\n";
+       << " | " << def << " | " << k.help << (type_note(k).empty() ? "" : " " + type_note(k)) << " |\n";
   }
   md << "\n";
   return md.str();

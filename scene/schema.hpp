@@ -42,6 +42,11 @@ struct Key {
   // schema path ("materials[].type"): the key of that element, whatever lies between.
   std::string type_key;               // sibling key that chooses the element's type, e.g. "type" for materials[], "shape" for bodies[]
   std::vector<std::string> for_types; // the key belongs only to these values of type_key; empty = every type
+  // Keys of an effect (design.md "Effects a scene declares"): the key belongs to the scene only while
+  // its switch, found like type_key, has one of `switched_on` (e.g. contact.kt while contact.tangential
+  // = history); otherwise it is refused naming the switch, and gets no default. Independent of type_key.
+  std::string switch_key;
+  std::vector<std::string> switched_on;
 };
 
 // An ordered collection of keys; the order is the order of the docs.
@@ -63,8 +68,11 @@ class Schema {
   std::vector<Key> keys_;
 };
 
-// "(type = a, b only)" for a per-type key, "" otherwise.
+// "(type = a, b only)" for a per-type key, "" otherwise; an effect's key adds its switch.
 std::string type_note(const Key& key);
+// The switch condition of an effect's key as a per-type condition (type_key = switch_key,
+// for_types = switched_on), so one lookup serves both; a key without a switch has none.
+Key switch_condition(const Key& key);
 
 // Markdown reference table of every key of `schema`.
 std::string reference_markdown(const Schema& schema);

@@ -15,6 +15,10 @@ constexpr std::pair<std::string_view, TangentialLaw> tangential_laws[] = {
     {"history", TangentialLaw::history},  // tangential_history.hpp
     {"none", TangentialLaw::none},        // tangential_none.hpp
 };
+constexpr std::pair<std::string_view, RollingLaw> rolling_laws[] = {
+    {"none", RollingLaw::none},                        // NoRolling, rolling_resistance.hpp
+    {"elastic_plastic", RollingLaw::elastic_plastic},  // RollingSpring, rolling_resistance.hpp
+};
 
 template <class Law, std::size_t N>
 Law find(const std::pair<std::string_view, Law> (&table)[N], const std::string& name, const char* slot) {
@@ -30,5 +34,6 @@ Law find(const std::pair<std::string_view, Law> (&table)[N], const std::string& 
 
 NormalLaw normal_law(const std::string& name) { return find(normal_laws, name, "normal"); }
 TangentialLaw tangential_law(const std::string& name) { return find(tangential_laws, name, "tangential"); }
+RollingLaw rolling_law(const std::string& name) { return find(rolling_laws, name, "rolling"); }
 
 }  // namespace talus::dem::contact

@@ -241,6 +241,12 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
     write_double(p.get(), "damping", params.damping, where);
     write_string(p.get(), "damping_reference", reference_name(params.damping_reference), where);
     write_double(p.get(), "skin", params.skin, where);
+    // The effects (added December 2026; a file without them has the defaults: read_rve_state).
+    write_string(p.get(), "rolling", c.rolling, where);
+    write_double(p.get(), "rolling_friction", c.rolling_friction, where);
+    write_double(p.get(), "rolling_damping", c.rolling_damping, where);
+    write_u64(p.get(), "rotation", params.rotation ? 1 : 0, where);
+    write_u64(p.get(), "reynolds_stress", params.reynolds_stress ? 1 : 0, where);
   }
   {
     const Particles& s = state.particles;
@@ -270,15 +276,18 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
   {
     Handle h(make_group(g, "history", where), H5Gclose);
     std::vector<std::uint32_t> i, j;
-    std::vector<Vec3> f;
+    std::vector<Vec3> f, m;
     i.reserve(state.history.size());
     j.reserve(state.history.size());
     f.reserve(state.history.size());
+    m.reserve(state.history.size());
     for (const TangentialHistory& t : state.history) {
       i.push_back(t.i);
       j.push_back(t.j);
       f.push_back(t.force);
+      m.push_back(t.rolling);
     }
+    write_vec3s(h.get(), "rolling", m, where);
     write_array(h.get(), "i", H5T_NATIVE_UINT32, H5T_STD_U32LE, i.data(), {i.size()}, where);
     write_array(h.get(), "j", H5T_NATIVE_UINT32, H5T_STD_U32LE, j.data(), {j.size()}, where);
     write_vec3s(h.get(), "force", f, where);
@@ -288,7 +297,8 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
   for (const auto& [name, value] : {std::pair{"energy_imposed_work", e.imposed_work}, {"energy_kinetic", e.kinetic},
                                     {"energy_stored", e.stored}, {"energy_friction", e.friction},
                                     {"energy_dashpot", e.dashpot}, {"energy_damping", e.damping},
-                                    {"energy_kinetic0", e.kinetic0}, {"energy_stored0", e.stored0}})
+                                    {"energy_kinetic0", e.kinetic0}, {"energy_stored0", e.stored0},
+                                    {"energy_rolling", e.rolling}})
     write_double(g, name, value, where);
   write_u64(g, "steps", state.steps, where);
   write_u64(g, "neighbour_builds", state.neighbour_builds, where);
@@ -314,6 +324,15 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   else if (ref == "mean_flow") params.damping_reference = DampingReference::mean_flow;
   else fail(where, "dataset 'params/damping_reference' is '" + ref + "', expected 'mean_flow' or 'rest'");
   params.skin = read_double(g, "params/skin", where);
+  // Effects: absent from files written before they were declared, which ran with the defaults.
+  auto present = [&](const char* path) { return H5Lexists(g, path, H5P_DEFAULT) > 0; };
+  if (present("params/rolling")) {
+    c.rolling = read_string(g, "params/rolling", where);
+    c.rolling_friction = read_double(g, "params/rolling_friction", where);
+    c.rolling_damping = read_double(g, "params/rolling_damping", where);
+    params.rotation = read_u64(g, "params/rotation", where) != 0;
+    params.reynolds_stress = read_u64(g, "params/reynolds_stress", where) != 0;
+  }
 
   Rve::State& s = out.state;
   const hsize_t n = leading_length(g, "particles/radius", where);
@@ -344,12 +363,14 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   read_array(g, "history/i", H5T_INTEGER, H5T_NATIVE_UINT32, i.data(), {k}, where);
   read_array(g, "history/j", H5T_INTEGER, H5T_NATIVE_UINT32, j.data(), {k}, where);
   const std::vector<Vec3> f = read_vec3s(g, "history/force", k, where);
+  const std::vector<Vec3> rolling =
+      present("history/rolling") ? read_vec3s(g, "history/rolling", k, where) : std::vector<Vec3>(k, Vec3::Zero());
   s.history.resize(k);
   for (std::size_t m = 0; m < k; ++m) {
     if (i[m] >= n || j[m] >= n)
       fail(where, "dataset 'history/i' or 'history/j' names particle " + std::to_string(std::max(i[m], j[m])) +
                       " of " + std::to_string(n));
-    s.history[m] = TangentialHistory{i[m], j[m], f[m]};
+    s.history[m] = TangentialHistory{i[m], j[m], f[m], rolling[m]};
   }
   s.time = read_double(g, "time", where);
   EnergyLedger& e = s.energy;
@@ -358,6 +379,7 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
                                     {"energy_dashpot", &e.dashpot}, {"energy_damping", &e.damping},
                                     {"energy_kinetic0", &e.kinetic0}, {"energy_stored0", &e.stored0}})
     *value = read_double(g, name, where);
+  if (present("energy_rolling")) e.rolling = read_double(g, "energy_rolling", where);
   s.steps = read_u64(g, "steps", where);
   s.neighbour_builds = read_u64(g, "neighbour_builds", where);
   // Every value read like a scene value (dem/state_check.hpp names the dataset).

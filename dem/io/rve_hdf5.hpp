@@ -7,12 +7,15 @@
 //   attribute format = "talus.rve_state", attribute version = 3 (versions 1 and 2 are refused)
 //   params/{normal, tangential, damping_reference} (strings)
 //   params/{kn, kt, friction, normal_damping, tangential_damping, damping, skin} (scalars)
+//   params/rolling (string), params/{rolling_friction, rolling_damping} (scalars),
+//     params/{rotation, reynolds_stress} (uint64 0/1): the effects; absent (older files) = defaults
 //   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N);
 //     v the peculiar velocity c', omega the lab spin Qᵀω (Rve::State)
 //   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
-//   history/{i, j} (K, uint32), history/force (K x 3)
+//   history/{i, j} (K, uint32), history/force (K x 3), history/rolling (K x 3, N m; absent = 0)
 //   time (s), steps, neighbour_builds (uint64)
-//   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0} (J, EnergyLedger)
+//   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0, rolling} (J,
+//     EnergyLedger; energy_rolling absent = 0)
 #pragma once
 
 #include <cstdint>

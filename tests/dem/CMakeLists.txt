@@ -1,6 +1,8 @@
 add_executable(test_dem
   test_packing.cpp
   test_contact_laws.cpp
+  test_rolling_resistance.cpp
+  test_rolling_pair.cpp
   test_epb_ghosts.cpp
   test_slanted_cell.cpp
   test_two_spheres.cpp

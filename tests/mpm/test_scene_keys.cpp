@@ -151,3 +151,44 @@ TEST(SceneKeys, AMistypedMaterialTypeIsReportedAsSuchNotAsMisplacedKeys) {
   EXPECT_NE(e.find("unknown material type 'linear_elastc'"), std::string::npos) << e;
   EXPECT_EQ(e.find("belongs to"), std::string::npos) << e;
 }
+
+// ---- MPM effects (design.md "Effects a scene declares") ----
+
+TEST(SceneKeys, GravityKeyOfASceneWithoutGravityIsRefusedNamingTheSwitch) {
+  const std::string e = error_of(kGrid + "[effects]\ngravity = false\n[mpm]\ngravity = [0.0, -1.0]\n" + kElastic + kBox);
+  EXPECT_NE(e.find("key 'mpm.gravity': is a key of an effect this scene does not declare: effects.gravity = false "
+                   "(remove the key, or set effects.gravity = true)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(SceneKeys, WallFrictionBelongsToAFrictionWall) {
+  const std::string e = error_of(kGrid + "[boundary]\nx_min = { type = \"slip\", friction = 0.3 }\n" + kElastic + kBox);
+  EXPECT_NE(e.find("key 'boundary.x_min.friction': is a key of an effect this scene does not declare: "
+                   "boundary.x_min.type = slip"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(error_of(kGrid + "[boundary]\nx_min = { type = \"friction\", friction = 0.3 }\n" + kElastic + kBox), "");
+}
+
+// A stress-free elastic block with free walls falls freely: every point's velocity is
+// g t exactly (uniform motion leaves the stress at zero); without gravity it stays at rest.
+TEST(SceneKeys, GravitySwitchedOffIsNotComputed) {
+  const std::string free_walls =
+      "[boundary]\nx_min = { type = \"free\" }\nx_max = { type = \"free\" }\ny_min = { type = \"free\" }\n"
+      "y_max = { type = \"free\" }\n[mpm]\nflip = 1.0\n";
+  const std::string block =
+      "[[bodies]]\nmin = [0.3, 0.5]\nmax = [0.7, 0.9]\nmaterial = \"rock\"\ndensity = 1000.0\n";
+  for (const bool on : {true, false}) {
+    const scene::Scene sc = parse(kGrid + free_walls + "[effects]\ngravity = " + (on ? "true" : "false") + "\n" +
+                                  kElastic + block);
+    auto solver = mpm::build_solver_of<2>(sc);
+    EXPECT_EQ(solver->settings().with_gravity, on);
+    for (int s = 0; s < 5; ++s) solver->step();
+    const double t = solver->time(), g = on ? -9.81 : 0.0;
+    for (std::size_t p = 0; p < solver->points().size(); ++p) {
+      ASSERT_NEAR(solver->points().v(p)[1], g * t, 1e-12) << p;  // round-off of a few sums of g dt
+      ASSERT_NEAR(solver->points().v(p)[0], 0.0, 1e-12);
+    }
+  }
+}

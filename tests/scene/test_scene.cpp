@@ -205,6 +205,57 @@ TEST(SceneTypes, ReferenceSaysWhichTypesHaveAKey) {
   EXPECT_THROW(broken.type_key_path(broken.keys().front()), std::logic_error);
 }
 
+// ---- keys of an effect (Key::switch_key / switched_on) ----
+namespace {
+Schema effect_schema() {
+  Schema s("effect scenes");
+  s.add({.path = "materials[].type", .kind = Kind::string, .help = "model", .required = true});
+  s.add({.path = "materials[].contact.tangential", .kind = Kind::string, .help = "law", .default_value = "\"history\"",
+         .choices = {"history", "none"}, .type_key = "type", .for_types = {"rve"}});
+  // Both conditions at once: a key of the rve type and of the tangential effect.
+  s.add({.path = "materials[].contact.kt", .kind = Kind::real, .help = "k_t", .default_value = "2.0",
+         .type_key = "type", .for_types = {"rve"}, .switch_key = "tangential", .switched_on = {"history"}});
+  s.add({.path = "effects.gravity", .kind = Kind::boolean, .help = "gravity acts", .default_value = "true"});
+  s.add({.path = "gravity", .kind = Kind::real, .help = "g", .default_value = "-9.81", .switch_key = "effects.gravity",
+         .switched_on = {"true"}});
+  return s;
+}
+std::string effect_error(const std::string& text) {
+  try {
+    Scene::parse(effect_schema(), text, "scene.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(SceneEffects, AKeyOfASwitchedOffEffectIsRefusedNamingTheSwitch) {
+  const auto e = effect_error("[[materials]]\ntype = \"rve\"\ncontact.tangential = \"none\"\ncontact.kt = 1.0\n");
+  EXPECT_NE(e.find("scene.toml:4: key 'materials.0.contact.kt': is a key of an effect this scene does not declare: "
+                   "materials.0.contact.tangential = none (remove the key, or set materials.0.contact.tangential = history)"),
+            std::string::npos) << e;
+  const auto g = effect_error("effects.gravity = false\ngravity = -1.0\n");
+  EXPECT_NE(g.find("scene.toml:2: key 'gravity'"), std::string::npos) << g;
+  EXPECT_NE(g.find("effects.gravity = false"), std::string::npos) << g;
+  // The type condition still holds on its own.
+  const auto t = effect_error("[[materials]]\ntype = \"elastic\"\ncontact.kt = 1.0\n");
+  EXPECT_NE(t.find("belongs to type = rve only"), std::string::npos) << t;
+}
+
+TEST(SceneEffects, DefaultsApplyOnlyWhileTheEffectIsOn) {
+  const Scene on = Scene::parse(effect_schema(), "[[materials]]\ntype = \"rve\"\n", "scene.toml");
+  EXPECT_DOUBLE_EQ(on.real("materials.0.contact.kt"), 2.0);  // the switch's default is on
+  EXPECT_DOUBLE_EQ(on.real("gravity"), -9.81);
+  const Scene off = Scene::parse(effect_schema(),
+                                 "effects.gravity = false\n[[materials]]\ntype = \"rve\"\ncontact.tangential = \"none\"\n",
+                                 "scene.toml");
+  EXPECT_FALSE(off.has("materials.0.contact.kt"));
+  EXPECT_FALSE(off.has("gravity"));
+  const auto md = reference_markdown(effect_schema());
+  EXPECT_NE(md.find("(type = rve only) (tangential = history only)"), std::string::npos) << md;
+}
+
 // ---- the reference's "[]" notation and tables of the wrong shape ----
 TEST(Scene, ReferenceNotationIsNotAKeyAndIsNeverStored) {
   const auto set = typed_error("[[materials]]\ntype = \"plastic\"\nstiffness = 1.0\n", {"materials[].friction=20"});
