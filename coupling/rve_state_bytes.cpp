@@ -9,7 +9,8 @@ namespace talus::coupling {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x74616c7573525645ull;  // "talusRVE"
-constexpr std::uint64_t kVersion = 4;  // 2: Q0 (the initial frame); 3: the energy ledger; 4: rolling springs and work
+// 2: Q0 (the initial frame); 3: the energy ledger; 4: rolling springs and work (3 is still read)
+constexpr std::uint64_t kVersion = 4;
 
 template <class T>
 void put(std::vector<std::byte>& out, const T* data, std::size_t count) {
@@ -56,6 +57,15 @@ struct Reader {
   }
 };
 
+// Version 3's layouts (no rolling spring, no rolling work): read as the defaults had them.
+struct HistoryV3 {
+  std::uint32_t i = 0, j = 0;
+  dem::Vec3 force;
+};
+struct LedgerV3 {
+  double imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0;
+};
+
 }  // namespace
 
 void pack_rve_state(const dem::Rve::State& s, std::vector<std::byte>& out) {
@@ -76,9 +86,9 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   Reader r{in};
   if (r.one<std::uint64_t>("magic") != kMagic) throw std::runtime_error("not an RVE state image (bad magic word)");
   const auto version = r.one<std::uint64_t>("version");
-  if (version != kVersion)
+  if (version != kVersion && version != 3)
     throw std::runtime_error("RVE state image version " + std::to_string(version) + " (this talus reads " +
-                             std::to_string(kVersion) + ")");
+                             std::to_string(kVersion) + " and 3)");
   dem::Rve::State s;
   dem::Particles& p = s.particles;
   p.x = r.vec<dem::Vec3>("x"), p.v = r.vec<dem::Vec3>("v"), p.omega = r.vec<dem::Vec3>("omega");
@@ -89,10 +99,18 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   s.basis = r.one<dem::IMat3>("basis"), s.rebases = r.one<std::uint64_t>("rebases");
   s.L_at_build = r.one<dem::Mat3>("L_at_build");
   s.x_at_build = r.vec<dem::Vec3>("x_at_build");
-  s.history = r.vec<dem::TangentialHistory>("history");
+  if (version == 3)
+    for (const HistoryV3& h : r.vec<HistoryV3>("history")) s.history.push_back({h.i, h.j, h.force, dem::Vec3::Zero()});
+  else
+    s.history = r.vec<dem::TangentialHistory>("history");
   s.time = r.one<double>("time"), s.steps = r.one<std::uint64_t>("steps");
   s.neighbour_builds = r.one<std::uint64_t>("neighbour_builds");
-  s.energy = r.one<dem::EnergyLedger>("energy");
+  if (version == 3) {
+    const LedgerV3 e = r.one<LedgerV3>("energy");
+    s.energy = {e.imposed_work, e.kinetic, e.stored, e.friction, e.dashpot, e.damping, e.kinetic0, e.stored0, 0.0};
+  } else {
+    s.energy = r.one<dem::EnergyLedger>("energy");
+  }
   return s;  // Rve::restore() checks every invariant of the content
 }
 

@@ -66,7 +66,11 @@ std::string only_note(const std::string& key, const std::vector<std::string>& va
 
 std::string type_note(const Key& key) {
   std::string note = key.for_types.empty() ? "" : only_note(key.type_key, key.for_types);
-  if (!key.switched_on.empty()) note += (note.empty() ? "" : " ") + only_note(key.switch_key, key.switched_on);
+  if (!key.switched_on.empty()) {  // the switch names a sibling (or enclosing) key, as a type key does
+    std::string on;
+    for (const auto& t : key.switched_on) on += (on.empty() ? "" : " or ") + t;
+    note += (note.empty() ? "" : " ") + std::string("(an effect: only while ") + key.switch_key + " = " + on + ")";
+  }
   return note;
 }
 

@@ -210,6 +210,8 @@ namespace {
 Schema effect_schema() {
   Schema s("effect scenes");
   s.add({.path = "materials[].type", .kind = Kind::string, .help = "model", .required = true});
+  s.add({.path = "materials[].stiffness", .kind = Kind::real, .help = "E", .default_value = "1.0", .type_key = "type",
+         .for_types = {"elastic"}});
   s.add({.path = "materials[].contact.tangential", .kind = Kind::string, .help = "law", .default_value = "\"history\"",
          .choices = {"history", "none"}, .type_key = "type", .for_types = {"rve"}});
   // Both conditions at once: a key of the rve type and of the tangential effect.
@@ -253,7 +255,7 @@ TEST(SceneEffects, DefaultsApplyOnlyWhileTheEffectIsOn) {
   EXPECT_FALSE(off.has("materials.0.contact.kt"));
   EXPECT_FALSE(off.has("gravity"));
   const auto md = reference_markdown(effect_schema());
-  EXPECT_NE(md.find("(type = rve only) (tangential = history only)"), std::string::npos) << md;
+  EXPECT_NE(md.find("(type = rve only) (an effect: only while tangential = history)"), std::string::npos) << md;
 }
 
 // ---- the reference's "[]" notation and tables of the wrong shape ----
