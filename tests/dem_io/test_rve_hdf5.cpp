@@ -48,7 +48,7 @@ Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
   s.basis << 0, 0, -1, 0, 1, 0, 1, 0, -3000000000LL;  // det 1; an entry past 32 bits
   s.rebases = 12;
   for (std::size_t k = 0; k < contacts; ++k)
-    s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec()});
+    s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec(), vec()});
   s.time = 1.0 / 3.0;
   s.steps = 1234567890123ULL;
   s.neighbour_builds = 77;
@@ -67,6 +67,10 @@ RveParams odd_params() {
   p.damping = 21.5;
   p.damping_reference = DampingReference::rest;
   p.skin = 0.015;
+  p.contact.rolling = "elastic_plastic";
+  p.contact.rolling_friction = 0.07;
+  p.contact.rolling_damping = 0.3;
+  p.reynolds_stress = false;
   return p;
 }
 
@@ -104,7 +108,9 @@ void expect_same_state(const Rve::State& a, const Rve::State& b) {
     EXPECT_EQ(a.history[k].i, b.history[k].i);
     EXPECT_EQ(a.history[k].j, b.history[k].j);
     EXPECT_EQ(std::memcmp(a.history[k].force.data(), b.history[k].force.data(), sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.history[k].rolling.data(), b.history[k].rolling.data(), sizeof(Vec3)), 0);
   }
+  EXPECT_EQ(std::memcmp(&a.energy.rolling, &b.energy.rolling, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.neighbour_builds, b.neighbour_builds);
@@ -138,6 +144,11 @@ TEST(RveHdf5, FileRoundTripIsExact) {
   EXPECT_EQ(r.params.damping, p.damping);
   EXPECT_EQ(r.params.damping_reference, p.damping_reference);
   EXPECT_EQ(r.params.skin, p.skin);
+  EXPECT_EQ(r.params.contact.rolling, p.contact.rolling);
+  EXPECT_EQ(r.params.contact.rolling_friction, p.contact.rolling_friction);
+  EXPECT_EQ(r.params.contact.rolling_damping, p.contact.rolling_damping);
+  EXPECT_EQ(r.params.rotation, p.rotation);
+  EXPECT_EQ(r.params.reynolds_stress, p.reynolds_stress);
   EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
 }
 
@@ -260,6 +271,36 @@ TEST(RveHdf5, RestoredRveContinuesBitwise) {
   EXPECT_TRUE(same_bits(a.contact, b.contact));
   EXPECT_TRUE(same_bits(a.reynolds, b.reynolds));
   EXPECT_EQ(a.contacts, b.contacts);
+}
+
+// Rolling resistance keeps its springs in the pair history: a checkpoint continues bit for bit.
+TEST(RveHdf5, RestoredRveWithRollingResistanceContinuesBitwise) {
+  Packing pack = fcc_packing(6, 2.0, 0.2, 2650.0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> speed(0.0, 1.5);
+  for (Vec3& v : pack.particles.v) v = Vec3(speed(rng), speed(rng), speed(rng));
+  RveParams params;
+  params.contact.rolling = "elastic_plastic";
+  params.contact.rolling_friction = 0.1;
+  params.contact.rolling_damping = 0.2;
+  Mat3 G;
+  G << -0.03, 0.0, 1.5, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0;
+  const double dt = 3.688e-5;
+  Rve uninterrupted(params, pack.particles, pack.lattice), first_half(params, pack.particles, pack.lattice);
+  uninterrupted.advance(G, dt, 300);
+  first_half.advance(G, dt, 300);
+  const fs::path file = scratch("continue_rolling.h5");
+  io::save_rve(file.string(), first_half);
+  Rve restored = io::load_rve(file.string());
+  EXPECT_EQ(restored.params().contact.rolling, "elastic_plastic");
+  uninterrupted.advance(G, dt, 300);
+  restored.advance(G, dt, 300);
+  const Rve::State sa = uninterrupted.state(), sb = restored.state();
+  std::size_t rolling = 0;
+  for (const TangentialHistory& h : sa.history) rolling += h.rolling.isZero(0.0) ? 0 : 1;
+  ASSERT_GT(rolling, 0u) << "the test needs loaded rolling springs";
+  EXPECT_GT(sa.energy.rolling, 0.0);
+  expect_same_state(sa, sb);
 }
 
 // Lower-triangle shear re-bases the box (at γ ≈ 0.88): a checkpoint taken just
