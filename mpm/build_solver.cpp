@@ -208,6 +208,7 @@ std::unique_ptr<Solver<D>> build_solver_of(const scene::Scene& sc) {
   st.volumetric_smoothing =
       sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
   st.gravity.setZero();
+  st.with_gravity = false;  // prescribed motion: no force acts (the momentum balance reads effects.gravity)
   if (sc.string("mpm.motion") == "prescribed")
     return std::make_unique<Solver<D>>(std::move(grid), std::move(points), std::move(materials),
                                        make_shape_function(sc.string("mpm.shape_function")),

@@ -64,9 +64,12 @@ TEST(EffectKeys, AKeyOfAnUndeclaredEffectIsRefusedNamingTheSwitch) {
                       "contact.rolling = none"),
             std::string::npos)
       << roll;
+  EXPECT_NE(error_of(s, "[contact]\nrolling_damping = 0.1\n").find("contact.rolling = none"), std::string::npos);
   const std::string damp = error_of(s, "[damping]\ntype = \"none\"\ncoefficient = 5.0\n");
   EXPECT_NE(damp.find("key 'damping.coefficient'"), std::string::npos) << damp;
   EXPECT_NE(damp.find("damping.type = none"), std::string::npos) << damp;
+  EXPECT_NE(error_of(s, "[damping]\ntype = \"none\"\nreference = \"rest\"\n").find("damping.type = none"),
+            std::string::npos);
   // Declared, an effect needs its keys: rolling resistance has no default mu_r.
   const std::string need = error_of(s, "[contact]\nrolling = \"elastic_plastic\"\n");
   EXPECT_NE(need.find("key 'contact.rolling_friction' is required"), std::string::npos) << need;
