@@ -57,11 +57,7 @@ struct Reader {
   }
 };
 
-// Version 3's layouts (no rolling spring, no rolling work): read as the defaults had them.
-struct HistoryV3 {
-  std::uint32_t i = 0, j = 0;
-  dem::Vec3 force;
-};
+// Version 3's ledger (no rolling work): read as the defaults had it.
 struct LedgerV3 {
   double imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0;
 };
@@ -78,6 +74,7 @@ void pack_rve_state(const dem::Rve::State& s, std::vector<std::byte>& out) {
   put_one(out, s.L_at_build);
   put_vec(out, s.x_at_build);
   put_vec(out, s.history);
+  put_vec(out, s.rolling);
   put_one(out, s.time), put_one(out, s.steps), put_one(out, s.neighbour_builds);
   put_one(out, s.energy);
 }
@@ -99,10 +96,8 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
   s.basis = r.one<dem::IMat3>("basis"), s.rebases = r.one<std::uint64_t>("rebases");
   s.L_at_build = r.one<dem::Mat3>("L_at_build");
   s.x_at_build = r.vec<dem::Vec3>("x_at_build");
-  if (version == 3)
-    for (const HistoryV3& h : r.vec<HistoryV3>("history")) s.history.push_back({h.i, h.j, h.force, dem::Vec3::Zero()});
-  else
-    s.history = r.vec<dem::TangentialHistory>("history");
+  s.history = r.vec<dem::TangentialHistory>("history");
+  if (version > 3) s.rolling = r.vec<dem::Vec3>("rolling");
   s.time = r.one<double>("time"), s.steps = r.one<std::uint64_t>("steps");
   s.neighbour_builds = r.one<std::uint64_t>("neighbour_builds");
   if (version == 3) {

@@ -249,7 +249,7 @@ void Rve::adopt_pairs(PairList& built) {
   pairs_.largest_image = built.largest_image;
 }
 
-void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
+void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>& rolling) const {
   const bool rolls = !pairs_.rolling.empty();
   auto loaded_at = [&](std::uint32_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
   std::size_t loaded = 0;
@@ -260,20 +260,27 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out) const {
     out.swap(fresh);
   }
   out.clear();
+  rolling.clear();
+  if (rolls) rolling.reserve(out.capacity());
   if (pairs_.first.empty()) return;
   for (std::uint32_t i = 0; i + 1 < pairs_.first.size(); ++i)
     for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q)
-      if (loaded_at(q)) out.push_back({i, pairs_.j[q], pairs_.spring[q], rolls ? pairs_.rolling[q] : Vec3::Zero()});
+      if (loaded_at(q)) {
+        out.push_back({i, pairs_.j[q], pairs_.spring[q]});
+        if (rolls) rolling.push_back(pairs_.rolling[q]);
+      }
 }
 
-bool Rve::install_springs(const std::vector<TangentialHistory>& springs) {
+bool Rve::install_springs(const std::vector<TangentialHistory>& springs, const std::vector<Vec3>& rolling) {
   bool all = true;
-  for (const TangentialHistory& h : springs) {
+  const bool rolls = !pairs_.rolling.empty() && rolling.size() == springs.size();
+  for (std::size_t k = 0; k < springs.size(); ++k) {
+    const TangentialHistory& h = springs[k];
     bool found = false;
     for (std::uint32_t q = pairs_.first[h.i]; q < pairs_.first[h.i + 1] && !found; ++q)
       if (pairs_.j[q] == h.j) {
         pairs_.spring[q] = h.force, found = true;
-        if (!pairs_.rolling.empty()) pairs_.rolling[q] = h.rolling;
+        if (rolls) pairs_.rolling[q] = rolling[k];
       }
     all = all && found;
   }
@@ -884,7 +891,8 @@ double Rve::coordination() const {
 
 std::size_t Rve::memory_bytes() const {
   std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_);
-  b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history);
+  b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history) +
+       bytes(rollback_.rolling);
   b += params_.contact.normal.capacity() + params_.contact.tangential.capacity();
   return b;
 }
@@ -903,7 +911,7 @@ void Rve::save_lattice_and_counters(State& s) const {
   s.rebases = rebases_;
   s.L_at_build = L_build_;
   s.x_at_build = x_build_;
-  collect_springs(s.history);
+  collect_springs(s.history, s.rolling);
   s.time = time_;
   s.steps = steps_;
   s.neighbour_builds = builds_;
@@ -927,7 +935,9 @@ void Rve::reset_to_rollback() {
   s.particles.mass = particles_.mass;
   s.particles.inertia = particles_.inertia;
   const bool marked = marked_;
+  const double searched = search_seconds_;  // a diagnostic of this object, not of the state
   *this = restore(params_, s);
+  search_seconds_ = searched;
   std::vector<double>().swap(s.particles.radius);  // constant: not kept twice
   std::vector<double>().swap(s.particles.mass);
   std::vector<double>().swap(s.particles.inertia);
@@ -1015,6 +1025,12 @@ Rve Rve::restore(RveParams params, const State& s) {
                                       std::to_string(n));
     require(h.force.allFinite(), "restore: history entry " + std::to_string(k) + " has a non-finite force");
   }
+  // Rolling springs: one per history entry with rolling resistance, none without.
+  const bool rolls = params.contact.rolling != "none";
+  require(s.rolling.size() == (rolls ? s.history.size() : 0),
+          "restore: " + std::to_string(s.rolling.size()) + " rolling springs for " + std::to_string(s.history.size()) +
+              " history entries (contact.rolling = " + params.contact.rolling + ")");
+  for (const Vec3& m : s.rolling) require(m.allFinite(), "restore: a rolling spring is not finite");
   // Inside the box of L (a wrap may land within round-off of a face).
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a)
@@ -1043,7 +1059,7 @@ Rve Rve::restore(RveParams params, const State& s) {
     require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.x_build_[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
             "restore: particle " + std::to_string(i) + " is farther than skin/2 from its x_at_build "
             "(x_at_build does not belong to this state)");
-  if (!r.install_springs(s.history))
+  if (!r.install_springs(s.history, s.rolling))
     for (const auto& h : s.history) {
       bool found = false;
       for (std::uint32_t q = r.pairs_.first[h.i]; q < r.pairs_.first[h.i + 1]; ++q) found = found || r.pairs_.j[q] == h.j;

@@ -48,7 +48,6 @@ struct RveParams {
 struct TangentialHistory {
   std::uint32_t i = 0, j = 0;
   Vec3 force = Vec3::Zero();  // tangential force on i from j, N (lab components of the RVE frame)
-  Vec3 rolling = Vec3::Zero();  // rolling spring M_r, torque on i, N m (zero without rolling resistance)
 };
 
 // Scratch of the neighbour search (ghosts, cell grid) and of the spring
@@ -241,6 +240,9 @@ class Rve {
     Mat3 L_at_build;                     // lattice when the neighbour list was built
     std::vector<Vec3> x_at_build;        // positions when the neighbour list was built
     std::vector<TangentialHistory> history;
+    // Rolling spring M_r (torque on i, N m) of each history entry, same order; empty without
+    // rolling resistance (so the seed's laws keep nothing more per contact).
+    std::vector<Vec3> rolling;
     double time = 0.0;
     std::uint64_t steps = 0;
     std::uint64_t neighbour_builds = 0;
@@ -315,9 +317,10 @@ class Rve {
   void save_lattice_and_counters(State& s) const;  // all of State but the particles
   void save_rollback();      // the moving part of the state into rollback_ (no allocation once warm)
   void reset_to_rollback();  // the RVE as rollback_ holds it; keeps the copy and the mark
-  void collect_springs(std::vector<TangentialHistory>& out) const;  // loaded springs of pairs_
+  // Loaded springs of pairs_ (and their rolling springs when rolling resistance is on).
+  void collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>& rolling) const;
   // Puts each spring on its pair of pairs_; returns false if a pair is missing.
-  bool install_springs(const std::vector<TangentialHistory>& springs);
+  bool install_springs(const std::vector<TangentialHistory>& springs, const std::vector<Vec3>& rolling);
   void adopt_pairs(PairList& built);  // pairs_ = built (its springs set from pairs_ by pair)
   void forces(double dt, Mat3& branch_force_sum);
   template <class Normal, class Tangential, class Rolling>

@@ -104,8 +104,8 @@ void check_state_values(const Rve::State& s) {
   if (!s.Q0.allFinite()) refuse("Q0", "is not finite");
   for (std::size_t k = 0; k < s.history.size(); ++k)
     if (!s.history[k].force.allFinite()) refuse("history/force", "of entry " + std::to_string(k) + " is not finite");
-  for (std::size_t k = 0; k < s.history.size(); ++k)
-    if (!s.history[k].rolling.allFinite()) refuse("history/rolling", "of entry " + std::to_string(k) + " is not finite");
+  for (std::size_t k = 0; k < s.rolling.size(); ++k)
+    if (!s.rolling[k].allFinite()) refuse("history/rolling", "of entry " + std::to_string(k) + " is not finite");
   energies(s.energy);
   counters(s);
 }

@@ -276,18 +276,16 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
   {
     Handle h(make_group(g, "history", where), H5Gclose);
     std::vector<std::uint32_t> i, j;
-    std::vector<Vec3> f, m;
+    std::vector<Vec3> f;
     i.reserve(state.history.size());
     j.reserve(state.history.size());
     f.reserve(state.history.size());
-    m.reserve(state.history.size());
     for (const TangentialHistory& t : state.history) {
       i.push_back(t.i);
       j.push_back(t.j);
       f.push_back(t.force);
-      m.push_back(t.rolling);
     }
-    write_vec3s(h.get(), "rolling", m, where);
+    if (!state.rolling.empty()) write_vec3s(h.get(), "rolling", state.rolling, where);
     write_array(h.get(), "i", H5T_NATIVE_UINT32, H5T_STD_U32LE, i.data(), {i.size()}, where);
     write_array(h.get(), "j", H5T_NATIVE_UINT32, H5T_STD_U32LE, j.data(), {j.size()}, where);
     write_vec3s(h.get(), "force", f, where);
@@ -363,14 +361,13 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   read_array(g, "history/i", H5T_INTEGER, H5T_NATIVE_UINT32, i.data(), {k}, where);
   read_array(g, "history/j", H5T_INTEGER, H5T_NATIVE_UINT32, j.data(), {k}, where);
   const std::vector<Vec3> f = read_vec3s(g, "history/force", k, where);
-  const std::vector<Vec3> rolling =
-      present("history/rolling") ? read_vec3s(g, "history/rolling", k, where) : std::vector<Vec3>(k, Vec3::Zero());
+  if (present("history/rolling")) s.rolling = read_vec3s(g, "history/rolling", k, where);
   s.history.resize(k);
   for (std::size_t m = 0; m < k; ++m) {
     if (i[m] >= n || j[m] >= n)
       fail(where, "dataset 'history/i' or 'history/j' names particle " + std::to_string(std::max(i[m], j[m])) +
                       " of " + std::to_string(n));
-    s.history[m] = TangentialHistory{i[m], j[m], f[m], rolling[m]};
+    s.history[m] = TangentialHistory{i[m], j[m], f[m]};
   }
   s.time = read_double(g, "time", where);
   EnergyLedger& e = s.energy;

@@ -12,7 +12,7 @@
 //   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N);
 //     v the peculiar velocity c', omega the lab spin Qᵀω (Rve::State)
 //   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (M x 3)
-//   history/{i, j} (K, uint32), history/force (K x 3), history/rolling (K x 3, N m; absent = 0)
+//   history/{i, j} (K, uint32), history/force (K x 3), history/rolling (K x 3, N m; only with rolling resistance)
 //   time (s), steps, neighbour_builds (uint64)
 //   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0, rolling} (J,
 //     EnergyLedger; energy_rolling absent = 0)

@@ -47,8 +47,10 @@ Rve::State hand_made_state(std::size_t n, std::size_t contacts) {
   s.Q0 = Eigen::AngleAxisd(awkward(rng), Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
   s.basis << 0, 0, -1, 0, 1, 0, 1, 0, -3000000000LL;  // det 1; an entry past 32 bits
   s.rebases = 12;
-  for (std::size_t k = 0; k < contacts; ++k)
-    s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec(), vec()});
+  for (std::size_t k = 0; k < contacts; ++k) {
+    s.history.push_back({static_cast<std::uint32_t>(k % n), static_cast<std::uint32_t>((k + 3) % n), vec()});
+    s.rolling.push_back(vec());
+  }
   s.time = 1.0 / 3.0;
   s.steps = 1234567890123ULL;
   s.neighbour_builds = 77;
@@ -108,8 +110,8 @@ void expect_same_state(const Rve::State& a, const Rve::State& b) {
     EXPECT_EQ(a.history[k].i, b.history[k].i);
     EXPECT_EQ(a.history[k].j, b.history[k].j);
     EXPECT_EQ(std::memcmp(a.history[k].force.data(), b.history[k].force.data(), sizeof(Vec3)), 0);
-    EXPECT_EQ(std::memcmp(a.history[k].rolling.data(), b.history[k].rolling.data(), sizeof(Vec3)), 0);
   }
+  EXPECT_TRUE(same_bits(a.rolling, b.rolling));
   EXPECT_EQ(std::memcmp(&a.energy.rolling, &b.energy.rolling, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
   EXPECT_EQ(a.steps, b.steps);
@@ -297,7 +299,7 @@ TEST(RveHdf5, RestoredRveWithRollingResistanceContinuesBitwise) {
   restored.advance(G, dt, 300);
   const Rve::State sa = uninterrupted.state(), sb = restored.state();
   std::size_t rolling = 0;
-  for (const TangentialHistory& h : sa.history) rolling += h.rolling.isZero(0.0) ? 0 : 1;
+  for (const Vec3& m : sa.rolling) rolling += m.isZero(0.0) ? 0 : 1;
   ASSERT_GT(rolling, 0u) << "the test needs loaded rolling springs";
   EXPECT_GT(sa.energy.rolling, 0.0);
   expect_same_state(sa, sb);
