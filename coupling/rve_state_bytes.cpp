@@ -66,9 +66,23 @@ void put_field(std::vector<std::byte>& out, const std::vector<T>& v) { put_vec(o
 template <class T>
 void put_field(std::vector<std::byte>& out, const T& v) { put_one(out, v); }
 template <class T>
-void take_field(Reader& r, const char* field, std::vector<T>& v) { v = r.vec<T>(field); }
+void take_field(Reader& r, const char* field, std::vector<T>& v, std::uint64_t) { v = r.vec<T>(field); }
 template <class T>
-void take_field(Reader& r, const char* field, T& v) { v = r.one<T>(field); }
+void take_field(Reader& r, const char* field, T& v, std::uint64_t) { v = r.one<T>(field); }
+// Before version 5 the ledger had no rolling work: eight doubles, read as the defaults had it.
+struct LedgerV3 {
+  double imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0;
+};
+void take_field(Reader& r, const char* field, dem::EnergyLedger& e, std::uint64_t version) {
+  if (version >= 5) {
+    e = r.one<dem::EnergyLedger>(field);
+    return;
+  }
+  const LedgerV3 o = r.one<LedgerV3>(field);
+  e = dem::EnergyLedger{};
+  e.imposed_work = o.imposed_work, e.kinetic = o.kinetic, e.stored = o.stored, e.friction = o.friction;
+  e.dashpot = o.dashpot, e.damping = o.damping, e.kinetic0 = o.kinetic0, e.stored0 = o.stored0;
+}
 
 }  // namespace
 
@@ -87,7 +101,7 @@ dem::Rve::State unpack_rve_state(std::span<const std::byte>& in) {
                              std::to_string(dem::oldest_state_version) + " to " + std::to_string(kVersion) + ")");
   dem::Rve::State s;
   dem::for_each_state_field(s, [&](const dem::FieldInfo& info, auto& value) {
-    if (version >= static_cast<std::uint64_t>(info.since)) take_field(r, info.name, value);
+    if (version >= static_cast<std::uint64_t>(info.since)) take_field(r, info.name, value, version);
   });
   return s;  // Rve::restore() checks every invariant of the content
 }

@@ -16,8 +16,9 @@ namespace talus::dem {
 // energy ledger; 4: the frame spin w' of the last step (a restart books the
 // spin's change like an uninterrupted run). A version-3 state still loads: its
 // later fields keep the defaults of Rve::State (the frame spin unknown, as
-// every restore before version 4). Versions 1 and 2 are refused (rve_hdf5.cpp).
-inline constexpr int state_version = 4;
+// every restore before version 4); 5: the rolling springs and the rolling work
+// (absent before: no rolling resistance). Versions 1 and 2 are refused (rve_hdf5.cpp).
+inline constexpr int state_version = 5;
 inline constexpr int oldest_state_version = 3;
 
 // What a field's values must satisfy (dem/state_check.cpp).
@@ -99,7 +100,10 @@ inline constexpr auto state_fields = std::make_tuple(
           TALUS_MEMBER(energy)},
     Field{{"frame_spin", "frame spin w'", "rad/s", "3", Extent::one, Invariant::finite, 4}, TALUS_MEMBER(frame_spin)},
     Field{{"frame_spin_known", "frame_spin_known", "-", "scalar uint8", Extent::one, Invariant::any, 4},
-          TALUS_MEMBER(frame_spin_known)});
+          TALUS_MEMBER(frame_spin_known)},
+    Field{{"history/rolling", "rolling springs", "N m", "K x 3 (one per history entry, or none)", Extent::list,
+           Invariant::finite, 5},
+          TALUS_MEMBER(rolling)});
 
 #undef TALUS_MEMBER
 
@@ -108,12 +112,14 @@ struct LedgerTerm {
   const char* name;
   double EnergyLedger::*value;
   bool non_negative;  // a sum of squares or spring energies (the dissipations may round below 0)
+  int since = oldest_state_version;  // the first state version that holds it
 };
 inline constexpr LedgerTerm ledger_terms[] = {
     {"energy_imposed_work", &EnergyLedger::imposed_work, false}, {"energy_kinetic", &EnergyLedger::kinetic, true},
     {"energy_stored", &EnergyLedger::stored, true},              {"energy_friction", &EnergyLedger::friction, false},
     {"energy_dashpot", &EnergyLedger::dashpot, false},           {"energy_damping", &EnergyLedger::damping, false},
-    {"energy_kinetic0", &EnergyLedger::kinetic0, true},          {"energy_stored0", &EnergyLedger::stored0, true}};
+    {"energy_kinetic0", &EnergyLedger::kinetic0, true},          {"energy_stored0", &EnergyLedger::stored0, true},
+    {"energy_rolling", &EnergyLedger::rolling, false, 5}};
 
 // f(field) for every field of a table, in order.
 template <class Table, class F>

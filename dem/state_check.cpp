@@ -45,7 +45,8 @@ struct FieldCheck {
   void operator()(const std::vector<Vec3>& v) const {
     length(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
-      if (!v[i].allFinite()) refuse("of particle " + std::to_string(i) + " is not finite");
+      if (!v[i].allFinite())
+        refuse((info.extent == Extent::list ? "of entry " : "of particle ") + std::to_string(i) + " is not finite");
   }
   void operator()(const std::vector<double>& v) const {
     length(v.size());
@@ -150,6 +151,8 @@ void check_param_values(const RveParams& params) {
                                                  {"params/friction", c.friction},
                                                  {"params/normal_damping", c.normal_damping},
                                                  {"params/tangential_damping", c.tangential_damping},
+                                                 {"params/rolling_friction", c.rolling_friction},
+                                                 {"params/rolling_damping", c.rolling_damping},
                                                  {"params/damping", params.damping},
                                                  {"params/skin", params.skin}};
   for (const auto& [field, v] : rest)

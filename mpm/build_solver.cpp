@@ -78,7 +78,7 @@ Walls<D> walls_of(const scene::Scene& sc) {
   for (int f = 0; f < 2 * D; ++f) {
     const std::string p = std::string("boundary.") + face_name(f);
     w[std::size_t(f)].kind = wall_kind(sc.string(p + ".type"));
-    w[std::size_t(f)].friction = sc.real(p + ".friction");
+    if (w[std::size_t(f)].kind == Wall::Kind::friction) w[std::size_t(f)].friction = sc.real(p + ".friction");
   }
   return w;
 }
@@ -246,6 +246,7 @@ SolverSettings settings_of(const scene::Scene& sc, const Grid<D>& grid) {
   st.volumetric_smoothing =
       sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
   st.gravity.setZero();
+  st.with_gravity = false;  // prescribed motion: no force acts (the momentum balance reads effects.gravity)
   if (sc.string("mpm.motion") == "prescribed") return st;
   st.flip = sc.real("mpm.flip");
   st.damping = sc.real("mpm.damping");
@@ -266,7 +267,9 @@ SolverSettings settings_of(const scene::Scene& sc, const Grid<D>& grid) {
                                         scene::number_text(shape.hi[0]) + " m): put the gate at a face of the body");
     }
   }
-  if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
+  st.with_gravity = sc.boolean("effects.gravity");
+  if (!st.with_gravity) st.gravity.setZero();
+  else if (sc.has("mpm.gravity")) st.gravity.template head<D>() = vec_of<D>(sc, "mpm.gravity");
   else st.gravity[D - 1] = -9.81;
   return st;
 }

@@ -270,6 +270,7 @@ struct FieldReader {
   hid_t g;
   hsize_t particles;
   const std::string& where;
+  int version;  // of the file: a ledger term it predates keeps its default
 
   hsize_t length(const FieldInfo& f) const {
     return f.extent == Extent::particles ? particles : leading_length(g, f.name, where);
@@ -310,7 +311,8 @@ struct FieldReader {
     }
   }
   void operator()(const FieldInfo&, EnergyLedger& e) const {
-    for (const LedgerTerm& term : ledger_terms) e.*term.value = read_double(g, term.name, where);
+    for (const LedgerTerm& term : ledger_terms)
+      if (version >= term.since) e.*term.value = read_double(g, term.name, where);
   }
 };
 
@@ -337,6 +339,12 @@ void write_rve_state(std::int64_t group, const RveParams& params, const Rve::Sta
     write_double(p.get(), "damping", params.damping, where);
     write_string(p.get(), "damping_reference", reference_name(params.damping_reference), where);
     write_double(p.get(), "skin", params.skin, where);
+    // The effects (added December 2026; a file without them has the defaults: read_rve_state).
+    write_string(p.get(), "rolling", c.rolling, where);
+    write_double(p.get(), "rolling_friction", c.rolling_friction, where);
+    write_double(p.get(), "rolling_damping", c.rolling_damping, where);
+    write_u64(p.get(), "rotation", params.rotation ? 1 : 0, where);
+    write_u64(p.get(), "reynolds_stress", params.reynolds_stress ? 1 : 0, where);
   }
   for_each_state_field(state, [&](const FieldInfo& info, const auto& value) { write_field(g, info, value, where); });
 }
@@ -361,9 +369,18 @@ RveSnapshot read_rve_state(std::int64_t group, const std::string& where) {
   else if (ref == "mean_flow") params.damping_reference = DampingReference::mean_flow;
   else fail(where, "dataset 'params/damping_reference' is '" + ref + "', expected 'mean_flow' or 'rest'");
   params.skin = read_double(g, "params/skin", where);
+  // Effects: absent from files written before they were declared, which ran with the defaults.
+  auto present = [&](const char* path) { return H5Lexists(g, path, H5P_DEFAULT) > 0; };
+  if (present("params/rolling")) {
+    c.rolling = read_string(g, "params/rolling", where);
+    c.rolling_friction = read_double(g, "params/rolling_friction", where);
+    c.rolling_damping = read_double(g, "params/rolling_damping", where);
+    params.rotation = read_u64(g, "params/rotation", where) != 0;
+    params.reynolds_stress = read_u64(g, "params/reynolds_stress", where) != 0;
+  }
 
   Rve::State& s = out.state;
-  const FieldReader reader{g, leading_length(g, "particles/radius", where), where};
+  const FieldReader reader{g, leading_length(g, "particles/radius", where), where, version};
   for_each_state_field(s, [&](const FieldInfo& info, auto& value) {
     if (version >= info.since) reader(info, value);
   });

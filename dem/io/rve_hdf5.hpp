@@ -6,10 +6,12 @@
 // Layout of one RVE group (row-major matrices, lab = RVE-frame components); the
 // state's datasets are those of the field table dem/rve_state_fields.hpp (its
 // names, units, shapes and the version that added each):
-//   attribute format = "talus.rve_state", attribute version = 4 (3 still reads;
+//   attribute format = "talus.rve_state", attribute version = 5 (3 and 4 still read;
 //     versions 1 and 2 are refused)
 //   params/{normal, tangential, damping_reference} (strings)
 //   params/{kn, kt, friction, normal_damping, tangential_damping, damping, skin} (scalars)
+//   params/rolling (string), params/{rolling_friction, rolling_damping} (scalars),
+//     params/{rotation, reynolds_stress} (uint64 0/1): the effects; absent (older files) = defaults
 //   particles/{x, v, omega, force, torque} (N x 3), particles/{radius, mass, inertia} (N);
 //     v the peculiar velocity c', omega the spin relative to the frame (Rve::State)
 //   L, Q, L0, Q0, L_at_build (3 x 3), basis (3 x 3, int64), rebases (uint64), x_at_build (N x 3)
@@ -17,6 +19,7 @@
 //   time (s), steps, neighbour_builds (uint64)
 //   energy_{imposed_work, kinetic, stored, friction, dashpot, damping, kinetic0, stored0} (J, EnergyLedger)
 //   frame_spin (3, rad/s), frame_spin_known (uint8) (version 4)
+//   history/rolling (K x 3, N m; empty without rolling resistance), energy_rolling (J) (version 5)
 #pragma once
 
 #include <cstdint>
