@@ -8,6 +8,7 @@ add_library(talus_dem
   neighbour_list.cpp
   contact/contact_laws.cpp
   rve.cpp
+  rve_frame.cpp
   state_check.cpp
 )
 target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,6 @@
 #include "dem/rve.hpp"
 
+#include "dem/rve_frame.hpp"
 #include "dem/rve_state_fields.hpp"
 #include "dem/state_check.hpp"
 
@@ -61,9 +62,6 @@ std::size_t pair_bytes(const PairList& p) {
   return bytes(p.j) + bytes(p.image) + bytes(p.spring) + bytes(p.first);
 }
 
-// The axial vector w of a skew W (W y = w × y).
-Vec3 axial(const Mat3& W) { return Vec3(W(2, 1), W(0, 2), W(1, 0)); }
-
 // Welford accumulation of a 3x3 tensor over the substeps.
 struct TensorStats {
   Mat3 mean = Mat3::Zero(), m2 = Mat3::Zero();
@@ -78,23 +76,6 @@ struct TensorStats {
 };
 
 }  // namespace
-
-// One step of the frame and the drift maps of that step. For a lab G constant
-// over the step the linear part of the motion, ẋ = c + G x, ċ = −G c, has the
-// flow x ← e^{G dt} x + (dt I + G² dt³/6 + …) c, c ← e^{−G dt} c; in the frame
-// (x' = Qᵀx, c' = Qᵀc, Q_next = Q R) that is x' ← (I + U dt) x' + dt Rᵀ c'
-// (to O(dt³); I + U dt = L_next L⁻¹ keeps the lattice points on the flow
-// exactly), c' ← Rᵀ e^{−G' dt} c' (exact: the shear and Coriolis factor of
-// −(U' + 2W') c'), and the lab spin is kept: with ω' = Qᵀω − w' the state,
-// ω' ← Rᵀ (ω' + w'_0) − w'_1 (w' of the step's start and end frames).
-struct Rve::FrameStep {
-  Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
-  Vec3 w0, w1;       // axial vectors of W' in the start and end frames
-  Mat3 U1;           // U' in the end frame (the rates the step's forces are evaluated with)
-  Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
-  Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
-  Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
-};
 
 struct Rve::Drift {
   double largest_move = 0.0;  // largest displacement since the neighbour build, m
@@ -607,11 +588,10 @@ double Rve::kinetic_energy() const {
   return 0.5 * k + spin_energy(w_);
 }
 
-Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
+FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
-  FrameStep f;
   const Vec3 w_before = w_;
-  f.W = set_frame_rates(grad_v);
+  Mat3 W = set_frame_rates(grad_v);
   // A new grad v (between advance() calls) keeps the spins relative to the frame (design.md):
   // the lab spins change with w', work the continuum does on the grains.
   if (w_known_ && w_ != w_before) energy_.imposed_work += spin_energy(w_) - spin_energy(w_before);
@@ -620,30 +600,9 @@ Rve::FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   // re-express the RVE in a reduced basis before the step. Upper shear keeps
   // min L_ii = V^(1/3) and never gets here.
   const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
-  if (thinnest < rebase_gate * std::cbrt(volume()) && rebase(grad_v)) f.W = set_frame_rates(grad_v);
-  f.w0 = w_;
-  // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
-  // update is exact (simple shear) or leaves L untouched; otherwise step the
-  // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
-  if (f.W.isZero(0.0) || U_.isZero(0.0)) {
-    f.U = U_;
-    f.L = (Mat3::Identity() + dt * U_) * L_;
-    const Mat3 R = rotation_increment(f.W, dt);
-    f.Q = Q_ * R;
-    f.Rt = R.transpose();
-  } else {
-    f.U = U_;  // in: U' of the step start; out: the lattice rate of the step
-    exact_frame_step(Q_, L_, f.W, dt, f.U, f.Q, f.L);
-    f.Rt = f.Q.transpose() * Q_;
-  }
-  Mat3 W1;
-  frame_rates(grad_v, f.Q, f.U1, W1);
-  f.w1 = axial(W1);
+  if (thinnest < rebase_gate * std::cbrt(volume()) && rebase(grad_v)) W = set_frame_rates(grad_v);
+  FrameStep f = step_frame(grad_v, Q_, L_, U_, W, reduction_, dt);
   check_box(f.L);  // throws before anything of this step changed
-  f.Lr = reduced_lattice(f.L, reduction_);
-  // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
-  const Mat3 Gdt = (U_ + f.W) * dt;
-  f.C = f.Rt * ((Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt));
   return f;
 }
 

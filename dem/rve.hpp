@@ -12,6 +12,7 @@
 #include "dem/lattice.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/particles.hpp"
+#include "dem/rve_frame.hpp"  // FrameStep: the frame phase of a step
 
 namespace talus::dem {
 
@@ -280,8 +281,7 @@ class Rve {
   EnergyLedger energy_;
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
-  // Phases of advance() (defined in rve.cpp), in the order a step runs them.
-  struct FrameStep;   // lattice, imaging lattice and frame at the end of a step
+  // Phases of advance() (rve.cpp; the frame step itself: step_frame, rve_frame.hpp), in the order a step runs them.
   struct Drift;       // what the drift saw: largest move, fastest particle, escapes
   struct StressSums;  // stress sums and scatter over the steps of one advance()
   void start_forces(const Mat3& grad_v);

@@ -1,0 +1,34 @@
+#include "dem/rve_frame.hpp"
+
+namespace talus::dem {
+
+FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat3& U, const Mat3& W,
+                     const LatticeReduction& reduction, double dt) {
+  FrameStep f;
+  f.W = W;
+  f.w0 = axial(W);
+  // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
+  // update is exact (simple shear) or leaves L untouched; otherwise step the
+  // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
+  if (W.isZero(0.0) || U.isZero(0.0)) {
+    f.U = U;
+    f.L = (Mat3::Identity() + dt * U) * L;
+    const Mat3 R = rotation_increment(W, dt);
+    f.Q = Q * R;
+    f.Rt = R.transpose();
+  } else {
+    f.U = U;  // in: U' of the step start; out: the lattice rate of the step
+    exact_frame_step(Q, L, W, dt, f.U, f.Q, f.L);
+    f.Rt = f.Q.transpose() * Q;
+  }
+  Mat3 W1;
+  frame_rates(grad_v, f.Q, f.U1, W1);
+  f.w1 = axial(W1);
+  f.Lr = reduced_lattice(f.L, reduction);
+  // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
+  const Mat3 Gdt = (U + W) * dt;
+  f.C = f.Rt * ((Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt));
+  return f;
+}
+
+}  // namespace talus::dem
