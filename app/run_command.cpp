@@ -73,13 +73,19 @@ const std::vector<std::string> kFreeOnRestart = {"time.", "output.", "parallel."
 
 // The points of a checkpoint only make sense with the physics they were computed with:
 // the stored scene must agree with the current one in every key but kFreeOnRestart.
-void check_restart_compatible(const scene::Scene& now, const std::string& stored_text, const std::string& file) {
+void check_restart_compatible(const scene::Scene& now, const mpm::io::CheckpointHeader& header, const std::string& file) {
+  const std::string& stored_text = header.scene;
   std::optional<scene::Scene> stored;
   try {
     stored = scene::Scene::parse(run_schema(), stored_text, file + " (stored scene)");
   } catch (const scene::SceneError& e) {
     throw InputError("restart file " + file + " holds a scene this talus cannot read:\n" + e.what());
   }
+  // The output schedule against the writer's output.* (they may change on a restart).
+  if (const std::string d = mpm::io::schedule_disagreement(header, stored->real("output.every"),
+                                                           stored->real("output.checkpoint_every"));
+      !d.empty())
+    throw InputError("restart file " + file + ": " + d + " (the file was edited or is corrupt)");
   const auto differences = now.differences(*stored, kFreeOnRestart);
   if (differences.empty()) return;
   const auto& d = differences.front();
@@ -115,7 +121,7 @@ void restore_points(mpm::Solver<D>& solver, const RunSetup& setup) {
       pts.unpack(in, solver.materials());
       if (!in.empty()) throw std::runtime_error("trailing bytes after the packed points");
       mpm::io::check_points_match(pts, first, pts.size() - first, setup.restart->table, setup.restart->first_row[k],
-                                  [&](const auto& x) { return solver.grid().contains(x); });
+                                  [&](const auto& x) { return solver.grid().contains(x); }, solver.materials());
     }
     for (std::size_t p = 0; p < pts.size(); ++p) {
       const std::string point = "point " + std::to_string(pts.id[p]);
@@ -147,7 +153,7 @@ void read_restart(const scene::Scene& scene, const std::string& file, mpm::AnySo
   if (h.dimension != dim)
     throw InputError("restart file " + file + ": written by a " + std::to_string(h.dimension) +
                      "D scene, but grid.dimension = " + std::to_string(dim));
-  check_restart_compatible(scene, h.scene, file);
+  check_restart_compatible(scene, h, file);
   const double duration = scene.real("time.duration");
   if (h.time >= duration * (1 - 1e-12))
     scene.fail("time.duration", scene::number_text(duration) + " s does not extend past the time " +

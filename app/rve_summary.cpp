@@ -11,32 +11,38 @@ namespace talus::app {
 template <int D>
 std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::MaterialPoints<D>& points,
                              double wall_seconds, MPI_Comm comm) {
-  coupling::RveStatistics sum;
+  // This invocation's cost (the rates) from the materials; the run's totals (a restart
+  // included) from the points, which carry theirs through checkpoints and migrations.
+  double segment_particle_steps = 0, seconds = 0;
   bool any = false;
   for (const auto& m : materials)
     if (const auto* rve = dynamic_cast<const coupling::DemRve*>(m.get())) {
       any = true;
-      const coupling::RveStatistics& s = rve->statistics();
-      sum.particle_steps += s.particle_steps;
-      sum.seconds += s.seconds;
-      sum.updates += s.updates;
-      sum.resets += s.resets;
-      sum.without_pressure += s.without_pressure;
-      sum.largest_inertial_number = std::max(sum.largest_inertial_number, s.largest_inertial_number);
-      for (int b = 0; b < coupling::RveStatistics::kBins; ++b) sum.histogram[std::size_t(b)] += s.histogram[std::size_t(b)];
+      segment_particle_steps += rve->statistics().particle_steps;
+      seconds += rve->statistics().seconds;
     }
   if (!any) return "";
+  coupling::RveStatistics sum;
   // Memory of the RVEs this rank holds (an RVE and its one rollback copy).
   double bytes = 0, rves = 0;
   for (const auto& s : points.state_object)
-    if (const auto* r = dynamic_cast<const coupling::RvePointState*>(s.get())) bytes += double(r->memory_bytes()), rves += 1;
+    if (const auto* r = dynamic_cast<const coupling::RvePointState*>(s.get())) {
+      bytes += double(r->memory_bytes()), rves += 1;
+      sum.particle_steps += r->particle_steps;
+      sum.updates += r->run.updates;
+      sum.resets += static_cast<std::uint64_t>(r->resets);
+      sum.without_pressure += r->run.without_pressure;
+      sum.largest_inertial_number = std::max(sum.largest_inertial_number, r->run.largest_inertial_number);
+      for (int b = 0; b < coupling::RveStatistics::kBins; ++b)
+        sum.histogram[std::size_t(b)] += r->run.histogram[std::size_t(b)];
+    }
   int ranks = 1, rank = 0;
   MPI_Comm_size(comm, &ranks);
   MPI_Comm_rank(comm, &rank);
-  double local[7] = {sum.particle_steps, sum.seconds, double(sum.updates), double(sum.without_pressure), bytes, rves,
-                     double(sum.resets)};
-  double total[7];
-  MPI_Reduce(local, total, 7, MPI_DOUBLE, MPI_SUM, 0, comm);
+  double local[8] = {sum.particle_steps, seconds, double(sum.updates), double(sum.without_pressure), bytes, rves,
+                     double(sum.resets), segment_particle_steps};
+  double total[8];
+  MPI_Reduce(local, total, 8, MPI_DOUBLE, MPI_SUM, 0, comm);
   double largest = 0;
   MPI_Reduce(&sum.largest_inertial_number, &largest, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
   coupling::RveStatistics all;
@@ -47,7 +53,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
   auto num = [](double v) { return std::isfinite(v) ? scene::number_text(v, 10) : std::string("null"); };
   std::ostringstream j;
   j << "  \"rve_particle_steps\": " << num(total[0]) << ",\n"
-    << "  \"rve_particle_steps_per_second_per_rank\": " << num(wall_seconds > 0 ? total[0] / wall_seconds / ranks : 0)
+    << "  \"rve_particle_steps_per_second_per_rank\": " << num(wall_seconds > 0 ? total[7] / wall_seconds / ranks : 0)
     << ",\n"
     << "  \"rve_time_fraction\": " << num(wall_seconds > 0 ? total[1] / (wall_seconds * ranks) : 0) << ",\n"
     << "  \"rve_updates\": " << num(total[2]) << ",\n"

@@ -7,6 +7,7 @@ add_library(talus_coupling
   dem_rve_material.cpp
   preparation_keys.cpp
   rve_preparation.cpp
+  prepared_packing_check.cpp
 )
 target_include_directories(talus_coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_coupling PUBLIC talus_dem talus_mpm talus_scene)

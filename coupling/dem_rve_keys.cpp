@@ -35,7 +35,8 @@ void add_dem_rve_keys(scene::Schema& s) {
        .help = "an RVE box about to become thinner than 2 r_c (large extension; a pair could touch through two "
                "images): stop the run (the method's limit), or reset: restart that RVE from the prepared packing "
                "at rest, scaled to its current volume (its fabric and contact history are lost; counted in "
-               "rve_resets and summary.json)",
+               "rve_resets and summary.json); reset applies only to a box made thin by stretching: one that lost "
+               "more than 1 % of its packing's volume (compression) stops as with stop",
        .default_value = "\"stop\"", .choices = {"stop", "reset"}});
   add_rve_keys(s, scope);
   add_preparation_keys(s, scope);

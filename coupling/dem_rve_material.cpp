@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -11,6 +13,7 @@
 
 #include "coupling/rve_state_bytes.hpp"
 #include "dem/state_check.hpp"
+#include "scene/number_text.hpp"
 
 namespace talus::coupling {
 
@@ -37,6 +40,10 @@ struct Counters {
   std::int64_t substeps, resets, reset_due;
   double contact[9], reynolds[9], scatter[9], kinetic_energy;  // the last update's StressAverage
   std::int64_t contacts;
+  // RvePointState::run
+  std::uint64_t updates, without_pressure;
+  double largest_inertial_number;
+  double histogram[RveStatistics::kBins];
 };
 }  // namespace
 
@@ -44,6 +51,9 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
   pack_rve_state(rve_.state(), out);
   Counters c{inertial_number, pressure, particle_steps, substeps, resets, reset_due, {}, {}, {},
              average.kinetic_energy, static_cast<std::int64_t>(average.contacts)};
+  c.updates = run.updates, c.without_pressure = run.without_pressure;
+  c.largest_inertial_number = run.largest_inertial_number;
+  std::copy(run.histogram.begin(), run.histogram.end(), c.histogram);
   Eigen::Map<Mat3>(c.contact) = average.contact;
   Eigen::Map<Mat3>(c.reynolds) = average.reynolds;
   Eigen::Map<Mat3>(c.scatter) = average.scatter;
@@ -73,6 +83,14 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   average.kinetic_energy = c.kinetic_energy;
   average.contacts = static_cast<std::size_t>(std::max<std::int64_t>(0, c.contacts));
   average.steps = static_cast<int>(c.substeps);
+  run = RveStatistics{};
+  run.updates = c.updates, run.without_pressure = c.without_pressure;
+  run.largest_inertial_number = c.largest_inertial_number;
+  std::copy(c.histogram, c.histogram + RveStatistics::kBins, run.histogram.begin());
+  const bool counts = std::isfinite(run.largest_inertial_number) && run.largest_inertial_number >= 0 &&
+                      std::all_of(run.histogram.begin(), run.histogram.end(),
+                                  [](double h) { return h >= 0 && h == std::floor(h) && h <= 9.0e15; });
+  if (!counts) throw std::runtime_error("RVE image: its inertial-number statistics are not counts of updates");
 }
 
 void RvePointState::check_against_packing(const dem::Rve::State& s) const {
@@ -108,6 +126,7 @@ void RvePointState::mark_step_start() {
   }
   resets_at_mark_ = resets;
   reset_due_at_mark_ = reset_due;
+  run_at_mark_ = run;
   rve_.mark_rollback();
 }
 
@@ -116,6 +135,7 @@ void RvePointState::roll_back_step() {
   rve_.rollback();
   resets = resets_at_mark_;
   reset_due = reset_due_at_mark_;
+  run = run_at_mark_;
 }
 
 // ---- material ----
@@ -153,14 +173,12 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   try {
     a = s.rve().advance(G, dt / scale / n, n);
   } catch (const dem::RveError& e) {
-    throw std::runtime_error(std::string("its RVE stopped: ") + e.what());
+    throw std::runtime_error(std::string("its RVE stopped: ") + e.what() + not_reset_note(s.rve()));
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Mat3 sigma = a.contact + a.reynolds;
   if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
-    // 20 % above the limit: one MPM step's strain (< 1e-2) cannot cross it.
-    const dem::Mat3& L = s.rve().lattice();
-    s.reset_due = std::min({L(0, 0), L(1, 1), L(2, 2)}) < 1.2 * 2.0 * s.rve().cutoff();
+    s.reset_due = reset_is_due(s.rve());
     stats_.resets += s.reset_due;  // (counted when due: a rolled-back step may count one twice)
   }
   s.substeps = n;
@@ -179,6 +197,8 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   ++stats_.updates;
   stats_.add_inertial_number(s.inertial_number);
+  ++s.run.updates;
+  s.run.add_inertial_number(s.inertial_number);
   return sigma;
 }
 
@@ -217,12 +237,99 @@ Mat3 random_rotation(std::uint64_t seed) {
 }
 }  // namespace
 
+// The frame a point's RVE starts in (DemRveSettings::random_rotation).
+Mat3 DemRve::initial_frame(std::uint64_t point_id) const {
+  return settings_.random_rotation ? random_rotation(0x7a1c5ull ^ (point_id * 0x9e3779b97f4a7c15ull))
+                                   : Mat3::Identity();
+}
+
 void DemRve::init_state(mpm::StateRef ref) const {
   if (!settings_.random_rotation) return;
   // The same packing turned by a rotation of its own (the point id seeds it): the body is not one crystal.
   auto& s = static_cast<RvePointState&>(*ref.object);
   const dem::Rve::State& st = packing_->state;
-  s.rve() = dem::Rve(packing_->params, st.particles, st.L, random_rotation(0x7a1c5ull ^ (ref.point_id * 0x9e3779b97f4a7c15ull)));
+  s.rve() = dem::Rve(packing_->params, st.particles, st.L, initial_frame(ref.point_id));
+}
+
+namespace {
+std::string num(double v) { return scene::number_text(v, 8); }
+}  // namespace
+
+std::string DemRve::restored_disagreement(const mpm::StateRef& ref, const mpm::RestoredPoint& pt) const {
+  if (!ref.object) return "it has no RVE";
+  const auto& s = static_cast<const RvePointState&>(*ref.object);
+  const dem::Rve& rve = s.rve();
+  const dem::Rve::State& made = packing_->state;
+  // The point's mass is ρ_s (1 − n0) V0 of the packing's porosity n0, the same product.
+  const double mass = packing_->bulk_density() * pt.volume0;
+  if (!(std::abs(pt.mass - mass) <= kRestoredRoundOff * mass))
+    return "its mass " + num(pt.mass) + " kg is not rho_s (1 - n0) V0 = " + num(mass) + " kg of its volume0 " +
+           num(pt.volume0) + " m^3 and the packing's porosity " + num(packing_->porosity);
+  // Volume: the point's follows det F, the RVE's tr grad v (resets keep it).
+  const double J = pt.volume / pt.volume0, J_rve = volume_ratio(rve);
+  if (std::getenv("TALUS_RESTORED_DEBUG"))
+    std::fprintf(stderr, "restored %llu J %.17g Jrve %.17g dF %.3g resets %d\n", (unsigned long long)pt.id, J, J_rve,
+                 (pt.F - rve.deformation_gradient()).norm(), s.resets);
+  if (!(std::abs(std::log(J / J_rve)) <= kRestoredKinematics))
+    return "its volume ratio V/V0 = " + num(J) + " differs from its RVE's det L / det L_packing = " + num(J_rve);
+  if (s.resets < 0 || (s.resets > 0 && settings_.thin_box != DemRveSettings::ThinBox::reset) ||
+      static_cast<std::uint64_t>(s.resets) > pt.steps)
+    return "its RVE counts " + std::to_string(s.resets) + " thin-box resets (thin_box = " +
+           (settings_.thin_box == DemRveSettings::ThinBox::reset ? "\"reset\"" : "\"stop\"") + ", " +
+           std::to_string(pt.steps) + " steps)";
+  if (s.reset_due && !(settings_.thin_box == DemRveSettings::ThinBox::reset && reset_is_due(rve)))
+    return "its RVE has a thin-box reset due, but its box is not near the thin limit (or thin_box is not \"reset\")";
+  const double N = static_cast<double>(rve.particles().size());
+  if (s.resets > 0) {
+    // A reset RVE starts from the packing scaled to the box's volume, in the lab frame.
+    const double c = rve.reference_lattice()(0, 0) / made.L(0, 0);
+    if (!((rve.reference_lattice() - c * made.L).norm() <= kRestoredRoundOff * c * made.L.norm()) ||
+        rve.initial_rotation() != Mat3::Identity() || !(s.particle_steps >= static_cast<double>(rve.steps()) * N))
+      return "its RVE was reset, but does not start from the packing scaled (its L0, Q0 or step count)";
+    return "";
+  }
+  if (rve.reference_lattice() != made.L) return "its RVE's initial lattice L0 is not the packing's";
+  if (rve.initial_rotation() != initial_frame(pt.id))
+    return "its RVE's initial frame Q0 is not the one of point " + std::to_string(pt.id) +
+           (settings_.random_rotation ? " (random_rotation seeded by the point id: another point's RVE?)" : " (I)");
+  if ((pt.F - rve.deformation_gradient()).norm() > kRestoredKinematics * pt.F.norm())
+    return "its deformation gradient F differs from its RVE's Q L B^-1 L0^-1 Q0^T by " +
+           num((pt.F - rve.deformation_gradient()).norm()) + " (|F| = " + num(pt.F.norm()) + ")";
+  // Spent particle-steps: at least the RVE's own steps (a rolled-back step stays spent).
+  if (!(s.particle_steps >= static_cast<double>(rve.steps()) * N))
+    return "its particle-step count " + num(s.particle_steps) + " is below its RVE's " + std::to_string(rve.steps()) +
+           " steps x " + std::to_string(rve.particles().size()) + " particles";
+  if (s.run.updates > pt.steps)
+    return "it counts " + std::to_string(s.run.updates) + " RVE updates in " + std::to_string(pt.steps) + " steps";
+  // A sum of up to ~1e7 substeps against one of the MPM steps: 1e-9 is far above their round-off.
+  const double t = pt.time / settings_.time_scale;
+  if (!(std::abs(rve.time() - t) <= 1e-9 * t))
+    return "its RVE's clock " + num(rve.time()) + " s is not the run's " + num(pt.time) + " s / time_scale";
+  return "";
+}
+
+bool DemRve::near_thin_limit(const dem::Rve& rve) {
+  // 20 % above the limit: one MPM step's strain (< 1e-2) cannot cross it.
+  const dem::Mat3& L = rve.lattice();
+  return std::min({L(0, 0), L(1, 1), L(2, 2)}) < 1.2 * 2.0 * rve.cutoff();
+}
+
+double DemRve::volume_ratio(const dem::Rve& rve) const { return rve.volume() / packing_->state.L.determinant(); }
+
+bool DemRve::reset_is_due(const dem::Rve& rve) const {
+  // A reset keeps the volume, so only a box made thin by stretching is reset. One that lost
+  // volume would become a denser copy of the packing (40 % compression: porosity 0.12, 58
+  // resets) that no overlap or porosity guard saw being made; it stops at its limit instead.
+  // 1 % of volume is an affine overlap of 0.3 % of a diameter, inside the start-up check's 10 %.
+  return near_thin_limit(rve) && volume_ratio(rve) >= 1.0 - kResetVolumeLoss;
+}
+
+std::string DemRve::not_reset_note(const dem::Rve& rve) const {
+  if (settings_.thin_box != DemRveSettings::ThinBox::reset || !near_thin_limit(rve) ||
+      volume_ratio(rve) >= 1.0 - kResetVolumeLoss)
+    return "";
+  return "; thin_box = \"reset\" was not applied: the box lost volume (" + scene::number_text(volume_ratio(rve), 4) +
+         " of its packing's), it was made small by compression, not thin by stretching";
 }
 
 dem::Rve DemRve::thin_box_reset(const PreparedPacking& packing, const dem::Rve& thin) {

@@ -58,6 +58,9 @@ class RvePointState final : public mpm::MaterialState {
   dem::StressAverage average;
   int resets = 0;                 // thin-box resets so far (DemRveSettings::ThinBox::reset)
   bool reset_due = false;         // the box is near its thin limit: reset at the start of the next step
+  // Of this point since the run started (packed with it: a restart's summary.json holds the
+  // whole run): updates and the inertial numbers they reached (seconds and particle_steps unused).
+  RveStatistics run;
 
  private:
   // An image read back (migration, restart) must be a state of this packing with
@@ -69,6 +72,7 @@ class RvePointState final : public mpm::MaterialState {
   double dt_dem_ = 0.0;
   int resets_at_mark_ = 0;
   bool reset_due_at_mark_ = false;
+  RveStatistics run_at_mark_;
   friend class DemRve;
 };
 
@@ -93,17 +97,35 @@ class DemRve final : public mpm::Material {
   void output_values(const mpm::StateRef& state, std::span<double> out) const override;
   std::optional<mpm::Matrix3d> initial_stress(const mpm::StateRef& state) const override;
   std::optional<double> bulk_density() const override { return packing_->bulk_density(); }
+  // The RVE image of a restarted point against the point: its mass ρ_s (1 − n0) V0, V/V0
+  // against the RVE's det L over the packing's, F against the RVE's, Q0 against the
+  // point id's random_rotation, L0 against the packing, the clock and counters.
+  std::string restored_disagreement(const mpm::StateRef& state, const mpm::RestoredPoint& point) const override;
 
   const PreparedPacking& packing() const { return *packing_; }
   const DemRveSettings& settings() const { return settings_; }
   // The RVE that replaces a thin one: `packing` at rest, scaled to its volume.
   static dem::Rve thin_box_reset(const PreparedPacking& packing, const dem::Rve& thin);
+  // The box is within 20 % of its thin limit (min L_ii < 1.2 x 2 r_c).
+  static bool near_thin_limit(const dem::Rve& rve);
+  // thin_box = reset applies: near the limit, and no more than kResetVolumeLoss below
+  // the packing's volume (thin by stretching, not small by compression).
+  bool reset_is_due(const dem::Rve& rve) const;
+  static constexpr double kResetVolumeLoss = 0.01;
   // Substeps of one MPM step of dt (s).
   int substeps(double dt) const;
   // Of this rank's points since the material was built (the material table is per rank).
   const RveStatistics& statistics() const { return stats_; }
 
  private:
+  double volume_ratio(const dem::Rve& rve) const;  // V / V of the packing
+  dem::Mat3 initial_frame(std::uint64_t point_id) const;  // Q0 of a point's RVE
+  // Restart checks: products of the same doubles agree to round-off; the point's F and
+  // the RVE's lattice are integrated differently (forward Euler per MPM step, substeps).
+  static constexpr double kRestoredRoundOff = 1e-12;
+  static constexpr double kRestoredKinematics = 1e-2;
+  std::string not_reset_note(const dem::Rve& rve) const;  // why a stopped RVE was not reset ("" if n/a)
+
   std::shared_ptr<const PreparedPacking> packing_;
   DemRveSettings settings_;
   double mean_diameter_ = 0.0;

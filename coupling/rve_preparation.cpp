@@ -178,6 +178,11 @@ double unbalanced_ratio(const Rve& rve, const Mat3& contact_stress) {
   return (net / static_cast<double>(f.size())) / (normal_sum / contacts);
 }
 
+double measure_constrained_modulus(const Rve& relaxed, double dt, double probe_strain) {
+  // The contact time depends on the parameters and masses only (not on the state), so it is the preparation's.
+  return constrained_modulus(relaxed, dt, probe_strain, contact_time(relaxed));
+}
+
 double preparation_time_step(const dem::Packing& loose, const dem::RveParams& run_params,
                              const PreparationSettings& settings) {
   const Rve rve(run_params, loose.particles, loose.lattice);
@@ -226,7 +231,7 @@ PreparedPacking prepare_packing(dem::Packing loose, const dem::RveParams& run_pa
   out.porosity = end.porosity;
   out.coordination = end.coordination;
   out.unbalanced_ratio = end.unbalanced_ratio;
-  out.constrained_modulus = constrained_modulus(rve, dt, settings.probe_strain, servo.t_c);
+  out.constrained_modulus = measure_constrained_modulus(rve, dt, settings.probe_strain);
   out.dt = dt;
   return out;
 }

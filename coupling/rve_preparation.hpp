@@ -74,4 +74,9 @@ double preparation_time_step(const dem::Packing& loose, const dem::RveParams& ru
 // (no contact network, nothing balanced).
 double unbalanced_ratio(const dem::Rve& rve, const dem::Mat3& contact_stress);
 
+// The constrained modulus M (Pa) prepare_packing measures on its relaxed state
+// (PreparedPacking::constrained_modulus): a uniaxial probe of `probe_strain` on a
+// copy of `relaxed` with DEM step `dt`. Deterministic: a stored M can be recomputed.
+double measure_constrained_modulus(const dem::Rve& relaxed, double dt, double probe_strain);
+
 }  // namespace talus::coupling

@@ -57,6 +57,15 @@ struct StateRef {
   std::uint64_t point_id = 0;              // global id (messages, RVE seeds)
 };
 
+// A point read back from a checkpoint, as the heavy state it carries must agree with.
+struct RestoredPoint {
+  std::uint64_t id = 0;
+  Matrix3d F = Matrix3d::Identity();  // deformation gradient (2D: F_zz = 1)
+  double mass = 0, volume = 0, volume0 = 0;  // kg, m^3
+  double time = 0;                   // s, of the checkpoint
+  std::uint64_t steps = 0;           // MPM steps of the checkpoint
+};
+
 // A named per-point output field a material declares (written to the .pvtu).
 struct OutputField {
   std::string name;
@@ -88,6 +97,11 @@ class Material {
   // Stress a new point starts with when the material knows it (an RVE's measured
   // stress); nullopt = the point's given initial stress (zero).
   virtual std::optional<Matrix3d> initial_stress(const StateRef&) const { return std::nullopt; }
+  // A restart read `point` and its state: "" when the state belongs to the point (a heavy
+  // state can be checked against its point's F, volume, id, clock), else what disagrees.
+  virtual std::string restored_disagreement(const StateRef& /*state*/, const RestoredPoint& /*point*/) const {
+    return "";
+  }
   // Mass density (kg/m^3) the material itself implies (an RVE: ρ_s (1 − n0));
   // nullopt = the body's `density` key gives it.
   virtual std::optional<double> bulk_density() const { return std::nullopt; }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <utility>
 
+#include "coupling/prepared_packing_check.hpp"
 #include "dem/io/rve_hdf5.hpp"
 
 namespace talus::coupling::io {
@@ -194,6 +195,8 @@ PreparedPacking read_prepared_packing(const std::string& path) {
     p.*m.field = v;
   }
   p.keys = parse_keys(read_text(file.get(), "keys", path), path);
+  if (const std::string d = prepared_packing_disagreement(p); !d.empty())
+    fail(path, d + " (the file was edited or is corrupt; prepare it again)");
   return p;
 }
 

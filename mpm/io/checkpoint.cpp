@@ -234,6 +234,31 @@ void check_openable(const fs::path& file) {
 
 }  // namespace
 
+std::string schedule_disagreement(const CheckpointHeader& h, double output_every, double checkpoint_every) {
+  // Outputs: one at the start and at most one per step after it. Interval checkpoints: at most one
+  // per step, never at the start. Each index is one past the last time written, so at time t it
+  // is at least floor(t / every) + 1 (the final checkpoint, not written at the end: floor(t / every)).
+  // Slack 1e-9 of an interval: the run's own comparisons allow 1e-12.
+  const auto due = [&](double every) { return static_cast<double>(std::floor(h.time / every * (1 - 1e-9))); };
+  const double steps = static_cast<double>(h.steps);
+  const auto text = [](double v) { return std::to_string(static_cast<std::uint64_t>(v)); };
+  if (static_cast<double>(h.next_output) > steps + 1)
+    return "attribute next_output = " + std::to_string(h.next_output) + " counts more outputs than the " +
+           std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
+  if (static_cast<double>(h.next_checkpoint) > steps + 1)
+    return "attribute next_checkpoint = " + std::to_string(h.next_checkpoint) + " counts more checkpoints than the " +
+           std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
+  if (output_every > 0 && static_cast<double>(h.next_output) < due(output_every) + 1)
+    return "attribute next_output = " + std::to_string(h.next_output) + " is behind the schedule: at t = " +
+           std::to_string(h.time) + " s with output.every = " + std::to_string(output_every) +
+           " s the run had written " + text(due(output_every) + 1) + " outputs";
+  if (checkpoint_every > 0 && static_cast<double>(h.next_checkpoint) < due(checkpoint_every))
+    return "attribute next_checkpoint = " + std::to_string(h.next_checkpoint) + " is behind the schedule: at t = " +
+           std::to_string(h.time) + " s with output.checkpoint_every = " + std::to_string(checkpoint_every) +
+           " s the run was past checkpoint " + text(due(checkpoint_every));
+  return "";
+}
+
 void write_checkpoint(MPI_Comm comm, const fs::path& file, CheckpointHeader header, std::span<const std::byte> packed,
                       std::uint64_t local_points, const CheckpointView& view) {
   quiet_hdf5();

@@ -77,6 +77,12 @@ struct RestartImages {
   bool same_ranks = false;
 };
 
+// The output schedule of `header` against the writing run's output.every and
+// output.checkpoint_every (s, 0 = off; from the stored scene): the next output and
+// checkpoint indices a run at header.time could hold. Empty when it agrees, else
+// what does not (naming the attribute).
+std::string schedule_disagreement(const CheckpointHeader& header, double output_every, double checkpoint_every);
+
 // Collective on `comm`. Throws CheckpointError naming the file and the problem
 // (missing, not HDF5, not a talus checkpoint, wrong version, inconsistent sizes).
 RestartImages read_checkpoint(MPI_Comm comm, const std::filesystem::path& file);

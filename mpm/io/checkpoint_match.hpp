@@ -16,10 +16,12 @@ namespace talus::mpm::io {
 
 // Points [first, first + count) of `pts` were unpacked from the image whose
 // first row in `table` is `row`. `inside(x)`: the scene's grid holds position x.
+// Each point's heavy state must belong to it (Material::restored_disagreement).
 // Throws std::runtime_error naming the dataset and the point.
 template <int D, class Inside>
 void check_points_match(const MaterialPoints<D>& pts, std::size_t first, std::size_t count,
-                        const CheckpointPoints& table, std::uint64_t row, const Inside& inside) {
+                        const CheckpointPoints& table, std::uint64_t row, const Inside& inside,
+                        const MaterialTable& materials) {
   if (row + count > table.id.size())
     throw std::runtime_error("/packed/bytes holds more points than the /points datasets");
   for (std::size_t k = 0; k < count; ++k) {
@@ -43,6 +45,14 @@ void check_points_match(const MaterialPoints<D>& pts, std::size_t first, std::si
     if (!pts.F(p).allFinite() || !(pts.F(p).determinant() > 0))
       throw std::runtime_error(point + ": its packed deformation gradient F has det F = " +
                                scene::number_text(pts.F(p).determinant()) + ", not > 0");
+    const auto m = static_cast<std::size_t>(pts.material[p]);
+    if (m >= materials.size()) continue;  // refused by the caller, naming the material
+    RestoredPoint restored{.id = pts.id[p], .mass = pts.mass[p], .volume = pts.volume[p],
+                           .volume0 = pts.volume0[p], .time = table.header.time, .steps = table.header.steps};
+    restored.F.template topLeftCorner<D, D>() = pts.F(p);
+    if (const std::string d = materials[m]->restored_disagreement(pts.state(p), restored); !d.empty())
+      throw std::runtime_error(point + ": its packed material state does not belong to it: " + d +
+                               " (the file was edited or is corrupt)");
   }
 }
 

@@ -29,3 +29,13 @@ target_compile_definitions(test_element_command PRIVATE TALUS_EXE="$<TARGET_FILE
 add_dependencies(test_element_command talus)
 talus_warnings(test_element_command)
 gtest_discover_tests(test_element_command PROPERTIES TIMEOUT 600)
+
+# Coupled checkpoints edited through the classes that wrote them, restarted by the real executable.
+add_executable(test_coupled_restart test_coupled_restart.cpp)
+target_include_directories(test_coupled_restart PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
+target_link_libraries(test_coupled_restart PRIVATE talus_coupling_io talus_hdf5 GTest::gtest_main)
+target_compile_definitions(test_coupled_restart PRIVATE TALUS_EXE="$<TARGET_FILE:talus>"
+                                                        TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_coupled_restart talus)
+talus_warnings(test_coupled_restart)
+gtest_discover_tests(test_coupled_restart PROPERTIES TIMEOUT 300)

@@ -193,3 +193,46 @@ TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {
   }
   EXPECT_GT(largest, 1.0) << "the shear should load the packing";
 }
+
+namespace {
+
+// Drives a thin_box = reset material under a diagonal grad v (1/s) for `steps` MPM steps
+// (or until it stops: the message); the state is left in `out`.
+std::string run_diagonal(const DemRve& m, const Mat3& G, int steps, std::unique_ptr<mpm::MaterialState>& out) {
+  out = m.make_state();
+  try {
+    for (int k = 0; k < steps; ++k) {
+      out->mark_step_start();
+      m.update(G, kDtMpm, Mat3::Zero(), ref(*out));
+    }
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// Issue 12: thin_box = "reset" resets only a box made thin by stretching. Isochoric
+// extension (volume kept) brings the x and y sides to the limit: reset, the run goes
+// on. Uniaxial compression brings z there with the volume lost: no reset (a denser
+// copy of the packing nothing guarded), the RVE stops at its limit as with "stop".
+TEST(DemRve, ThinBoxResetAppliesToStretchingNotToCompression) {
+  const DemRve m(packing(1), {.dt_dem = kDtDem, .thin_box = coupling::DemRveSettings::ThinBox::reset});
+  std::unique_ptr<mpm::MaterialState> state;
+  // One FCC cell (4 spheres of 0.2 m, 2 m box: no contacts either way); 2 r_c = 0.44 m:
+  // x and y reach 1.2 x 2 r_c after ln(2/0.53) = 1.33 of strain, z (compressed) after 1.2.
+  const Mat3 extension = Mat3(Eigen::Vector3d(-2.5, -2.5, 5.0).asDiagonal());
+  EXPECT_EQ(run_diagonal(m, extension, 700, state), "");
+  const auto& stretched = static_cast<const RvePointState&>(*state);
+  EXPECT_GE(stretched.resets, 1) << "the stretched box is reset";
+  // Isochoric, and a reset keeps the volume; the lattice's substep update (1 - 2.5 h)^2 (1 + 5 h)
+  // loses 18.75 h^2 per substep h = 3.6e-5 s: 4.7e-4 over 700 x 28 substeps.
+  EXPECT_NEAR(stretched.rve().volume(), 8.0, 8.0 * 1e-3);
+
+  const Mat3 compression = Mat3(Eigen::Vector3d(0.0, 0.0, -5.0).asDiagonal());
+  const std::string stop = run_diagonal(m, compression, 700, state);
+  EXPECT_NE(stop.find("too thin along z"), std::string::npos) << stop;
+  EXPECT_NE(stop.find("thin_box = \"reset\" was not applied: the box lost volume"), std::string::npos) << stop;
+  EXPECT_EQ(static_cast<const RvePointState&>(*state).resets, 0);
+}

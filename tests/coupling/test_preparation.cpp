@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
@@ -353,6 +354,62 @@ TEST(PreparedPackingFile, DamagedFilesAreRefusedWithTheirName) {
   // An RVE state file is not a prepared packing.
   dem::io::write_rve_file(file.string(), p.params, p.state);
   EXPECT_NE(read_error(file).find("format"), std::string::npos) << read_error(file);
+}
+
+namespace {
+
+// Multiplies every value of the double dataset `path` of an existing file by `factor`.
+void scale(const fs::path& file, const char* path, double factor) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  const hid_t space = H5Dget_space(d);
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Sclose(space);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  for (double& x : v) x *= factor;
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+}  // namespace
+
+// Issue 12: the measured values are recomputed from the stored particles and lattice
+// (porosity, solid density, pressure, the modulus probe), the particles checked against
+// the recorded keys (diameter range, density). Each edit of the issue is refused by name.
+TEST(PreparedPackingFile, MeasuredValuesAndParticlesAreRecomputed) {
+  const PreparedPacking& p = reference();
+  // The checks' own margins, against the genuine packing: the stored state's pressure
+  // and the window mean the preparation stored (the pressure check allows the tolerance).
+  Rve rve = Rve::restore(p.params, p.state);
+  const double p_state = pressure_of(rve.measure(Mat3::Zero())), M = measure_constrained_modulus(rve, p.dt, 1e-4);
+  std::cerr << "stored p " << p.pressure << " Pa, p of the stored state " << p_state << " Pa (" << std::setprecision(3)
+            << std::abs(p_state / p.pressure - 1) << " apart); stored M " << std::setprecision(17)
+            << p.constrained_modulus << " Pa, recomputed " << M << " Pa (" << std::setprecision(3)
+            << std::abs(M / p.constrained_modulus - 1) << " apart)\n";
+  EXPECT_NEAR(p_state / p.pressure, 1.0, 0.02) << "the check allows preparation.pressure_tolerance";
+  EXPECT_NEAR(M / p.constrained_modulus, 1.0, 1e-6) << "the probe rerun from the stored state: the check's margin";
+  const fs::path file = scratch("edited.h5");
+  struct Edit {
+    const char* dataset;
+    double factor;
+    const char* named;  // what the refusal names
+  };
+  for (const Edit& e : {Edit{"measured/porosity", 0.0, "measured/porosity"},
+                        Edit{"measured/solid_density", 10.0, "measured/solid_density"},
+                        Edit{"measured/constrained_modulus", 1e4, "measured/constrained_modulus"},
+                        Edit{"measured/pressure", 1.5, "measured/pressure"},
+                        Edit{"rve/particles/radius", 1.05, "diameter"},
+                        Edit{"rve/particles/mass", 1.01, "material.density"}}) {
+    io::write_prepared_packing(file.string(), p);
+    if (e.factor == 0.0) overwrite(file, e.dataset, {0.9});  // porosity 0.9: a valid number, not this packing's
+    else scale(file, e.dataset, e.factor);
+    const std::string error = read_error(file);
+    EXPECT_NE(error.find(e.named), std::string::npos) << e.dataset << " x " << e.factor << ": " << error;
+    EXPECT_NE(error.find(file.string()), std::string::npos) << error;
+  }
 }
 
 namespace {

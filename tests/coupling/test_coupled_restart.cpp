@@ -1,0 +1,166 @@
+// Issue 12: a coupled checkpoint is read as strictly as a scene. Each point's record
+// must agree with its RVE image (volume and F against the RVE's lattice and the
+// packing's, the mass against the packing's porosity), each image with its point
+// (Q0 of its id's random_rotation), the output schedule with the writer's output.*.
+// The edits of the issue are made on a real checkpoint through the classes that
+// wrote it (unpack, change one value, pack: the layout is theirs) and each restart
+// must exit 2 naming what disagrees, writing nothing. The genuine file restarts.
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "coupling/dem_rve_material.hpp"
+#include "coupling/io/prepared_packing_hdf5.hpp"
+#include "mpm/material_points.hpp"
+#include "tests/talus_process.hpp"
+
+using namespace talus;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScene = fs::path(TALUS_SOURCE_DIR) / "tests/coupling/coupled_restart.toml";
+
+fs::path dir() {
+  static const fs::path d = fs::temp_directory_path() / "talus_test_coupled_restart";
+  return d;
+}
+
+std::string packing_set() { return "--set 'materials.0.rve.packing_file=\"" + (dir() / "packing.h5").string() + "\"'"; }
+
+talus::test::TalusResult talus_run(const std::string& args, const std::string& log) {
+  return talus::test::run_talus(TALUS_EXE, "run '" + kScene.string() + "' " + packing_set() + " " + args,
+                                dir() / (log + ".txt"));
+}
+
+// The checkpoint at 0.005 s of a 0.01 s run (prepared and run once for all tests).
+const fs::path& base_checkpoint() {
+  static const fs::path ckpt = [] {
+    fs::remove_all(dir());
+    fs::create_directories(dir());
+    const auto prep = talus::test::run_talus(TALUS_EXE, "prepare '" + kScene.string() + "' --out '" +
+                                                            (dir() / "packing.h5").string() + "'",
+                                             dir() / "prepare.txt");
+    EXPECT_EQ(prep.exit_code, 0) << prep.output;
+    const auto run = talus_run("--out '" + (dir() / "base").string() + "'", "base");
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return dir() / "base" / "checkpoint_00001.h5";
+  }();
+  return ckpt;
+}
+
+std::vector<std::uint8_t> read_packed(const fs::path& file) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, "/packed/bytes", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Dread(d, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+  H5Sclose(space), H5Dclose(d), H5Fclose(f);
+  return bytes;
+}
+
+// Replaces the one-rank slab /packed/bytes (and its /packed/offsets) by `bytes`.
+void write_packed(const fs::path& file, const std::vector<std::byte>& bytes) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  H5Ldelete(f, "/packed/bytes", H5P_DEFAULT);
+  const hsize_t n = bytes.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t d = H5Dcreate2(f, "/packed/bytes", H5T_NATIVE_UINT8, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(d, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+  H5Dclose(d), H5Sclose(space);
+  const std::uint64_t offsets[2] = {0, bytes.size()};
+  const hid_t o = H5Dopen2(f, "/packed/offsets", H5P_DEFAULT);
+  H5Dwrite(o, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, offsets);
+  H5Dclose(o), H5Fclose(f);
+}
+
+void write_uint64_attribute(const fs::path& file, const char* name, std::uint64_t value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  H5Awrite(a, H5T_NATIVE_UINT64, &value);
+  H5Aclose(a), H5Fclose(f);
+}
+
+// A copy of the base checkpoint whose points (one rank's slab) went through `edit`.
+fs::path edited(const std::string& name, const std::function<void(mpm::MaterialPoints<2>&)>& edit) {
+  const fs::path copy = dir() / (name + ".h5");
+  fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
+  auto packing = std::make_shared<const coupling::PreparedPacking>(
+      coupling::io::read_prepared_packing((dir() / "packing.h5").string()));
+  mpm::MaterialTable materials;
+  materials.push_back(std::make_unique<coupling::DemRve>(packing, coupling::DemRveSettings{.dt_dem = 1e-12}));
+  const std::vector<std::uint8_t> raw = read_packed(copy);
+  std::span<const std::byte> in(reinterpret_cast<const std::byte*>(raw.data()), raw.size());
+  mpm::MaterialPoints<2> pts;
+  pts.unpack(in, materials);
+  EXPECT_TRUE(in.empty());
+  edit(pts);
+  std::vector<std::size_t> slots(pts.size());
+  for (std::size_t p = 0; p < slots.size(); ++p) slots[p] = p;
+  std::vector<std::byte> out;
+  pts.pack(slots, out);
+  write_packed(copy, out);
+  return copy;
+}
+
+coupling::RvePointState& rve_of(mpm::MaterialPoints<2>& pts, std::size_t p) {
+  return static_cast<coupling::RvePointState&>(*pts.state_object[p]);
+}
+
+void expect_refused(const fs::path& ckpt, const std::string& names) {
+  const fs::path out = dir() / (ckpt.stem().string() + "_out");
+  const auto r = talus_run("--restart '" + ckpt.string() + "' --out '" + out.string() + "'", ckpt.stem().string());
+  EXPECT_EQ(r.exit_code, 2) << ckpt.stem() << ":\n" << r.output;
+  EXPECT_NE(r.output.find(names), std::string::npos) << ckpt.stem() << ": expected '" << names << "' in\n" << r.output;
+  EXPECT_FALSE(fs::exists(out)) << ckpt.stem() << ": a refused restart writes nothing";
+}
+
+}  // namespace
+
+TEST(CoupledRestart, TheGenuineCheckpointRestarts) {
+  const fs::path same = edited("unedited", [](mpm::MaterialPoints<2>&) {});
+  const auto r = talus_run("--restart '" + same.string() + "' --out '" + (dir() / "unedited_out").string() + "'",
+                           "unedited");
+  EXPECT_EQ(r.exit_code, 0) << "unpacked and packed again: the same file\n" << r.output;
+}
+
+TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
+  expect_refused(edited("lattice_x1.5",
+                        [](mpm::MaterialPoints<2>& pts) {
+                          coupling::RvePointState& s = rve_of(pts, 0);
+                          dem::Rve::State st = s.rve().state();
+                          // The whole image scaled (what the RVE's own checks accept): only the point disagrees.
+                          st.L *= 1.5;
+                          st.L_at_build *= 1.5;
+                          for (auto& x : st.particles.x) x *= 1.5;
+                          for (auto& x : st.x_at_build) x *= 1.5;
+                          st.history.clear();  // the pairs are apart now
+                          s.rve() = dem::Rve::restore(s.rve().params(), st);
+                        }),
+                 "volume ratio");
+  expect_refused(edited("F_xx_2", [](mpm::MaterialPoints<2>& pts) { pts.F(0)(0, 0) = 2.0; }),
+                 "deformation gradient F differs from its RVE");
+  expect_refused(edited("volume0_tiny", [](mpm::MaterialPoints<2>& pts) { pts.volume0[0] = 1e-12; }),
+                 "is not rho_s (1 - n0) V0");
+  expect_refused(edited("swapped_images",
+                        [](mpm::MaterialPoints<2>& pts) { std::swap(pts.state_object[0], pts.state_object[1]); }),
+                 "initial frame Q0 is not the one of point");
+}
+
+TEST(CoupledRestart, TheOutputScheduleMustBeTheWritersOne) {
+  const fs::path copy = dir() / "next_output.h5";
+  fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
+  write_uint64_attribute(copy, "next_output", 1000000);
+  expect_refused(copy, "attribute next_output = 1000000 counts more outputs than the");
+  fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
+  write_uint64_attribute(copy, "next_output", 0);
+  expect_refused(copy, "attribute next_output = 0 is behind the schedule");
+  fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
+  write_uint64_attribute(copy, "next_checkpoint", 1000000);
+  expect_refused(copy, "attribute next_checkpoint = 1000000");
+}
