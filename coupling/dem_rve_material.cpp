@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -267,9 +265,6 @@ std::string DemRve::restored_disagreement(const mpm::StateRef& ref, const mpm::R
            num(pt.volume0) + " m^3 and the packing's porosity " + num(packing_->porosity);
   // Volume: the point's follows det F, the RVE's tr grad v (resets keep it).
   const double J = pt.volume / pt.volume0, J_rve = volume_ratio(rve);
-  if (std::getenv("TALUS_RESTORED_DEBUG"))
-    std::fprintf(stderr, "restored %llu J %.17g Jrve %.17g dF %.3g resets %d\n", (unsigned long long)pt.id, J, J_rve,
-                 (pt.F - rve.deformation_gradient()).norm(), s.resets);
   if (!(std::abs(std::log(J / J_rve)) <= kRestoredKinematics))
     return "its volume ratio V/V0 = " + num(J) + " differs from its RVE's det L / det L_packing = " + num(J_rve);
   if (s.resets < 0 || (s.resets > 0 && settings_.thin_box != DemRveSettings::ThinBox::reset) ||

@@ -120,10 +120,13 @@ class DemRve final : public mpm::Material {
  private:
   double volume_ratio(const dem::Rve& rve) const;  // V / V of the packing
   dem::Mat3 initial_frame(std::uint64_t point_id) const;  // Q0 of a point's RVE
-  // Restart checks: products of the same doubles agree to round-off; the point's F and
-  // the RVE's lattice are integrated differently (forward Euler per MPM step, substeps).
+  // Restart checks: products of the same doubles agree to round-off. The point's F (forward
+  // Euler per MPM step) and the RVE's lattice and frame (per substep) differ by second-order
+  // terms, at most (strain per step) x (total strain): measured 1.8e-6 after the 153 steps of
+  // the small column's geostatic stage; 0.1 allows a strain of 100 at 1e-3 per step, and is
+  // far below an edit (lattice x1.5: ln J off by 1.2; F_xx = 2: 0.69).
   static constexpr double kRestoredRoundOff = 1e-12;
-  static constexpr double kRestoredKinematics = 1e-2;
+  static constexpr double kRestoredKinematics = 0.1;
   std::string not_reset_note(const dem::Rve& rve) const;  // why a stopped RVE was not reset ("" if n/a)
 
   std::shared_ptr<const PreparedPacking> packing_;

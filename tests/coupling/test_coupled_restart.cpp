@@ -9,6 +9,8 @@
 
 #include <hdf5.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -163,4 +165,30 @@ TEST(CoupledRestart, TheOutputScheduleMustBeTheWritersOne) {
   fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
   write_uint64_attribute(copy, "next_checkpoint", 1000000);
   expect_refused(copy, "attribute next_checkpoint = 1000000");
+}
+
+namespace {
+
+// The number after "key": in a summary.json (NaN when absent).
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? std::nan("") : std::strtod(json.c_str() + at + key.size() + 4, nullptr);
+}
+
+}  // namespace
+
+// Issue 12: summary.json after a restart holds the whole run's totals, not the last
+// segment's. The uninterrupted run is the reference (a restart continues bitwise).
+TEST(CoupledRestart, TheSummaryOfARestartHoldsTheWholeRun) {
+  const fs::path out = dir() / "continued";
+  const auto r = talus_run("--restart '" + base_checkpoint().string() + "' --out '" + out.string() + "'", "continued");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string whole = talus::test::text_of(dir() / "base" / "summary.json");
+  const std::string continued = talus::test::text_of(out / "summary.json");
+  for (const char* key : {"rve_particle_steps", "rve_updates", "rve_updates_without_pressure", "rve_thin_box_resets",
+                          "inertial_number_max", "inertial_number_p95"}) {
+    EXPECT_FALSE(std::isnan(json_number(whole, key))) << key << " in\n" << whole;
+    EXPECT_EQ(json_number(continued, key), json_number(whole, key)) << key;
+  }
+  EXPECT_LT(json_number(continued, "steps"), json_number(whole, "steps")) << "the segment is shorter than the run";
 }
