@@ -170,6 +170,53 @@ velocity_profile = "quarter_sine_x"
 velocity = [0.1, 0.0, 0.0]
 )";
 
+// MPM x DEM (issue 12): 16 RVE-backed points of 100 spheres, a few steps. The packing
+// file is prepared once per campaign and named by packing_file (appended by coupled_scene).
+constexpr const char* kCoupled = R"(
+[time]
+duration = 0.002
+cfl = 0.4
+[output]
+every = 0.001
+checkpoint_every = 0.001
+[grid]
+dimension = 2
+origin = [0.0, 0.0]
+spacing = [0.0125]
+cells = [12, 8]
+[boundary]
+x_min = { type = "slip" }
+y_min = { type = "slip" }
+[[bodies]]
+shape = "box"
+min = [0.0, 0.0]
+max = [0.05, 0.05]
+material = "sand"
+points_per_cell = 1
+[[materials]]
+name = "sand"
+type = "dem_rve"
+[materials.rve.packing]
+type = "random"
+count = 100
+diameter_min = 0.8e-3
+diameter_max = 1.2e-3
+box = 5.5e-3
+seed = 3
+[materials.rve.contact]
+normal = "linear"
+kn = 1.0e3
+tangential = "history"
+kt = 5.0e2
+friction = 0.5
+[materials.rve.damping]
+coefficient = 0.005
+[materials.rve]
+time_scale = 2.0
+dt_fraction = 0.3
+random_rotation = true
+)";
+
 // A valid run takes < 1 s here (Release) and a few seconds under the sanitizers.
 constexpr double kLimitSeconds = 30.0;
 
@@ -345,6 +392,42 @@ void checkpoint_campaign(Campaign& c, const char* scene_text, const std::string&
                    "--set", extend}, log);
   }
   c.report(n);
+}
+
+// The coupled scene with its packing file, prepared once into the campaign's directory.
+std::string coupled_scene(const Campaign& c) {
+  const fs::path scene = c.dir() / "prepare.toml", packing = c.dir() / "packing.h5";
+  write_file(scene, kCoupled);
+  const Outcome out = run_with_limit(talus_argv({"prepare", scene.string(), "--out", packing.string()}),
+                                     c.dir() / "prepare_stderr.txt", kLimitSeconds);
+  EXPECT_EQ(out.describe(), "exit 0") << out.stderr_text;
+  return std::string(kCoupled) + "packing_file = \"" + packing.string() + "\"\n";
+}
+
+// Issue 12: mutated prepared packings (the cache every dem_rve run reads).
+TEST(Fuzz, PackingFiles) {
+  Campaign c("packing_files");
+  const std::string text = coupled_scene(c);
+  if (HasFailure()) return;
+  const fs::path scene = c.dir() / "scene.toml";
+  write_file(scene, kCoupled);  // without packing_file: each case names its mutant
+  const std::uint64_t n = c.count(12);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Rng rng = c.rng_for(k);
+    std::string log;
+    const fs::path copy = mutated_checkpoint(c.dir() / "packing.h5", c.case_dir(k), rng, log);
+    c.run_case(k, {"run", scene.string(), "--out", (c.case_dir(k) / "out").string(), "--set",
+                   "materials.0.rve.packing_file=\"" + copy.string() + "\""}, log);
+  }
+  c.report(n);
+}
+
+// Issue 12: mutated coupled checkpoints (RVE images inside /packed/bytes, the points, the schedule).
+TEST(Fuzz, CoupledCheckpoints) {
+  Campaign c("coupled_checkpoints");
+  const std::string text = coupled_scene(c);
+  if (HasFailure()) return;
+  checkpoint_campaign(c, text.c_str(), "run", "checkpoint_final.h5", "time.duration=0.003", 12);
 }
 
 TEST(Fuzz, RveCheckpoints) {
