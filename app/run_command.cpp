@@ -269,7 +269,13 @@ class Validation {
     if (clear_out) check_fresh_output(setup.out, kRunFiles, args_.overwrite);
   }
   void restart() {
-    if (!args_.restart.empty()) read_restart(*scene, args_.restart, solver, setup);
+    if (args_.restart.empty()) return;
+    read_restart(*scene, args_.restart, solver, setup);
+    // Continuing its own directory: the per-point series there must be the run's (issue 12).
+    if (!clear_out)
+      if (const std::string d = rve_point_series_disagreement(setup.out, setup.restart->header.time); !d.empty())
+        throw InputError("restart into " + setup.out.string() + ": " + d +
+                         "; continue into a new directory with --out");
   }
   void work() {
     double cfl_dt = 0;

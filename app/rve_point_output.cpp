@@ -1,6 +1,8 @@
 #include "app/rve_point_output.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -20,6 +22,70 @@ const coupling::RvePointState* rve_of(const std::unique_ptr<mpm::MaterialState>&
   return dynamic_cast<const coupling::RvePointState*>(s.get());
 }
 }  // namespace
+
+namespace {
+
+std::size_t columns(const std::string& line) { return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1; }
+
+// Rows of `csv` with a time <= t (s), each checked; throws naming the file and the row.
+std::size_t rows_up_to(const fs::path& csv, double t) {
+  std::ifstream in(csv);
+  std::string line;
+  const std::string header = kRveStressHeader;
+  if (!std::getline(in, line) || line != header)
+    throw std::runtime_error("'" + csv.string() + "' does not start with the stress.csv header of talus rve");
+  std::size_t rows = 0, number = 1;
+  double last = -std::numeric_limits<double>::infinity();
+  while (std::getline(in, line)) {
+    ++number;
+    if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
+    std::istringstream fields(line);
+    std::string field;
+    double time = std::nan("");
+    bool numbers = columns(line) == columns(header);
+    for (std::size_t c = 0; numbers && std::getline(fields, field, ','); ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(field.c_str(), &end);
+      numbers = !field.empty() && end != field.c_str() && *end == '\0';
+      if (c == 0) time = v;
+    }
+    if (!numbers || !(time > last))
+      throw std::runtime_error("'" + csv.string() + "' line " + std::to_string(number) +
+                               " is not a stress.csv row of this run (" +
+                               (numbers ? "time not after the row before" : "not " + std::to_string(columns(header)) +
+                                                                                " numbers") + "): '" + line.substr(0, 80) + "'");
+    last = time;
+    if (time > t * (1 + 1e-12)) break;  // rows are in time order: the rest is past the checkpoint
+    ++rows;
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::string rve_point_series_disagreement(const fs::path& out, double t) {
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) return "";
+  try {
+    for (const auto& entry : fs::directory_iterator(out)) {
+      const fs::path dir = entry.path();
+      if (!entry.is_directory() || dir.filename().string().rfind("rve_point_", 0) != 0) continue;
+      std::size_t outputs = 0;  // rve.pvd entries after the start, up to the checkpoint
+      if (fs::exists(dir / "rve.pvd"))
+        for (const auto& e : dem::io::RveVtkWriter::read_collection((dir / "rve.pvd").string()))
+          outputs += e.first > 0 && e.first <= t * (1 + 1e-12);
+      const std::size_t rows = fs::exists(dir / "stress.csv") ? rows_up_to(dir / "stress.csv", t) : 0;
+      if (rows != outputs)
+        return "'" + (dir / "stress.csv").string() + "' " +
+               (fs::exists(dir / "stress.csv") ? "holds " + std::to_string(rows) + " rows" : std::string("is missing")) +
+               " up to the checkpoint time, but '" + (dir / "rve.pvd").string() + "' lists " +
+               std::to_string(outputs) + " outputs after the start (missing, emptied or another run's files)";
+    }
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
 
 template <int D>
 void RvePointOutput<D>::resolve(const mpm::MaterialPoints<D>& points, MPI_Comm comm) {

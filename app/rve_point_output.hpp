@@ -22,6 +22,13 @@ struct RvePointSelection {
   std::vector<double> near;        // output.rve_near, D values per position
 };
 
+// A restart into its own directory `out` at checkpoint time `t` (s): every per-point series
+// there (rve_point_<id>/) must be the run's up to t, as talus rve checks its own: stress.csv
+// with talus rve's header and well-formed rows (numbers, the header's column count, time in
+// order), one row for each rve.pvd entry at 0 < t' <= t (the two are written together), a
+// readable rve.pvd. Returns what is wrong ("" when nothing), naming the file.
+std::string rve_point_series_disagreement(const std::filesystem::path& out, double t);
+
 template <int D>
 class RvePointOutput {
  public:

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -49,7 +50,7 @@ const fs::path& base_checkpoint() {
                                                             (dir() / "packing.h5").string() + "'",
                                              dir() / "prepare.txt");
     EXPECT_EQ(prep.exit_code, 0) << prep.output;
-    const auto run = talus_run("--out '" + (dir() / "base").string() + "'", "base");
+    const auto run = talus_run("--out '" + (dir() / "base").string() + "' --set 'output.rve_points=[0, 5]'", "base");
     EXPECT_EQ(run.exit_code, 0) << run.output;
     return dir() / "base" / "checkpoint_00001.h5";
   }();
@@ -191,4 +192,50 @@ TEST(CoupledRestart, TheSummaryOfARestartHoldsTheWholeRun) {
     EXPECT_EQ(json_number(continued, key), json_number(whole, key)) << key;
   }
   EXPECT_LT(json_number(continued, "steps"), json_number(whole, "steps")) << "the segment is shorter than the run";
+}
+
+namespace {
+
+// A copy of the base run's directory, `edit`ed, restarted into itself from its first checkpoint.
+talus::test::TalusResult restart_own_copy(const std::string& name, const std::function<void(const fs::path&)>& edit) {
+  const fs::path own = dir() / name;
+  fs::remove_all(own);
+  fs::copy(dir() / "base", own, fs::copy_options::recursive);
+  edit(own / "rve_point_5");
+  return talus_run("--restart '" + (own / "checkpoint_00001.h5").string() + "' --out '" + own.string() + "'", name);
+}
+
+void write_text(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
+
+}  // namespace
+
+// Issue 12: a restart into its own directory checks the per-point series there as
+// talus rve checks its own stress.csv: missing, emptied, foreign files and a garbage
+// row are refused (exit 2, naming the file); the genuine directory continues.
+TEST(CoupledRestart, PerPointOutputsMustBeTheRunsOwn) {
+  base_checkpoint();
+  const std::string csv = talus::test::text_of(dir() / "base" / "rve_point_5" / "stress.csv");
+  ASSERT_NE(csv.find('\n'), std::string::npos) << "the base run wrote point 5's stress.csv";
+  const std::string header = csv.substr(0, csv.find('\n') + 1);
+  const auto genuine = restart_own_copy("own_genuine", [](const fs::path&) {});
+  EXPECT_EQ(genuine.exit_code, 0) << genuine.output;
+  struct Case {
+    const char* name;
+    std::function<void(const fs::path&)> edit;
+    const char* named;
+  };
+  const Case cases[] = {
+      {"own_missing", [](const fs::path& d) { fs::remove(d / "stress.csv"); }, "stress.csv' is missing up to"},
+      {"own_emptied", [&](const fs::path& d) { write_text(d / "stress.csv", header); }, "holds 0 rows up to"},
+      {"own_foreign", [](const fs::path& d) { write_text(d / "stress.csv", "t,x,y\n0.005,1,2\n"); },
+       "does not start with the stress.csv header of talus rve"},
+      {"own_garbage", [&](const fs::path& d) { write_text(d / "stress.csv", header + "0.005,garbage\n"); },
+       "line 2 is not a stress.csv row of this run"},
+  };
+  for (const Case& c : cases) {
+    const auto r = restart_own_copy(c.name, c.edit);
+    EXPECT_EQ(r.exit_code, 2) << c.name << ":\n" << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << c.name << ": expected '" << c.named << "' in\n" << r.output;
+    EXPECT_NE(r.output.find("rve_point_5"), std::string::npos) << c.name << ": names the file\n" << r.output;
+  }
 }
