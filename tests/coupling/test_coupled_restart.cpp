@@ -153,6 +153,11 @@ TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
   expect_refused(edited("swapped_images",
                         [](mpm::MaterialPoints<2>& pts) { std::swap(pts.state_object[0], pts.state_object[1]); }),
                  "initial frame Q0 is not the one of point");
+  // The scene's thin_box is "stop": no reset can have happened or be due; the box is not thin.
+  expect_refused(edited("resets_3", [](mpm::MaterialPoints<2>& pts) { rve_of(pts, 0).resets = 3; }),
+                 "counts 3 thin-box resets (thin_box = \"stop\"");
+  expect_refused(edited("reset_due", [](mpm::MaterialPoints<2>& pts) { rve_of(pts, 0).reset_due = true; }),
+                 "has a thin-box reset due, but its box is not near the thin limit");
 }
 
 TEST(CoupledRestart, TheOutputScheduleMustBeTheWritersOne) {
