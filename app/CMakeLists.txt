@@ -13,6 +13,8 @@ add_executable(talus
   interrupt.cpp
   duration_text.cpp
   output_directory.cpp
+  study_command.cpp
+  study_plan.cpp
 )
 target_include_directories(talus PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 # The default scene is the file in cases/, embedded (re-configured when it changes).
@@ -20,5 +22,8 @@ set(default_scene_file ${PROJECT_SOURCE_DIR}/cases/collapse/column_2d.toml)
 file(READ ${default_scene_file} TALUS_DEFAULT_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${default_scene_file})
 configure_file(default_scene_text.hpp.in ${PROJECT_BINARY_DIR}/app/default_scene_text.hpp @ONLY)
-target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling talus_coupling_io CLI11::CLI11)
+target_link_libraries(talus PRIVATE talus_scene talus_dem talus_dem_io talus_mpm talus_mpm_parallel talus_mpm_io talus_coupling talus_coupling_io CLI11::CLI11
+                                    tomlplusplus::tomlplusplus)
+# talus study finds scripts/ beside the executable's tree, or here.
+target_compile_definitions(talus PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 talus_warnings(talus)

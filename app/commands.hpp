@@ -49,6 +49,13 @@ int rve_command(const CommandArgs& args);
 // `[mpirun -np N] talus run SCENE`: an MPM scene. Returns the process exit code.
 int run_command(const CommandArgs& args);
 
+// `talus study STUDY.toml [--out DIR] [--resume]` / `talus study --extract RUN_DIR`.
+struct StudyArgs {
+  std::string study, out, extract;
+  bool resume = false;
+};
+int study_command(const StudyArgs& args);
+
 // `talus prepare SCENE`: the prepared packing of every dem_rve material of a
 // run scene. Returns the process exit code (3: a preparation did not converge).
 int prepare_command(const CommandArgs& args);

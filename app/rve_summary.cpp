@@ -8,6 +8,26 @@
 
 namespace talus::app {
 
+namespace {
+// design.md "Time scaling": tell the flow's own inertia (I_phys) from the regime change the
+// time scale makes (I_RVE = s I_phys past 1e-2 where I_phys is below it).
+void warn_inertial_number(double p95, double largest, double p95_phys, double largest_phys) {
+  constexpr double kQuasiStatic = 1e-2;
+  auto g = [](double v) { return scene::number_text(v, 3); };
+  if (p95_phys > kQuasiStatic)
+    std::cerr << "talus run: warning: the flow itself is inertial: the 95th-percentile physical inertial number "
+              << "(without time_scale) is " << g(p95_phys) << " (largest " << g(largest_phys)
+              << "), past 1e-2, so the RVEs are not quasi-static whatever the time scale (RVE I " << g(p95)
+              << ")\n";
+  else if (p95 > kQuasiStatic)
+    std::cerr << "talus run: warning: materials.*.rve.time_scale moves the RVEs into another regime: their "
+              << "95th-percentile inertial number is " << g(p95) << " (largest " << g(largest)
+              << "), past 1e-2, while the flow's own (without time_scale) is " << g(p95_phys)
+              << "; lower materials.*.rve.time_scale towards 1 (talus study measures what it changes: "
+                 "cases/studies/column_shortcuts.toml)\n";
+}
+}  // namespace
+
 template <int D>
 std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::MaterialPoints<D>& points,
                              double wall_seconds, MPI_Comm comm) {
@@ -23,7 +43,9 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
       sum.resets += s.resets;
       sum.without_pressure += s.without_pressure;
       sum.largest_inertial_number = std::max(sum.largest_inertial_number, s.largest_inertial_number);
-      for (int b = 0; b < coupling::RveStatistics::kBins; ++b) sum.histogram[std::size_t(b)] += s.histogram[std::size_t(b)];
+      sum.largest_physical = std::max(sum.largest_physical, s.largest_physical);
+      for (std::size_t b = 0; b < coupling::RveStatistics::kBins; ++b)
+        sum.histogram[b] += s.histogram[b], sum.physical_histogram[b] += s.physical_histogram[b];
     }
   if (!any) return "";
   // Memory of the RVEs this rank holds (an RVE and its one rollback copy).
@@ -37,13 +59,17 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
                      double(sum.resets)};
   double total[7];
   MPI_Reduce(local, total, 7, MPI_DOUBLE, MPI_SUM, 0, comm);
-  double largest = 0;
-  MPI_Reduce(&sum.largest_inertial_number, &largest, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
+  double largest_local[2] = {sum.largest_inertial_number, sum.largest_physical}, largest_all[2] = {0, 0};
+  MPI_Reduce(largest_local, largest_all, 2, MPI_DOUBLE, MPI_MAX, 0, comm);
+  const double largest = largest_all[0], largest_phys = largest_all[1];
   coupling::RveStatistics all;
   MPI_Reduce(sum.histogram.data(), all.histogram.data(), coupling::RveStatistics::kBins, MPI_DOUBLE, MPI_SUM, 0, comm);
+  MPI_Reduce(sum.physical_histogram.data(), all.physical_histogram.data(), coupling::RveStatistics::kBins, MPI_DOUBLE,
+             MPI_SUM, 0, comm);
   all.largest_inertial_number = largest;
   if (rank != 0) return "";
   const double p95 = all.quantile(0.95);
+  const double p95_phys = coupling::RveStatistics::quantile(all.physical_histogram, 0.95, largest_phys);
   auto num = [](double v) { return std::isfinite(v) ? scene::number_text(v, 10) : std::string("null"); };
   std::ostringstream j;
   j << "  \"rve_particle_steps\": " << num(total[0]) << ",\n"
@@ -55,13 +81,12 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
     << "  \"rve_thin_box_resets\": " << num(total[6]) << ",\n"
     << "  \"inertial_number_max\": " << num(largest) << ",\n"
     << "  \"inertial_number_p95\": " << num(p95) << ",\n"
-    << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p) of each RVE's own flow (time_scale included), "
-       "over every point update with p above 1 % of the preparation pressure (below: rve_updates_without_pressure, a granular gas); p95 is the upper edge of its 0.1-decade bin\",\n"
+    << "  \"inertial_number_physical_max\": " << num(largest_phys) << ",\n"
+    << "  \"inertial_number_physical_p95\": " << num(p95_phys) << ",\n"
+    << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p): inertial_number_* is the RVEs' I_RVE (time_scale included), "
+       "inertial_number_physical_* the flow's own I_phys = I_RVE / time_scale; over every point update with p above 1 % of the preparation pressure (below: rve_updates_without_pressure, a granular gas); p95 is the upper edge of its 0.1-decade bin\",\n"
     << "  \"rve_memory_bytes_per_point\": " << num(total[5] > 0 ? total[4] / total[5] : 0) << ",\n";
-  if (p95 > 1e-2)
-    std::cerr << "talus run: warning: the 95th-percentile inertial number of the RVEs is " << scene::number_text(p95, 3)
-              << " (largest " << scene::number_text(largest, 3)
-              << "), past 1e-2: the RVEs are not quasi-static; lower materials.*.rve.time_scale\n";
+  warn_inertial_number(p95, largest, p95_phys, largest_phys);
   return j.str();
 }
 

@@ -171,14 +171,15 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const Mat3 D = 0.5 * (G + G.transpose());
   const Mat3 dev = D - D.trace() / 3.0 * Mat3::Identity();
   const double rate = std::sqrt(2.0) * dev.norm();
-  // Below 1 % of the preparation pressure the RVE is a granular gas: I is not defined there.
+  // Below 1 % of the preparation pressure the RVE is a granular gas: I is not defined there
+  // (NaN, not inf: inf breaks ParaView's automatic colour range).
   s.inertial_number = rate == 0.0 ? 0.0
                       : s.pressure > 0.01 * packing_->pressure
                           ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
-                          : std::numeric_limits<double>::infinity();
+                          : std::numeric_limits<double>::quiet_NaN();
   stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   ++stats_.updates;
-  stats_.add_inertial_number(s.inertial_number);
+  stats_.add_inertial_number(s.inertial_number, scale);
   return sigma;
 }
 

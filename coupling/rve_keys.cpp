@@ -33,6 +33,13 @@ void add_rve_keys(scene::Schema& s, const KeyScope& scope) {
          .default_value = "6", .min = 1, .max = 100, .type_key = own, .for_types = fcc});
     add({.path = "packing.diameter", .kind = Kind::real, .unit = "m", .help = "fcc: sphere diameter",
          .default_value = "0.2", .min = 0.0, .min_exclusive = true, .type_key = own, .for_types = fcc});
+    add({.path = "packing.jitter", .kind = Kind::real, .unit = "m",
+         .help = "fcc: every sphere displaced by a uniform random vector in [-jitter, jitter]^3 (0 = perfect "
+                 "lattice; repeats of a study need distinct lattices: a perfect one's long-time state is chaotic in "
+                 "the step)",
+         .default_value = "0.0", .min = 0.0, .type_key = own, .for_types = fcc});
+    add({.path = "packing.jitter_seed", .kind = Kind::integer, .help = "fcc: generator seed of the jitter",
+         .default_value = "1", .min = 0, .type_key = own, .for_types = fcc});
   }
   add({.path = "packing.count", .kind = Kind::integer, .help = "random: number of spheres",
        .default_value = "463", .min = 1, .max = 10000000, .type_key = own, .for_types = random});
@@ -97,8 +104,14 @@ dem::Packing read_packing(const scene::Scene& s, const std::string& prefix) {
   const double box = s.real(key("packing.box")), density = s.real(key("material.density"));
   if (s.string(key("packing.type")) == "fcc") {
     try {
-      return dem::fcc_packing(static_cast<int>(s.integer(key("packing.cells"))), box, s.real(key("packing.diameter")),
-                              density);
+      const double jitter = s.real(key("packing.jitter"));
+      try {
+        return dem::fcc_packing(static_cast<int>(s.integer(key("packing.cells"))), box, s.real(key("packing.diameter")),
+                                density, jitter, static_cast<std::uint64_t>(s.integer(key("packing.jitter_seed"))));
+      } catch (const std::invalid_argument& e) {
+        if (jitter > 0 && std::string(e.what()).find("jitter") != std::string::npos) s.fail(key("packing.jitter"), e.what());
+        throw;
+      }
     } catch (const std::invalid_argument& e) {
       s.fail(key("packing.diameter"), e.what());
     }

@@ -19,31 +19,41 @@ struct RveStatistics {
   std::uint64_t updates = 0;         // point updates
   std::uint64_t resets = 0;          // thin-box resets of RVEs (materials[].rve.thin_box = reset)
   std::uint64_t without_pressure = 0;  // updates of an RVE below 1 % of p0 under shear (I undefined: a granular gas)
-  double largest_inertial_number = 0.0;  // over updates with a pressure
-  std::array<double, kBins> histogram{};  // counts (double: summed across ranks with MPI_DOUBLE)
+  double largest_inertial_number = 0.0;  // I_RVE (time_scale included), over updates with a pressure
+  double largest_physical = 0.0;         // I_phys = I_RVE / time_scale, the flow's own
+  using Histogram = std::array<double, kBins>;
+  Histogram histogram{};           // of I_RVE: counts (double: summed across ranks with MPI_DOUBLE)
+  Histogram physical_histogram{};  // of I_phys
 
-  void add_inertial_number(double I) {
+  // I_RVE of one update (NaN: no pressure to define it) and the time scale that multiplied it.
+  void add_inertial_number(double I, double time_scale = 1.0) {
     if (!std::isfinite(I)) {
       ++without_pressure;
       return;
     }
     largest_inertial_number = std::max(largest_inertial_number, I);
-    int bin = I > kLowest ? static_cast<int>(std::floor(10.0 * std::log10(I / kLowest))) : 0;
-    histogram[static_cast<std::size_t>(std::clamp(bin, 0, kBins - 1))] += 1.0;
+    largest_physical = std::max(largest_physical, I / time_scale);
+    histogram[bin(I)] += 1.0;
+    physical_histogram[bin(I / time_scale)] += 1.0;
+  }
+  static std::size_t bin(double I) {
+    const int b = I > kLowest ? static_cast<int>(std::floor(10.0 * std::log10(I / kLowest))) : 0;
+    return static_cast<std::size_t>(std::clamp(b, 0, kBins - 1));
   }
   // Upper edge of the bin holding quantile q in (0, 1] of the values added (0 if none):
   // at most 0.1 decade (26 %) above the exact quantile.
-  double quantile(double q) const {
+  static double quantile(const Histogram& h, double q, double largest) {
     double total = 0.0;
-    for (double c : histogram) total += c;
+    for (double c : h) total += c;
     if (total == 0) return 0.0;
     double seen = 0.0;
     for (int b = 0; b < kBins; ++b) {
-      seen += histogram[static_cast<std::size_t>(b)];
+      seen += h[static_cast<std::size_t>(b)];
       if (seen >= q * total) return kLowest * std::pow(10.0, 0.1 * (b + 1));
     }
-    return largest_inertial_number;
+    return largest;
   }
+  double quantile(double q) const { return quantile(histogram, q, largest_inertial_number); }
 };
 
 }  // namespace talus::coupling

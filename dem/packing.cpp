@@ -69,13 +69,20 @@ struct Grid {
 
 }  // namespace
 
-Packing fcc_packing(int cells, double box, double diameter, double density) {
-  if (cells < 1 || !(box > 0) || !(diameter > 0) || !(density > 0))
-    throw std::invalid_argument("fcc_packing: cells, box, diameter and density must be positive");
+Packing fcc_packing(int cells, double box, double diameter, double density, double jitter, std::uint64_t seed) {
+  if (cells < 1 || !(box > 0) || !(diameter > 0) || !(density > 0) || !(jitter >= 0))
+    throw std::invalid_argument("fcc_packing: cells, box, diameter and density must be positive, jitter not negative");
   const double a = box / cells;  // unit cell edge
   if (diameter > a / std::numbers::sqrt2)
     throw std::invalid_argument("fcc_packing: diameter " + std::to_string(diameter) +
                                 " m overlaps at FCC spacing " + std::to_string(a / std::numbers::sqrt2) + " m");
+  // Two neighbours move towards each other by at most 2 sqrt(3) jitter.
+  const double gap = a / std::numbers::sqrt2 - diameter;
+  if (jitter > 0 && 2.0 * std::sqrt(3.0) * jitter >= gap)
+    throw std::invalid_argument("fcc_packing: jitter " + std::to_string(jitter) + " m could close the gap of " +
+                                std::to_string(gap) + " m between neighbours (use less than gap / (2 sqrt 3) = " +
+                                std::to_string(gap / (2.0 * std::sqrt(3.0))) + " m)");
+  SplitMix64 rng{seed};
   static constexpr double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
   Packing p;
   p.lattice = Mat3::Identity() * box;
@@ -83,8 +90,10 @@ Packing fcc_packing(int cells, double box, double diameter, double density) {
     for (int j = 0; j < cells; ++j)
       for (int k = 0; k < cells; ++k)
         for (const auto& b : basis) {
-          const Vec3 x((i + b[0] + 0.25) * a - 0.5 * box, (j + b[1] + 0.25) * a - 0.5 * box,
-                       (k + b[2] + 0.25) * a - 0.5 * box);
+          Vec3 x((i + b[0] + 0.25) * a - 0.5 * box, (j + b[1] + 0.25) * a - 0.5 * box,
+                 (k + b[2] + 0.25) * a - 0.5 * box);
+          if (jitter > 0)
+            for (int c = 0; c < 3; ++c) x[c] = wrap_coordinate(x[c] + jitter * (2.0 * rng.uniform() - 1.0), box);
           p.particles.add(x, 0.5 * diameter, density);
         }
   return p;

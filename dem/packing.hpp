@@ -19,7 +19,12 @@ struct Packing {
 // solid `density` (kg/m^3), at rest. The basis is offset by a quarter cell so no
 // sphere sits on a face. Throws std::invalid_argument if the spheres overlap
 // (diameter > box / cells / sqrt 2) or an argument is not positive.
-Packing fcc_packing(int cells, double box, double diameter, double density);
+// `jitter` > 0 (m) displaces every sphere by a uniform random vector in the cube
+// [-jitter, jitter]^3 (seeded by `seed`, wrapped into the box): a perfect lattice's
+// long-time state is chaotic in the step, so repeats of a study need distinct lattices.
+// Throws if the jitter could make neighbours overlap (2 sqrt 3 jitter >= the gap).
+Packing fcc_packing(int cells, double box, double diameter, double density, double jitter = 0.0,
+                    std::uint64_t seed = 1);
 
 // `count` spheres with diameters uniform in [d_min, d_max] (m) at random
 // positions in a cubic box of side `box` (m), with no overlaps (also through

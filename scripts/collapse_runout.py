@@ -13,11 +13,22 @@ import sys
 import h5py
 import numpy as np
 
-path, L0, H0 = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-cell = float(sys.argv[4]) if len(sys.argv) > 4 else 0.0125
-x = h5py.File(path, "r")["points/position"][:]
-front = x[:, 0].max() + 0.5 * cell
-height = x[:, 1].max() + 0.5 * cell
-a = H0 / L0
-print(f"a = {a:.3g}  run-out (L_inf - L0)/L0 = {(front - L0) / L0:.3g}  (published 1.2 a = {1.2 * a:.3g})"
-      f"  final height H_inf/L0 = {height / L0:.3g}  front at {front:.4g} m")
+
+
+def front_and_height(x, cell):
+    """Front (largest x) and height (largest y) of point positions x (N x 2+), each plus half a point spacing, m."""
+    return x[:, 0].max() + 0.5 * cell, x[:, 1].max() + 0.5 * cell
+
+
+def main():
+    path, L0, H0 = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+    cell = float(sys.argv[4]) if len(sys.argv) > 4 else 0.0125
+    x = h5py.File(path, "r")["points/position"][:]
+    front, height = front_and_height(x, cell)
+    a = H0 / L0
+    print(f"a = {a:.3g}  run-out (L_inf - L0)/L0 = {(front - L0) / L0:.3g}  (published 1.2 a = {1.2 * a:.3g})"
+          f"  final height H_inf/L0 = {height / L0:.3g}  front at {front:.4g} m")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,6 +1,6 @@
 include(GoogleTest)
 add_subdirectory(scene)
-foreach(dir dem dem_io mpm mpm_parallel coupling fuzz)
+foreach(dir dem dem_io mpm mpm_parallel coupling fuzz study)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,338 @@
+// `talus study STUDY.toml [--out DIR] [--resume]`: runs every configuration of a study
+// as its own talus process (rve: `ranks` at a time; run: one at a time under
+// `mpirun -np ranks`), resumable, with progress and an ETA over the sweep; then
+// scripts/study_report.py extracts the quantities and writes study.csv, study.json
+// and the plots. `talus study --extract RUN_DIR`: the quantities of one finished run.
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "app/duration_text.hpp"
+#include "app/study_plan.hpp"
+
+namespace fs = std::filesystem;
+
+namespace talus::app {
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+void on_signal(int sig) { g_signal = sig; }
+
+std::string text_of(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_atomically(const fs::path& f, const std::string& text) {
+  const fs::path tmp = f.string() + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o << text;
+    if (!o) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, f);
+}
+
+// The executable of this process (talus itself is run for every configuration).
+fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
+
+// scripts/NAME beside the source tree: found from the executable (build/talus ->
+// ../scripts) or the source directory compiled in.
+fs::path find_script(const std::string& name) {
+  const fs::path candidates[] = {self_executable().parent_path().parent_path() / "scripts" / name,
+                                 fs::path(TALUS_SOURCE_DIR) / "scripts" / name};
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c)) return c;
+  throw std::runtime_error("cannot find scripts/" + name + " (looked in " + candidates[0].string() + " and " +
+                           candidates[1].string() + ")");
+}
+
+fs::path find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && access((fs::path(d) / program).c_str(), X_OK) == 0) return fs::path(d) / program;
+  return {};
+}
+
+struct Outcome {
+  int exit_code = -1;  // 128 + signal when a signal ended it
+  double wall = 0, cpu = 0, peak_rss_bytes = 0;
+};
+
+// One child process: argv, stdout and stderr to `log`, in its own process group (the
+// study forwards a signal once; a Ctrl-C to the terminal reaches only the study).
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    setpgid(0, 0);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+    std::vector<char*> a;
+    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    execvp(a[0], a.data());
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  return pid;
+}
+
+Outcome run_to_end(const std::vector<std::string>& argv, const fs::path& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = spawn(argv, log);
+  int status = 0;
+  rusage ru{};
+  bool forwarded = false;
+  while (wait4(pid, &status, 0, &ru) < 0)
+    if (errno == EINTR && g_signal && !forwarded) kill(pid, g_signal), forwarded = true;
+  Outcome o;
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
+  return o;
+}
+
+// A run's summary.json says it finished ("completed" for talus rve, "finished" for talus run).
+bool finished(const fs::path& dir) {
+  const std::string s = text_of(dir / "summary.json");
+  return s.find("\"status\": \"completed\"") != std::string::npos || s.find("\"status\": \"finished\"") != std::string::npos;
+}
+
+// The checkpoint an interrupted run continues from ("" = start afresh).
+fs::path resume_checkpoint(const fs::path& dir, const std::string& command) {
+  if (command == "rve") return fs::is_regular_file(dir / "checkpoint.h5") ? dir / "checkpoint.h5" : fs::path();
+  fs::path best;
+  fs::file_time_type newest{};
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("checkpoint_", 0) == 0 && e.path().extension() == ".h5" && n != "checkpoint_trouble.h5" &&
+          (best.empty() || e.last_write_time() > newest))
+        best = e.path(), newest = e.last_write_time();
+    }
+  return best;
+}
+
+// A run that stopped on numerical trouble (exit 3) is a result too: never rerun.
+bool failed_for_good(const fs::path& dir) {
+  const std::string s = text_of(dir / "study_cost.csv");
+  return s.find(",3,") != std::string::npos;
+}
+
+std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& dir,
+                                  const fs::path& exe) {
+  std::vector<std::string> a;
+  if (plan.command == "run" && plan.ranks > 1) a = {"mpirun", "-np", std::to_string(plan.ranks)};
+  a.insert(a.end(), {exe.string(), plan.command, plan.base, "--out", dir.string()});
+  for (const auto& s : run.sets) a.insert(a.end(), {"--set", s});
+  const fs::path checkpoint = resume_checkpoint(dir, plan.command);
+  if (!checkpoint.empty()) a.insert(a.end(), {"--restart", checkpoint.string()});
+  else if (fs::exists(dir)) a.push_back("--overwrite");
+  return a;
+}
+
+void append_cost(const fs::path& dir, const Outcome& o) {
+  const fs::path f = dir / "study_cost.csv";
+  const bool fresh = !fs::exists(f);
+  std::ofstream out(f, std::ios::app);
+  if (fresh) out << "attempt_end,exit,wall_seconds,cpu_seconds,peak_rss_bytes\n";
+  out << std::time(nullptr) << "," << o.exit_code << "," << o.wall << "," << o.cpu << "," << o.peak_rss_bytes << "\n";
+}
+
+std::string command_line(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const auto& a : argv) s += (s.empty() ? "" : " ") + (a.find_first_of(" \"'[") == std::string::npos ? a : "'" + a + "'");
+  return s;
+}
+
+// The talus prepare of each distinct packing (skipped when its file exists).
+void prepare_packings(const StudyPlan& plan, const fs::path& packing_dir, const fs::path& exe) {
+  for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
+    const fs::path file = packing_dir / ("packing_" + std::to_string(i) + ".h5");
+    if (fs::is_regular_file(file)) continue;
+    std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};
+    for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
+    std::cerr << "talus study: preparing packing " << i + 1 << "/" << plan.packing_sets.size() << ": "
+              << command_line(a) << "\n";
+    const Outcome o = run_to_end(a, packing_dir / ("packing_" + std::to_string(i) + ".log"));
+    if (o.exit_code != 0) {
+      if (g_signal) throw std::runtime_error("interrupted while preparing " + file.string());
+      throw std::runtime_error("talus prepare of " + file.string() + " ended with exit " +
+                               std::to_string(o.exit_code) + ": see " +
+                               (packing_dir / ("packing_" + std::to_string(i) + ".log")).string());
+    }
+  }
+}
+
+struct Running {
+  std::size_t run;
+  std::chrono::steady_clock::time_point start;
+};
+
+// Runs the plan's configurations that have not finished, `slots` at a time.
+// Returns 0, or the exit status that stopped the study (2: a run refused its input,
+// 130/143: interrupted).
+int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
+  std::vector<std::size_t> todo;
+  double total = 0, done_weight = 0;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    total += plan.runs[i].weight;
+    const fs::path dir = out / "runs" / plan.runs[i].name;
+    if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight;
+    else todo.push_back(i);
+  }
+  const std::size_t already = plan.runs.size() - todo.size();
+  std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun), "
+            << "projected " << total << " particle-steps\n";
+  const std::size_t slots = plan.command == "rve" ? std::size_t(plan.ranks) : 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double weight_at_start = done_weight;
+  std::map<pid_t, Running> running;
+  std::size_t next = 0, finished_count = already;
+  int stop = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (!stop && !g_signal && next < todo.size() && running.size() < slots) {
+      const StudyRun& r = plan.runs[todo[next]];
+      const fs::path dir = out / "runs" / r.name;
+      const auto argv = run_argv(plan, r, dir, exe);
+      fs::create_directories(dir);
+      std::ofstream(dir / "study_command.txt") << command_line(argv) << "\n";
+      std::cerr << "talus study: start " << r.name << (r.reference ? " (reference)" : "") << ": "
+                << command_line(argv) << "\n";
+      running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now()};
+      ++next;
+    }
+    int status = 0;
+    rusage ru{};
+    const pid_t pid = wait4(-1, &status, 0, &ru);
+    if (pid < 0) {
+      if (errno == EINTR && g_signal && !stop) {
+        stop = g_signal == SIGINT ? 130 : 143;
+        for (const auto& [p, _] : running) kill(p, g_signal);
+        std::cerr << "talus study: interrupted: the running configurations write their checkpoints; "
+                     "talus study --resume continues\n";
+      }
+      if (errno == ECHILD) break;
+      continue;
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const StudyRun& r = plan.runs[it->second.run];
+    const fs::path dir = out / "runs" / r.name;
+    Outcome o;
+    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
+    o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
+    append_cost(dir, o);
+    running.erase(it);
+    if (o.exit_code == 0 || o.exit_code == 3) {
+      ++finished_count;
+      done_weight += r.weight;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = (done_weight - weight_at_start) / elapsed;
+      std::cerr << "talus study: done " << finished_count << "/" << plan.runs.size() << ": " << r.name << " in "
+                << duration_text(o.wall) << (o.exit_code == 3 ? " (stopped on numerical trouble: kept as a result)" : "")
+                << "; elapsed " << duration_text(elapsed) << ", ETA "
+                << duration_text(rate > 0 ? (total - done_weight) / rate : -1) << "\n";
+    } else if (!stop) {
+      stop = o.exit_code == 2 ? 2 : (o.exit_code == 130 || o.exit_code == 143) ? o.exit_code : 1;
+      std::cerr << "talus study: " << r.name << " ended with exit " << o.exit_code << ": see " << (dir / "log.txt").string()
+                << "\n";
+      for (const auto& [p, _] : running) kill(p, SIGINT);
+    }
+  }
+  return stop;
+}
+
+int run_script(const std::string& script, const std::vector<std::string>& args, const std::string& what) {
+  // Debian's python3 carries the plotting stack (python3-matplotlib, python3-h5py); another on PATH may not.
+  const fs::path python = fs::exists("/usr/bin/python3") ? fs::path("/usr/bin/python3") : find_on_path("python3");
+  if (python.empty())
+    throw std::runtime_error("python3 is not on PATH: it writes " + what +
+                             " (Debian: apt-get install python3-matplotlib python3-h5py)");
+  std::vector<std::string> a{python.string(), find_script(script).string()};
+  a.insert(a.end(), args.begin(), args.end());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> v;
+    for (const auto& s : a) v.push_back(const_cast<char*>(s.c_str()));
+    v.push_back(nullptr);
+    execv(v[0], v.data());
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+}  // namespace
+
+int study_command(const StudyArgs& args) {
+  if (const char* size = std::getenv("OMPI_COMM_WORLD_SIZE"); size && std::string(size) != "1")
+    throw InputError("talus study runs without mpirun: it starts each configuration itself (ranks = N in the "
+                     "study file: talus rve configurations N at a time, talus run ones under mpirun -np N)");
+  if (!args.extract.empty()) {
+    if (!fs::is_directory(args.extract)) throw InputError("--extract: no such run directory " + args.extract);
+    const std::string out = args.out.empty() ? args.extract : args.out;
+    return run_script("study_extract.py", {args.extract, out}, "the extracted profile and plot") == 0 ? 0 : 1;
+  }
+  if (args.study.empty()) throw InputError("talus study needs a study file (or --extract RUN_DIR)");
+  const fs::path out = args.out.empty() ? fs::path("out") / fs::path(args.study).stem() : fs::path(args.out);
+  const fs::path abs_out = fs::absolute(out).lexically_normal();
+  const StudyPlan plan = read_study_plan(args.study, (abs_out / "packings").string());
+  const std::string plan_json = study_plan_json(plan, abs_out.string());
+  const fs::path plan_file = abs_out / "study_plan.json";
+  if (fs::exists(plan_file)) {
+    if (!args.resume)
+      throw InputError(out.string() + " holds a study already: pass --resume to continue it (finished runs are "
+                                      "kept), or choose another --out");
+    if (text_of(plan_file) != plan_json)
+      throw InputError(out.string() + "/study_plan.json: the study file " + args.study +
+                       " has changed since this study started (its configurations differ): choose another --out");
+  } else if (fs::exists(abs_out) && !fs::is_empty(abs_out)) {
+    throw InputError(out.string() + " exists and is not a study's directory: choose another --out");
+  }
+  fs::create_directories(abs_out / "runs");
+  write_atomically(plan_file, plan_json);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;  // no SA_RESTART: the wait returns EINTR, so the study can forward the signal
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  const fs::path exe = self_executable();
+  if (!plan.prepare.empty()) {
+    fs::create_directories(abs_out / "packings");
+    prepare_packings(plan, abs_out / "packings", exe);
+  }
+  const int stop = run_all(plan, abs_out, exe);
+  if (stop) return stop;
+  std::cerr << "talus study: extracting the quantities and writing the plots\n";
+  if (run_script("study_report.py", {abs_out.string()}, "study.csv, study.json and the plots") != 0)
+    throw std::runtime_error("scripts/study_report.py failed: the runs are kept in " + out.string() +
+                             "/runs; fix the cause and rerun with --resume (nothing reruns)");
+  std::cout << "talus study: wrote " << out.string() << "/ (study.csv, study.json, study_*.png; runs/ holds each run)\n";
+  return 0;
+}
+
+}  // namespace talus::app

@@ -1,0 +1,417 @@
+#include "app/study_plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "app/commands.hpp"
+#include "scene/scene.hpp"
+
+namespace fs = std::filesystem;
+
+namespace talus::app {
+namespace {
+
+const std::vector<std::string> kRveQuantities{"pressure", "mu", "mu_peak", "coordination", "porosity",
+                                              "reynolds_ratio", "cost_per_strain"};
+const std::vector<std::string> kCollapseQuantities{"runout", "height_axis", "height_max", "profile_l2",
+                                                   "time_to_rest"};
+// The keys a study file may hold (anything else is refused by name).
+const std::set<std::string> kStudyKeys{"command",  "base",     "set",        "prepare",         "prepare_set",
+                                       "combine",  "repeats",  "seed_key",   "first_seed",      "ranks",
+                                       "quantities", "window", "blocks",     "sweep",           "reference",
+                                       "collapse", "deposit_thickness", "profile_reference"};
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& message) const {
+    const std::string line = node && node->source().begin.line ? ":" + std::to_string(node->source().begin.line) : "";
+    throw InputError(file + line + ": " + key + ": " + message);
+  }
+};
+
+// A TOML scalar as --set value text; integers stay integers, reals keep round-trip digits.
+std::string value_toml(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return std::to_string(i->get());
+  if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* s = n.as_string()) {
+    std::ostringstream o;
+    o << *s;
+    return o.str();
+  }
+  if (const auto* d = n.as_floating_point()) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", d->get());
+    std::string t = buf;
+    // Shortest form that reads back the same double.
+    for (int p = 1; p <= 17; ++p) {
+      std::snprintf(buf, sizeof buf, "%.*g", p, d->get());
+      if (std::strtod(buf, nullptr) == d->get()) {
+        t = buf;
+        break;
+      }
+    }
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    return t;
+  }
+  std::ostringstream o;
+  n.visit([&](auto&& v) { o << v; });
+  return o.str();
+}
+
+// The values of one [[sweep]] entry: a list, or a geometric range from, to, count.
+std::vector<SweepValue> sweep_values(const Reader& r, const toml::table& t, const std::string& key) {
+  const std::string where = "sweep (key " + key + ")";
+  std::vector<SweepValue> v;
+  if (const auto* list = t["values"].as_array()) {
+    for (const auto& e : *list) {
+      if (!e.is_value() || e.is_array()) r.fail(&e, where + ".values", "holds a value that is not a scalar");
+      v.push_back({value_toml(e)});
+    }
+    if (v.empty()) r.fail(list, where + ".values", "is empty: a sweep needs at least one value");
+  } else if (t.contains("from") || t.contains("to") || t.contains("count")) {
+    const auto from = t["from"].value<double>(), to = t["to"].value<double>();
+    const auto count = t["count"].value<int64_t>();
+    if (!from || !to || !count) r.fail(&t, where, "a geometric range needs from, to (numbers) and count (integer)");
+    if (*count < 1) r.fail(t.get("count"), where + ".count", "is " + std::to_string(*count) + ": empty sweep");
+    if (!(*from > 0) || !(*to > 0)) r.fail(&t, where, "a geometric range needs from > 0 and to > 0");
+    const bool integers = t["from"].is_integer() && t["to"].is_integer();
+    for (int64_t i = 0; i < *count; ++i) {
+      const double f = *count == 1 ? 0.0 : double(i) / double(*count - 1);
+      const double x = *from * std::pow(*to / *from, f);
+      if (integers) v.push_back({std::to_string(std::llround(x))});
+      else v.push_back({value_toml(toml::value<double>(x))});
+    }
+    v.erase(std::unique(v.begin(), v.end()), v.end());  // rounded integers may repeat
+  } else {
+    r.fail(&t, where, "needs values = [...] or a geometric range from, to, count");
+  }
+  for (const auto& [k, node] : t)
+    if (k.str() != "key" && k.str() != "values" && k.str() != "from" && k.str() != "to" && k.str() != "count")
+      r.fail(&node, where + "." + std::string(k.str()), "unknown key of a sweep (key, values, from, to, count)");
+  return v;
+}
+
+std::vector<std::string> string_list(const Reader& r, const toml::table& root, const std::string& key) {
+  std::vector<std::string> out;
+  const toml::node* n = root.get(key);
+  if (!n) return out;
+  const auto* a = n->as_array();
+  if (!a) r.fail(n, key, "must be a list of strings");
+  for (const auto& e : *a) {
+    if (!e.is_string()) r.fail(&e, key, "must be a list of strings");
+    out.push_back(*e.value<std::string>());
+  }
+  return out;
+}
+
+std::vector<double> number_list(const Reader& r, const toml::table& root, const std::string& key, std::size_t n) {
+  std::vector<double> out;
+  const toml::node* node = root.get(key);
+  if (!node) return out;
+  const auto* a = node->as_array();
+  if (!a || a->size() != n) r.fail(node, key, "must be a list of " + std::to_string(n) + " numbers");
+  for (const auto& e : *a) {
+    if (!e.is_number()) r.fail(&e, key, "must be a list of " + std::to_string(n) + " numbers");
+    out.push_back(*e.value<double>());
+  }
+  return out;
+}
+
+// Value combinations (index per key) for product / zip / one_at_a_time.
+std::vector<std::vector<std::size_t>> combinations(const std::vector<std::vector<SweepValue>>& values,
+                                                   const std::string& combine, const std::vector<std::size_t>& ref) {
+  std::vector<std::vector<std::size_t>> out;
+  const std::size_t k = values.size();
+  if (k == 0) return {{}};
+  if (combine == "zip") {
+    for (std::size_t i = 0; i < values[0].size(); ++i) out.push_back(std::vector<std::size_t>(k, i));
+  } else if (combine == "one_at_a_time") {
+    out.push_back(ref);
+    for (std::size_t key = 0; key < k; ++key)
+      for (std::size_t i = 0; i < values[key].size(); ++i) {
+        auto c = ref;
+        c[key] = i;
+        if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+      }
+  } else {
+    std::vector<std::size_t> c(k, 0);
+    while (true) {
+      out.push_back(c);
+      std::size_t d = k;
+      while (d > 0 && ++c[d - 1] == values[d - 1].size()) c[--d] = 0;
+      if (d == 0) break;
+    }
+  }
+  return out;
+}
+
+bool is_prepare_key(const std::string& key) { return key.rfind("prepare.", 0) == 0; }
+
+// Loads one configuration's scenes (base and, when present, the preparation) so that a
+// bad key or value stops the study before anything runs; returns its projected cost.
+double check_configuration(const StudyPlan& plan, const StudyRun& run) {
+  const scene::Schema& schema = plan.command == "rve" ? rve_schema() : run_schema();
+  try {
+    const scene::Scene s = scene::Scene::load(schema, plan.base, run.sets);
+    double particles = 1.0;
+    if (!plan.prepare.empty()) {
+      const scene::Scene p = scene::Scene::load(run_schema(), plan.prepare, run.prepare_sets);
+      if (p.has("materials.0.rve.packing.count")) particles = double(p.integer("materials.0.rve.packing.count"));
+    }
+    if (plan.command == "rve") {
+      if (s.string("packing_file").empty())
+        particles = s.string("packing.type") == "fcc" ? 4.0 * std::pow(double(s.integer("packing.cells")), 3)
+                                                     : double(s.integer("packing.count"));
+      return particles * s.real("loading.duration") / s.real("loading.dt");
+    }
+    double weight = s.real("time.duration");
+    for (std::size_t m = 0; m < s.count("materials"); ++m) {
+      const std::string k = "materials." + std::to_string(m) + ".rve.";
+      if (s.has(k + "packing.count"))
+        weight *= double(s.integer(k + "packing.count")) / s.real(k + "time_scale");
+    }
+    return weight;
+  } catch (const scene::SceneError& e) {
+    throw InputError(plan.file + ": configuration " + run.name + " (its --set: " +
+                     [&] {
+                       std::string t;
+                       for (const auto& x : run.sets) t += (t.empty() ? "" : ", ") + x;
+                       for (const auto& x : run.prepare_sets) t += (t.empty() ? "" : ", ") + ("prepare." + x);
+                       return t;
+                     }() +
+                     ") does not load:\n" + e.what());
+  }
+}
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
+    else o += c;
+  }
+  return o + "\"";
+}
+
+std::string json_list(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + json_string(v[i]);
+  return o + "]";
+}
+
+}  // namespace
+
+const std::vector<std::string>& study_quantity_names() {
+  static const std::vector<std::string> all = [] {
+    auto v = kRveQuantities;
+    v.insert(v.end(), kCollapseQuantities.begin(), kCollapseQuantities.end());
+    return v;
+  }();
+  return all;
+}
+
+StudyPlan read_study_plan(const std::string& file, const std::string& packing_dir) {
+  Reader r{file};
+  if (!fs::is_regular_file(file)) throw InputError(file + ": no such study file");
+  toml::table root;
+  try {
+    root = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    throw InputError(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  for (const auto& [k, node] : root)
+    if (!kStudyKeys.count(std::string(k.str())))
+      r.fail(&node, std::string(k.str()), "unknown key of a study file (known: command, base, set, prepare, "
+                                          "prepare_set, combine, repeats, seed_key, first_seed, ranks, quantities, "
+                                          "window, blocks, sweep, reference, collapse, deposit_thickness, "
+                                          "profile_reference)");
+  StudyPlan plan;
+  plan.file = file;
+  const fs::path dir = fs::path(file).parent_path();
+  auto path_key = [&](const std::string& key, bool required) -> std::string {
+    const toml::node* n = root.get(key);
+    if (!n) {
+      if (required) r.fail(nullptr, key, "is required (a scene file, relative to the study file)");
+      return "";
+    }
+    if (!n->is_string() || n->value<std::string>()->empty()) r.fail(n, key, "must be a file name");
+    const fs::path p = dir / *n->value<std::string>();
+    if (!fs::is_regular_file(p)) r.fail(n, key, "no such file " + p.string());
+    return p.lexically_normal().string();
+  };
+  plan.base = path_key("base", true);
+  plan.prepare = path_key("prepare", false);
+  plan.command = root["command"].value_or(std::string("rve"));
+  if (plan.command != "rve" && plan.command != "run") r.fail(root.get("command"), "command", "must be rve or run");
+  if (!plan.prepare.empty() && plan.command != "rve")
+    r.fail(root.get("prepare"), "prepare", "only a talus rve base takes a prepared packing per configuration");
+  plan.combine = root["combine"].value_or(std::string("product"));
+  if (plan.combine != "product" && plan.combine != "zip" && plan.combine != "one_at_a_time")
+    r.fail(root.get("combine"), "combine", "must be product, zip or one_at_a_time");
+  auto integer = [&](const std::string& key, long fallback, long min) {
+    const toml::node* n = root.get(key);
+    if (!n) return fallback;
+    if (!n->is_integer() || n->value<int64_t>() < min) r.fail(n, key, "must be an integer >= " + std::to_string(min));
+    return static_cast<long>(*n->value<int64_t>());
+  };
+  plan.repeats = int(integer("repeats", 1, 1));
+  plan.first_seed = integer("first_seed", 1, 0);
+  plan.ranks = int(integer("ranks", 1, 1));
+  plan.blocks = int(integer("blocks", 8, 2));
+  plan.seed_key = root["seed_key"].value_or(std::string());
+  if (plan.repeats > 1 && plan.seed_key.empty())
+    r.fail(root.get("repeats"), "seed_key", "is required with repeats > 1 (e.g. packing.jitter_seed)");
+  plan.quantities = string_list(r, root, "quantities");
+  if (plan.quantities.empty()) r.fail(root.get("quantities"), "quantities", "is required: a non-empty list");
+  for (const auto& q : plan.quantities) {
+    const auto& known = plan.command == "rve" ? kRveQuantities : kCollapseQuantities;
+    if (std::find(known.begin(), known.end(), q) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      r.fail(root.get("quantities"), "quantities", "unknown quantity '" + q + "' of a " + plan.command +
+                                                       " study (known: " + list + ")");
+    }
+  }
+  plan.window = number_list(r, root, "window", 2);
+  if (!plan.window.empty() && !(plan.window[0] < plan.window[1]))
+    r.fail(root.get("window"), "window", "must be [t0, t1] with t0 < t1");
+  plan.collapse = number_list(r, root, "collapse", 2);
+  if (plan.command == "run" && plan.collapse.empty())
+    r.fail(nullptr, "collapse", "is required for a run study: [L0, H0] (m) of the initial column");
+  plan.deposit_thickness = root["deposit_thickness"].value_or(0.0);
+  plan.profile_reference = root["profile_reference"].value_or(std::string());
+  const std::vector<std::string> fixed = string_list(r, root, "set"), prepare_fixed = string_list(r, root, "prepare_set");
+  if (!prepare_fixed.empty() && plan.prepare.empty())
+    r.fail(root.get("prepare_set"), "prepare_set", "needs prepare = \"SCENE\"");
+
+  // Sweeps.
+  std::vector<std::vector<SweepValue>> values;
+  std::vector<const toml::node*> sweep_nodes;
+  if (const toml::node* s = root.get("sweep")) {
+    const auto* list = s->as_array();
+    if (!list || !list->is_array_of_tables()) r.fail(s, "sweep", "must be an array of tables [[sweep]]");
+    for (const auto& e : *list) {
+      const auto& t = *e.as_table();
+      const auto key = t["key"].value<std::string>();
+      if (!key || key->empty()) r.fail(&e, "sweep.key", "is required: the dotted scene key to sweep");
+      if (std::find(plan.keys.begin(), plan.keys.end(), *key) != plan.keys.end())
+        r.fail(&e, "sweep.key", *key + " is swept twice");
+      if (is_prepare_key(*key) && plan.prepare.empty())
+        r.fail(&e, "sweep.key", *key + ": a prepare.* key needs prepare = \"SCENE\"");
+      plan.keys.push_back(*key);
+      values.push_back(sweep_values(r, t, *key));
+      sweep_nodes.push_back(&e);
+    }
+  }
+  if (plan.combine == "zip")
+    for (std::size_t k = 1; k < values.size(); ++k)
+      if (values[k].size() != values[0].size())
+        r.fail(sweep_nodes[k], "sweep (key " + plan.keys[k] + ")",
+               "has " + std::to_string(values[k].size()) + " values, " + plan.keys[0] + " has " +
+                   std::to_string(values[0].size()) + ": zipped sweeps need equal lengths");
+
+  // Reference: one value per swept key, which must be among its values (zip: one row).
+  std::vector<std::size_t> ref(plan.keys.size(), 0);
+  const toml::node* ref_node = root.get("reference");
+  if (!plan.keys.empty()) {
+    if (!ref_node || !ref_node->is_table())
+      r.fail(ref_node, "reference", "is required: a table of one value per swept key (the most refined configuration)");
+    const auto& rt = *ref_node->as_table();
+    for (const auto& [k, node] : rt)
+      if (std::find(plan.keys.begin(), plan.keys.end(), std::string(k.str())) == plan.keys.end())
+        r.fail(&node, "reference." + std::string(k.str()), "is not a swept key");
+    for (std::size_t k = 0; k < plan.keys.size(); ++k) {
+      const toml::node* v = rt.get(plan.keys[k]);
+      if (!v) r.fail(ref_node, "reference", "needs a value for " + plan.keys[k]);
+      const SweepValue want{value_toml(*v)};
+      auto same = [&](const SweepValue& x) {
+        return x == want || (v->is_number() && std::strtod(x.toml.c_str(), nullptr) == *v->value<double>());
+      };
+      const auto it = std::find_if(values[k].begin(), values[k].end(), same);
+      if (it == values[k].end())
+        r.fail(v, "reference." + plan.keys[k], want.toml + " is not among the swept values");
+      ref[k] = std::size_t(it - values[k].begin());
+    }
+    if (plan.combine == "zip")
+      for (std::size_t k = 1; k < ref.size(); ++k)
+        if (ref[k] != ref[0])
+          r.fail(ref_node, "reference", "is not one of the zipped configurations (" + plan.keys[0] + " and " +
+                                            plan.keys[k] + " come from different rows)");
+  } else if (ref_node) {
+    r.fail(ref_node, "reference", "needs [[sweep]] entries");
+  }
+
+  // Expand into runs.
+  const auto combos = combinations(values, plan.combine, ref);
+  for (std::size_t c = 0; c < combos.size(); ++c) {
+    char name[32];
+    std::snprintf(name, sizeof name, "c%03zu", c);
+    for (int rep = 0; rep < plan.repeats; ++rep) {
+      StudyRun run;
+      run.configuration = name;
+      run.name = plan.repeats > 1 ? std::string(name) + "_r" + std::to_string(rep) : std::string(name);
+      run.repeat = rep;
+      run.reference = combos[c] == ref;
+      run.sets = fixed;
+      run.prepare_sets = prepare_fixed;
+      for (std::size_t k = 0; k < plan.keys.size(); ++k) {
+        run.values.push_back(values[k][combos[c][k]]);
+        const std::string& key = plan.keys[k];
+        if (is_prepare_key(key)) run.prepare_sets.push_back(key.substr(8) + "=" + run.values.back().toml);
+        else run.sets.push_back(key + "=" + run.values.back().toml);
+      }
+      if (plan.repeats > 1) {
+        run.seed = plan.first_seed + rep;
+        if (is_prepare_key(plan.seed_key)) run.prepare_sets.push_back(plan.seed_key.substr(8) + "=" + std::to_string(run.seed));
+        else run.sets.push_back(plan.seed_key + "=" + std::to_string(run.seed));
+      }
+      if (!plan.prepare.empty()) {
+        auto it = std::find(plan.packing_sets.begin(), plan.packing_sets.end(), run.prepare_sets);
+        if (it == plan.packing_sets.end()) it = plan.packing_sets.insert(it, run.prepare_sets);
+        run.packing = int(it - plan.packing_sets.begin());
+        run.sets.push_back("packing_file=\"" + (fs::path(packing_dir) / ("packing_" + std::to_string(run.packing) + ".h5")).string() + "\"");
+      }
+      plan.runs.push_back(std::move(run));
+    }
+  }
+  for (auto& run : plan.runs) run.weight = check_configuration(plan, run);
+  return plan;
+}
+
+std::string study_plan_json(const StudyPlan& plan, const std::string& out_dir) {
+  std::ostringstream j;
+  j << "{\n  \"study_file\": " << json_string(plan.file) << ",\n  \"command\": " << json_string(plan.command)
+    << ",\n  \"base\": " << json_string(plan.base) << ",\n  \"prepare\": " << json_string(plan.prepare)
+    << ",\n  \"keys\": " << json_list(plan.keys) << ",\n  \"combine\": " << json_string(plan.combine)
+    << ",\n  \"repeats\": " << plan.repeats << ",\n  \"seed_key\": " << json_string(plan.seed_key)
+    << ",\n  \"quantities\": " << json_list(plan.quantities) << ",\n  \"blocks\": " << plan.blocks
+    << ",\n  \"window\": [";
+  for (std::size_t i = 0; i < plan.window.size(); ++i) j << (i ? ", " : "") << plan.window[i];
+  j << "],\n  \"collapse\": [";
+  for (std::size_t i = 0; i < plan.collapse.size(); ++i) j << (i ? ", " : "") << plan.collapse[i];
+  j << "],\n  \"deposit_thickness\": " << plan.deposit_thickness
+    << ",\n  \"profile_reference\": " << json_string(plan.profile_reference) << ",\n  \"runs\": [\n";
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    const StudyRun& r = plan.runs[i];
+    std::vector<std::string> v;
+    for (const auto& x : r.values) v.push_back(x.toml);
+    j << "    {\"name\": " << json_string(r.name) << ", \"configuration\": " << json_string(r.configuration)
+      << ", \"values\": " << json_list(v) << ", \"repeat\": " << r.repeat << ", \"seed\": " << r.seed
+      << ", \"reference\": " << (r.reference ? "true" : "false")
+      << ", \"dir\": " << json_string((fs::path(out_dir) / "runs" / r.name).string())
+      << ", \"sets\": " << json_list(r.sets) << ", \"prepare_sets\": " << json_list(r.prepare_sets)
+      << ", \"weight\": " << r.weight << "}" << (i + 1 < plan.runs.size() ? "," : "") << "\n";
+  }
+  j << "  ]\n}\n";
+  return j.str();
+}
+
+}  // namespace talus::app

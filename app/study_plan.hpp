@@ -1,0 +1,64 @@
+// A study file (talus study): a base scene, the keys to sweep, the reference
+// configuration, repeats with seeds and the quantities; read, validated (every
+// configuration's scene is loaded against its schema before anything runs) and
+// expanded into the list of runs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace talus::app {
+
+// One value of a swept key: as TOML text for --set, and as shown in tables.
+struct SweepValue {
+  std::string toml;
+  bool operator==(const SweepValue&) const = default;
+};
+
+struct StudyRun {
+  std::string name;                       // c003, or c003_r1 for a repeat
+  std::string configuration;              // c003
+  std::vector<SweepValue> values;         // one per swept key, in sweep order
+  int repeat = 0;                         // 0 .. repeats-1
+  long seed = 0;                          // the seed_key value of this repeat (when repeats > 1)
+  bool reference = false;                 // the reference configuration
+  std::vector<std::string> sets;          // --set arguments of its run (packing_file included)
+  std::vector<std::string> prepare_sets;  // --set arguments of its talus prepare ("" = none)
+  int packing = -1;                       // index of its prepared packing, -1 = none
+  double weight = 1.0;                    // projected cost (particle-steps) for the ETA
+};
+
+struct StudyPlan {
+  std::string file;                     // the study file
+  std::string command;                  // "rve" or "run"
+  std::string base;                     // base scene path (as given, resolved against the study file)
+  std::string prepare;                  // run scene whose packing talus prepare makes ("" = none)
+  std::vector<std::string> keys;        // swept keys (dotted scene paths; prepare.* go to talus prepare)
+  std::string combine;                  // product, zip, one_at_a_time
+  int repeats = 1;
+  std::string seed_key;
+  long first_seed = 1;
+  int ranks = 1;
+  std::vector<std::string> quantities;
+  std::vector<double> window;           // [t0, t1] s of the RVE quantities (empty: the second half)
+  int blocks = 8;                       // blocks of the block average
+  std::string profile_reference;        // collapse: reference run whose h(x) the profile L2 is against ("" = the study's)
+  std::vector<double> collapse;         // collapse: L0, H0 (m), the initial column
+  double deposit_thickness = 0.0;       // collapse: the front is where h(x) falls below this (m; 0 = the last point)
+  std::vector<std::vector<std::string>> packing_sets;  // distinct prepare --set lists, one per packing
+  std::vector<StudyRun> runs;
+};
+
+// The quantity names talus study knows (scripts/study_quantities.py extracts them).
+const std::vector<std::string>& study_quantity_names();
+
+// Reads and validates `file`; `packing_dir` is where prepared packings will be
+// written (their paths enter the runs' --set). Throws InputError naming the key
+// and the study file's line for any problem, and SceneError-derived messages of
+// a configuration whose scene does not load.
+StudyPlan read_study_plan(const std::string& file, const std::string& packing_dir);
+
+// The plan as JSON (study_plan.json: what scripts/study_report.py reads).
+std::string study_plan_json(const StudyPlan& plan, const std::string& out_dir);
+
+}  // namespace talus::app

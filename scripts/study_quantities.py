@@ -1,0 +1,247 @@
+#!/usr/bin/python3
+"""Named quantity extractors of talus study (README "Studies" lists them with units).
+
+Each extractor takes a run directory (and the study's settings) and returns (value, error):
+error is the block-averaged standard error where the quantity is a time average, None where
+it is a single value. scripts/study_report.py and scripts/study_extract.py use them.
+
+RVE (talus rve: DIR/stress.csv), over the window [t0, t1] s (default: the run's second half),
+split into `blocks` contiguous blocks; value = mean of the block means, error = their standard
+deviation / sqrt(blocks) (blocks longer than the stress's correlation time make it honest):
+  pressure        Pa  p = -tr(sigma)/3, contact + Reynolds
+  mu              -   |sigma_dev| / p, |sigma_dev| = sqrt(s:s / 2) (= |sigma_xy| in a simple shear
+                      with equal normal stresses; friction_angle.py's |s_xy|/p there)
+  mu_peak         -   largest mu of one output row over the whole run
+  coordination    -   contacts per particle
+  porosity        -
+  reynolds_ratio  -   |sigma_Reynolds| / |sigma_contact| (Frobenius norms)
+  cost_per_strain s   CPU seconds per unit shear strain gamma = sqrt(2)|dev D| t
+Collapse (talus run: the final checkpoint's points, the .pvtu outputs for the history):
+  runout          -   (L_inf - L0) / L0, L_inf the front: the last column of h(x) at least
+                      deposit_thickness thick (0: the last point), plus half a point spacing
+  height_axis     -   H_inf / L0 at the symmetry wall (first column of h(x))
+  height_max      -   highest h(x) / L0
+  profile_l2      -   ||h - h_ref||_2 / ||h_ref||_2 over x (h = 0 beyond a deposit)
+  time_to_rest    s   first output time after which the points' largest speed stays below 1 %
+                      of its peak (the release's speed scale)
+Any run (talus study measures them per child process: wait4):
+  wall_seconds s, cpu_seconds s (all ranks: mpirun's children included), particle_steps -
+  (RVE particle-steps), peak_memory_bytes B (largest resident set of one process).
+"""
+import csv
+import json
+import math
+import os
+import re
+import sys
+import tomllib
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from friction_angle import s as stress_component  # noqa: E402
+from collapse_runout import front_and_height  # noqa: E402
+
+COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
+
+
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def scene_of(run_dir):
+    with open(os.path.join(run_dir, "scene.toml"), "rb") as f:
+        return tomllib.load(f)
+
+
+def block_average(values, blocks):
+    """Mean and standard error of the mean of `values` from `blocks` contiguous block means."""
+    v = np.asarray(values, float)
+    if len(v) < blocks:
+        return (float(v.mean()) if len(v) else math.nan), math.nan
+    means = np.array([b.mean() for b in np.array_split(v, blocks)])
+    return float(means.mean()), float(means.std(ddof=1) / math.sqrt(blocks))
+
+
+def stress_tensor(row, prefix=None):
+    """3x3 stress of a row: total (prefix None), or the contact ("sc_") / Reynolds ("sr_") part."""
+    t = np.zeros((3, 3))
+    axes = "xyz"
+    for a in range(3):
+        for b in range(3):
+            k = axes[a] + axes[b]
+            k = k if k in COMPONENTS else k[::-1]
+            t[a, b] = stress_component(row, axes[a], axes[b]) if prefix is None else float(row[prefix + k])
+    return t
+
+
+def mu_of(row):
+    sig = stress_tensor(row)
+    p = -np.trace(sig) / 3
+    dev = sig + p * np.eye(3)
+    return math.sqrt(0.5 * float(np.sum(dev * dev))) / p if p > 0 else math.nan
+
+
+def window_rows(rows, window):
+    t = [float(r["t"]) for r in rows]
+    if not window:
+        window = (0.5 * t[-1], t[-1])
+    return [r for r, ti in zip(rows, t) if window[0] <= ti <= window[1] * (1 + 1e-12)]
+
+
+def rve_quantity(name, run_dir, window, blocks, cpu_seconds):
+    rows = read_rows(os.path.join(run_dir, "stress.csv"))
+    w = window_rows(rows, window)
+    if name == "mu_peak":
+        return max(mu_of(r) for r in rows), None
+    if name == "cost_per_strain":
+        scene = scene_of(run_dir)
+        G = np.array(scene["loading"]["velocity_gradient"], float)
+        D = 0.5 * (G + G.T)
+        rate = math.sqrt(2) * np.linalg.norm(D - np.trace(D) / 3 * np.eye(3))
+        strain = rate * float(rows[-1]["t"])
+        return (cpu_seconds / strain if strain > 0 else math.nan), None
+    series = {
+        "pressure": lambda r: float(r["pressure"]),
+        "mu": mu_of,
+        "coordination": lambda r: float(r["coordination"]),
+        "porosity": lambda r: float(r["porosity"]),
+        "reynolds_ratio": lambda r: np.linalg.norm(stress_tensor(r, "sr_")) / max(np.linalg.norm(stress_tensor(r, "sc_")), 1e-300),
+    }[name]
+    return block_average([series(r) for r in w], blocks)
+
+
+# ---- collapse ----
+
+def point_spacing(scene):
+    g = scene["grid"]["spacing"]
+    ppc = scene["bodies"][0].get("points_per_cell", 2)
+    return float(g[0]) / ppc
+
+
+def deposit_profile(x, cell):
+    """h(x) of 2D points x: per column of width `cell` from x = 0, the highest point plus half a spacing."""
+    cols = np.floor(x[:, 0] / cell).astype(int)
+    n = cols.max() + 1
+    h = np.zeros(n)
+    np.maximum.at(h, cols, x[:, 1] + 0.5 * cell)
+    centres = (np.arange(n) + 0.5) * cell
+    return centres, h
+
+
+def final_positions(run_dir):
+    import h5py
+    for name in ("checkpoint_final.h5",):
+        f = os.path.join(run_dir, name)
+        if os.path.exists(f):
+            with h5py.File(f, "r") as h:
+                return h["points/position"][:]
+    raise FileNotFoundError(f"{run_dir}: no checkpoint_final.h5 (the run did not finish)")
+
+
+def front_of(xc, h, cell, thickness):
+    thick = np.nonzero(h >= thickness)[0] if thickness > 0 else np.nonzero(h > 0)[0]
+    return (xc[thick[-1]] + 0.5 * cell) if len(thick) else math.nan
+
+
+def read_vtu_points(path):
+    """Points and point fields of a talus .vtu piece (raw appended binary, no compression)."""
+    data = open(path, "rb").read()
+    start = data.index(b"<AppendedData")
+    base = data.index(b"_", start) + 1
+    header = data[:start].decode("latin-1")
+    htype = np.uint64 if 'header_type="UInt64"' in header else np.uint32
+    out = {}
+    for m in re.finditer(r"<DataArray([^>]*)>", header):
+        attrs = dict(re.findall(r'(\w+)="([^"]*)"', m.group(1)))
+        if "offset" not in attrs:
+            continue
+        off = base + int(attrs["offset"])
+        nbytes = int(np.frombuffer(data, htype, 1, off)[0])
+        dtype = {"Float64": np.float64, "Float32": np.float32, "Int32": np.int32, "Int64": np.int64,
+                 "UInt8": np.uint8, "UInt32": np.uint32, "UInt64": np.uint64}[attrs["type"]]
+        arr = np.frombuffer(data, dtype, nbytes // np.dtype(dtype).itemsize, off + np.dtype(htype).itemsize)
+        comps = int(attrs.get("NumberOfComponents", 1))
+        name = attrs.get("Name", "Points")
+        out.setdefault(name, arr.reshape(-1, comps) if comps > 1 else arr)
+    return out
+
+
+def history(run_dir):
+    """(t, positions, velocities) of every output of a talus run, from scene.pvd."""
+    pvd = open(os.path.join(run_dir, "scene.pvd")).read()
+    steps = []
+    for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd):
+        pvtu_path = os.path.join(run_dir, f)
+        pieces = re.findall(r'<Piece\s+Source="([^"]+)"', open(pvtu_path).read())
+        xs, vs = [], []
+        for p in pieces:
+            d = read_vtu_points(os.path.join(os.path.dirname(pvtu_path), p))
+            xs.append(d["Points"])
+            vs.append(d["velocity"])
+        steps.append((float(t), np.vstack(xs), np.vstack(vs)))
+    return steps
+
+
+def time_to_rest(steps):
+    speeds = [(t, float(np.linalg.norm(v, axis=1).max()) if len(v) else 0.0) for t, _, v in steps]
+    peak = max(s for _, s in speeds)
+    if peak == 0:
+        return math.nan
+    rest = math.nan
+    for t, s in reversed(speeds):
+        if s >= 0.01 * peak:
+            break
+        rest = t
+    return rest
+
+
+def collapse_quantity(name, run_dir, L0, thickness, reference_profile):
+    scene = scene_of(run_dir)
+    cell = point_spacing(scene)
+    x = final_positions(run_dir)
+    xc, h = deposit_profile(x, cell)
+    if name == "runout":
+        return (front_of(xc, h, cell, thickness) - L0) / L0, None
+    if name == "height_axis":
+        return h[0] / L0, None
+    if name == "height_max":
+        return h.max() / L0, None
+    if name == "profile_l2":
+        if reference_profile is None:
+            return math.nan, None
+        rx, rh = reference_profile
+        grid = np.linspace(0, max(rx.max(), xc.max()) + cell, 2000)
+        a = np.interp(grid, xc, h, right=0.0)
+        b = np.interp(grid, rx, rh, right=0.0)
+        return float(np.sqrt(np.trapz((a - b) ** 2, grid) / np.trapz(b ** 2, grid))), None
+    if name == "time_to_rest":
+        return time_to_rest(history(run_dir)), None
+    raise KeyError(name)
+
+
+def profile_of(run_dir):
+    scene = scene_of(run_dir)
+    return deposit_profile(final_positions(run_dir), point_spacing(scene))
+
+
+# ---- costs ----
+
+def costs(run_dir):
+    """wall_seconds, cpu_seconds, peak_memory_bytes (summed over attempts: a resumed run counts both), exit,
+    particle_steps."""
+    c = {"wall_seconds": 0.0, "cpu_seconds": 0.0, "peak_memory_bytes": 0.0, "exit": None}
+    path = os.path.join(run_dir, "study_cost.csv")
+    if os.path.exists(path):
+        for r in read_rows(path):
+            c["wall_seconds"] += float(r["wall_seconds"])
+            c["cpu_seconds"] += float(r["cpu_seconds"])
+            c["peak_memory_bytes"] = max(c["peak_memory_bytes"], float(r["peak_rss_bytes"]))
+            c["exit"] = int(r["exit"])
+    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    if "rve_particle_steps" in summary:
+        c["particle_steps"] = float(summary["rve_particle_steps"] or 0)
+    else:
+        c["particle_steps"] = float(summary.get("particles", 0)) * float(summary.get("steps", 0))
+    return c

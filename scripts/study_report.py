@@ -1,0 +1,177 @@
+#!/usr/bin/python3
+"""Tables and plots of a talus study: study.csv, study.json, study_<quantity>.png in DIR.
+
+Usage: scripts/study_report.py DIR   (talus study calls it; rerun it on a finished study freely)
+Reads DIR/study_plan.json (written by talus study) and each run's outputs in DIR/runs/<name>/.
+study.csv: one row per configuration and repeat: the swept values, each quantity, its error bar,
+its error against the reference (the reference configuration's mean over its repeats), the costs.
+Each plot: |error against the reference| (relative) against CPU seconds on log axes, one point per
+configuration (mean over repeats; error bar: the repeats' standard error, or the block-averaged
+one of a single run), the Pareto front (no other point both cheaper and closer) drawn and its
+points labelled with their settings.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import study_quantities as sq  # noqa: E402
+
+UNITS = {"pressure": "Pa", "mu": "-", "mu_peak": "-", "coordination": "-", "porosity": "-", "reynolds_ratio": "-",
+         "cost_per_strain": "s", "runout": "-", "height_axis": "-", "height_max": "-", "profile_l2": "-",
+         "time_to_rest": "s"}
+
+
+def extract(plan, run, reference_profile):
+    d = run["dir"]
+    c = sq.costs(d)
+    q = {}
+    for name in plan["quantities"]:
+        try:
+            if plan["command"] == "rve":
+                q[name] = sq.rve_quantity(name, d, plan["window"], plan["blocks"], c["cpu_seconds"])
+            else:
+                L0 = plan["collapse"][0]
+                q[name] = sq.collapse_quantity(name, d, L0, plan["deposit_thickness"], reference_profile)
+        except (FileNotFoundError, ValueError, KeyError, ZeroDivisionError) as e:
+            print(f"study_report: {run['name']}: {name}: {e}", file=sys.stderr)
+            q[name] = (math.nan, None)
+    return q, c
+
+
+def label(plan, values):
+    return ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(plan["keys"], values))
+
+
+def pareto(points):
+    """Indices of (cost, error) points no other point beats in both (ties kept), by cost."""
+    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
+    front, best = [], math.inf
+    for i in order:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def plot(plan, name, configs, ref_cost, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 5))
+    pts = [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], c["label"]) for c in configs
+           if not c["reference"] and c["rel_error"] > 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
+    if pts:
+        x = np.array([p[0] for p in pts])
+        y = np.array([p[1] for p in pts])
+        bar = np.array([p[2] if math.isfinite(p[2]) else 0.0 for p in pts])
+        ax.errorbar(x, y, yerr=[np.minimum(bar, 0.9 * y), bar], fmt="o", capsize=3, label="configuration")
+        front = pareto(list(zip(x, y)))
+        ax.plot(x[front], y[front], "-", color="tab:red", label="Pareto front")
+        for i in front:
+            ax.annotate(pts[i][3], (x[i], y[i]), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    if ref_cost > 0:
+        ax.axvline(ref_cost, ls="--", color="gray", label="reference's cost")
+    ax.set_xlabel("CPU seconds (all ranks)")
+    ax.set_ylabel(f"|{name} - reference| / |reference|")
+    ax.set_title(f"{os.path.basename(plan['study_file'])}: {name} [{UNITS.get(name, '-')}] against cost")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    out = sys.argv[1]
+    plan = json.load(open(os.path.join(out, "study_plan.json")))
+    runs = plan["runs"]
+    ref_runs = [r for r in runs if r["reference"]]
+    reference_profile = None
+    if plan["command"] == "run":
+        src = plan.get("profile_reference") or (ref_runs[0]["dir"] if ref_runs else "")
+        try:
+            reference_profile = sq.profile_of(src) if src else None
+        except FileNotFoundError:
+            reference_profile = None
+    results = [extract(plan, r, reference_profile) for r in runs]
+    quantities = plan["quantities"]
+
+    # Reference value of each quantity: the mean over the reference configuration's repeats.
+    ref_value = {}
+    for name in quantities:
+        v = [q[name][0] for r, (q, _) in zip(runs, results) if r["reference"] and math.isfinite(q[name][0])]
+        ref_value[name] = float(np.mean(v)) if v else math.nan
+    if "profile_l2" in ref_value:
+        ref_value["profile_l2"] = 0.0  # the quantity is itself the distance to the reference
+
+    def error(name, v):
+        return abs(v - ref_value[name]) if name != "profile_l2" else v
+
+    cost_cols = ["wall_seconds", "cpu_seconds", "particle_steps", "peak_memory_bytes", "exit"]
+    header = ["run", "configuration", "repeat", "seed", "reference"] + plan["keys"]
+    for name in quantities:
+        header += [name, name + "_error_bar", name + "_error_vs_reference", name + "_relative_error"]
+    header += cost_cols
+    rows = []
+    for r, (q, c) in zip(runs, results):
+        row = [r["name"], r["configuration"], r["repeat"], r["seed"], int(r["reference"])] + r["values"]
+        for name in quantities:
+            v, e = q[name]
+            err = error(name, v)
+            rel = err / abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else err
+            row += [v, "" if e is None else e, err, rel]
+        row += [c.get(k, "") for k in cost_cols]
+        rows.append(row)
+    with open(os.path.join(out, "study.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+    # Per configuration (mean over repeats) for the plots and study.json.
+    configs = {}
+    for r, (q, c) in zip(runs, results):
+        configs.setdefault(r["configuration"], []).append((r, q, c))
+    summary = {"study_file": plan["study_file"], "keys": plan["keys"], "quantities": {}, "configurations": []}
+    ref_cost = 0.0
+    per_q = {name: [] for name in quantities}
+    for cname, members in configs.items():
+        r0 = members[0][0]
+        cpu = float(np.mean([c["cpu_seconds"] for _, _, c in members]))
+        entry = {"configuration": cname, "values": dict(zip(plan["keys"], r0["values"])), "reference": r0["reference"],
+                 "repeats": len(members), "cpu_seconds": cpu,
+                 "wall_seconds": float(np.mean([c["wall_seconds"] for _, _, c in members])),
+                 "particle_steps": float(np.mean([c["particle_steps"] for _, _, c in members]))}
+        if r0["reference"]:
+            ref_cost = cpu
+        for name in quantities:
+            vals = np.array([q[name][0] for _, q, _ in members], float)
+            bars = [q[name][1] for _, q, _ in members]
+            mean = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
+            if len(vals) > 1:
+                bar = float(np.nanstd(vals, ddof=1) / math.sqrt(len(vals)))
+            else:
+                bar = bars[0] if bars[0] is not None else math.nan
+            err = error(name, mean)
+            scale = abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else 1.0
+            entry[name] = {"value": mean, "error_bar": bar, "error_vs_reference": err}
+            per_q[name].append({"label": label(plan, r0["values"]), "reference": r0["reference"], "cpu_seconds": cpu,
+                                "rel_error": err / scale, "rel_bar": bar / scale})
+        summary["configurations"].append(entry)
+    for name in quantities:
+        summary["quantities"][name] = {"unit": UNITS.get(name, "-"), "reference_value": ref_value[name]}
+    with open(os.path.join(out, "study.json"), "w") as f:
+        json.dump(summary, f, indent=1, default=lambda v: None)
+    for name in quantities:
+        plot(plan, name, per_q[name], ref_cost, os.path.join(out, f"study_{name}.png"))
+    print(f"study_report: {out}/study.csv ({len(rows)} rows), study.json, "
+          + ", ".join(f"study_{n}.png" for n in quantities))
+
+
+if __name__ == "__main__":
+    main()

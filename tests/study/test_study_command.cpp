@@ -1,0 +1,178 @@
+// talus study end to end: a two-configuration RVE size sweep (32 and 256 spheres of the
+// dense FCC seed packing at the same solid fraction), its table, plots, resume, and the
+// study-file errors that must exit 2 naming the key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/talus_process.hpp"
+
+namespace fs = std::filesystem;
+using talus::test::run_talus;
+using talus::test::text_of;
+
+namespace {
+
+const fs::path kWork = TEST_WORK_DIR;
+
+// The 1372 seed packing's density (box 2 m for 7 cells) at 2 and 4 cells; 0.6 s of
+// dv_x/dz = 2 1/s (strain 1.2, stressed from the first contact), the window its second half.
+std::string size_study(const std::string& extra = "") {
+  return "command = \"rve\"\n"
+         "base = \"" TALUS_SOURCE_DIR "/cases/rve/simple_shear_1372.toml\"\n"
+         "set = [\"loading.duration=0.6\", \"output.every=0.01\", \"output.vtk=false\", \"packing.jitter=0.0005\",\n"
+         "       \"output.checkpoint_every=0.3\", \"loading.velocity_gradient=[[0,0,2.0],[0,0,0],[0,0,0]]\"]\n"
+         "combine = \"zip\"\n"
+         "quantities = [\"pressure\", \"mu\", \"coordination\"]\n"
+         "window = [0.3, 0.6]\n"
+         "blocks = 5\n" +
+         extra +
+         "[[sweep]]\nkey = \"packing.cells\"\nvalues = [2, 4]\n"
+         "[[sweep]]\nkey = \"packing.box\"\nvalues = [0.5714285714285714, 1.1428571428571428]\n"
+         "[reference]\n\"packing.cells\" = 4\n\"packing.box\" = 1.1428571428571428\n";
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  fs::create_directories(kWork);
+  std::ofstream(kWork / name) << text;
+  return kWork / name;
+}
+
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& file, std::vector<std::string>* header) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::stringstream s(l);
+    for (std::string c; std::getline(s, c, ',');) v.push_back(c);
+    return v;
+  };
+  *header = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    std::map<std::string, std::string> r;
+    for (std::size_t i = 0; i < header->size() && i < cells.size(); ++i) r[(*header)[i]] = cells[i];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void check_table() {
+  std::vector<std::string> header;
+  const auto rows = read_csv(kWork / "size" / "study.csv", &header);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const char* col : {"run", "configuration", "repeat", "seed", "reference", "packing.cells", "packing.box",
+                          "pressure", "pressure_error_bar", "pressure_error_vs_reference", "pressure_relative_error",
+                          "mu", "mu_error_bar", "coordination", "wall_seconds", "cpu_seconds", "particle_steps",
+                          "peak_memory_bytes"})
+    EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+  EXPECT_EQ(rows[0].at("packing.cells"), "2");
+  EXPECT_EQ(rows[1].at("reference"), "1");
+  // The reference's error against itself is zero; particle-steps are the runs' (32 and 256 spheres).
+  EXPECT_EQ(std::stod(rows[1].at("pressure_error_vs_reference")), 0.0);
+  const double steps = std::round(0.6 / 3.688e-5);
+  EXPECT_NEAR(std::stod(rows[0].at("particle_steps")), 32 * steps, 32 * 2.0);
+  EXPECT_NEAR(std::stod(rows[1].at("particle_steps")), 256 * steps, 256 * 2.0);
+  for (const auto& r : rows) EXPECT_GT(std::stod(r.at("cpu_seconds")), 0.0);
+}
+
+void check_scatter_falls_with_size() {
+  std::vector<std::string> header;
+  const auto rows = read_csv(kWork / "size" / "study.csv", &header);
+  ASSERT_EQ(rows.size(), 2u);
+  // The RVE's stress is a sum over its contacts: its fluctuations about the mean fall like
+  // 1/sqrt(N) (8x the spheres: ~2.8x less). Asserted: the relative block-averaged error
+  // bar of p of 256 spheres is below that of 32.
+  auto relative = [&](const auto& r) { return std::stod(r.at("pressure_error_bar")) / std::stod(r.at("pressure")); };
+  EXPECT_GT(std::stod(rows[0].at("pressure")), 0.0);
+  EXPECT_LT(relative(rows[1]), relative(rows[0]));
+}
+
+void check_plots() {
+  for (const char* f : {"study.json", "study_pressure.png", "study_mu.png", "study_coordination.png"}) {
+    ASSERT_TRUE(fs::is_regular_file(kWork / "size" / f)) << f;
+    EXPECT_GT(fs::file_size(kWork / "size" / f), 1000u) << f;
+  }
+  const std::string png = text_of(kWork / "size" / "study_pressure.png");
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+void check_resume() {
+  const fs::path study = kWork / "size.toml", out = kWork / "size";
+  const std::string cost_before = text_of(out / "runs" / "c000" / "study_cost.csv");
+  const auto again = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + out.string() + "' --resume",
+                               kWork / "size_resume.log");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("2 already done"), std::string::npos) << again.output;
+  EXPECT_EQ(again.output.find("talus study: start"), std::string::npos) << again.output;
+  EXPECT_EQ(text_of(out / "runs" / "c000" / "study_cost.csv"), cost_before);  // no attempt added
+  const auto fresh = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + out.string() + "'",
+                               kWork / "size_fresh.log");
+  EXPECT_EQ(fresh.exit_code, 2);
+  EXPECT_NE(fresh.output.find("--resume"), std::string::npos) << fresh.output;
+}
+
+// One run of the study (each ctest test is its own process: one test, so it runs once).
+TEST(SizeStudy, TableTrendPlotsAndResume) {
+  fs::remove_all(kWork / "size");
+  const fs::path study = write("size.toml", size_study());
+  const auto first = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / "size").string() + "'",
+                               kWork / "size_first.log");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  {
+    SCOPED_TRACE("study.csv: one row per configuration, the quantities and the costs");
+    check_table();
+  }
+  {
+    SCOPED_TRACE("more particles scatter the steady stress less");
+    check_scatter_falls_with_size();
+  }
+  {
+    SCOPED_TRACE("plots and study.json");
+    check_plots();
+  }
+  {
+    SCOPED_TRACE("resume does no work; a fresh study into the directory is refused");
+    check_resume();
+  }
+}
+
+// A bad study file exits 2 before anything runs, naming the key.
+void expect_refused(const std::string& name, const std::string& text, const std::string& key) {
+  const fs::path study = write(name + ".toml", text);
+  fs::remove_all(kWork / name);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / name).string() + "'",
+                           kWork / (name + ".log"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(kWork / name / "runs")) << "nothing may run";
+}
+
+TEST(StudyFile, UnknownKeyIsRefusedByName) {
+  expect_refused("unknown", size_study("repeets = 3\n"), "repeets");
+  std::string bad = size_study();
+  bad.replace(bad.find("output.vtk=false"), 16, "output.vtkk=false");
+  expect_refused("unknown_scene_key", bad, "output.vtkk");
+}
+
+TEST(StudyFile, EmptySweepIsRefusedByName) {
+  std::string bad = size_study();
+  bad.replace(bad.find("values = [2, 4]"), 15, "values = []");
+  expect_refused("empty", bad, "sweep (key packing.cells).values");
+}
+
+TEST(StudyFile, ReferenceOutsideTheSweepIsRefusedByName) {
+  std::string bad = size_study();
+  bad.replace(bad.find("\"packing.cells\" = 4"), 19, "\"packing.cells\" = 6");
+  expect_refused("reference", bad, "reference.packing.cells");
+}
+
+}  // namespace
