@@ -23,7 +23,7 @@ const std::vector<std::string> kRveQuantities{"pressure", "mu", "mu_peak", "coor
 const std::vector<std::string> kCollapseQuantities{"runout", "height_axis", "height_max", "profile_l2",
                                                    "time_to_rest"};
 // The keys a study file may hold (anything else is refused by name).
-const std::set<std::string> kStudyKeys{"command",  "base",     "set",        "prepare",         "prepare_set",
+const std::set<std::string> kStudyKeys{"command", "seeds", "base",     "set",        "prepare",         "prepare_set",
                                        "combine",  "repeats",  "seed_key",   "first_seed",      "ranks",
                                        "quantities", "window", "blocks",     "sweep",           "reference",
                                        "collapse", "deposit_thickness", "profile_reference"};
@@ -229,7 +229,7 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
   }
   for (const auto& [k, node] : root)
     if (!kStudyKeys.count(std::string(k.str())))
-      r.fail(&node, std::string(k.str()), "unknown key of a study file (known: command, base, set, prepare, "
+      r.fail(&node, std::string(k.str()), "unknown key of a study file (known: command, base, seeds, set, prepare, "
                                           "prepare_set, combine, repeats, seed_key, first_seed, ranks, quantities, "
                                           "window, blocks, sweep, reference, collapse, deposit_thickness, "
                                           "profile_reference)");
@@ -267,6 +267,19 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
   plan.ranks = int(integer("ranks", 1, 1));
   plan.blocks = int(integer("blocks", 8, 2));
   plan.seed_key = root["seed_key"].value_or(std::string());
+  // seeds = [...]: the repeats' seeds listed (a seed whose preparation does not converge can be skipped).
+  std::vector<long> seeds;
+  if (const toml::node* n = root.get("seeds")) {
+    const auto* a = n->as_array();
+    if (!a || a->empty()) r.fail(n, "seeds", "must be a non-empty list of integers");
+    for (const auto& e : *a) {
+      if (!e.is_integer() || *e.value<int64_t>() < 0) r.fail(&e, "seeds", "must be a list of integers >= 0");
+      seeds.push_back(long(*e.value<int64_t>()));
+    }
+    if (root.get("repeats") || root.get("first_seed")) r.fail(n, "seeds", "replaces repeats and first_seed: give one");
+    plan.repeats = int(seeds.size());
+  }
+
   if (plan.repeats > 1 && plan.seed_key.empty())
     r.fail(root.get("repeats"), "seed_key", "is required with repeats > 1 (e.g. packing.jitter_seed)");
   plan.quantities = string_list(r, root, "quantities");
@@ -328,23 +341,25 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
     for (const auto& [k, node] : rt)
       if (std::find(plan.keys.begin(), plan.keys.end(), std::string(k.str())) == plan.keys.end())
         r.fail(&node, "reference." + std::string(k.str()), "is not a swept key");
+    std::vector<std::vector<std::size_t>> matches(plan.keys.size());  // per key: rows holding its reference value
     for (std::size_t k = 0; k < plan.keys.size(); ++k) {
       const toml::node* v = rt.get(plan.keys[k]);
       if (!v) r.fail(ref_node, "reference", "needs a value for " + plan.keys[k]);
       const SweepValue want{value_toml(*v)};
-      auto same = [&](const SweepValue& x) {
-        return x == want || (v->is_number() && std::strtod(x.toml.c_str(), nullptr) == *v->value<double>());
-      };
-      const auto it = std::find_if(values[k].begin(), values[k].end(), same);
-      if (it == values[k].end())
-        r.fail(v, "reference." + plan.keys[k], want.toml + " is not among the swept values");
-      ref[k] = std::size_t(it - values[k].begin());
+      for (std::size_t i = 0; i < values[k].size(); ++i)
+        if (values[k][i] == want || (v->is_number() && std::strtod(values[k][i].toml.c_str(), nullptr) == *v->value<double>()))
+          matches[k].push_back(i);
+      if (matches[k].empty()) r.fail(v, "reference." + plan.keys[k], want.toml + " is not among the swept values");
+      ref[k] = matches[k][0];
     }
-    if (plan.combine == "zip")
-      for (std::size_t k = 1; k < ref.size(); ++k)
-        if (ref[k] != ref[0])
-          r.fail(ref_node, "reference", "is not one of the zipped configurations (" + plan.keys[0] + " and " +
-                                            plan.keys[k] + " come from different rows)");
+    if (plan.combine == "zip") {  // one row must hold every key's reference value
+      std::vector<std::size_t> rows = matches[0];
+      for (std::size_t k = 1; k < matches.size(); ++k)
+        std::erase_if(rows, [&](std::size_t i) { return std::find(matches[k].begin(), matches[k].end(), i) == matches[k].end(); });
+      if (rows.empty())
+        r.fail(ref_node, "reference", "is not one of the zipped configurations (no row holds all its values)");
+      std::fill(ref.begin(), ref.end(), rows[0]);
+    }
   } else if (ref_node) {
     r.fail(ref_node, "reference", "needs [[sweep]] entries");
   }
@@ -369,7 +384,7 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
         else run.sets.push_back(key + "=" + run.values.back().toml);
       }
       if (plan.repeats > 1) {
-        run.seed = plan.first_seed + rep;
+        run.seed = seeds.empty() ? plan.first_seed + rep : seeds[std::size_t(rep)];
         if (is_prepare_key(plan.seed_key)) run.prepare_sets.push_back(plan.seed_key.substr(8) + "=" + std::to_string(run.seed));
         else run.sets.push_back(plan.seed_key + "=" + std::to_string(run.seed));
       }

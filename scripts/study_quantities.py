@@ -239,7 +239,11 @@ def costs(run_dir):
             c["cpu_seconds"] += float(r["cpu_seconds"])
             c["peak_memory_bytes"] = max(c["peak_memory_bytes"], float(r["peak_rss_bytes"]))
             c["exit"] = int(r["exit"])
-    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    path = os.path.join(run_dir, "summary.json")
+    if not os.path.exists(path):
+        c["particle_steps"] = math.nan
+        return c
+    summary = json.load(open(path))
     if "rve_particle_steps" in summary:
         c["particle_steps"] = float(summary["rve_particle_steps"] or 0)
     else:
