@@ -140,7 +140,10 @@ bool failed_for_good(const fs::path& dir) {
 std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& dir,
                                   const fs::path& exe) {
   std::vector<std::string> a;
-  if (plan.command == "run" && plan.ranks > 1) a = {"mpirun", "-np", std::to_string(plan.ranks)};
+  if (plan.command == "run" && plan.ranks > 1) {
+    a = {"mpirun", "-np", std::to_string(plan.ranks)};
+    if (geteuid() == 0) a.push_back("--allow-run-as-root");  // containers run as root; Open MPI refuses it otherwise
+  }
   a.insert(a.end(), {exe.string(), plan.command, plan.base, "--out", dir.string()});
   for (const auto& s : run.sets) a.insert(a.end(), {"--set", s});
   const fs::path checkpoint = resume_checkpoint(dir, plan.command);

@@ -71,7 +71,7 @@ std::vector<SweepValue> sweep_values(const Reader& r, const toml::table& t, cons
   std::vector<SweepValue> v;
   if (const auto* list = t["values"].as_array()) {
     for (const auto& e : *list) {
-      if (!e.is_value() || e.is_array()) r.fail(&e, where + ".values", "holds a value that is not a scalar");
+      if (e.is_table()) r.fail(&e, where + ".values", "holds a table: values are scalars or lists (e.g. grid.cells)");
       v.push_back({value_toml(e)});
     }
     if (v.empty()) r.fail(list, where + ".values", "is empty: a sweep needs at least one value");

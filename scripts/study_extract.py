@@ -4,7 +4,7 @@
 Usage: scripts/study_extract.py RUN_DIR [OUT_DIR]
 Writes into OUT_DIR (default RUN_DIR):
   extract_profile.csv  x (m), h (m): the final free surface h(x), per column of one point spacing
-  extract_history.csv  t (s), front (m), axis_height (m), max_speed (m/s) of every output
+  extract_history.csv  t (s), front (m), axis_height (m), max_speed (m/s), kinetic_energy (J/m, plane strain) of every output
   extract_profile.png  the final h(x)/L0 against x/L0 beside the published 2D scaling
                        (Lube et al. 2005: (L_inf - L0)/L0 = 1.2 a for a < 2.3, 1.9 a^(2/3) above;
                        H_inf/L0 = a for a < 1.15, a^(2/5) above; a = H0/L0)
@@ -44,11 +44,11 @@ def main():
     steps = sq.history(run)
     with open(os.path.join(out, "extract_history.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["t", "front", "axis_height", "max_speed"])
-        for t, x, v in steps:
+        w.writerow(["t", "front", "axis_height", "max_speed", "kinetic_energy"])
+        for t, x, v, m in steps:
             cx, ch = sq.deposit_profile(x, cell)
             front, _ = sq.front_and_height(x, cell)
-            w.writerow([t, front, ch[0], float(np.linalg.norm(v, axis=1).max())])
+            w.writerow([t, front, ch[0], float(np.linalg.norm(v, axis=1).max()), 0.5 * float(np.sum(m * np.sum(v * v, axis=1)))])
     a = H0 / L0
     runout = (sq.front_of(xc, h, cell, 0.0) - L0) / L0
     rest = sq.time_to_rest(steps)

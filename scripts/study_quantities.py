@@ -22,8 +22,8 @@ Collapse (talus run: the final checkpoint's points, the .pvtu outputs for the hi
   height_axis     -   H_inf / L0 at the symmetry wall (first column of h(x))
   height_max      -   highest h(x) / L0
   profile_l2      -   ||h - h_ref||_2 / ||h_ref||_2 over x (h = 0 beyond a deposit)
-  time_to_rest    s   first output time after which the points' largest speed stays below 1 %
-                      of its peak (the release's speed scale)
+  time_to_rest    s   first output time after which the points' kinetic energy sum m v^2 / 2 stays
+                      below 1 % of its peak (NaN: not at rest by the end of the run)
 Any run (talus study measures them per child process: wait4):
   wall_seconds s, cpu_seconds s (all ranks: mpirun's children included), particle_steps -
   (RVE particle-steps), peak_memory_bytes B (largest resident set of one process).
@@ -121,11 +121,15 @@ def point_spacing(scene):
 
 
 def deposit_profile(x, cell):
-    """h(x) of 2D points x: per column of width `cell` from x = 0, the highest point plus half a spacing."""
+    """h(x) of 2D points x: per column of width `cell` from x = 0, the highest point plus half a spacing.
+    Points drift off their columns as they flow, so a column between two higher ones may hold none
+    near the surface: it takes the lower neighbour's height (fills the gap, never moves the front)."""
     cols = np.floor(x[:, 0] / cell).astype(int)
     n = cols.max() + 1
     h = np.zeros(n)
     np.maximum.at(h, cols, x[:, 1] + 0.5 * cell)
+    if n > 2:
+        h[1:-1] = np.maximum(h[1:-1], np.minimum(h[:-2], h[2:]))
     centres = (np.arange(n) + 0.5) * cell
     return centres, h
 
@@ -169,29 +173,30 @@ def read_vtu_points(path):
 
 
 def history(run_dir):
-    """(t, positions, velocities) of every output of a talus run, from scene.pvd."""
+    """(t, positions, velocities, masses) of every output of a talus run, from scene.pvd."""
     pvd = open(os.path.join(run_dir, "scene.pvd")).read()
     steps = []
     for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd):
         pvtu_path = os.path.join(run_dir, f)
         pieces = re.findall(r'<Piece\s+Source="([^"]+)"', open(pvtu_path).read())
-        xs, vs = [], []
+        xs, vs, ms = [], [], []
         for p in pieces:
             d = read_vtu_points(os.path.join(os.path.dirname(pvtu_path), p))
             xs.append(d["Points"])
             vs.append(d["velocity"])
-        steps.append((float(t), np.vstack(xs), np.vstack(vs)))
+            ms.append(d["mass"])
+        steps.append((float(t), np.vstack(xs), np.vstack(vs), np.concatenate(ms)))
     return steps
 
 
 def time_to_rest(steps):
-    speeds = [(t, float(np.linalg.norm(v, axis=1).max()) if len(v) else 0.0) for t, _, v in steps]
-    peak = max(s for _, s in speeds)
+    energy = [(t, 0.5 * float(np.sum(m * np.sum(v * v, axis=1)))) for t, _, v, m in steps]
+    peak = max(e for _, e in energy)
     if peak == 0:
         return math.nan
     rest = math.nan
-    for t, s in reversed(speeds):
-        if s >= 0.01 * peak:
+    for t, e in reversed(energy):
+        if e >= 0.01 * peak:
             break
         rest = t
     return rest
