@@ -171,7 +171,7 @@ void prepare_packings(const StudyPlan& plan, const fs::path& packing_dir, const 
   for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
     const fs::path file = packing_dir / ("packing_" + std::to_string(i) + ".h5");
     if (fs::is_regular_file(file)) continue;
-    std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};
+    std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};  // run studies: prepare = base
     for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
     std::cerr << "talus study: preparing packing " << i + 1 << "/" << plan.packing_sets.size() << ": "
               << command_line(a) << "\n";
@@ -204,7 +204,8 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
   }
   const std::size_t already = plan.runs.size() - todo.size();
   std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun), "
-            << "projected " << total << " particle-steps\n";
+            << "projected " << total
+            << (plan.command == "rve" ? " particle-steps\n" : " (relative work for the ETA: simulated s x spheres per RVE / time_scale)\n");
   const std::size_t slots = plan.command == "rve" ? std::size_t(plan.ranks) : 1;
   const auto t0 = std::chrono::steady_clock::now();
   const double weight_at_start = done_weight;

@@ -60,6 +60,11 @@ std::string value_toml(const toml::node& n) {
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
     return t;
   }
+  if (const auto* a = n.as_array()) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) t += (i ? ", " : "") + value_toml(*a->get(i));
+    return t + "]";
+  }
   std::ostringstream o;
   n.visit([&](auto&& v) { o << v; });
   return o.str();
@@ -154,6 +159,28 @@ std::vector<std::vector<std::size_t>> combinations(const std::vector<std::vector
 
 bool is_prepare_key(const std::string& key) { return key.rfind("prepare.", 0) == 0; }
 
+// A run study's dem_rve material ("materials.N.rve." of the base scene; "" = none). Its packing
+// is prepared per distinct set of preparation keys into the study's own packings/, since the
+// scene's cache out/<stem>/packing_<name>.h5 holds one packing and refuses another's keys.
+std::string rve_material_prefix(const std::string& base) {
+  const scene::Scene s = scene::Scene::load(run_schema(), base);
+  std::string prefix;
+  for (std::size_t m = 0; m < s.count("materials"); ++m)
+    if (s.string("materials." + std::to_string(m) + ".type") == "dem_rve") {
+      if (!prefix.empty())
+        throw InputError(base + ": talus study prepares the packing of one dem_rve material; this scene has more");
+      prefix = "materials." + std::to_string(m) + ".rve.";
+    }
+  return prefix;
+}
+
+// Keys of the RVE material a run reads at run time, not at preparation (the rest go to talus prepare).
+bool is_run_time_rve_key(const std::string& rest) {
+  for (const char* k : {"dt", "dt_fraction", "time_scale", "random_rotation", "thin_box", "packing_file"})
+    if (rest == k) return true;
+  return false;
+}
+
 // Loads one configuration's scenes (base and, when present, the preparation) so that a
 // bad key or value stops the study before anything runs; returns its projected cost.
 double check_configuration(const StudyPlan& plan, const StudyRun& run) {
@@ -163,7 +190,8 @@ double check_configuration(const StudyPlan& plan, const StudyRun& run) {
     double particles = 1.0;
     if (!plan.prepare.empty()) {
       const scene::Scene p = scene::Scene::load(run_schema(), plan.prepare, run.prepare_sets);
-      if (p.has("materials.0.rve.packing.count")) particles = double(p.integer("materials.0.rve.packing.count"));
+      if (plan.command == "rve" && p.has("materials.0.rve.packing.count"))
+        particles = double(p.integer("materials.0.rve.packing.count"));
     }
     if (plan.command == "rve") {
       if (s.string("packing_file").empty())
@@ -365,6 +393,9 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
   }
 
   // Expand into runs.
+  const std::string rve_prefix = plan.command == "run" ? rve_material_prefix(plan.base) : "";
+  if (!rve_prefix.empty()) plan.prepare = plan.base;
+  const std::string packing_key = rve_prefix.empty() ? "packing_file" : rve_prefix + "packing_file";
   const auto combos = combinations(values, plan.combine, ref);
   for (std::size_t c = 0; c < combos.size(); ++c) {
     char name[32];
@@ -388,11 +419,18 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
         if (is_prepare_key(plan.seed_key)) run.prepare_sets.push_back(plan.seed_key.substr(8) + "=" + std::to_string(run.seed));
         else run.sets.push_back(plan.seed_key + "=" + std::to_string(run.seed));
       }
+      if (!rve_prefix.empty()) {  // run study: the material's preparation keys make its packing
+        for (const auto& set : run.sets) {
+          const std::string key = set.substr(0, set.find('='));
+          if (key.rfind(rve_prefix, 0) == 0 && !is_run_time_rve_key(key.substr(rve_prefix.size())))
+            run.prepare_sets.push_back(set);
+        }
+      }
       if (!plan.prepare.empty()) {
         auto it = std::find(plan.packing_sets.begin(), plan.packing_sets.end(), run.prepare_sets);
         if (it == plan.packing_sets.end()) it = plan.packing_sets.insert(it, run.prepare_sets);
         run.packing = int(it - plan.packing_sets.begin());
-        run.sets.push_back("packing_file=\"" + (fs::path(packing_dir) / ("packing_" + std::to_string(run.packing) + ".h5")).string() + "\"");
+        run.sets.push_back(packing_key + "=\"" + (fs::path(packing_dir) / ("packing_" + std::to_string(run.packing) + ".h5")).string() + "\"");
       }
       plan.runs.push_back(std::move(run));
     }

@@ -43,8 +43,10 @@ def extract(plan, run, reference_profile):
     return q, c
 
 
-def label(plan, values):
-    return ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(plan["keys"], values))
+def label(plan, values, reference):
+    """The settings that differ from the reference's (short key names), so labels stay readable."""
+    diff = [f"{k.split('.')[-1]}={v}" for k, v, r in zip(plan["keys"], values, reference) if v != r]
+    return ", ".join(diff) if diff else "as reference"
 
 
 def pareto(points):
@@ -139,6 +141,7 @@ def main():
         configs.setdefault(r["configuration"], []).append((r, q, c))
     summary = {"study_file": plan["study_file"], "keys": plan["keys"], "quantities": {}, "configurations": []}
     ref_cost = 0.0
+    ref_values = ref_runs[0]["values"] if ref_runs else runs[0]["values"]
     per_q = {name: [] for name in quantities}
     for cname, members in configs.items():
         r0 = members[0][0]
@@ -160,7 +163,7 @@ def main():
             err = error(name, mean)
             scale = abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else 1.0
             entry[name] = {"value": mean, "error_bar": bar, "error_vs_reference": err}
-            per_q[name].append({"label": label(plan, r0["values"]), "reference": r0["reference"], "cpu_seconds": cpu,
+            per_q[name].append({"label": label(plan, r0["values"], ref_values), "reference": r0["reference"], "cpu_seconds": cpu,
                                 "rel_error": err / scale, "rel_bar": bar / scale})
         summary["configurations"].append(entry)
     for name in quantities:

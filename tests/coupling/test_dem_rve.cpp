@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "coupling/dem_rve_material.hpp"
@@ -192,4 +193,33 @@ TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {
     ASSERT_LT((b - R * a * R.transpose()).norm(), 1e-9 * std::max(largest, 1.0)) << "step " << step;
   }
   EXPECT_GT(largest, 1.0) << "the shear should load the packing";
+}
+
+// design.md "Time scaling": below 1 % of the preparation pressure I is undefined (a granular
+// gas): NaN in the point field (inf broke ParaView's colour range), counted apart in the statistics.
+TEST(DemRve, InertialNumberIsNanWithoutPressure) {
+  const DemRve m = material();
+  auto s = m.make_state();
+  m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));  // the seed lattice starts apart: no contacts yet
+  const auto& p = static_cast<const RvePointState&>(*s);
+  ASSERT_LT(p.pressure, 0.01 * m.packing().pressure);
+  EXPECT_TRUE(std::isnan(p.inertial_number));
+  EXPECT_EQ(m.statistics().without_pressure, 1u);
+}
+
+// I_RVE = s I_phys: the statistics keep both distributions (summary.json and the warning).
+TEST(RveStatistics, KeepsThePhysicalAndTheRveInertialNumber) {
+  coupling::RveStatistics st;
+  for (int i = 0; i < 100; ++i) st.add_inertial_number(0.04, 4.0);
+  st.add_inertial_number(std::numeric_limits<double>::quiet_NaN(), 4.0);
+  EXPECT_EQ(st.without_pressure, 1u);
+  EXPECT_DOUBLE_EQ(st.largest_inertial_number, 0.04);
+  EXPECT_DOUBLE_EQ(st.largest_physical, 0.01);
+  // Quantiles are the upper edge of a 0.1-decade bin: within 26 % above the value.
+  const double rve = st.quantile(0.95);
+  const double phys = coupling::RveStatistics::quantile(st.physical_histogram, 0.95, st.largest_physical);
+  EXPECT_GE(rve, 0.04 * (1 - 1e-9));
+  EXPECT_LE(rve, 0.04 * 1.26);
+  EXPECT_GE(phys, 0.01 / 1.26);  // 0.01 sits on a bin edge: round-off may put it in the lower bin
+  EXPECT_LE(phys, 0.01 * 1.26);
 }

@@ -1,5 +1,6 @@
 add_executable(test_dem
   test_packing.cpp
+  test_packing_jitter.cpp
   test_contact_laws.cpp
   test_epb_ghosts.cpp
   test_slanted_cell.cpp
