@@ -202,7 +202,7 @@ TEST(DemRve, InertialNumberIsNanWithoutPressure) {
   auto s = m.make_state();
   m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));  // the seed lattice starts apart: no contacts yet
   const auto& p = static_cast<const RvePointState&>(*s);
-  ASSERT_LT(p.pressure, 0.01 * m.packing().pressure);
+  ASSERT_LE(p.pressure, 0.01 * m.packing().pressure);  // the seed lattice has p0 = 0 and p = 0 here
   EXPECT_TRUE(std::isnan(p.inertial_number));
   EXPECT_EQ(m.statistics().without_pressure, 1u);
 }
