@@ -38,12 +38,12 @@ def main():
     cell = sq.point_spacing(scene)
     xc, h = sq.profile_of(run)
     with open(os.path.join(out, "extract_profile.csv"), "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(["x", "h"])
         w.writerows(zip(xc, h))
     steps = sq.history(run)
     with open(os.path.join(out, "extract_history.csv"), "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(["t", "front", "axis_height", "max_speed", "kinetic_energy"])
         for t, x, v, m in steps:
             cx, ch = sq.deposit_profile(x, cell)

@@ -131,7 +131,7 @@ def main():
         row += [c.get(k, "") for k in cost_cols]
         rows.append(row)
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(header)
         w.writerows(rows)
 

@@ -176,3 +176,34 @@ TEST(StudyFile, ReferenceOutsideTheSweepIsRefusedByName) {
 }
 
 }  // namespace
+
+namespace {
+// talus study --extract on a finished run: the Drucker-Prager column (0.7 CPU s) cut at 0.3 s.
+TEST(StudyExtract, WritesTheProfileTheHistoryAndThePlot) {
+  const fs::path run = kWork / "extract_dp";
+  fs::remove_all(run);
+  const auto r = run_talus(TALUS_EXE, "run '" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml' --out '" +
+                                          run.string() + "' --set time.duration=0.3",
+                           kWork / "extract_run.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto e = run_talus(TALUS_EXE, "study --extract '" + run.string() + "'", kWork / "extract.log");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("run-out (L_inf - L0)/L0"), std::string::npos) << e.output;
+  EXPECT_EQ(text_of(run / "extract_profile.png").substr(1, 3), "PNG");
+  std::vector<std::string> header;
+  const auto history = read_csv(run / "extract_history.csv", &header);
+  ASSERT_GE(history.size(), 2u);
+  // At t = 0 the column is the 0.1 m x 0.2 m body filled with points on the 12.5 mm spacing:
+  // front and axis height are its edges exactly (a point centre plus half a spacing).
+  EXPECT_NEAR(std::stod(history[0].at("front")), 0.1, 1e-9);
+  EXPECT_NEAR(std::stod(history[0].at("axis_height")), 0.2, 1e-9);
+  EXPECT_EQ(std::stod(history[0].at("max_speed")), 0.0);
+  // The final profile holds the column's area L0 H0 = 0.02 m^2: the points keep their volume
+  // (Drucker-Prager without dilatancy) and h(x) is their top envelope, which can be off by up
+  // to half a spacing over the ~0.35 m deposit (6e-3 m / 0.35 m x 0.35 m = 2.2e-3 m^2, 11 %).
+  const auto profile = read_csv(run / "extract_profile.csv", &header);
+  double area = 0.0;
+  for (const auto& row : profile) area += 0.0125 * std::stod(row.at("h"));
+  EXPECT_NEAR(area, 0.02, 0.11 * 0.02);
+}
+}  // namespace
