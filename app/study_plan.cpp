@@ -1,6 +1,7 @@
 #include "app/study_plan.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,17 +48,9 @@ std::string value_toml(const toml::node& n) {
   }
   if (const auto* d = n.as_floating_point()) {
     char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", d->get());
-    std::string t = buf;
-    // Shortest form that reads back the same double.
-    for (int p = 1; p <= 17; ++p) {
-      std::snprintf(buf, sizeof buf, "%.*g", p, d->get());
-      if (std::strtod(buf, nullptr) == d->get()) {
-        t = buf;
-        break;
-      }
-    }
-    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    const auto end = std::to_chars(buf, buf + sizeof buf, d->get()).ptr;  // shortest round-trip form
+    std::string t(buf, end);
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // stays a TOML float
     return t;
   }
   if (const auto* a = n.as_array()) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -205,5 +206,41 @@ TEST(StudyExtract, WritesTheProfileTheHistoryAndThePlot) {
   double area = 0.0;
   for (const auto& row : profile) area += 0.0125 * std::stod(row.at("h"));
   EXPECT_NEAR(area, 0.02, 0.11 * 0.02);
+}
+}  // namespace
+
+namespace {
+// The three ways to combine sweeps, on the Drucker-Prager column cut at 0.01 s (a second a run).
+std::vector<std::map<std::string, std::string>> combined(const std::string& name, const std::string& combine) {
+  const fs::path study = write(name + ".toml", "command = \"run\"\n"
+                                               "base = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
+                                               "set = [\"time.duration=0.01\"]\n"
+                                               "collapse = [0.1, 0.2]\nquantities = [\"runout\"]\n"
+                                               "combine = \"" + combine + "\"\n"
+                                               "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [20.0, 22.0, 24.0]\n"
+                                               "[[sweep]]\nkey = \"bodies.0.points_per_cell\"\nvalues = [1, 2]\n"
+                                               "[reference]\n\"materials.0.friction_angle\" = 22.0\n"
+                                               "\"bodies.0.points_per_cell\" = 2\n");
+  fs::remove_all(kWork / name);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / name).string() + "'",
+                           kWork / (name + ".log"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::string> header;
+  return read_csv(kWork / name / "study.csv", &header);
+}
+
+std::set<std::string> settings(const std::vector<std::map<std::string, std::string>>& rows) {
+  std::set<std::string> s;
+  for (const auto& r : rows) s.insert(r.at("materials.0.friction_angle") + "/" + r.at("bodies.0.points_per_cell"));
+  return s;
+}
+
+TEST(StudyCombine, ProductZipAndOneAtATime) {
+  const auto product = combined("product", "product");
+  EXPECT_EQ(product.size(), 6u);
+  EXPECT_EQ(settings(product).size(), 6u);
+  // One at a time: the reference (22/2), then each key alone at the other's reference value.
+  EXPECT_EQ(settings(combined("one", "one_at_a_time")),
+            (std::set<std::string>{"22.0/2", "20.0/2", "24.0/2", "22.0/1"}));
 }
 }  // namespace
