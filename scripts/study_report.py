@@ -37,7 +37,7 @@ def extract(plan, run, reference_profile):
             else:
                 L0 = plan["collapse"][0]
                 q[name] = sq.collapse_quantity(name, d, L0, plan["deposit_thickness"], reference_profile)
-        except (FileNotFoundError, ValueError, KeyError, ZeroDivisionError) as e:
+        except (FileNotFoundError, ValueError, KeyError, IndexError, ZeroDivisionError) as e:
             print(f"study_report: {run['name']}: {name}: {e}", file=sys.stderr)
             q[name] = (math.nan, None)
     return q, c
