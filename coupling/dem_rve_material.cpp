@@ -40,8 +40,8 @@ struct Counters {
   std::int64_t contacts;
   // RvePointState::run
   std::uint64_t updates, without_pressure;
-  double largest_inertial_number;
-  double histogram[RveStatistics::kBins];
+  double largest_inertial_number, largest_physical;
+  double histogram[RveStatistics::kBins], physical_histogram[RveStatistics::kBins];
 };
 }  // namespace
 
@@ -50,8 +50,9 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
   Counters c{inertial_number, pressure, particle_steps, substeps, resets, reset_due, {}, {}, {},
              average.kinetic_energy, static_cast<std::int64_t>(average.contacts)};
   c.updates = run.updates, c.without_pressure = run.without_pressure;
-  c.largest_inertial_number = run.largest_inertial_number;
+  c.largest_inertial_number = run.largest_inertial_number, c.largest_physical = run.largest_physical;
   std::copy(run.histogram.begin(), run.histogram.end(), c.histogram);
+  std::copy(run.physical_histogram.begin(), run.physical_histogram.end(), c.physical_histogram);
   Eigen::Map<Mat3>(c.contact) = average.contact;
   Eigen::Map<Mat3>(c.reynolds) = average.reynolds;
   Eigen::Map<Mat3>(c.scatter) = average.scatter;
@@ -83,11 +84,14 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
   average.steps = static_cast<int>(c.substeps);
   run = RveStatistics{};
   run.updates = c.updates, run.without_pressure = c.without_pressure;
-  run.largest_inertial_number = c.largest_inertial_number;
+  run.largest_inertial_number = c.largest_inertial_number, run.largest_physical = c.largest_physical;
   std::copy(c.histogram, c.histogram + RveStatistics::kBins, run.histogram.begin());
+  std::copy(c.physical_histogram, c.physical_histogram + RveStatistics::kBins, run.physical_histogram.begin());
+  auto is_count = [](double h) { return h >= 0 && h == std::floor(h) && h <= 9.0e15; };
   const bool counts = std::isfinite(run.largest_inertial_number) && run.largest_inertial_number >= 0 &&
-                      std::all_of(run.histogram.begin(), run.histogram.end(),
-                                  [](double h) { return h >= 0 && h == std::floor(h) && h <= 9.0e15; });
+                      std::isfinite(run.largest_physical) && run.largest_physical >= 0 &&
+                      std::all_of(run.histogram.begin(), run.histogram.end(), is_count) &&
+                      std::all_of(run.physical_histogram.begin(), run.physical_histogram.end(), is_count);
   if (!counts) throw std::runtime_error("RVE image: its inertial-number statistics are not counts of updates");
 }
 
@@ -189,16 +193,17 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const Mat3 D = 0.5 * (G + G.transpose());
   const Mat3 dev = D - D.trace() / 3.0 * Mat3::Identity();
   const double rate = std::sqrt(2.0) * dev.norm();
-  // Below 1 % of the preparation pressure the RVE is a granular gas: I is not defined there.
+  // Below 1 % of the preparation pressure the RVE is a granular gas: I is not defined there
+  // (NaN, not inf: inf breaks ParaView's automatic colour range).
   s.inertial_number = rate == 0.0 ? 0.0
                       : s.pressure > 0.01 * packing_->pressure
                           ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
-                          : std::numeric_limits<double>::infinity();
+                          : std::numeric_limits<double>::quiet_NaN();
   stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   ++stats_.updates;
-  stats_.add_inertial_number(s.inertial_number);
+  stats_.add_inertial_number(s.inertial_number, scale);
   ++s.run.updates;
-  s.run.add_inertial_number(s.inertial_number);
+  s.run.add_inertial_number(s.inertial_number, scale);
   return sigma;
 }
 
