@@ -10,6 +10,15 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# Portable x86-64 by default. TALUS_NATIVE=ON builds for this machine's CPU
+# (-march=native: AVX2/AVX-512 and FMA where present). FMA contraction changes
+# results at round-off, and the binary may not run on an older CPU: measured
+# gain in docs/benchmarks.md.
+option(TALUS_NATIVE "Build for the host CPU (-march=native)" OFF)
+if(TALUS_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(TalusWarnings)
 include(TalusSanitizers)

@@ -315,13 +315,20 @@ dem::Particles initial_particles(const RveScene& rs) {
   return rs.prepared ? rs.prepared->state.particles : coupling::read_packing(rs.scene, "").particles;
 }
 
+// The RVE parameters of the scene, with the energy ledger on: summary.json reports it.
+dem::RveParams run_params(const scene::Scene& scene) {
+  dem::RveParams p = coupling::read_rve_params(scene, "");
+  p.energy_ledger = true;
+  return p;
+}
+
 // A fresh RVE: the prepared packing as it is, or the scene's packing (validated to fit
 // first) at rest in the lab.
 Rve fresh_rve(const RveScene& rs) {
   const scene::Scene& scene = rs.scene;
   if (rs.prepared) {
     try {
-      return Rve::restore(coupling::read_rve_params(scene, ""), rs.prepared->state);
+      return Rve::restore(run_params(scene), rs.prepared->state);
     } catch (const std::invalid_argument& e) {
       scene.fail("packing_file", e.what());
     }
@@ -329,7 +336,7 @@ Rve fresh_rve(const RveScene& rs) {
   check_packing_fits(scene);
   dem::Packing packing = coupling::read_packing(scene, "");
   try {
-    Rve rve(coupling::read_rve_params(scene, ""), std::move(packing.particles), packing.lattice);
+    Rve rve(run_params(scene), std::move(packing.particles), packing.lattice);
     rve.set_at_rest_in_lab(velocity_gradient(scene));  // the packing starts at rest in the lab (the state is c = v − G x)
     return rve;
   } catch (const std::invalid_argument& e) {
@@ -372,6 +379,7 @@ Rve restored_rve(const RveScene& rs, const std::string& file, Continuation& cont
   check_stored_particles(ckpt.rve.state.particles, initial_particles(rs), file);
   cont.record = std::move(ckpt.run);
   try {
+    ckpt.rve.params.energy_ledger = true;  // summary.json reports it (not a stored parameter)
     Rve rve = Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state);
     // The schedule origin is a round time within half a step of a state the run went through.
     if (cont.record.schedule_time > rve.time() + before->real("loading.dt"))

@@ -184,7 +184,8 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
 
 double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
   double M = packing_->constrained_modulus;
-  if (ref.object && packing_->params.contact.normal == "hertz" && packing_->pressure > 0) {
+  const bool hertz = dem::contact::hertz_normal(dem::contact::contact_model(packing_->params.contact));
+  if (ref.object && hertz && packing_->pressure > 0) {
     const double p = static_cast<const RvePointState&>(*ref.object).pressure;
     if (p > packing_->pressure) M *= std::cbrt(p / packing_->pressure);
   }

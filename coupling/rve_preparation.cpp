@@ -209,7 +209,8 @@ PreparedPacking prepare_packing(dem::Packing loose, const dem::RveParams& run_pa
   compaction.contact.friction = settings.friction;
   Rve rve(compaction, std::move(loose.particles), loose.lattice);
   Servo servo{.p0 = settings.pressure, .t_c = contact_time(rve), .d_mean = mean_diameter(rve),
-              .l_contact = contact_diameter(rve), .hertz = run_params.contact.normal == "hertz",
+              .l_contact = contact_diameter(rve),
+              .hertz = dem::contact::hertz_normal(dem::contact::contact_model(run_params.contact)),
               .kn = run_params.contact.kn,
               .inertial_rate = settings.inertial_number /
                                (mean_diameter(rve) * std::sqrt(solid_density(rve.particles()) / settings.pressure))};

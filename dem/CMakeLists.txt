@@ -7,11 +7,16 @@ add_library(talus_dem
   epb_ghosts.cpp
   neighbour_list.cpp
   contact/contact_laws.cpp
+  contact/contact_model.cpp
+  contact_forces.cpp
   rve.cpp
   state_check.cpp
 )
 target_include_directories(talus_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_dem PUBLIC Eigen3::Eigen)
+# sqrt without the errno branch (results unchanged, bitwise): -5 % instructions
+# in the force loop (callgrind, bench_rve --packing, docs/benchmarks.md).
+target_compile_options(talus_dem PRIVATE -fno-math-errno)
 talus_warnings(talus_dem)
 
 # RVE state I/O (HDF5, VTK): the only dem files that see those headers.

@@ -7,11 +7,7 @@
 #include <numbers>
 #include <utility>
 
-#include "dem/contact/dashpot.hpp"
-#include "dem/contact/normal_hertz.hpp"
-#include "dem/contact/normal_linear.hpp"
-#include "dem/contact/tangential_history.hpp"
-#include "dem/contact/tangential_none.hpp"
+#include "dem/contact_forces.hpp"
 
 namespace talus::dem {
 namespace {
@@ -113,8 +109,7 @@ struct Rve::StressSums {
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
     : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Q0), L0_(L0), Q0_(Q0) {
   const ContactParams& c = params_.contact;
-  normal_ = contact::normal_law(c.normal);
-  tangential_ = contact::tangential_law(c.tangential);
+  model_ = contact::contact_model(c);
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn must be positive");
   require(c.kt >= 0 && std::isfinite(c.kt), "contact.kt must be >= 0");
   require(c.friction >= 0 && std::isfinite(c.friction), "contact.friction must be >= 0");
@@ -165,7 +160,7 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
   m_star_min_ = 0.5 * m_min;
   delta_ref_ = 0.05 * 2.0 * r_min;
   dt_critical_ = normal_critical_step(delta_ref_);
-  if (tangential_ == contact::TangentialLaw::history && c.kt > 0)
+  if (contact::has_tangential(model_) && c.kt > 0)
     dt_critical_ = std::min(dt_critical_, critical_safety * 2.0 / std::sqrt(7.0 * c.kt / m_min));
   for (double r : p.radius) solid_volume_ += 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
@@ -182,7 +177,7 @@ double Rve::critical_time_step() const { return dt_critical_; }
 
 double Rve::normal_critical_step(double delta) const {
   const ContactParams& c = params_.contact;
-  const double k = normal_ == contact::NormalLaw::hertz ? contact::hertz_stiffness(c.kn, delta) : c.kn;
+  const double k = contact::normal_stiffness(model_, delta);
   const double omega_n = std::sqrt(k / m_star_min_);
   const double zeta = c.normal_damping / (2.0 * std::sqrt(k * m_star_min_));
   return critical_safety * 2.0 / omega_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
@@ -338,164 +333,19 @@ bool Rve::wants_rebuild(double largest_displacement) const {
 }
 
 void Rve::forces(double dt, Mat3& branch_force_sum) {
-  const ContactParams& c = params_.contact;
-  const contact::HistoryTangential history{c.kt, c.friction, c.tangential_damping};
-  if (normal_ == contact::NormalLaw::hertz) {
-    const contact::HertzNormal n{c.kn};
-    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
-    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
-  } else {
-    const contact::LinearNormal n{c.kn};
-    if (tangential_ == contact::TangentialLaw::history) forces_with(n, history, dt, branch_force_sum);
-    else forces_with(n, contact::NoTangential{}, dt, branch_force_sum);
-  }
-}
-
-namespace {
-
-// What one force evaluation sums over its contacts. Held in locals: the loop
-// stores forces and torques through double pointers, which may alias any
-// double, so sums kept in members or behind a reference would be reloaded and
-// stored again at every pair.
-struct ContactSums {
-  Mat3 lf = Mat3::Zero();  // Σ l f_iᵀ, N m
-  double stored = 0.0, power = 0.0, dashpot = 0.0, friction = 0.0;  // J, W, J, J
-  double deepest = 0.0, deepest_ratio = 0.0;
-  std::uint32_t deepest_i = 0, deepest_j = 0;
-  std::size_t contacts = 0;
-};
-
-// The frame and the coefficients every pair reads, copied out of the Rve for the same reason.
-struct PairFrame {
-  Mat3 U;   // U', upper triangular
-  Vec3 w;   // w'
-  double gamma_n, gamma_t, dt;
-};
-
-// Particle i's side of its pairs, loaded once for all of them; force and
-// torque are running sums, stored back after i's pairs (j > i never touches them).
-struct PairSide {
-  Vec3 x, v, spin;  // spin: r_i (Qᵀω_i − w')
-  Vec3 force, torque;
-  double r;
-  std::uint32_t i;
-};
-
-// U l for an upper-triangular U: the same sums as the full product, less the
-// products with its exact zeros (they only add ±0).
-inline Vec3 upper_times(const Mat3& U, const Vec3& l) {
-  return Vec3(U(0, 0) * l[0] + U(0, 1) * l[1] + U(0, 2) * l[2], U(1, 1) * l[1] + U(1, 2) * l[2], U(2, 2) * l[2]);
-}
-
-// Eigen's dot and cross, written out component by component for the contact
-// loop, in Eigen's order of operations (so the same round-off): GCC keeps these
-// in registers, where Eigen's 2+1 packet splitting of a Vec3 shuffles and spills.
-inline double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline Vec3 cross3(const Vec3& a, const Vec3& b) {
-  return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-}
-
-// The force of one touching pair (l the branch vector from i to j through its
-// image, 0 < |l|² = d2 < (r_i + r_j)²) on both particles, into the sums.
-template <class Normal, class Tangential>
-inline void contact_pair(const Normal& normal, const Tangential& tangential, const PairFrame& f, PairSide& a,
-                         Particles& p, std::uint32_t j, const Vec3& l, double d2, Vec3& spring, ContactSums& s) {
-  const double ri = a.r, rj = p.radius[j], reach = ri + rj, dt = f.dt;
-  const double dist = std::sqrt(d2);
-  const Vec3 nrm(l[0] / dist, l[1] / dist, l[2] / dist);  // from i to j
-  const double delta = reach - dist;
-  s.deepest = std::max(s.deepest, delta);
-  if (delta > s.deepest_ratio * std::min(ri, rj))
-    s.deepest_ratio = delta / std::min(ri, rj), s.deepest_i = a.i, s.deepest_j = j;
-  // Velocity of j's contact point relative to i's in the frame: the image
-  // carries c_j, the mean flow adds U' l, the spins are relative to the frame
-  // (the state ω' = Qᵀω − w'), so a pair turning rigidly with the frame does not slip.
-  const Vec3 Ul = upper_times(f.U, l);
-  const Vec3 &vj = p.v[j], &oj = p.omega[j];
-  const Vec3 roll = cross3(Vec3(a.spin[0] + rj * oj[0], a.spin[1] + rj * oj[1], a.spin[2] + rj * oj[2]), nrm);
-  const Vec3 vrel(vj[0] - a.v[0] + Ul[0] - roll[0], vj[1] - a.v[1] + Ul[1] - roll[1],
-                  vj[2] - a.v[2] + Ul[2] - roll[2]);
-  const double vn = dot3(vrel, nrm);
-  const double fel = normal.force(delta);
-  const double fn = std::max(0.0, fel + contact::normal_dashpot(f.gamma_n, vn));  // no attraction
-  const Vec3 vt(vrel[0] - vn * nrm[0], vrel[1] - vn * nrm[1], vrel[2] - vn * nrm[2]);
-  const Vec3 spring_old = spring;
-  const double spring_before = tangential.energy(spring_old);
-  const Vec3 ft = tangential.force(spring, nrm, vt, fn, dt);
-  const double spring_after = tangential.energy(spring);
-  s.stored += normal.energy(delta) + spring_after;
-  // Work of the tangential force on the slip over the step (trapezoid, as the
-  // Verlet kicks: exactly the spring's gain while sticking); what the spring
-  // did not store went to the dashpot (γ_t |v_t|² dt, at most the work) and to friction.
-  const double work_t =
-      0.5 * dt * dot3(Vec3(spring_old[0] + ft[0], spring_old[1] + ft[1], spring_old[2] + ft[2]), vt);
-  const double into_dashpot_t = std::min(dt * f.gamma_t * dot3(vt, vt), std::max(0.0, work_t));
-  s.dashpot += dt * (fn - fel) * -vn + into_dashpot_t;
-  s.friction += work_t - (spring_after - spring_before) - into_dashpot_t;
-  const Vec3 fi(ft[0] - fn * nrm[0], ft[1] - fn * nrm[1], ft[2] - fn * nrm[2]);  // force on i from j
-  const Vec3 tq = cross3(nrm, ft);
-  Vec3 &force_j = p.force[j], &torque_j = p.torque[j];
-  for (int k = 0; k < 3; ++k) {
-    a.force[k] += fi[k];
-    force_j[k] -= fi[k];
-    a.torque[k] += ri * tq[k];
-    torque_j[k] += rj * tq[k];
-  }
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) s.lf(r, c) += l[r] * fi[c];
-  s.power += dot3(fi, Ul) + reach * dot3(f.w, tq);
-  ++s.contacts;
-}
-
-}  // namespace
-
-template <class Normal, class Tangential>
-[[gnu::flatten]] void Rve::forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& lf) {
-  Particles& p = particles_;
-  const std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    p.force[i].setZero();
-    p.torque[i].setZero();
-  }
-  const PairFrame f{U_, w_, params_.contact.normal_damping, params_.contact.tangential_damping, dt};
-  const Mat3 Lr = Lr_;
-  ContactSums s;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    PairSide a{p.x[i], p.v[i], p.radius[i] * p.omega[i], p.force[i], p.torque[i], p.radius[i], i};
-    const Image wrap_i = wraps_[i];
-    for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
-      const std::uint32_t j = pairs_.j[q];
-      const Image e = to_image(pairs_.image[q]) + wrap_i - wraps_[j];  // image of j as the particles stand now
-      const Vec3 l = p.x[j] + image_shift(Lr, e) - a.x;                // branch vector through the image
-      const double reach = a.r + p.radius[j];
-      const double d2 = l.squaredNorm();
-      if (d2 >= reach * reach || d2 == 0.0) {  // (a NaN goes on, into lf, for guard_forces)
-        if constexpr (Tangential::has_history) {
-          // Released as the contact opens; an unloaded spring (most open pairs) has nothing to release.
-          Vec3& spring = pairs_.spring[q];
-          if (spring[0] == 0.0 && spring[1] == 0.0 && spring[2] == 0.0) continue;
-          if (dt > 0.0) s.friction += tangential.energy(spring);
-          spring.setZero();
-        }
-        continue;
-      }
-      contact_pair(normal, tangential, f, a, p, j, l, d2, pairs_.spring[q], s);
-    }
-    p.force[i] = a.force;
-    p.torque[i] = a.torque;
-  }
-  lf = s.lf;
-  contacts_ = s.contacts;
-  energy_.stored = s.stored;
+  const ContactInputs in{U_, w_, Lr_, dt, overlap_limit, params_.energy_ledger};
+  const ContactResult r = contact_forces(model_, in, particles_, pairs_, wraps_);
+  branch_force_sum = r.lf;
+  contacts_ = r.contacts;
+  deepest_ = r.deepest;
+  overlap_excess_ = r.overlap_excess;
+  if (!params_.energy_ledger) return;
+  energy_.stored = r.stored;
   if (dt > 0.0) {  // the work of the step at its end point: the sum telescopes to dt (P_end − P_0) / 2
-    energy_.imposed_work += dt * s.power;
-    energy_.friction += s.friction;
-    energy_.dashpot += s.dashpot;
+    energy_.imposed_work += dt * r.power;
+    energy_.friction += r.friction;
+    energy_.dashpot += r.dashpot;
   }
-  deepest_ = s.deepest;
-  deepest_ratio_ = s.deepest_ratio;
-  deepest_i_ = s.deepest_i;
-  deepest_j_ = s.deepest_j;
 }
 
 std::size_t Rve::count_contacts() const {
@@ -756,10 +606,12 @@ void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
   if (!d.intact() || !lf.allFinite())
     fail("RVE state turned non-finite or a particle escaped the box at step " + std::to_string(steps_) +
          " (time step too large?)");
-  if (deepest_ratio_ > overlap_limit)
-    fail("overlap of particles " + std::to_string(deepest_i_) + " and " + std::to_string(deepest_j_) + " reached " +
-         number(deepest_ratio_) + " of the smaller radius at step " + std::to_string(steps_) + ", more than " +
+  if (overlap_excess_ > 0) {
+    const DeepestOverlap o = deepest_overlap(particles_, pairs_, wraps_, Lr_);
+    fail("overlap of particles " + std::to_string(o.i) + " and " + std::to_string(o.j) + " reached " +
+         number(o.ratio) + " of the smaller radius at step " + std::to_string(steps_) + ", more than " +
          number(overlap_limit) + " (spheres passing through each other: reduce the loading rate or the time step)");
+  }
   if (!(volume() > solid_volume_))
     fail("porosity " + number(porosity()) + " left (0, 1) at step " + std::to_string(steps_) +
          ": the box volume " + number(volume()) + " m^3 is below the solid volume " + number(solid_volume_) + " m^3");
@@ -820,8 +672,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   sums.reynolds += sr;
   sums.total.add(sc + sr);
   sums.kinetic_energy = ke;
-  energy_.kinetic = ke;
-  energy_.kinetic += spin_energy(w_);
+  if (params_.energy_ledger) energy_.kinetic = ke + spin_energy(w_);
 }
 
 double Rve::porosity() const {

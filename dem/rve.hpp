@@ -8,23 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "dem/contact/contact_laws.hpp"
+#include "dem/contact/contact_model.hpp"
+#include "dem/contact/contact_params.hpp"
 #include "dem/lattice.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/particles.hpp"
 
 namespace talus::dem {
-
-// Contact parameters (per material, fixed after set-up), kept apart from history.
-struct ContactParams {
-  std::string normal = "hertz";         // registered normal law: "hertz" | "linear"
-  double kn = 2.0e7;                    // N/m^1.5 for hertz (f = kn δ^1.5), N/m for linear
-  std::string tangential = "history";   // registered tangential law: "history" | "none"
-  double kt = 2.0e6;                    // N/m, incremental tangential spring
-  double friction = 0.3;                // Coulomb μ: |f_t| ≤ μ |f_n|
-  double normal_damping = 0.0;          // N s/m, normal dashpot (0 = none)
-  double tangential_damping = 0.0;      // N s/m, tangential dashpot (0 = none)
-};
 
 enum class DampingReference {
   mean_flow,  // c_d c': damps the peculiar velocity, fluctuations about the imposed flow (default)
@@ -36,6 +26,9 @@ struct RveParams {
   double damping = 20.0;  // global viscous coefficient c, N s/m
   DampingReference damping_reference = DampingReference::mean_flow;
   double skin = 0.0;      // Verlet skin, m; 0 = 0.1 × smallest diameter
+  // Book the energy ledger's per-contact terms (energy()): a diagnostic that
+  // costs ~20 % of the force loop, so only an output or a test asks for it.
+  bool energy_ledger = false;
 };
 
 // Tangential spring of one contact, keyed by the particle pair (i < j); it
@@ -248,13 +241,11 @@ class Rve {
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
 
-  contact::NormalLaw normal_ = contact::NormalLaw::hertz;
-  contact::TangentialLaw tangential_ = contact::TangentialLaw::history;
+  contact::ContactModel model_;      // the laws params_.contact names, as types
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
   double m_star_min_ = 0.0, delta_ref_ = 0.0;  // lightest pair's reduced mass (kg), overlap of the start-up check (m)
   double deepest_ = 0.0;             // largest overlap of the last force evaluation, m
-  double deepest_ratio_ = 0.0;       // largest overlap / smaller radius of the last force evaluation
-  std::uint32_t deepest_i_ = 0, deepest_j_ = 0;  // the pair of deepest_ratio_
+  double overlap_excess_ = -1.0;     // > 0: a contact of the last force evaluation is deeper than overlap_limit allows
   double solid_volume_ = 0.0;        // Σ 4/3 π r³, m³
   Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
   Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
@@ -305,9 +296,7 @@ class Rve {
   // Puts each spring on its pair of pairs_; returns false if a pair is missing.
   bool install_springs(const std::vector<TangentialHistory>& springs);
   void adopt_pairs(PairList& built);  // pairs_ = built (its springs set from pairs_ by pair)
-  void forces(double dt, Mat3& branch_force_sum);
-  template <class Normal, class Tangential>
-  void forces_with(const Normal& normal, const Tangential& tangential, double dt, Mat3& branch_force_sum);
+  void forces(double dt, Mat3& branch_force_sum);  // contact_forces() on this RVE, its results booked
 };
 
 class RveError : public std::runtime_error {

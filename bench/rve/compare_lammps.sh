@@ -6,6 +6,10 @@
 #   bench/rve/compare_lammps.sh [BUILD_DIR]      (default: build)
 #   STEPS=20000 WARMUP=0 bench/rve/compare_lammps.sh build
 #   CELLS=7 bench/rve/compare_lammps.sh build     (the dense 1372 packing; 5 = loose 500)
+#   PACKING=column bench/rve/compare_lammps.sh build  (the default column's prepared 100 spheres,
+#       `talus prepare cases/collapse/column_2d.toml`, under the element test's first shear
+#       dv_x/dy = 3 1/s at dt = 5e-6 s, advanced 20 steps per call as the coupled material does;
+#       PACKING=FILE.h5 runs another prepared packing the same way)
 #
 # LAMMPS set-up (design.md, "Running the same RVE in LAMMPS"):
 #   pair_style granular, hertz K = kn / sqrt(R_eff) (LAMMPS multiplies by the contact
@@ -13,6 +17,9 @@
 #   prism (triclinic) box, fix deform 1 xz erate 0.5 remap v flip yes, fix nve/sphere;
 #   drag relative to the mean flow: fix langevin 0 0 (m/c) with temp/ramp as its temperature;
 #   neigh_modify every 10 check no (LAMMPS would never rebuild a static lattice otherwise).
+# Prepared packing (linear springs): hooke kn gamma_n, tangential linear_history kt 0 mu,
+# damping velocity, limit_damping (talus clamps f_n >= 0); fix deform 1 xy erate 3; one atom
+# type per sphere so that the Langevin drag, scaled per type, is the same c for every mass.
 # Both codes run serially; LAMMPS's own "Loop time" of the timed run is used.
 set -euo pipefail
 
@@ -26,8 +33,19 @@ bench="$build/bench/rve/bench_rve"
 work=$(mktemp -d "${TMPDIR:-/tmp}/talus_vs_lammps.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
-echo "== talus: bench_rve --steps $steps --warmup $warmup --cells $cells"
-"$bench" --steps "$steps" --warmup "$warmup" --cells "$cells" --lammps-data "$work/rve.data" | tee "$work/talus.out"
+packing=${PACKING:-}
+if [ "$packing" = column ]; then
+  packing="$work/packing_column.h5"
+  echo "== talus prepare cases/collapse/column_2d.toml (the default column's packing, untimed)"
+  "$build/talus" prepare "$(dirname "$0")/../../cases/collapse/column_2d.toml" --out "$packing" | tail -2
+fi
+if [ -n "$packing" ]; then
+  echo "== talus: bench_rve --packing $packing --steps $steps --warmup $warmup"
+  "$bench" --packing "$packing" --steps "$steps" --warmup "$warmup" --lammps-data "$work/rve.data" | tee "$work/talus.out"
+else
+  echo "== talus: bench_rve --steps $steps --warmup $warmup --cells $cells"
+  "$bench" --steps "$steps" --warmup "$warmup" --cells "$cells" --lammps-data "$work/rve.data" | tee "$work/talus.out"
+fi
 talus_rate=$(awk '/^particle_steps_per_second/ {print $2}' "$work/talus.out")
 
 lmp_exe=${LMP:-lmp}
@@ -35,6 +53,42 @@ if ! command -v "$lmp_exe" > /dev/null; then
   echo "== LAMMPS: '$lmp_exe' not installed; talus alone: $talus_rate particle-steps/s"
   exit 0
 fi
+
+if [ -n "$packing" ]; then
+  # The material bench_rve printed (the packing's own): kn gamma_n kt mu c (SI).
+  read -r kn gn kt mu cd <<< "$(awk '/^material/ {print $2, $3, $4, $5, $6}' "$work/talus.out")"
+  read -r ly <<< "$(awk '/^box/ {print $3}' "$work/talus.out")"
+  # Langevin F = -(m / (damp ratio_t)) v with damp = 1 s: ratio_t = m_t / c for the sphere of type t.
+  scales=$(awk -v c="$cd" '/^Atoms/ {on = 1; next} on && NF == 7 {
+    m = $4 * 4.0 / 3.0 * 3.141592653589793 * ($3 / 2)^3; printf " scale %d %.12g", $2, m / c }' "$work/rve.data")
+  cat > "$work/in.rve" <<LMP
+# talus prepared packing: simple shear dv_x/dy = 3 1/s (the element test's first stage)
+units           si
+atom_style      sphere
+dimension       3
+boundary        p p p
+comm_modify     vel yes
+read_data       rve.data
+pair_style      granular
+pair_coeff      * * hooke $kn $gn tangential linear_history $kt 0.0 $mu damping velocity limit_damping
+neighbor        1.0e-4 bin
+neigh_modify    every 10 delay 0 check no
+timestep        5.0e-6
+fix             integrate all nve/sphere
+fix             shear all deform 1 xy erate 3.0 remap v flip yes
+compute         stream all temp/ramp vx $(awk -v l="$ly" 'BEGIN {printf "%.12g %.12g y %.12g %.12g", -1.5 * l, 1.5 * l, -0.5 * l, 0.5 * l}') units box
+fix             drag all langevin 0.0 0.0 1.0 12345$scales
+fix_modify      drag temp stream
+compute         pc all pressure stream pair
+compute         pk all pressure stream ke
+thermo          5000
+run             $warmup
+reset_timestep  0
+fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] &
+                c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
+run             $steps
+LMP
+else
 
 # Seed material: kn = 2e7 N/m^1.5, d = 0.2 m (R_eff = 0.05 m), rho = 2650, c = 20 N s/m.
 read -r K damp <<< "$(awk 'BEGIN { kn = 2.0e7; r = 0.1; reff = r * r / (2 * r);
@@ -70,7 +124,8 @@ fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4
                 c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
 run             $steps
 LMP
-echo "== LAMMPS: $("$lmp_exe" -h | sed -n 's/^Large-scale.*Simulator - //p' | head -1) (hertz K = $K, langevin damp = m/c = $damp s)"
+fi
+echo "== LAMMPS: $("$lmp_exe" -h | sed -n 's/^Large-scale.*Simulator - //p' | head -1)"
 (cd "$work" && "$lmp_exe" -in in.rve -log log.lammps -screen none)
 loop=$(grep "^Loop time" "$work/log.lammps" | tail -1)
 echo "LAMMPS: $loop"

@@ -23,6 +23,7 @@ Balance run(double dt, double seconds) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
   for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
   RveParams prm;  // Hertz, k_t = 2e6, μ = 0.3, global damping 20 N s/m (mean flow)
+  prm.energy_ledger = true;
   prm.contact.normal_damping = 30.0;
   Mat3 G = Mat3::Zero();
   G(0, 2) = 2.0, G(2, 0) = 0.7, G(1, 1) = -0.3;
@@ -65,6 +66,7 @@ TEST(EnergyBalance, ClosesWhenTheVelocityGradientAndItsSpinChangeEveryCall) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
   for (auto& r : pk.particles.radius) r *= 1.1;
   RveParams prm;
+  prm.energy_ledger = true;
   prm.contact.normal_damping = 30.0;
   Rve rve(prm, pk.particles, pk.lattice);
   const double dt = 2e-5;

@@ -36,6 +36,13 @@ Mat3 upper_shear(double rate) {
   return G;
 }
 
+// The seed's parameters with the energy ledger booked (the tests below read it).
+RveParams ledger_params() {
+  RveParams p;
+  p.energy_ledger = true;
+  return p;
+}
+
 double pressure(const StressAverage& s) { return -(s.contact + s.reynolds).trace() / 3.0; }
 double shear_xz(const StressAverage& s) { return (s.contact + s.reynolds)(0, 2); }
 
@@ -186,7 +193,7 @@ void expect_reduced_and_complete(const Rve& rve) {
 TEST(Stability, LooseFccShearedToStrainHundredStaysWholeAndStationary) {
   Packing pk = fcc_packing(3, 1.2, 0.2, rho);
   perturb(pk.particles, 1);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   const Series s = shear_to(rve, fast_rate, fast_dt, 500, 20.0, 100.0, 0.2);  // batches of Δγ = 1.5
   ASSERT_FALSE(HasFatalFailure());
   std::printf("108 spheres, γ = 100: I = %.3g, %zu contacts, ledger residual %.3g J of %.3g J\n",
@@ -207,7 +214,7 @@ TEST(Stability, Fcc864AtStrainTenThousandIsTheCubeAgain) {
   perturb(pk.particles, 2);
   Mat3 far = pk.lattice;
   far(0, 2) = 1e4 * far(2, 2);
-  Rve cube(RveParams{}, pk.particles, pk.lattice), sheared(RveParams{}, pk.particles, far);
+  Rve cube(ledger_params(), pk.particles, pk.lattice), sheared(ledger_params(), pk.particles, far);
   const Mat3 G = upper_shear(fast_rate);
   for (int k = 0; k < 10; ++k) {
     const StressAverage a = cube.advance(G, fast_dt, 20), b = sheared.advance(G, fast_dt, 20);
@@ -228,7 +235,7 @@ TEST(Stability, Fcc864AtStrainTenThousandIsTheCubeAgain) {
 TEST(Stability, ShearReversalKeepsTheReynoldsStressContinuous) {
   Packing pk = fcc_packing(3, 1.2, 0.2, rho);  // the loose lattice, 108 spheres
   perturb(pk.particles, 3);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   shear_to(rve, fast_rate, fast_dt, 100, 1e9, 20.0, 0.2);
   ASSERT_FALSE(HasFatalFailure());
   const Mat3 G = upper_shear(fast_rate);
@@ -274,7 +281,7 @@ TEST(Stability, ShearReversalKeepsTheReynoldsStressContinuous) {
 TEST(Stability, InertialNumberAboveATenthRunsOrStopsWithTheGuardMessage) {
   Packing pk = fcc_packing(6, 2.0, 0.2, rho);
   perturb(pk.particles, 4);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   const Series s = shear_to(rve, fast_rate, fast_dt, 100, 5.0, 15.0, 0.2);
   ASSERT_FALSE(HasFatalFailure());
   std::printf("864 spheres at %g 1/s: I = %.3g\n", fast_rate, s.inertial);
@@ -307,7 +314,7 @@ TEST(Stability, InertialNumberAboveATenthRunsOrStopsWithTheGuardMessage) {
 // what the packing holds and dissipated) would turn strongly negative.
 EnergyLedger dense_shear(double dt_fraction, double gamma, double& deepest_stress) {
   const Packing pk = fcc_packing(7, 2.0, 0.2, rho);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   const double dt = dt_fraction * rve.critical_time_step();
   const double rate = 0.5;  // 1/s, the seed's
   const Mat3 G = upper_shear(rate);
@@ -352,7 +359,7 @@ TEST(Stability, PolydisperseRatioThreeForcesEqualBruteForceOverTheImages) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> g(0.0, 0.5);
   for (auto& v : pk.particles.v) v = Vec3(g(rng), g(rng), g(rng));  // m/s: fast small spheres
-  RveParams prm;
+  RveParams prm = ledger_params();
   prm.contact.tangential = "none";
   Rve rve(prm, pk.particles, pk.lattice);
   Mat3 G = upper_shear(5.0);
@@ -397,7 +404,7 @@ TEST(Stability, InitialOverlapsArePushedApartWithoutEnergyGain) {
     }
   ASSERT_GT(deepest, 0.05);
   ASSERT_LT(deepest, Rve::overlap_limit);  // the relaxing branch, not the refused one
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   const double dt = 5e-5;
   rve.advance(Mat3::Zero(), dt, 1);
   const double e0 = rve.energy().kinetic0 + rve.energy().stored0;
@@ -422,7 +429,7 @@ TEST(Stability, IsochoricCompressionStopsAtTheThinBoxWithTheLastGoodStateKept) {
   // 32 spheres, porosity 0.92: room to spread in x, y (a denser packing is
   // squeezed into the overlap guard first, which is not this case).
   Packing pk = fcc_packing(2, 1.2, 0.2, rho);
-  Rve rve(RveParams{}, pk.particles, pk.lattice);
+  Rve rve(ledger_params(), pk.particles, pk.lattice);
   const double rate = 2.0, dt = 1e-4;  // Lzz 1.2 m → 2 r_c = 0.44 m in 0.5 s
   Mat3 G = Mat3::Zero();
   G(0, 0) = G(1, 1) = 0.5 * rate, G(2, 2) = -rate;
