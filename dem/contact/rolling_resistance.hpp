@@ -29,10 +29,12 @@ inline double rolling_dashpot(double eta_r, double I_r, double kr) { return eta_
 // No rolling resistance (the default): the pair loop computes nothing for it.
 struct NoRolling {
   static constexpr bool has_history = false;
+  static constexpr bool active = false;  // the pair loop's name for "computes a torque"
 };
 
 struct RollingSpring {
   static constexpr bool has_history = true;
+  static constexpr bool active = true;
   double mu_r;       // rolling friction coefficient μ_r: |M_r| ≤ μ_r R_r f_n
   double eta_r = 0;  // rolling dashpot ratio η_r (rolling_dashpot(); 0 = none), used by the pair loop
 

@@ -218,8 +218,11 @@ TEST(DemRve, StateImageOfVersionThreeStillUnpacks) {
   EXPECT_TRUE(back.frame_spin_known);
   EXPECT_EQ(back.energy.imposed_work, s.energy.imposed_work);
 
-  // Version 3: drop frame_spin (count + 3 doubles) and frame_spin_known (count + 1 byte).
-  std::vector<std::byte> v3(bytes.begin(), bytes.end() - (8 + 24) - (8 + 1));
+  // Version 3: drop the rolling springs (a count of 0), frame_spin (count + 3 doubles),
+  // frame_spin_known (count + 1 byte) and the ledger's last term, energy_rolling (the
+  // 8 bytes before frame_spin: version 3's ledger has 8 terms).
+  ASSERT_TRUE(s.rolling.empty());
+  std::vector<std::byte> v3(bytes.begin(), bytes.end() - 8 - (8 + 24) - (8 + 1) - 8);
   const std::uint64_t three = 3;
   std::memcpy(v3.data() + 24, &three, sizeof three);  // magic (count, word), then version (count, word)
   std::span<const std::byte> in3(v3);
@@ -230,6 +233,8 @@ TEST(DemRve, StateImageOfVersionThreeStillUnpacks) {
   EXPECT_EQ(old.particles.x, s.particles.x);
   EXPECT_EQ(old.energy.imposed_work, s.energy.imposed_work);
   EXPECT_NO_THROW(dem::Rve::restore(packing()->params, old).advance(G, kDtDem, 10));
+}
+
 namespace {
 
 // Drives a thin_box = reset material under a diagonal grad v (1/s) for `steps` MPM steps
@@ -271,6 +276,8 @@ TEST(DemRve, ThinBoxResetAppliesToStretchingNotToCompression) {
   EXPECT_NE(stop.find("too thin along z"), std::string::npos) << stop;
   EXPECT_NE(stop.find("thin_box = \"reset\" was not applied: the box lost volume"), std::string::npos) << stop;
   EXPECT_EQ(static_cast<const RvePointState&>(*state).resets, 0);
+}
+
 // design.md "Time scaling": below 1 % of the preparation pressure I is undefined (a granular
 // gas): NaN in the point field (inf broke ParaView's colour range), counted apart in the statistics.
 TEST(DemRve, InertialNumberIsNanWithoutPressure) {
