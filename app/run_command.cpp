@@ -201,12 +201,13 @@ void read_restart(const scene::Scene& scene, const std::string& file, mpm::AnySo
   if (h.dimension != dim)
     throw InputError("restart file " + file + ": written by a " + std::to_string(h.dimension) +
                      "D scene, but grid.dimension = " + std::to_string(dim));
-  check_restart_compatible(scene, h, file);
+  // The clock first: a restart file past the run's end has nothing to continue, whatever else it holds.
   const double duration = scene.real("time.duration");
   if (mpm::time_reached(h.time, duration))
     scene.fail("time.duration", scene::number_text(duration) + " s does not extend past the time " +
                                     scene::number_text(h.time) + " s of the restart file " + file +
                                     ": nothing to continue (--set time.duration=... to extend the run)");
+  check_restart_compatible(scene, h, file);
   std::visit([&](auto& s) { restore_points(*s, setup); }, solver);
 }
 

@@ -238,7 +238,7 @@ std::string schedule_disagreement(const CheckpointHeader& h, double output_every
   // Slack 1e-9 of an interval: the run's own comparisons allow 1e-12.
   const auto due = [&](double every) { return static_cast<double>(std::floor(h.time / every * (1 - 1e-9))); };
   const double steps = static_cast<double>(h.steps);
-  const auto text = [](double v) { return std::to_string(static_cast<std::uint64_t>(v)); };
+  const auto count_text = [](double v) { return text::number_text(v, 15); };  // counts past 2^64 too (a corrupt clock)
   if (static_cast<double>(h.next_output) > steps + 1)
     return "attribute next_output = " + std::to_string(h.next_output) + " counts more outputs than the " +
            std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
@@ -247,12 +247,12 @@ std::string schedule_disagreement(const CheckpointHeader& h, double output_every
            std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
   if (output_every > 0 && static_cast<double>(h.next_output) < due(output_every) + 1)
     return "attribute next_output = " + std::to_string(h.next_output) + " is behind the schedule: at t = " +
-           std::to_string(h.time) + " s with output.every = " + std::to_string(output_every) +
-           " s the run had written " + text(due(output_every) + 1) + " outputs";
+           text::number_text(h.time, 6) + " s with output.every = " + text::number_text(output_every, 6) +
+           " s the run had written " + count_text(due(output_every) + 1) + " outputs";
   if (checkpoint_every > 0 && static_cast<double>(h.next_checkpoint) < due(checkpoint_every))
     return "attribute next_checkpoint = " + std::to_string(h.next_checkpoint) + " is behind the schedule: at t = " +
-           std::to_string(h.time) + " s with output.checkpoint_every = " + std::to_string(checkpoint_every) +
-           " s the run was past checkpoint " + text(due(checkpoint_every));
+           text::number_text(h.time, 6) + " s with output.checkpoint_every = " + text::number_text(checkpoint_every, 6) +
+           " s the run was past checkpoint " + count_text(due(checkpoint_every));
   return "";
 }
 

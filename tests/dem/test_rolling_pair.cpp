@@ -16,6 +16,7 @@ constexpr double kR = 0.1, kKn = 2.0e7, kDt = 1e-6;
 // spring, no friction and no damping: the rolling torque is the only torque there is.
 Rve rolling_pair(double mu_r, const Vec3& spin0, bool rolling = true) {
   RveParams prm;
+  prm.energy_ledger = true;  // the rolling work is a ledger term (a diagnostic: off unless asked)
   prm.damping = 0.0;
   prm.contact.normal = "linear";
   prm.contact.kn = kKn;

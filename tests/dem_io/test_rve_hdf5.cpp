@@ -292,6 +292,7 @@ TEST(RveHdf5, RestoredRveWithRollingResistanceContinuesBitwise) {
   params.contact.rolling = "elastic_plastic";
   params.contact.rolling_friction = 0.1;
   params.contact.rolling_damping = 0.2;
+  params.energy_ledger = true;  // the rolling work is a ledger term (a diagnostic, not stored: asked again below)
   Mat3 G;
   G << -0.03, 0.0, 1.5, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0;
   const double dt = 3.688e-5;
@@ -300,7 +301,10 @@ TEST(RveHdf5, RestoredRveWithRollingResistanceContinuesBitwise) {
   first_half.advance(G, dt, 300);
   const fs::path file = scratch("continue_rolling.h5");
   io::save_rve(file.string(), first_half);
-  Rve restored = io::load_rve(file.string());
+  const Rve loaded = io::load_rve(file.string());
+  RveParams again = loaded.params();
+  again.energy_ledger = true;
+  Rve restored = Rve::restore(again, loaded.state());
   EXPECT_EQ(restored.params().contact.rolling, "elastic_plastic");
   uninterrupted.advance(G, dt, 300);
   restored.advance(G, dt, 300);
@@ -357,7 +361,7 @@ TEST(RveHdf5, VersionOneFileIsRefused) {
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
   set_version(file, 1);
   const std::string e = error_reading(file);
-  EXPECT_NE(e.find("format version 1 (this talus reads versions 3 to 4)"), std::string::npos) << e;
+  EXPECT_NE(e.find("format version 1 (this talus reads versions 3 to 5)"), std::string::npos) << e;
 }
 
 // Version 2 files hold frame velocities ẋ', not the peculiar c': refused by name.
@@ -366,7 +370,7 @@ TEST(RveHdf5, VersionTwoFileIsRefused) {
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
   set_version(file, 2);
   const std::string e = error_reading(file);
-  EXPECT_NE(e.find("format version 2 (this talus reads versions 3 to 4; version 2 stored frame velocities"),
+  EXPECT_NE(e.find("format version 2 (this talus reads versions 3 to 5; version 2 stored frame velocities"),
             std::string::npos)
       << e;
 }
