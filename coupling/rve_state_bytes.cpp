@@ -41,6 +41,7 @@ struct Reader {
   }
   template <class T>
   void take(T* data, std::uint64_t n) {
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
     std::memcpy(static_cast<void*>(data), in.data(), n * sizeof(T));  // Eigen types: plain doubles inside
     in = in.subspan(n * sizeof(T));
   }
