@@ -48,12 +48,6 @@ std::string first_error(MPI_Comm comm, const std::string& local_error) {
 
 namespace {
 
-// Index of the first output time k*every (k integer) strictly after `time`.
-std::uint64_t next_index_after(double time, double every) {
-  // The small relative slack keeps an output exactly at k*every from being repeated.
-  return static_cast<std::uint64_t>(std::floor(time / every * (1 + mpm::kTimeReachedTolerance) + mpm::kTimeReachedTolerance)) + 1;
-}
-
 template <int D>
 class Run {
  public:
@@ -244,7 +238,7 @@ void Run<D>::write_output() {
   if (setup_.record_outputs) setup_.record_outputs();
   last_output_time_ = t;
   const double every = solver_.settings().output_every;
-  next_output_ = every > 0 ? std::max(next_output_ + 1, next_index_after(t, every)) : next_output_ + 1;
+  next_output_ = every > 0 ? std::max(next_output_ + 1, mpm::next_index_after(t, every)) : next_output_ + 1;
 }
 
 template <int D>
@@ -400,9 +394,9 @@ void Run<D>::schedule_from_start() {
   if (!setup_.restart) write_output();
   // A restart may change output.every / checkpoint_every: never schedule into the past.
   if (setup_.restart && settings.output_every > 0)
-    next_output_ = std::max(next_output_, next_index_after(solver_.time(), settings.output_every));
+    next_output_ = std::max(next_output_, mpm::next_index_after(solver_.time(), settings.output_every));
   if (setup_.restart && settings.checkpoint_every > 0)
-    next_checkpoint_ = std::max(next_checkpoint_, next_index_after(solver_.time(), settings.checkpoint_every));
+    next_checkpoint_ = std::max(next_checkpoint_, mpm::next_index_after(solver_.time(), settings.checkpoint_every));
 }
 
 template <int D>
@@ -448,7 +442,7 @@ void Run<D>::outputs_due() {
       !mpm::time_reached(t, duration)) {
     std::ostringstream name;
     name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
-    next_checkpoint_ = std::max(next_checkpoint_ + 1, next_index_after(t, settings.checkpoint_every));
+    next_checkpoint_ = std::max(next_checkpoint_ + 1, mpm::next_index_after(t, settings.checkpoint_every));
     write_checkpoint(setup_.out / name.str(), "interval");
   }
 }
@@ -481,7 +475,8 @@ int Run<D>::finish() {
   write_checkpoint(setup_.out / "checkpoint_final.h5", "final");
   write_summary("finished", "");
   std::ostringstream m;
-  m << "talus run: " << solver_.steps() - start_steps_ << " steps, dt = " << solver_.dt() << " s; results in "
+  m << "talus run: " << solver_.steps() - start_steps_ << " steps, dt = " << first_dt_ << " s (first), t = "
+    << solver_.time() << " s; results in "
     << setup_.out.string() << "/ (scene.pvd, grid.pvd, summary.json, checkpoint_final.h5)";
   say(m.str());
   return kExitOk;
@@ -494,6 +489,7 @@ int Run<D>::run() {
   points_total_ = total_points();
   wall_start_ = last_progress_ = Clock::now();
   const double duration = solver_.settings().duration;
+  solver_.settings().land_on_schedule = true;  // the last step ends at time.duration (mpm/landing_step.hpp)
   announce();
   schedule_from_start();
   const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step

@@ -1,5 +1,7 @@
 #include "mpm/solver.hpp"
 
+#include "mpm/landing_step.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -83,6 +85,17 @@ double Solver<D>::stable_dt() const {
 }
 
 template <int D>
+double Solver<D>::landing_dt(double dt) const {
+  // Each target's rule applied to the stable step, the shorter wins.
+  double landed = landing_step(time_, dt, settings_.duration, true);
+  if (settings_.output_every > 0) {
+    const double next_output = static_cast<double>(next_index_after(time_, settings_.output_every)) * settings_.output_every;
+    if (next_output < settings_.duration) landed = std::min(landed, landing_step(time_, dt, next_output, false));
+  }
+  return landed;
+}
+
+template <int D>
 void Solver<D>::step() {
   double dt = stable_dt();
   if (hooks.min_over_ranks) dt = hooks.min_over_ranks(dt);
@@ -90,6 +103,7 @@ void Solver<D>::step() {
   dt = std::min(dt, settings_.dt_max);
   // Up to a scheme's own schedule (a prescribed motion's next stage), unless that is a round-off sliver away.
   if (const double rest = scheme_->max_step(time_); rest < dt && rest > 1e-9 * dt) dt = rest;
+  if (settings_.land_on_schedule) dt = landing_dt(dt);
   if (!std::isfinite(dt) || !(dt > 0))
     throw std::runtime_error("cannot choose a time step (no material points, or a zero wave speed)");
   // A step that cannot move the clock would repeat forever (a corrupt restart gave 2e-154 s).

@@ -53,10 +53,13 @@ struct SolverSettings {
   double volume_change_limit = 0.1;
   double min_volume_ratio = 0.1;
   VolumetricSmoothing volumetric_smoothing = VolumetricSmoothing::none;
-  // Read by the run loop, not by step():
+  // Read by the run loop, and by step() only with land_on_schedule:
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output
   double checkpoint_every = 0.0;  // s, 0 = no checkpoints
+  // step() shortens steps to end exactly at `duration` and at output times (landing_step.hpp);
+  // set by `talus run`, off for callers that step a solver on their own schedule.
+  bool land_on_schedule = false;
 };
 
 template <int D>
@@ -93,6 +96,8 @@ class Solver {
   void undo_step();
   // Local stable step: cfl * min over points of h_min / (c_p + |v_p|), s (infinity with no points).
   double stable_dt() const;
+  // `dt` shortened to land on the next output time and the duration (settings().land_on_schedule).
+  double landing_dt(double dt) const;
 
   double time() const { return time_; }           // s
   std::uint64_t steps() const { return steps_; }

@@ -263,3 +263,26 @@ TEST(RunHardCases, TheRveSummaryEscapesAPathWithAQuote) {
             std::string::npos)
       << json;
 }
+
+// The last step ends at time.duration exactly (a short run ended up to 23 % past it), an
+// output time is landed on by a shortened step (stable dt here ~5e-4 s, every 5e-3 s), and
+// a tiny output.every (below the step) does not shorten steps: that run takes as many steps
+// as one without outputs, its outputs written at the step after, as before.
+TEST(RunHardCases, TheLastStepEndsAtTheDurationAndOutputTimesAreLandedOn) {
+  auto run = [](const std::string& name, const std::string& every) {
+    const fs::path out = fresh_dir(name);
+    const Result r = run_cli(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+                             "' --set time.duration=0.0123 --set output.checkpoint_every=0 --set output.every=" + every);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return out;
+  };
+  const fs::path landed = run("lands_on_outputs", "0.005");
+  EXPECT_EQ(attribute(landed / "checkpoint_final.h5", "time"), 0.0123);
+  const std::string pvd = text_of(landed / "scene.pvd");
+  for (const char* t : {"timestep=\"0.0050000000000000001\"", "timestep=\"0.01\"", "timestep=\"0.0123\""})
+    EXPECT_NE(pvd.find(t), std::string::npos) << t << " not in\n" << pvd;
+  const fs::path tiny = run("tiny_every", "1e-6"), none = run("no_outputs", "0");
+  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "time"), 0.0123);
+  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "steps"), attribute(none / "checkpoint_final.h5", "steps"));
+  EXPECT_GT(attribute(none / "checkpoint_final.h5", "steps"), 10);  // the run is many steps, not one clipped one
+}
