@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "coupling/rve_state_bytes.hpp"
+#include "scene/number_text.hpp"
 #include "dem/state_check.hpp"
 #include "scene/number_text.hpp"
 
@@ -215,6 +216,18 @@ double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
     if (p > packing_->pressure) M *= std::cbrt(p / packing_->pressure);
   }
   return std::sqrt(M / density);
+}
+
+std::string DemRve::trouble_cause(const mpm::StateRef& ref) const {
+  constexpr double kQuasiStatic = 1e-2;  // the inertial number past which an RVE is not quasi-static (rve_summary.cpp)
+  const double scale = settings_.time_scale;
+  if (!ref.object || !(scale > 1)) return "";
+  const double I = static_cast<const RvePointState&>(*ref.object).inertial_number;
+  if (!(I > kQuasiStatic) || !(I / scale <= kQuasiStatic)) return "";
+  return "its RVE ran at inertial number " + scene::number_text(I) + " (" + scene::number_text(I / scale) +
+         " without the time scale), past the quasi-static 1e-2, because materials.*.rve.time_scale = " +
+         scene::number_text(scale) + " (material '" + std::string(name()) +
+         "'): lower that time_scale towards 1 (a smaller time.cfl does not cure it)";
 }
 
 double DemRve::cost(const mpm::StateRef& ref) const {

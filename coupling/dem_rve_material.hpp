@@ -97,6 +97,8 @@ class DemRve final : public mpm::Material {
   void output_values(const mpm::StateRef& state, std::span<double> out) const override;
   std::optional<mpm::Matrix3d> initial_stress(const mpm::StateRef& state) const override;
   std::optional<double> bulk_density() const override { return packing_->bulk_density(); }
+  // time_scale when it has moved this RVE out of the quasi-static regime the flow itself is in.
+  std::string trouble_cause(const mpm::StateRef& state) const override;
   // The RVE image of a restarted point against the point: its mass ρ_s (1 − n0) V0, V/V0
   // against the RVE's det L over the packing's, F against the RVE's, Q0 against the
   // point id's random_rotation, L0 against the packing, the clock and counters.

@@ -2,6 +2,8 @@
 
 #include "scene/number_text.hpp"
 
+#include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <tuple>
 #include <string>
@@ -143,6 +145,31 @@ dem::RveParams read_rve_params(const scene::Scene& s, const std::string& prefix)
   return p;
 }
 
+namespace {
+
+// Too few spheres cannot make a periodic box: compacted, its side must stay above 2 r_c (r_c =
+// 2 r_max + skin, dem/rve.hpp), else a sphere touches its own image (the preparation then stops,
+// which reads as numerical trouble). Refuses only the certain cases: the most solid volume
+// (every diameter the largest) at the densest packing of spheres (Kepler, pi / sqrt(18)) in a
+// cube (the widest box of a volume) against the smallest r_c.
+void check_count_fills_a_box(const scene::Scene& s, const std::string& prefix) {
+  auto key = [&](const char* k) { return prefix + k; };
+  const double count = static_cast<double>(s.integer(key("packing.count")));
+  const double d_min = s.real(key("packing.diameter_min")), d_max = s.real(key("packing.diameter_max"));
+  const double skin = s.real(key("neighbour.skin")) > 0 ? s.real(key("neighbour.skin")) : 0.1 * d_min;
+  const double sphere = std::numbers::pi / 6 * d_max * d_max * d_max, densest = std::numbers::pi / std::sqrt(18.0);
+  const double two_rc = 2 * (d_min + skin), widest = std::cbrt(count * sphere / densest);
+  if (widest >= two_rc) return;
+  const double needed = std::ceil(two_rc * two_rc * two_rc * densest / sphere);
+  s.fail(key("packing.count"),
+         "is " + scene::number_text(count) + ": so few spheres cannot fill a periodic RVE box (compacted, its side is at "
+         "most " + scene::number_text(widest) + " m, below twice the contact cutoff, " + scene::number_text(two_rc) +
+         " m, so a sphere would touch its own image); use at least " + scene::number_text(needed) +
+         " spheres (a few hundred make a representative packing)");
+}
+
+}  // namespace
+
 dem::Packing read_packing(const scene::Scene& s, const std::string& prefix) {
   auto key = [&](const char* k) { return prefix + k; };
   const double box = s.real(key("packing.box")), density = s.real(key("material.density"));
@@ -162,6 +189,7 @@ dem::Packing read_packing(const scene::Scene& s, const std::string& prefix) {
   }
   const double d_min = s.real(key("packing.diameter_min")), d_max = s.real(key("packing.diameter_max"));
   if (d_min > d_max) s.fail(key("packing.diameter_max"), "is smaller than " + key("packing.diameter_min"));
+  check_count_fills_a_box(s, prefix);
   try {
     return dem::random_packing(static_cast<std::size_t>(s.integer(key("packing.count"))), box, d_min, d_max,
                                density, static_cast<std::uint64_t>(s.integer(key("packing.seed"))));

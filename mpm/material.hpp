@@ -102,6 +102,9 @@ class Material {
   virtual std::string restored_disagreement(const StateRef& /*state*/, const RestoredPoint& /*point*/) const {
     return "";
   }
+  // A setting of the material that drives this point's failure and that a shorter step does
+  // not cure, naming the key to change ("" = none: the step length is then the likely cause).
+  virtual std::string trouble_cause(const StateRef& /*state*/) const { return ""; }
   // Mass density (kg/m^3) the material itself implies (an RVE: ρ_s (1 − n0));
   // nullopt = the body's `density` key gives it.
   virtual std::optional<double> bulk_density() const { return std::nullopt; }

@@ -450,6 +450,9 @@ std::string Solver<D>::volume_failure(std::size_t p, double J, double dJ, double
   if (!fast.empty())
     m << fast << ": the scene's velocities or loads (bodies.*.velocity, mpm.gravity) are beyond what the material "
                  "can carry; a smaller time.cfl would only spread the collapse over more steps";
+  else if (const std::string cause = materials_[std::size_t(points_.material[p])]->trouble_cause(points_.state(p));
+           !cause.empty())
+    m << " " << cause;
   else if (std::abs(dJ) > settings_.volume_change_limit || !(J > 0))
     m << " its volume rate tr(grad v) = " << dJ / dt << " 1/s is too fast for the step dt = " << dt
       << " s (an unstable step): use a smaller time.cfl or time.dt_max";
@@ -521,8 +524,9 @@ std::string Solver<D>::update_point(std::size_t p, double dt) {
   }
   if (!sig.allFinite()) {
     std::ostringstream m;
-    m << describe(p) << ": stress is not finite at t = " << time_ << " s (an unstable step?): use a smaller time.cfl"
-      << " or time.dt_max";
+    m << describe(p) << ": stress is not finite at t = " << time_ << " s";
+    if (const std::string cause = mat.trouble_cause(points_.state(p)); !cause.empty()) m << ": " << cause;
+    else m << " (an unstable step?): use a smaller time.cfl or time.dt_max";
     return m.str();
   }
   points_.sigma(p) = sig;

@@ -286,3 +286,25 @@ TEST(RunHardCases, TheLastStepEndsAtTheDurationAndOutputTimesAreLandedOn) {
   EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "steps"), attribute(none / "checkpoint_final.h5", "steps"));
   EXPECT_GT(attribute(none / "checkpoint_final.h5", "steps"), 10);  // the run is many steps, not one clipped one
 }
+
+// Impossible input is named, not blamed on the numerics. time_scale = 1e6 drives the RVEs to
+// an inertial number ~1 while the flow's own is ~1e-6: the volume-guard stop names time_scale
+// (it said "use a smaller time.cfl"). One sphere cannot fill a periodic box: exit 2 naming
+// packing.count before any preparation (it was exit 3 from the preparation's thin-box stop).
+TEST(RunHardCases, ImpossibleRveSettingsAreNamedNotBlamedOnTheStep) {
+  const fs::path out = fresh_dir("time_scale_1e6");
+  const Result r = run_cli(kRveRun + " --out '" + out.string() + "' --set materials.0.rve.time_scale=1e6");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("because materials.*.rve.time_scale = 1e+06"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("use a smaller time.cfl"), std::string::npos) << r.output;
+  for (const std::string command : {"run", "prepare"}) {
+    const fs::path dir = fresh_dir("count_1_" + command);
+    const std::string target = command == "run" ? dir.string() : (dir / "p.h5").string();
+    const Result c = run_cli(command + " '" + SMALL_RVE_COLLAPSE + "' --out '" + target +
+                             "' --set materials.0.rve.packing.count=1");
+    EXPECT_EQ(c.exit_code, 2) << command << "\n" << c.output;
+    EXPECT_NE(c.output.find("key 'materials.0.rve.packing.count': is 1: so few spheres cannot fill"), std::string::npos)
+        << c.output;
+    EXPECT_FALSE(fs::exists(dir)) << command << ": bad input must write nothing";
+  }
+}
