@@ -308,3 +308,37 @@ TEST(RunHardCases, ImpossibleRveSettingsAreNamedNotBlamedOnTheStep) {
     EXPECT_FALSE(fs::exists(dir)) << command << ": bad input must write nothing";
   }
 }
+
+// talus rve on a packing_file holding a random packing (the coupled scene's, 100 spheres):
+// its output, summary and scene.toml call it random, never "fcc" (the scene's default type).
+TEST(RunHardCases, TheRveCommandCallsACachedRandomPackingRandom) {
+  const fs::path out = fresh_dir("rve_on_cache"), scene = out.parent_path() / "rve_on_cache.toml";
+  std::ofstream(scene) << "packing_file = \"" << RVE_PACKING << "\"\n[loading]\nvelocity_gradient = [[0.0, 0.0, 0.5], "
+                          "[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\ndt = 1e-5\nduration = 1e-3\n[output]\nevery = 1e-3\n"
+                          "vtk = false\n";
+  const Result r = run_cli("rve '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("100 particles"), std::string::npos) << r.output;
+  for (const std::string& text : {r.output, text_of(out / "summary.json"), text_of(out / "scene.toml")})
+    EXPECT_EQ(text.find("fcc"), std::string::npos) << text;
+  EXPECT_NE(text_of(out / "scene.toml").find("type = 'random'"), std::string::npos) << text_of(out / "scene.toml");
+}
+
+// A cache refusal says which file and which scene line (not "--set: key ..." when nothing was
+// set): the coupled scene naming its packing_file in the file, with a count the cache was not
+// prepared with.
+TEST(RunHardCases, ACacheRefusalNamesTheSceneLineAndTheFile) {
+  const fs::path out = fresh_dir("cache_mismatch"), scene = out.parent_path() / "cache_mismatch.toml";
+  std::string text = text_of(SMALL_RVE_COLLAPSE);
+  text.replace(text.find("count = 100"), 11, "count = 90");
+  text.replace(text.find("[materials.rve]\n") + 16, 0, std::string("packing_file = \"") + RVE_PACKING + "\"\n");
+  std::ofstream(scene) << text;
+  const Result r = run_cli("run '" + scene.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(scene.string() + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("key 'materials.0.rve.packing.count': is 90 but the packing file " + std::string(RVE_PACKING)),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("--set"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
