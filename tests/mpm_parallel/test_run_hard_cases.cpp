@@ -56,6 +56,7 @@ double attribute(const fs::path& file, const char* name) {
 // log shows `ready`, sends `signal` to the group and returns the exit status (-1: killed
 // after 120 s, i.e. the signal did not end it).
 int signalled(const std::vector<std::string>& argv, const fs::path& log, const std::string& ready, int signal) {
+  fs::remove(log);  // a previous run's log would show `ready` before the child truncates it
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
