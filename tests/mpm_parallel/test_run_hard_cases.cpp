@@ -56,6 +56,7 @@ double attribute(const fs::path& file, const char* name) {
 // log shows `ready`, sends `signal` to the group and returns the exit status (-1: killed
 // after 120 s, i.e. the signal did not end it).
 int signalled(const std::vector<std::string>& argv, const fs::path& log, const std::string& ready, int signal) {
+  fs::remove(log);  // a previous run's log would show `ready` before the child truncates it
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
@@ -262,4 +263,83 @@ TEST(RunHardCases, TheRveSummaryEscapesAPathWithAQuote) {
   EXPECT_NE(json.find("\"restarted_from\": \"" + fs::path(out.parent_path()).string() + "/with\\\"quote/checkpoint.h5\""),
             std::string::npos)
       << json;
+}
+
+// The last step ends at time.duration exactly (a short run ended up to 23 % past it), an
+// output time is landed on by a shortened step (stable dt here ~5e-4 s, every 5e-3 s), and
+// a tiny output.every (below the step) does not shorten steps: that run takes as many steps
+// as one without outputs, its outputs written at the step after, as before.
+TEST(RunHardCases, TheLastStepEndsAtTheDurationAndOutputTimesAreLandedOn) {
+  auto run = [](const std::string& name, const std::string& every) {
+    const fs::path out = fresh_dir(name);
+    const Result r = run_cli(std::string("run '") + SMALL_COLLAPSE + "' --out '" + out.string() +
+                             "' --set time.duration=0.0123 --set output.checkpoint_every=0 --set output.every=" + every);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return out;
+  };
+  const fs::path landed = run("lands_on_outputs", "0.005");
+  EXPECT_EQ(attribute(landed / "checkpoint_final.h5", "time"), 0.0123);
+  const std::string pvd = text_of(landed / "scene.pvd");
+  for (const char* t : {"timestep=\"0.0050000000000000001\"", "timestep=\"0.01\"", "timestep=\"0.0123\""})
+    EXPECT_NE(pvd.find(t), std::string::npos) << t << " not in\n" << pvd;
+  const fs::path tiny = run("tiny_every", "1e-6"), none = run("no_outputs", "0");
+  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "time"), 0.0123);
+  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "steps"), attribute(none / "checkpoint_final.h5", "steps"));
+  EXPECT_GT(attribute(none / "checkpoint_final.h5", "steps"), 10);  // the run is many steps, not one clipped one
+}
+
+// Impossible input is named, not blamed on the numerics. time_scale = 1e6 drives the RVEs to
+// an inertial number ~1 while the flow's own is ~1e-6: the volume-guard stop names time_scale
+// (it said "use a smaller time.cfl"). One sphere cannot fill a periodic box: exit 2 naming
+// packing.count before any preparation (it was exit 3 from the preparation's thin-box stop).
+TEST(RunHardCases, ImpossibleRveSettingsAreNamedNotBlamedOnTheStep) {
+  const fs::path out = fresh_dir("time_scale_1e6");
+  const Result r = run_cli(kRveRun + " --out '" + out.string() + "' --set materials.0.rve.time_scale=1e6");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("because materials.*.rve.time_scale = 1e+06"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("use a smaller time.cfl"), std::string::npos) << r.output;
+  for (const std::string command : {"run", "prepare"}) {
+    const fs::path dir = fresh_dir("count_1_" + command);
+    const std::string target = command == "run" ? dir.string() : (dir / "p.h5").string();
+    const Result c = run_cli(command + " '" + SMALL_RVE_COLLAPSE + "' --out '" + target +
+                             "' --set materials.0.rve.packing.count=1");
+    EXPECT_EQ(c.exit_code, 2) << command << "\n" << c.output;
+    EXPECT_NE(c.output.find("key 'materials.0.rve.packing.count': is 1: so few spheres cannot fill"), std::string::npos)
+        << c.output;
+    EXPECT_FALSE(fs::exists(dir)) << command << ": bad input must write nothing";
+  }
+}
+
+// talus rve on a packing_file holding a random packing (the coupled scene's, 100 spheres):
+// its output, summary and scene.toml call it random, never "fcc" (the scene's default type).
+TEST(RunHardCases, TheRveCommandCallsACachedRandomPackingRandom) {
+  const fs::path out = fresh_dir("rve_on_cache"), scene = out.parent_path() / "rve_on_cache.toml";
+  std::ofstream(scene) << "packing_file = \"" << RVE_PACKING << "\"\n[loading]\nvelocity_gradient = [[0.0, 0.0, 0.5], "
+                          "[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\ndt = 1e-5\nduration = 1e-3\n[output]\nevery = 1e-3\n"
+                          "vtk = false\n";
+  const Result r = run_cli("rve '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("100 particles"), std::string::npos) << r.output;
+  for (const std::string& text : {r.output, text_of(out / "summary.json"), text_of(out / "scene.toml")})
+    EXPECT_EQ(text.find("fcc"), std::string::npos) << text;
+  EXPECT_NE(text_of(out / "scene.toml").find("type = 'random'"), std::string::npos) << text_of(out / "scene.toml");
+}
+
+// A cache refusal says which file and which scene line (not "--set: key ..." when nothing was
+// set): the coupled scene naming its packing_file in the file, with a count the cache was not
+// prepared with.
+TEST(RunHardCases, ACacheRefusalNamesTheSceneLineAndTheFile) {
+  const fs::path out = fresh_dir("cache_mismatch"), scene = out.parent_path() / "cache_mismatch.toml";
+  std::string text = text_of(SMALL_RVE_COLLAPSE);
+  text.replace(text.find("count = 100"), 11, "count = 90");
+  text.replace(text.find("[materials.rve]\n") + 16, 0, std::string("packing_file = \"") + RVE_PACKING + "\"\n");
+  std::ofstream(scene) << text;
+  const Result r = run_cli("run '" + scene.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(scene.string() + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("key 'materials.0.rve.packing.count': is 90 but the packing file " + std::string(RVE_PACKING)),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("--set"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
