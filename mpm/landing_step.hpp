@@ -18,7 +18,9 @@ inline constexpr double kMinLandingFraction = 0.5;
 inline double landing_step(double t, double dt, double target, bool must_land) {
   if (time_reached(t, target)) return dt;
   const double rest = target - t;
-  if (rest <= dt) return rest >= kMinLandingFraction * dt || must_land ? rest : dt;
+  // Within round-off of one step (a schedule of whole steps, e.g. a prescribed motion's):
+  // that one step, stretched by at most 1e-9, not two half steps.
+  if (rest <= dt * (1 + 1e-9)) return rest >= kMinLandingFraction * dt || must_land ? rest : dt;
   if (rest < (1 + kMinLandingFraction) * dt) return 0.5 * rest;
   return dt;
 }
