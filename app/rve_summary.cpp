@@ -13,7 +13,7 @@ namespace {
 // design.md "Time scaling": tell the flow's own inertia (I_phys) from the regime change the
 // time scale makes (I_RVE = s I_phys past 1e-2 where I_phys is below it).
 void warn_inertial_number(double p95, double largest, double p95_phys, double largest_phys) {
-  constexpr double kQuasiStatic = 1e-2;
+  constexpr double kQuasiStatic = coupling::kQuasiStaticInertialNumber;
   auto g = [](double v) { return scene::number_text(v, 3); };
   if (p95_phys > kQuasiStatic)
     std::cerr << "talus run: warning: the flow itself is inertial: the 95th-percentile physical inertial number "

@@ -219,7 +219,7 @@ double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
 }
 
 std::string DemRve::trouble_cause(const mpm::StateRef& ref) const {
-  constexpr double kQuasiStatic = 1e-2;  // the inertial number past which an RVE is not quasi-static (rve_summary.cpp)
+  constexpr double kQuasiStatic = kQuasiStaticInertialNumber;
   const double scale = settings_.time_scale;
   if (!ref.object || !(scale > 1)) return "";
   const double I = static_cast<const RvePointState&>(*ref.object).inertial_number;

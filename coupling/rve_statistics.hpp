@@ -9,6 +9,10 @@
 
 namespace talus::coupling {
 
+// The inertial number past which an RVE is not quasi-static (design.md "Time scaling"):
+// the summary's warning and a stopped point's cause both judge by it.
+inline constexpr double kQuasiStaticInertialNumber = 1e-2;
+
 struct RveStatistics {
   // Bins of 0.1 decade from 1e-8 to 1e2; values below land in the first, above in the last.
   static constexpr int kBins = 100;
