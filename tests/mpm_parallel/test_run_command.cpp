@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
@@ -48,15 +49,6 @@ void set_attribute(const fs::path& file, const char* name, double value) {
   H5Fclose(f);
 }
 
-double attribute(const fs::path& file, const char* name) {
-  double value = NAN;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return value;
-  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-  if (a >= 0) H5Aread(a, H5T_NATIVE_DOUBLE, &value), H5Aclose(a);
-  H5Fclose(f);
-  return value;
-}
 
 }  // namespace
 
@@ -188,7 +180,7 @@ TEST(RunInterrupt, SigintAndSigtermEndASerialRunWithACheckpointThatRestarts) {
   }
   // The interrupted state continues: a short extension past it.
   const fs::path out = fs::temp_directory_path() / "talus_test_run_command" / "sigint";
-  const double t = attribute(out / "checkpoint_interrupted.h5", "time");
+  const double t = talus::test::hdf5_attribute(out / "checkpoint_interrupted.h5", "time");
   const Result r = run("--restart '" + (out / "checkpoint_interrupted.h5").string() + "' --out '" + out.string() +
                        "' --set time.duration=" + std::to_string(t + 0.005));
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -204,5 +196,5 @@ TEST(RunInterrupt, AnInterruptUnderMpiexecEndsEveryRankCleanly) {
   EXPECT_NE(log.find("interrupted by"), std::string::npos) << log;
   EXPECT_NE(log.find("continue with mpirun -np 2 talus run"), std::string::npos) << log;
   EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
-  EXPECT_GT(attribute(out / "checkpoint_interrupted.h5", "time"), 0.0);
+  EXPECT_GT(talus::test::hdf5_attribute(out / "checkpoint_interrupted.h5", "time"), 0.0);
 }

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
 
 namespace fs = std::filesystem;
@@ -42,15 +43,6 @@ Result run_cli(const std::string& args) {
 const std::string kRveRun = std::string("run '") + SMALL_RVE_COLLAPSE + "' --set 'materials.0.rve.packing_file=\"" +
                             RVE_PACKING + "\"'";
 
-double attribute(const fs::path& file, const char* name) {
-  double value = NAN;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return value;
-  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-  if (a >= 0) H5Aread(a, H5T_NATIVE_DOUBLE, &value), H5Aclose(a);
-  H5Fclose(f);
-  return value;
-}
 
 // Starts `argv` (stderr and stdout into `log`) in its own process group, waits until the
 // log shows `ready`, sends `signal` to the group and returns the exit status (-1: killed
@@ -123,7 +115,7 @@ TEST(RunHardCases, ASignalEndsARunInsideALongRveStepWithTheLastFinishedStep) {
               std::string::npos)
         << text;
     const fs::path ckpt = out / "checkpoint_interrupted.h5";
-    EXPECT_EQ(attribute(ckpt, "time"), 0.0);
+    EXPECT_EQ(talus::test::hdf5_attribute(ckpt, "time"), 0.0);
     EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
     // The printed command continues the same run: same folder (--out), same checkpoint.
     EXPECT_NE(text.find(" --out " + out.string() + " --restart " + ckpt.string()), std::string::npos) << text;
@@ -278,14 +270,14 @@ TEST(RunHardCases, TheLastStepEndsAtTheDurationAndOutputTimesAreLandedOn) {
     return out;
   };
   const fs::path landed = run("lands_on_outputs", "0.005");
-  EXPECT_EQ(attribute(landed / "checkpoint_final.h5", "time"), 0.0123);
+  EXPECT_EQ(talus::test::hdf5_attribute(landed / "checkpoint_final.h5", "time"), 0.0123);
   const std::string pvd = text_of(landed / "scene.pvd");
   for (const char* t : {"timestep=\"0.0050000000000000001\"", "timestep=\"0.01\"", "timestep=\"0.0123\""})
     EXPECT_NE(pvd.find(t), std::string::npos) << t << " not in\n" << pvd;
   const fs::path tiny = run("tiny_every", "1e-6"), none = run("no_outputs", "0");
-  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "time"), 0.0123);
-  EXPECT_EQ(attribute(tiny / "checkpoint_final.h5", "steps"), attribute(none / "checkpoint_final.h5", "steps"));
-  EXPECT_GT(attribute(none / "checkpoint_final.h5", "steps"), 10);  // the run is many steps, not one clipped one
+  EXPECT_EQ(talus::test::hdf5_attribute(tiny / "checkpoint_final.h5", "time"), 0.0123);
+  EXPECT_EQ(talus::test::hdf5_attribute(tiny / "checkpoint_final.h5", "steps"), talus::test::hdf5_attribute(none / "checkpoint_final.h5", "steps"));
+  EXPECT_GT(talus::test::hdf5_attribute(none / "checkpoint_final.h5", "steps"), 10);  // the run is many steps, not one clipped one
 }
 
 // Impossible input is named, not blamed on the numerics. time_scale = 1e6 drives the RVEs to
