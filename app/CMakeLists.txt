@@ -4,6 +4,8 @@ add_executable(talus
   main.cpp
   default_scene.cpp
   rve_command.cpp
+  rve_continuation.cpp
+  rve_scene.cpp
   prepare_command.cpp
   run_command.cpp
   run_driver.cpp

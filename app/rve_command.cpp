@@ -15,20 +15,21 @@
 
 #include "app/commands.hpp"
 #include "app/continue_command.hpp"
-#include "coupling/io/prepared_packing_hdf5.hpp"
-#include "coupling/rve_effects.hpp"
-#include "coupling/rve_keys.hpp"
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
 #include "app/json_text.hpp"
 #include "app/output_directory.hpp"
+#include "app/rve_continuation.hpp"
 #include "app/rve_memory.hpp"
+#include "app/rve_scene.hpp"
 #include "app/rve_stress_csv.hpp"
+#include "coupling/rve_effects.hpp"
+#include "coupling/rve_keys.hpp"
+#include "dem/contact_cutoff.hpp"
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/io/rve_vtk.hpp"
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
-#include "dem/state_check.hpp"
 #include "scene/budget.hpp"
 #include "scene/number_text.hpp"
 #include "scene/scene.hpp"
@@ -85,17 +86,6 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-Mat3 velocity_gradient(const scene::Scene& s) {
-  const scene::Matrix3 m = s.matrix3("loading.velocity_gradient");
-  Mat3 G;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) G(i, j) = m[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-  return G;
-}
-
-// Values written to files: 15 significant digits.
-std::string number(double v) { return scene::number_text(v, 15); }
 
 struct RunTotals {
   std::uint64_t steps = 0;  // DEM steps of this invocation (a restart counts from the checkpoint)
@@ -186,8 +176,8 @@ void check_packing_fits(const scene::Scene& s) {
   const double d_min = fcc ? s.real("packing.diameter") : s.real("packing.diameter_min");
   const double d_max = fcc ? s.real("packing.diameter") : s.real("packing.diameter_max");
   check_rves_fit(s, "", 1, "");
-  const double skin = s.real("neighbour.skin") > 0 ? s.real("neighbour.skin") : 0.1 * d_min;
-  const double skin_limit = 0.5 * box - d_max;  // box >= 2 r_c = 2 (d_max + skin)
+  const double skin = dem::verlet_skin(s.real("neighbour.skin"), 0.5 * d_min);
+  const double skin_limit = 0.5 * box - dem::contact_cutoff(0.5 * d_max, 0.0);  // box >= 2 r_c
   if (skin_limit <= 0)
     s.fail(fcc ? "packing.diameter" : "packing.diameter_max",
            "spheres of " + scene::number_text(d_max) + " m leave no room for a contact cut-off in a box of " +
@@ -196,119 +186,6 @@ void check_packing_fits(const scene::Scene& s) {
     s.fail("neighbour.skin", scene::number_text(skin) + " m makes the contact cut-off r_c = d_max + skin wider than " +
                                  "half the box (packing.box = " + scene::number_text(box) +
                                  " m): use at most " + scene::upper_limit_text(skin_limit) + " m");
-}
-
-// The particles of a checkpoint must be those the scene's packing makes (count, radius,
-// mass): a file whose datasets were cut or edited is refused.
-void check_stored_particles(const dem::Particles& stored, const dem::Particles& made, const std::string& file) {
-  if (stored.size() != made.size())
-    throw InputError("restart file '" + file + "' holds " + std::to_string(stored.size()) +
-                     " particles, but the scene's packing (packing.*) makes " + std::to_string(made.size()) +
-                     ": the file was cut or edited");
-  for (std::size_t i = 0; i < made.size(); ++i)
-    if (stored.radius[i] != made.radius[i] || stored.mass[i] != made.mass[i] || stored.inertia[i] != made.inertia[i])
-      throw InputError("restart file '" + file + "': particle " + std::to_string(i) +
-                       " has another radius, mass or inertia than the scene's packing (packing.*, material.density) "
-                       "gives it: the file was edited");
-}
-
-// Output k (checkpoint k) ends at the DEM step nearest to k output.every
-// (k output.checkpoint_every) after the schedule origin; the last output ends
-// exactly at the duration.
-struct Schedule {
-  std::uint64_t step0 = 0;  // origin: 0 for a run from the start, the checkpoint for a restart that changes dt
-  double time0 = 0.0;       // s
-  double dt = 0.0;
-  std::uint64_t total = 0;  // the last step (of the whole run, restarts included)
-
-  std::uint64_t step_of(std::uint64_t k, double period) const {
-    return step0 + static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * period / dt));
-  }
-  // Smallest k >= 1 whose step lies past `step`.
-  std::uint64_t first_after(double period, std::uint64_t step) const {
-    const double since = static_cast<double>(step - step0) * dt;
-    auto k = static_cast<std::uint64_t>(std::max(1.0, std::floor(since / period) - 1.0));
-    while (step_of(k, period) <= step) ++k;
-    return k;
-  }
-};
-
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read '" + file.string() + "'");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// What a restart found of the run it continues, read before anything is written.
-struct Continuation {
-  dem::io::RveRunRecord record;
-  std::string csv_kept;  // header + rows with t <= checkpoint time ("" = no stress.csv yet)
-  dem::io::RveVtkWriter::Entries particle_files, box_files;  // .pvd entries kept
-  std::vector<fs::path> dropped_files;                        // .vtu files past the checkpoint
-};
-
-// The scene of a run. With packing_file set, the keys the packing was prepared with
-// become the scene's (placed before the user's --set values, which may not contradict
-// them): a restart, scene.toml and every check then see the packing's values.
-struct RveScene {
-  scene::Scene scene;
-  std::optional<coupling::PreparedPacking> prepared;
-};
-
-RveScene load_rve_scene(const CommandArgs& args) {
-  auto load = [&](const std::vector<std::string>& sets) {
-    return args.scene.empty() ? scene::Scene::parse(rve_schema(), args.scene_text, "default scene", sets)
-                              : scene::Scene::load(rve_schema(), args.scene, sets);
-  };
-  scene::Scene first = load(args.sets);
-  const std::string file = first.string("packing_file");
-  if (file.empty()) return {std::move(first), std::nullopt};
-  coupling::PreparedPacking packing;
-  try {
-    packing = coupling::io::read_prepared_packing(file);
-  } catch (const std::exception& e) {
-    first.fail("packing_file", e.what());
-  }
-  auto recorded = [&](const std::string& key_path) {  // the packing's value of a key, unquoted ("" = none)
-    for (const auto& [path, text] : packing.keys)
-      if (path == key_path) return text.size() >= 2 && text.front() == '"' ? text.substr(1, text.size() - 2) : text;
-    return std::string();
-  };
-  const std::string type = recorded("packing.type");
-  std::vector<std::string> sets;
-  for (const auto& [path, text] : packing.keys) {
-    if (!coupling::defines_the_rve(path)) continue;  // preparation.*: how it was made, not what it is
-    const scene::Key* key = rve_schema().find(path);
-    if (!key) first.fail("packing_file", "'" + file + "' records " + path + ", which talus rve does not know");
-    if (!key->for_types.empty() && std::find(key->for_types.begin(), key->for_types.end(), type) == key->for_types.end())
-      continue;  // a key of another packing type (files before the packing keys were per type record them)
-    if (!key->switched_on.empty()) {  // a key of an effect the packing's laws switch off (older files record them)
-      const std::string value = recorded(rve_schema().type_key_path(scene::switch_condition(*key)));
-      if (!value.empty() && std::find(key->switched_on.begin(), key->switched_on.end(), value) == key->switched_on.end())
-        continue;
-    }
-    // (A key of another packing type than the default's is absent from `first`: nobody gave it.)
-    if (first.has(path) && first.origin(path) != "default" && scene::value_text(first, path, key->kind) != text)
-      first.fail(path, "is " + scene::value_text(first, path, key->kind) + " but the packing file " + file +
-                           " was prepared with " + text + "; leave it out (the file's value is used) or prepare again");
-    sets.push_back(path + "=" + text);
-  }
-  sets.insert(sets.end(), args.sets.begin(), args.sets.end());
-  return {load(sets), std::move(packing)};
-}
-
-// The particles the run starts with (what a checkpoint's particles must be).
-dem::Particles initial_particles(const RveScene& rs) {
-  return rs.prepared ? rs.prepared->state.particles : coupling::read_packing(rs.scene, "").particles;
-}
-
-// The RVE parameters of the scene, with the energy ledger on: summary.json reports it.
-dem::RveParams run_params(const scene::Scene& scene) {
-  dem::RveParams p = coupling::read_rve_params(scene, "");
-  p.energy_ledger = true;
-  return p;
 }
 
 // A fresh RVE: the prepared packing as it is, or the scene's packing (validated to fit
@@ -333,153 +210,6 @@ Rve fresh_rve(const RveScene& rs) {
   }
 }
 
-// The RVE of checkpoint `file`, checked against the scene: the stored scene must agree
-// with it in every key but loading.* and output.*, and the stored parameters and
-// particles must be what that scene makes. Fills cont.record.
-Rve restored_rve(const RveScene& rs, const std::string& file, Continuation& cont) {
-  const scene::Scene& scene = rs.scene;
-  dem::io::RveCheckpoint ckpt;
-  try {
-    ckpt = dem::io::read_rve_checkpoint(file);
-  } catch (const dem::io::RveStateError& e) {
-    throw InputError(std::string("--restart: ") + e.what());
-  }
-  std::optional<scene::Scene> before;
-  try {
-    before = scene::Scene::parse(rve_schema(), ckpt.run.scene_toml, "scene stored in '" + file + "'");
-  } catch (const scene::SceneError& e) {
-    throw InputError("restart file '" + file + "' holds a scene this talus cannot read:\n" + e.what());
-  }
-  const auto differences = scene.differences(*before, {"loading.", "output."});
-  if (!differences.empty()) {
-    const auto& d = differences.front();
-    scene.fail(d.path, "is " + d.here + " but " + d.there + " in the run being continued ('" + file +
-                           "'): every key but loading.* and output.* must match it");
-  }
-  if (const std::string d = coupling::rve_params_difference(ckpt.rve.params, coupling::read_rve_params(scene, ""), "",
-                                                            "the checkpoint");
-      !d.empty())
-    throw InputError("restart file '" + file + "': " + d + " (the file was edited or is corrupt)");
-  try {  // the rates the run that wrote it (its own loading.dt) could have reached
-    dem::check_state_rates(ckpt.rve.state, before->real("loading.dt"));
-  } catch (const std::invalid_argument& e) {
-    throw InputError("restart file '" + file + "': dataset " + e.what());
-  }
-  check_stored_particles(ckpt.rve.state.particles, initial_particles(rs), file);
-  cont.record = std::move(ckpt.run);
-  try {
-    ckpt.rve.params.energy_ledger = true;  // summary.json reports it (not a stored parameter)
-    Rve rve = Rve::restore(std::move(ckpt.rve.params), ckpt.rve.state);
-    // The schedule origin is a round time within half a step of a state the run went through.
-    if (cont.record.schedule_time > rve.time() + before->real("loading.dt"))
-      throw InputError("restart file '" + file + "': its output schedule starts at t = " +
-                       scene::number_text(cont.record.schedule_time) + " s, after the state's time " +
-                       scene::number_text(rve.time()) + " s: the file is corrupt");
-    // Same dt: the original schedule goes on (bitwise the uninterrupted run);
-    // a new dt counts its outputs (and checkpoints) from the checkpoint time.
-    if (before->real("loading.dt") != scene.real("loading.dt")) {
-      // At an output the schedule goes on from the round time it aimed at, not
-      // that time rounded to the old steps; inside an interval (a box-too-thin stop) from the state's time.
-      const bool at_output = cont.record.last_row_time >= 0 ? rve.time() == cont.record.last_row_time
-                                                            : rve.steps() == cont.record.schedule_step;
-      cont.record.schedule_step = rve.steps();
-      cont.record.schedule_time = at_output ? cont.record.scheduled_time : rve.time();
-      cont.record.scheduled_time = cont.record.schedule_time;
-    }
-    return rve;
-  } catch (const std::invalid_argument& e) {
-    throw InputError("restart file '" + file + "' holds an invalid RVE state: " + e.what());
-  }
-}
-
-// The output schedule of the run, refusing one that overflows or cannot finish.
-Schedule plan_schedule(const scene::Scene& scene, const Rve& rve, const Continuation& cont, const std::string& restart,
-                       double critical_dt) {
-  const double dt = scene.real("loading.dt"), duration = scene.real("loading.duration");
-  const double every = scene.real("output.every");
-  Schedule plan;
-  plan.step0 = cont.record.schedule_step;
-  plan.time0 = cont.record.schedule_time;
-  plan.dt = dt;
-  const double remaining = std::round((duration - plan.time0) / dt);
-  // A step far below the critical one is the likelier mistake than a long duration.
-  scene::check_work(scene, dt < 1e-3 * critical_dt ? "loading.dt" : "loading.duration",
-                    static_cast<double>(plan.step0) + std::max(1.0, remaining),
-                    static_cast<double>(rve.particles().size()), "particle",
-                    "loading.duration / loading.dt = " + scene::number_text(duration) + " s / " +
-                        scene::number_text(dt) + " s");
-  plan.total = plan.step0 + static_cast<std::uint64_t>(std::max(1.0, remaining));
-  if (!restart.empty() && (remaining < 1.0 || plan.total <= rve.steps()))
-    scene.fail("loading.duration", scene::number_text(duration) + " s does not extend past the checkpoint time " +
-                                       scene::number_text(rve.time()) + " s of '" + restart +
-                                       "': nothing to continue (--set loading.duration=... to extend the run)");
-  // Each output interval is one advance() call of int steps.
-  if (std::min(static_cast<double>(plan.total - rve.steps()), every / dt + 1.0) + 1.0 >
-      static_cast<double>(std::numeric_limits<int>::max()))
-    scene.fail("output.every", "spans " + scene::number_text(std::round(every / dt)) +
-                                   " DEM steps of loading.dt, more than " +
-                                   std::to_string(std::numeric_limits<int>::max() - 1) +
-                                   " per output; use a shorter interval");
-  return plan;
-}
-
-// What a restart keeps of the directory it writes into: stress.csv rows and ParaView
-// entries up to the checkpoint. In the checkpoint's own directory the rows the run
-// wrote must still be there (a deleted or emptied stress.csv is refused).
-void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own_directory, const std::string& restart,
-                         Continuation& cont) {
-  const std::string t_ckpt = number(rve.time());
-  const std::string t_last = cont.record.last_row_time >= 0 ? number(cont.record.last_row_time) : "";
-  const double t_ckpt_row = std::stod(t_ckpt);  // what a row at the checkpoint reads back as
-  const fs::path file = dir / "stress.csv";
-  if (fs::exists(file)) {
-    std::istringstream in(read_text(file));
-    std::string line, last_kept_t;
-    if (!std::getline(in, line) || line != kRveStressHeader)
-      throw InputError("'" + file.string() + "' does not start with the stress.csv header of talus rve");
-    cont.csv_kept = line + "\n";
-    while (std::getline(in, line)) {
-      if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
-      const std::string t = line.substr(0, line.find(','));
-      double value = 0.0;
-      try {
-        value = std::stod(t);
-      } catch (const std::exception&) {
-        throw InputError("'" + file.string() + "' has a row without a time: '" + line + "'");
-      }
-      if (value > t_ckpt_row) break;  // rows are in time order
-      cont.csv_kept += line + "\n";
-      last_kept_t = t;
-    }
-    if (last_kept_t != t_last && (own_directory || !last_kept_t.empty()))
-      throw InputError("'" + file.string() + "' does not belong to the run of '" + restart +
-                       "' (its last row up to the checkpoint time " + t_ckpt + " s is " +
-                       (last_kept_t.empty() ? std::string("none") : "t = " + last_kept_t + " s") + ", the run's is " +
-                       (t_last.empty() ? std::string("none") : "t = " + t_last + " s") +
-                       "); continue into a new directory with --out");
-  } else if (!t_last.empty()) {
-    if (own_directory)
-      throw InputError("'" + file.string() + "' is missing, but the run of '" + restart + "' wrote rows up to t = " +
-                       t_last + " s there: continue into a new directory with --out (its stress.csv then starts at "
-                       "the checkpoint)");
-    std::cerr << "talus rve: " << file.string() << " starts at the checkpoint (t = " << t_ckpt
-              << " s); the rows before it are in the directory of " << restart << "\n";
-  }
-  if (!vtk) return;
-  auto keep = [&](const fs::path& pvd, dem::io::RveVtkWriter::Entries& kept) {
-    if (!fs::exists(pvd)) return;
-    for (auto& e : dem::io::RveVtkWriter::read_collection(pvd.string())) {
-      if (e.first <= rve.time()) kept.push_back(std::move(e));
-      else cont.dropped_files.push_back(dir / e.second);
-    }
-  };
-  keep(dir / "rve.pvd", cont.particle_files);
-  keep(dir / "box.pvd", cont.box_files);
-  if (cont.particle_files.size() != cont.box_files.size()) {
-    cont.particle_files.clear(), cont.box_files.clear();  // inconsistent pair: start both afresh
-  }
-}
-
 // The directory with scene.toml and stress.csv: the rows kept of a restart, or the header.
 void start_files(const fs::path& dir, const scene::Scene& scene, const Rve& rve, const std::string& restart,
                  const std::string& csv_kept) {
@@ -487,7 +217,7 @@ void start_files(const fs::path& dir, const scene::Scene& scene, const Rve& rve,
   {
     std::ofstream toml(dir / "scene.toml");
     toml << "# Full scene as run by talus rve, defaults included\n";
-    if (!restart.empty()) toml << "# continued from " << restart << " at t = " << number(rve.time()) << " s\n";
+    if (!restart.empty()) toml << "# continued from " << restart << " at t = " << rve_csv_number(rve.time()) << " s\n";
     toml << scene.to_toml();
   }
   if (!restart.empty() && !csv_kept.empty()) {

@@ -13,8 +13,10 @@ const char* const kRveStressHeader =
     // once a thinning box has been re-based, and the number of re-bases so far.
     "F_xx,F_xy,F_xz,F_yx,F_yy,F_yz,F_zx,F_zy,F_zz,rebases";
 
+std::string rve_csv_number(double v) { return scene::number_text(v, 15); }
+
 std::string rve_stress_row(double t, const dem::Rve& rve, const dem::StressAverage& a) {
-  auto number = [](double v) { return scene::number_text(v, 15); };
+  const auto number = rve_csv_number;
   const dem::Mat3& L = rve.lattice();
   const dem::Mat3& c = a.contact;
   const dem::Mat3& r = a.reynolds;

@@ -14,6 +14,10 @@ namespace talus::app {
 // The header line (no newline).
 extern const char* const kRveStressHeader;
 
+// A value as stress.csv writes it (15 significant digits): a restart compares its
+// checkpoint's time with the rows by this text.
+std::string rve_csv_number(double v);
+
 // One row (with newline) for `rve` at time `t` (s), `a` averaged over the interval
 // that ends there. Values with 15 significant digits.
 std::string rve_stress_row(double t, const dem::Rve& rve, const dem::StressAverage& a);
