@@ -28,6 +28,7 @@ enable_testing()
 
 add_subdirectory(text)
 add_subdirectory(scene)
+add_subdirectory(hdf5)
 add_subdirectory(dem)
 add_subdirectory(mpm)
 add_subdirectory(coupling)

@@ -6,5 +6,5 @@ add_library(talus_dem_io
 )
 target_link_libraries(talus_dem_io
   PUBLIC talus_dem
-  PRIVATE talus_hdf5 VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  PRIVATE talus_hdf5_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 talus_warnings(talus_dem_io)

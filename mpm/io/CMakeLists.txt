@@ -7,5 +7,5 @@ add_library(talus_mpm_io
 target_include_directories(talus_mpm_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_mpm_io
   PUBLIC MPI::MPI_CXX
-  PRIVATE talus_hdf5 talus_text VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML VTK::ParallelMPI)
+  PRIVATE talus_hdf5_io talus_text VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOParallelXML VTK::ParallelMPI)
 talus_warnings(talus_mpm_io)

@@ -10,8 +10,7 @@
 
 #include <hdf5.h>
 
-#include "hdf5/fixed_string.hpp"
-#include "hdf5/handle.hpp"
+#include "hdf5/datasets.hpp"
 #include "text/number_text.hpp"
 
 namespace talus::mpm::io {
@@ -36,41 +35,33 @@ void check(herr_t status, const fs::path& file, const std::string& what) {
 void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 // ---- attributes (collective in parallel HDF5: every rank writes the same value) ----
+// The shared helpers (hdf5/datasets.hpp) name the attribute; the file goes in front.
+template <class F>
+auto naming(const fs::path& file, const F& f) {
+  return hdf5::naming_errors(f, [&](const char* what) { fail(file, what); });
+}
+
 template <typename T>
 void write_attr(hid_t loc, const char* name, hid_t type, const T& value, const fs::path& file) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.ok()) fail(file, std::string("cannot create attribute ") + name);
-  check(H5Awrite(attr, type, &value), file, std::string("cannot write attribute ") + name);
+  naming(file, [&] { hdf5::write_attribute(loc, name, type, type, &value); });
 }
 
 void write_attr_string(hid_t loc, const char* name, const std::string& value, const fs::path& file) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, std::max<std::size_t>(value.size(), 1));
-  H5Tset_strpad(type, H5T_STR_NULLPAD);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.ok()) fail(file, std::string("cannot create attribute ") + name);
-  std::string padded = value.empty() ? std::string(1, '\0') : value;
-  check(H5Awrite(attr, type, padded.data()), file, std::string("cannot write attribute ") + name);
+  naming(file, [&] { hdf5::write_attribute_string(loc, name, value); });
 }
 
 template <typename T>
 T read_attr(hid_t loc, const char* name, hid_t type, const fs::path& file) {
-  if (H5Aexists(loc, name) <= 0) fail(file, std::string("attribute '") + name + "' is missing (not a talus checkpoint?)");
-  Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
   T value{};
-  check(H5Aread(attr, type, &value), file, std::string("cannot read attribute ") + name);
+  naming(file, [&] { hdf5::read_attribute(loc, name, type, &value); });
   return value;
 }
 
 std::string read_attr_string(hid_t loc, const char* name, const fs::path& file) {
-  if (H5Aexists(loc, name) <= 0) fail(file, std::string("attribute '") + name + "' is missing (not a talus checkpoint?)");
-  Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
-  const hdf5::FixedString value = hdf5::read_fixed_string(attr, true);
+  const hdf5::FixedString value = naming(file, [&] { return hdf5::read_attribute_string(loc, name); });
   if (value.status == hdf5::FixedString::Status::not_fixed_string)
     fail(file, std::string("attribute '") + name + "' is not a fixed-length string");
-  if (value.status != hdf5::FixedString::Status::ok) fail(file, std::string("cannot read attribute ") + name);
+  if (value.status != hdf5::FixedString::Status::ok) fail(file, std::string("cannot read attribute '") + name + "'");
   return value.text;
 }
 
