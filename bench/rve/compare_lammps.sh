@@ -61,41 +61,23 @@ if [ -n "$packing" ]; then
   # Langevin F = -(m / (damp ratio_t)) v with damp = 1 s: ratio_t = m_t / c for the sphere of type t.
   scales=$(awk -v c="$cd" '/^Atoms/ {on = 1; next} on && NF == 7 {
     m = $4 * 4.0 / 3.0 * 3.141592653589793 * ($3 / 2)^3; printf " scale %d %.12g", $2, m / c }' "$work/rve.data")
-  cat > "$work/in.rve" <<LMP
-# talus prepared packing: simple shear dv_x/dy = 3 1/s (the element test's first stage)
-units           si
-atom_style      sphere
-dimension       3
-boundary        p p p
-comm_modify     vel yes
-read_data       rve.data
-pair_style      granular
-pair_coeff      * * hooke $kn $gn tangential linear_history $kt 0.0 $mu damping velocity limit_damping
-neighbor        1.0e-4 bin
-neigh_modify    every 10 delay 0 check no
-timestep        5.0e-6
-fix             integrate all nve/sphere
-fix             shear all deform 1 xy erate 3.0 remap v flip yes
-compute         stream all temp/ramp vx $(awk -v l="$ly" 'BEGIN {printf "%.12g %.12g y %.12g %.12g", -1.5 * l, 1.5 * l, -0.5 * l, 0.5 * l}') units box
-fix             drag all langevin 0.0 0.0 1.0 12345$scales
-fix_modify      drag temp stream
-compute         pc all pressure stream pair
-compute         pk all pressure stream ke
-thermo          5000
-run             $warmup
-reset_timestep  0
-fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] &
-                c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
-run             $steps
-LMP
+  title="talus prepared packing: simple shear dv_x/dy = 3 1/s (the element test's first stage)"
+  pair="hooke $kn $gn tangential linear_history $kt 0.0 $mu damping velocity limit_damping"
+  skin=1.0e-4 dt=5.0e-6 deform="xy erate 3.0"
+  ramp="vx $(awk -v l="$ly" 'BEGIN {printf "%.12g %.12g y %.12g %.12g", -1.5 * l, 1.5 * l, -0.5 * l, 0.5 * l}')"
+  drag="1.0 12345$scales" thermo_style=""
 else
-
-# Seed material: kn = 2e7 N/m^1.5, d = 0.2 m (R_eff = 0.05 m), rho = 2650, c = 20 N s/m.
-read -r K damp <<< "$(awk 'BEGIN { kn = 2.0e7; r = 0.1; reff = r * r / (2 * r);
-  m = 2650 * 4.0 / 3.0 * 3.141592653589793 * r^3; printf "%.10g %.10g", kn / sqrt(reff), m / 20.0 }')"
-
+  # Seed material: kn = 2e7 N/m^1.5, d = 0.2 m (R_eff = 0.05 m), rho = 2650, c = 20 N s/m.
+  read -r K damp <<< "$(awk 'BEGIN { kn = 2.0e7; r = 0.1; reff = r * r / (2 * r);
+    m = 2650 * 4.0 / 3.0 * 3.141592653589793 * r^3; printf "%.10g %.10g", kn / sqrt(reff), m / 20.0 }')"
+  title="talus seed RVE: FCC $cells^3 cells, simple shear dv_x/dz = 0.5 1/s"
+  pair="hertz $K 0.0 tangential linear_history 2.0e6 0.0 0.3 damping velocity"
+  skin=0.02 dt=3.688e-5 deform="xz erate 0.5" ramp="vx -0.5 0.5 z -1 1"
+  drag="$damp 12345" thermo_style="thermo_style    custom step time c_pc[1] c_pc[3] c_pc[5]"
+fi
+# One LAMMPS input for both cases; the lines above are what differs.
 cat > "$work/in.rve" <<LMP
-# talus seed RVE: FCC $cells^3 cells, simple shear dv_x/dz = 0.5 1/s
+# $title
 units           si
 atom_style      sphere
 dimension       3
@@ -103,18 +85,18 @@ boundary        p p p
 comm_modify     vel yes
 read_data       rve.data
 pair_style      granular
-pair_coeff      * * hertz $K 0.0 tangential linear_history 2.0e6 0.0 0.3 damping velocity
-neighbor        0.02 bin
+pair_coeff      * * $pair
+neighbor        $skin bin
 neigh_modify    every 10 delay 0 check no
-timestep        3.688e-5
+timestep        $dt
 fix             integrate all nve/sphere
-fix             shear all deform 1 xz erate 0.5 remap v flip yes
-compute         stream all temp/ramp vx -0.5 0.5 z -1 1 units box
-fix             drag all langevin 0.0 0.0 $damp 12345
+fix             shear all deform 1 $deform remap v flip yes
+compute         stream all temp/ramp $ramp units box
+fix             drag all langevin 0.0 0.0 $drag
 fix_modify      drag temp stream
 compute         pc all pressure stream pair
 compute         pk all pressure stream ke
-thermo_style    custom step time c_pc[1] c_pc[3] c_pc[5]
+$thermo_style
 thermo          5000
 run             $warmup
 # ave/time writes on multiples of its nfreq: count the timed steps from 0
@@ -124,7 +106,6 @@ fix             mean all ave/time 1 $steps $steps c_pc[1] c_pc[2] c_pc[3] c_pc[4
                 c_pk[1] c_pk[2] c_pk[3] c_pk[4] c_pk[5] c_pk[6] file mean_stress.txt
 run             $steps
 LMP
-fi
 echo "== LAMMPS: $("$lmp_exe" -h | sed -n 's/^Large-scale.*Simulator - //p' | head -1)"
 (cd "$work" && "$lmp_exe" -in in.rve -log log.lammps -screen none)
 loop=$(grep "^Loop time" "$work/log.lammps" | tail -1)
