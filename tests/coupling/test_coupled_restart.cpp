@@ -20,6 +20,7 @@
 #include "coupling/dem_rve_material.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "mpm/material_points.hpp"
+#include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
 
 using namespace talus;
@@ -80,13 +81,6 @@ void write_packed(const fs::path& file, const std::vector<std::byte>& bytes) {
   const hid_t o = H5Dopen2(f, "/packed/offsets", H5P_DEFAULT);
   H5Dwrite(o, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, offsets);
   H5Dclose(o), H5Fclose(f);
-}
-
-void write_uint64_attribute(const fs::path& file, const char* name, std::uint64_t value) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-  H5Awrite(a, H5T_NATIVE_UINT64, &value);
-  H5Aclose(a), H5Fclose(f);
 }
 
 // A copy of the base checkpoint whose points (one rank's slab) went through `edit`.
@@ -163,13 +157,13 @@ TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
 TEST(CoupledRestart, TheOutputScheduleMustBeTheWritersOne) {
   const fs::path copy = dir() / "next_output.h5";
   fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
-  write_uint64_attribute(copy, "next_output", 1000000);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute<std::uint64_t>(copy, "next_output", 1000000));
   expect_refused(copy, "attribute next_output = 1000000 counts more outputs than the");
   fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
-  write_uint64_attribute(copy, "next_output", 0);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute<std::uint64_t>(copy, "next_output", 0));
   expect_refused(copy, "attribute next_output = 0 is behind the schedule");
   fs::copy_file(base_checkpoint(), copy, fs::copy_options::overwrite_existing);
-  write_uint64_attribute(copy, "next_checkpoint", 1000000);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute<std::uint64_t>(copy, "next_checkpoint", 1000000));
   expect_refused(copy, "attribute next_checkpoint = 1000000");
 }
 

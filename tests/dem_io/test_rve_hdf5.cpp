@@ -13,6 +13,7 @@
 
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/packing.hpp"
+#include "tests/hdf5_attribute.hpp"
 
 using namespace talus::dem;
 namespace fs = std::filesystem;
@@ -347,19 +348,11 @@ TEST(RveHdf5, RestoredRveContinuesBitwiseAcrossARebase) {
   EXPECT_GT(a.contacts, 0u);
 }
 
-void set_version(const fs::path& file, int version) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  const hid_t attr = H5Aopen(f, "version", H5P_DEFAULT);
-  H5Awrite(attr, H5T_NATIVE_INT, &version);
-  H5Aclose(attr);
-  H5Fclose(f);
-}
-
 // Version 1 files (before the re-basis) lack L0, so F could not be recovered: refused by name.
 TEST(RveHdf5, VersionOneFileIsRefused) {
   const fs::path file = scratch("version1.h5");
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
-  set_version(file, 1);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute(file, "version", 1));
   const std::string e = error_reading(file);
   EXPECT_NE(e.find("format version 1 (this talus reads versions 3 to 5)"), std::string::npos) << e;
 }
@@ -368,7 +361,7 @@ TEST(RveHdf5, VersionOneFileIsRefused) {
 TEST(RveHdf5, VersionTwoFileIsRefused) {
   const fs::path file = scratch("version2.h5");
   io::write_rve_file(file.string(), RveParams{}, hand_made_state(8, 2));
-  set_version(file, 2);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute(file, "version", 2));
   const std::string e = error_reading(file);
   EXPECT_NE(e.find("format version 2 (this talus reads versions 3 to 5; version 2 stored frame velocities"),
             std::string::npos)
@@ -392,7 +385,7 @@ TEST(RveHdf5, VersionThreeFileLoadsWithTheFrameSpinUnknown) {
     H5Ldelete(f, "frame_spin_known", H5P_DEFAULT);
     H5Fclose(f);
   }
-  set_version(file, 3);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute(file, "version", 3));
   Rve::State expected = rve.state();
   ASSERT_TRUE(expected.frame_spin_known);
   expected.frame_spin = Vec3::Zero();
@@ -402,7 +395,7 @@ TEST(RveHdf5, VersionThreeFileLoadsWithTheFrameSpinUnknown) {
   Rve restored = Rve::restore(read.params, read.state);
   EXPECT_NO_THROW(restored.advance(G, 3.688e-5, 50));
   // Without the two datasets a version-4 file is incomplete: named.
-  set_version(file, 4);
+  ASSERT_TRUE(talus::test::set_hdf5_attribute(file, "version", 4));
   EXPECT_NE(error_reading(file).find("missing dataset 'frame_spin'"), std::string::npos) << error_reading(file);
 }
 

@@ -38,17 +38,6 @@ Result run(const std::string& args) {
   return talus::test::run_talus(TALUS_EXE, "run '" SMALL_COLLAPSE "' " + args, log);
 }
 
-// Overwrites the double root attribute `name` of an HDF5 checkpoint.
-void set_attribute(const fs::path& file, const char* name, double value) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(f, 0);
-  const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-  ASSERT_GE(a, 0);
-  EXPECT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), 0);
-  H5Aclose(a);
-  H5Fclose(f);
-}
-
 
 }  // namespace
 
@@ -128,7 +117,7 @@ TEST(RunRestart, ACheckpointWithAnImpossibleClockIsRefused) {
   for (const double t : {std::nan(""), -1.0, 1e300}) {
     const fs::path edited = out.parent_path() / "clock_edited.h5";
     fs::copy_file(out / "checkpoint_final.h5", edited, fs::copy_options::overwrite_existing);
-    set_attribute(edited, "time", t);
+    ASSERT_TRUE(talus::test::set_hdf5_attribute(edited, "time", t));
     const fs::path elsewhere = fresh_dir("clock_restart");
     const Result r = run("--out '" + elsewhere.string() + "' --restart '" + edited.string() + "' --set time.duration=0.02");
     EXPECT_EQ(r.exit_code, 2) << t << ": " << r.output;
