@@ -335,3 +335,39 @@ TEST(RunHardCases, ACacheRefusalNamesTheSceneLineAndTheFile) {
   EXPECT_EQ(r.output.find("--set"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
+
+// The modulus probe of a packing file (the costly check of a cache read) runs on rank 0
+// alone and the other ranks take its verdict: a cache whose measured modulus was edited
+// is refused on one rank and on several alike, naming the dataset and the file, exit 2,
+// nothing written.
+TEST(RunHardCases, AnEditedPackingModulusIsRefusedOnEveryRankCount) {
+  const fs::path dir = fresh_dir("edited_modulus"), packing = dir / "packing.h5", scene = dir / "scene.toml";
+  fs::create_directories(dir);
+  fs::copy_file(RVE_PACKING, packing);
+  {  // 1 % more modulus than the packing has: far outside the probe's 1e-6 margin
+    const hid_t f = H5Fopen(packing.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t d = H5Dopen2(f, "measured/constrained_modulus", H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    double M = 0;
+    ASSERT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &M), 0);
+    M *= 1.01;
+    ASSERT_GE(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &M), 0);
+    H5Dclose(d), H5Fclose(f);
+  }
+  std::string text = text_of(SMALL_RVE_COLLAPSE);
+  text.replace(text.find("[materials.rve]\n") + 16, 0, "packing_file = \"" + packing.string() + "\"\n");
+  std::ofstream(scene) << text;
+  for (const int ranks : {1, 2, 3}) {
+    const fs::path out = dir / ("out_np" + std::to_string(ranks));
+    const std::string command = std::string(TALUS_MPIEXEC) + " -n " + std::to_string(ranks) + " '" + TALUS_EXE +
+                                "' run '" + scene.string() + "' --out '" + out.string() + "'";
+    const Result r = talus::test::run_talus("sh", "-c \"" + command + "\"", dir / ("np" + std::to_string(ranks) + ".log"));
+    EXPECT_EQ(r.exit_code, 2) << ranks << " ranks: " << r.output;
+    EXPECT_NE(r.output.find("packing file '" + packing.string() + "': dataset 'measured/constrained_modulus' holds"),
+              std::string::npos)
+        << ranks << " ranks: " << r.output;
+    EXPECT_NE(r.output.find("the modulus probe"), std::string::npos) << ranks << " ranks: " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << ranks << " ranks";
+  }
+}
