@@ -12,7 +12,6 @@
 
 #include "app/rve_point_output.hpp"
 #include "mpm/io/checkpoint.hpp"
-#include "mpm/parallel/first_error.hpp"
 #include "mpm/solver.hpp"
 #include "scene/scene.hpp"
 
@@ -41,7 +40,8 @@ inline constexpr int kExitTrouble = 3;  // numerical trouble: checkpoint written
 template <int D>
 int run_distributed(mpm::Solver<D>& solver, const RunSetup& setup);
 
-// Collective: the first non-empty error over ranks, so that all stop together on bad input.
-using mpm::parallel::first_error;
+// Collective: the first non-empty `local_error` over ranks (lowest rank wins), or
+// "" when every rank passed "". Lets all ranks stop together on bad input.
+std::string first_error(MPI_Comm comm, const std::string& local_error);
 
 }  // namespace talus::app

@@ -85,27 +85,8 @@ std::string particles_disagreement(const PreparedPacking& p) {
   return "";
 }
 
-// The modulus probe rerun on `rve`, the stored state as measured_disagreement leaves it.
-std::string modulus_disagreement(const PreparedPacking& p, const dem::Rve& rve) {
-  if (const auto strain = recorded_number(p, "preparation.probe_strain")) {
-    const double M = measure_constrained_modulus(rve, p.dt, *strain);
-    if (!agree(p.constrained_modulus, M, kProbe))
-      return stored_vs("constrained_modulus", p.constrained_modulus,
-                       "the modulus probe (preparation.probe_strain = " + exact_number_text(*strain) +
-                           ", measured/dt) on the stored state measures " + exact_number_text(M) + " Pa");
-  }
-  return "";
-}
-
-// The stored state as an RVE, measured once at rest (as the checks below see it).
-dem::Rve measured_rve(const PreparedPacking& p) {
-  dem::Rve rve = dem::Rve::restore(p.params, p.state);
-  (void)rve.measure(dem::Mat3::Zero());
-  return rve;
-}
-
 // Measured values against the stored particles and lattice.
-std::string measured_disagreement(const PreparedPacking& p, bool rerun_probe) {
+std::string measured_disagreement(const PreparedPacking& p) {
   dem::Rve rve = dem::Rve::restore(p.params, p.state);
   double mass = 0, solid = 0;
   for (std::size_t i = 0; i < p.state.particles.size(); ++i) {
@@ -133,23 +114,22 @@ std::string measured_disagreement(const PreparedPacking& p, bool rerun_probe) {
     return stored_vs("pressure", p.pressure,
                      "the stored contacts carry " + exact_number_text(p_now) + " Pa (more than preparation."
                      "pressure_tolerance = " + exact_number_text(tolerance) + " apart)");
-  return rerun_probe ? modulus_disagreement(p, rve) : "";
+  if (const auto strain = recorded_number(p, "preparation.probe_strain")) {
+    const double M = measure_constrained_modulus(rve, p.dt, *strain);
+    if (!agree(p.constrained_modulus, M, kProbe))
+      return stored_vs("constrained_modulus", p.constrained_modulus,
+                       "the modulus probe (preparation.probe_strain = " + exact_number_text(*strain) +
+                           ", measured/dt) on the stored state measures " + exact_number_text(M) + " Pa");
+  }
+  return "";
 }
 
 }  // namespace
 
-std::string prepared_packing_disagreement(const PreparedPacking& packing, bool rerun_probe) {
+std::string prepared_packing_disagreement(const PreparedPacking& packing) {
   try {
     if (std::string d = particles_disagreement(packing); !d.empty()) return d;
-    return measured_disagreement(packing, rerun_probe);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
-
-std::string modulus_probe_disagreement(const PreparedPacking& packing) {
-  try {
-    return modulus_disagreement(packing, measured_rve(packing));
+    return measured_disagreement(packing);
   } catch (const std::exception& e) {
     return e.what();
   }

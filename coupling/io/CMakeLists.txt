@@ -7,5 +7,5 @@ add_library(talus_coupling_io
 target_include_directories(talus_coupling_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_coupling_io
   PUBLIC talus_coupling
-  PRIVATE talus_dem_io talus_hdf5_io talus_mpm_parallel)
+  PRIVATE talus_dem_io talus_hdf5_io)
 talus_warnings(talus_coupling_io)

@@ -3,48 +3,24 @@
 #include <cmath>
 #include <memory>
 
-#include <mpi.h>
-
 #include "coupling/dem_rve_material.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "coupling/preparation_keys.hpp"
 #include "coupling/rve_keys.hpp"
+#include "scene/number_text.hpp"
 #include "coupling/rve_preparation.hpp"
-#include "mpm/parallel/first_error.hpp"
 #include "scene/number_text.hpp"
 
 namespace talus::coupling {
 
 namespace {
 
-// The packing file as every rank of a run reads it: the cheap checks on each, the
-// modulus probe (~10^3 RVE steps, 0.1 s of 100 spheres: most of the reading) on rank 0
-// alone; every rank takes part in the agreement whether or not its own read failed,
-// so all stop together. One process (talus rve, the tests) runs the probe itself.
-PreparedPacking read_packing_file(const std::string& file) {
-  int mpi = 0, size = 1, rank = 0;
-  MPI_Initialized(&mpi);
-  if (mpi) MPI_Comm_size(MPI_COMM_WORLD, &size), MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (size == 1) return io::read_prepared_packing(file);
-  PreparedPacking p;
-  std::string error;
-  try {
-    p = io::read_prepared_packing(file, /*rerun_probe=*/false);
-    if (rank == 0) io::check_modulus_probe(file, p);
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
-  if (const std::string first = mpm::parallel::first_error(MPI_COMM_WORLD, error); !first.empty())
-    throw io::PreparedPackingError(first);
-  return p;
-}
-
 std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const std::string& prefix) {
   const std::string file = sc.string(prefix + "packing_file");
   if (!file.empty()) {
     PreparedPacking p;
     try {
-      p = read_packing_file(file);
+      p = io::read_prepared_packing(file);
     } catch (const std::exception& e) {
       sc.fail(prefix + "packing_file", e.what());
     }

@@ -26,11 +26,6 @@ using hdf5::QuietErrors;
   throw PreparedPackingError("packing file '" + file + "': " + what);
 }
 
-// A file whose values disagree with each other (prepared_packing_check.hpp).
-[[noreturn]] void refuse_edited(const std::string& file, const std::string& disagreement) {
-  fail(file, disagreement + " (the file was edited or is corrupt; prepare it again)");
-}
-
 // The shared helpers (hdf5/datasets.hpp) throw hdf5::Error naming the dataset; the
 // public functions name the file in front (PreparedPackingError).
 template <class F>
@@ -107,7 +102,7 @@ void write_prepared_packing(const std::string& path, const PreparedPacking& p) {
   if (ec) fail(path, "cannot rename '" + tmp + "' to it: " + ec.message());
 }
 
-PreparedPacking read_prepared_packing(const std::string& path, bool rerun_probe) {
+PreparedPacking read_prepared_packing(const std::string& path) {
   QuietErrors quiet;
   if (!std::filesystem::exists(path)) fail(path, "does not exist (make it with talus prepare)");
   if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "is not an HDF5 file (corrupt or truncated?)");
@@ -139,12 +134,9 @@ PreparedPacking read_prepared_packing(const std::string& path, bool rerun_probe)
     p.*m.field = v;
   }
   p.keys = parse_keys(naming(path, [&] { return hdf5::read_string(file.get(), "keys"); }), path);
-  if (const std::string d = prepared_packing_disagreement(p, rerun_probe); !d.empty()) refuse_edited(path, d);
+  if (const std::string d = prepared_packing_disagreement(p); !d.empty())
+    fail(path, d + " (the file was edited or is corrupt; prepare it again)");
   return p;
-}
-
-void check_modulus_probe(const std::string& path, const PreparedPacking& packing) {
-  if (const std::string d = modulus_probe_disagreement(packing); !d.empty()) refuse_edited(path, d);
 }
 
 }  // namespace talus::coupling::io

@@ -24,10 +24,7 @@ class PreparedPackingError : public std::runtime_error {
 // Overwrites `path` atomically (written to path + ".tmp", then renamed).
 void write_prepared_packing(const std::string& path, const PreparedPacking& packing);
 // Reads and validates everything (the RVE state restores, the measured values
-// are physical, the key record parses, prepared_packing_disagreement finds none);
-// `rerun_probe` = false leaves the modulus probe to the caller.
-PreparedPacking read_prepared_packing(const std::string& path, bool rerun_probe = true);
-// The modulus probe that read_prepared_packing(path, false) left out; throws like it.
-void check_modulus_probe(const std::string& path, const PreparedPacking& packing);
+// are physical, the key record parses).
+PreparedPacking read_prepared_packing(const std::string& path);
 
 }  // namespace talus::coupling::io

@@ -6,7 +6,6 @@ add_library(talus_mpm_parallel
   grid_reduction.cpp
   point_distribution.cpp
   step_sync.cpp
-  first_error.cpp
   parallel_keys.cpp
 )
 target_include_directories(talus_mpm_parallel PUBLIC ${PROJECT_SOURCE_DIR})
