@@ -17,6 +17,7 @@
 #include "coupling/rve_keys.hpp"
 #include "coupling/rve_preparation.hpp"
 #include "dem/io/rve_hdf5.hpp"
+#include "tests/small_packing.hpp"
 
 using namespace talus;
 using namespace talus::coupling;
@@ -38,15 +39,7 @@ const scene::Schema& schema() {
 }
 
 // 100 spheres d in [0.8, 1.2] mm, linear contacts (kt = kn/2), friction 0.5 in the run.
-const char* kScene = R"(
-[packing]
-type = "random"
-count = 100
-diameter_min = 0.8e-3
-diameter_max = 1.2e-3
-box = 5.5e-3
-seed = 3
-[contact]
+const std::string kScene = std::string("\n[packing]\n") + talus::test::kSmallPackingKeys + R"([contact]
 normal = "linear"
 kn = 1.0e4
 kt = 5.0e3

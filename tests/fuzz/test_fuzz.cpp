@@ -22,6 +22,7 @@
 #include "tests/fuzz/mutate_hdf5.hpp"
 #include "tests/fuzz/mutate_text.hpp"
 #include "tests/fuzz/subprocess.hpp"
+#include "tests/small_packing.hpp"
 
 namespace {
 
@@ -172,7 +173,7 @@ velocity = [0.1, 0.0, 0.0]
 
 // MPM x DEM (issue 12): 16 RVE-backed points of 100 spheres, a few steps. The packing
 // file is prepared once per campaign and named by packing_file (appended by coupled_scene).
-constexpr const char* kCoupled = R"(
+const std::string kCoupled = R"(
 [time]
 duration = 0.002
 cfl = 0.4
@@ -197,13 +198,7 @@ points_per_cell = 1
 name = "sand"
 type = "dem_rve"
 [materials.rve.packing]
-type = "random"
-count = 100
-diameter_min = 0.8e-3
-diameter_max = 1.2e-3
-box = 5.5e-3
-seed = 3
-[materials.rve.contact]
+)" + std::string(talus::test::kSmallPackingKeys) + R"([materials.rve.contact]
 normal = "linear"
 kn = 1.0e3
 tangential = "history"
