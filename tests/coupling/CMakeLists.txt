@@ -39,5 +39,5 @@ target_compile_definitions(test_coupled_restart PRIVATE TALUS_EXE="$<TARGET_FILE
                                                         TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_coupled_restart talus)
 talus_warnings(test_coupled_restart)
-# Its tests share one prepared base run in /tmp/talus_test_coupled_restart: one at a time.
+# Its tests share one prepared base run in /tmp/talus_test_coupled_restart_<build>: one at a time.
 gtest_discover_tests(test_coupled_restart PROPERTIES TIMEOUT 300 RESOURCE_LOCK coupled_restart_base)

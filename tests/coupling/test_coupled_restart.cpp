@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "coupling/dem_rve_material.hpp"
@@ -30,8 +31,11 @@ namespace {
 
 const fs::path kScene = fs::path(TALUS_SOURCE_DIR) / "tests/coupling/coupled_restart.toml";
 
+// One folder per build (keyed by the executable's path): two checkouts' test runs on
+// one machine would otherwise prepare and edit the same base run at the same time.
 fs::path dir() {
-  static const fs::path d = fs::temp_directory_path() / "talus_test_coupled_restart";
+  static const fs::path d = fs::temp_directory_path() / ("talus_test_coupled_restart_" +
+                                                         std::to_string(std::hash<std::string>{}(TALUS_EXE)));
   return d;
 }
 
