@@ -362,6 +362,9 @@ Rve restored_rve(const RveScene& rs, const std::string& file, Continuation& cont
     throw InputError("restart file '" + file + "': " + d + " (the file was edited or is corrupt)");
   try {  // the rates the run that wrote it (its own loading.dt) could have reached
     dem::check_state_rates(ckpt.rve.state, before->real("loading.dt"));
+    // |U' l| <= 2 |G|_F |l| (U' = the upper part of Q^T G Q + its transpose's).
+    dem::check_state_springs(ckpt.rve.state, ckpt.rve.params, before->real("loading.dt"),
+                             2.0 * velocity_gradient(*before).norm());
   } catch (const std::invalid_argument& e) {
     throw InputError("restart file '" + file + "': dataset " + e.what());
   }

@@ -113,6 +113,8 @@ void RvePointState::check_against_packing(const dem::Rve::State& s) const {
     // particles, so the bound uses dt_dem / 10: a corrupt value (1e308) is still far past it, and
     // a state that fast would trip the guard in its next full substep anyway.
     dem::check_state_rates(s, 0.1 * dt_dem_);
+    // The springs against the laws; the point's flow rate is not in its image (infinity).
+    dem::check_state_springs(s, packing_->params, dt_dem_, std::numeric_limits<double>::infinity());
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("RVE image: ") + e.what());
   }

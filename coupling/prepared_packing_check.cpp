@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "coupling/rve_preparation.hpp"
+#include "dem/state_check.hpp"
 #include "scene/number_text.hpp"
 
 namespace talus::coupling {
@@ -129,6 +130,8 @@ std::string measured_disagreement(const PreparedPacking& p) {
 std::string prepared_packing_disagreement(const PreparedPacking& packing) {
   try {
     if (std::string d = particles_disagreement(packing); !d.empty()) return d;
+    // The springs against the run's laws it was relaxed with (the servo's rate is not stored).
+    dem::check_state_springs(packing.state, packing.params, packing.dt, std::numeric_limits<double>::infinity());
     return measured_disagreement(packing);
   } catch (const std::exception& e) {
     return e.what();

@@ -45,4 +45,20 @@ void check_param_values(const RveParams& params);
 // made with (a restart that changes dt must not refuse a state its own run made).
 void check_state_rates(const Rve::State& state, double dt);
 
+// The springs of the contact history against the laws of `params` that made
+// them, at the overlaps of the stored positions (a state is saved after a
+// force evaluation, so the springs belong to those positions). The pair loop
+// caps a tangential spring at mu f_n and a rolling spring at mu_r R_r f_n and
+// releases both as the contact opens, so an entry of a pair that does not
+// touch holds zero and a touching one at most its cap, to 1e-9 relative (the
+// round-off of one cap) and 1e-12 of the box in the overlap. A dashpot raises
+// f_n (normal) and the sticking spring (tangential) by its force: the relative
+// contact speed is bounded by the stored speeds, kicks and `flow_rate` |l|
+// (1/s, a bound of |U'|; infinity when the caller does not know it), and an
+// approach by one that closes r_i + r_j in one step of `dt` (s, the step the
+// state was made with): past it the spheres pass through each other. The
+// message names 'history' or 'history/rolling', the entry, the pair, the
+// value and the bound. Throws std::invalid_argument.
+void check_state_springs(const Rve::State& state, const RveParams& params, double dt, double flow_rate);
+
 }  // namespace talus::dem

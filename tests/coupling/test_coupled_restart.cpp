@@ -9,6 +9,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -146,6 +147,21 @@ TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
                           s.rve() = dem::Rve::restore(s.rve().params(), st);
                         }),
                  "volume ratio");
+  // The most loaded tangential spring 1e6 x in the image (issue 12: "time step too large?" before).
+  // (The image holds no flow rate, so the normal dashpot's share of mu f_n is bounded by an
+  // approach of r_i + r_j per DEM step: a spring 1e6 x past its cap is refused, not one 2 x.)
+  expect_refused(edited("spring_x1e6",
+                        [](mpm::MaterialPoints<2>& pts) {
+                          coupling::RvePointState& s = rve_of(pts, 0);
+                          dem::Rve::State st = s.rve().state();
+                          ASSERT_FALSE(st.history.empty()) << "the point's RVE should hold loaded springs";
+                          auto most = std::max_element(st.history.begin(), st.history.end(), [](auto& a, auto& b) {
+                            return a.force.norm() < b.force.norm();
+                          });
+                          most->force *= 1e6;
+                          s.rve() = dem::Rve::restore(s.rve().params(), st);
+                        }),
+                 "'history' entry ");
   expect_refused(edited("F_xx_2", [](mpm::MaterialPoints<2>& pts) { pts.F(0)(0, 0) = 2.0; }),
                  "deformation gradient F differs from its RVE");
   expect_refused(edited("volume0_tiny", [](mpm::MaterialPoints<2>& pts) { pts.volume0[0] = 1e-12; }),

@@ -10,6 +10,7 @@ add_executable(test_dem
   test_stress.cpp
   test_lattice_motion.cpp
   test_state.cpp
+  test_state_springs.cpp
   test_simple_shear.cpp
   test_energy.cpp
   test_high_rate_guard.cpp

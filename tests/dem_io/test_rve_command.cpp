@@ -632,6 +632,24 @@ TEST(RveRestart, ACheckpointCutEditedOrWithAHugeScheduleIsRefused) {
                          {"key 'contact.kn'", "in the run being continued"});
 }
 
+// A tangential spring 1e6 x (issue 12: it ran into "time step too large?"): checked against
+// mu f_n at the overlap of the stored positions, named with the file, the entry, the pair and
+// the bound. The small packing compressed by 8 % (its 6 % gap closed) holds loaded springs.
+TEST(RveRestart, ACorruptSpringIsRefusedNamingItAndTheBound) {
+  const fs::path run = fresh_dir("corrupt_spring");
+  const Result r = run_talus("rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --out '" + run.string() +
+                             "' --set loading.duration=0.2 --set output.every=0.1"
+                             " --set 'loading.velocity_gradient=[[-0.4,0,0.5],[0,-0.4,0],[0,0,-0.4]]'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path spring = edited_checkpoint(run, "huge_spring", [](talus::dem::io::RveCheckpoint& c) {
+    ASSERT_FALSE(c.rve.state.history.empty()) << "the checkpoint should hold loaded springs";
+    c.rve.state.history[0].force *= 1e6;
+  });
+  const std::string shear = " --set 'loading.velocity_gradient=[[-0.4,0,0.5],[0,-0.4,0],[0,0,-0.4]]'";
+  expect_restart_refused(run, "--restart '" + spring.string() + "'" + shear,
+                         {"huge_spring.h5", "'history' entry 0 (pair ", "more than the mu f_n = "});
+}
+
 TEST(RveRestart, AMissingOrEmptiedStressCsvIsRefusedInTheRunsDirectory) {
   const fs::path run = small_run("csv_lost");
   const std::string base = "rve '" + scene("simple_shear_864.toml") + "'" + kSmallDense + " --set loading.duration=0.4 ";
