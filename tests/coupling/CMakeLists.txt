@@ -19,7 +19,9 @@ target_compile_definitions(test_prepare_command PRIVATE TALUS_EXE="$<TARGET_FILE
                                                         TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_prepare_command talus)
 talus_warnings(test_prepare_command)
-gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 900)
+# DefaultScene runs the whole default collapse (~3 min, the suite's longest test): a high COST
+# starts these first under ctest -j, so it is not the tail (a fresh build has no timing history).
+gtest_discover_tests(test_prepare_command PROPERTIES TIMEOUT 900 COST 1000)
 
 # The element test end to end: talus run (prescribed motion) against talus rve.
 add_executable(test_element_command test_element_command.cpp)
@@ -32,6 +34,9 @@ talus_warnings(test_element_command)
 gtest_discover_tests(test_element_command PROPERTIES TIMEOUT 600)
 
 # Coupled checkpoints edited through the classes that wrote them, restarted by the real executable.
+# End to end on the Release binary (each test prepares and runs a coupled scene): not built
+# under TALUS_SANITIZE, whose pass runs the unit tests (.ci/run).
+if(NOT TALUS_SANITIZE)
 add_executable(test_coupled_restart test_coupled_restart.cpp)
 target_include_directories(test_coupled_restart PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_coupled_restart PRIVATE talus_coupling_io talus_hdf5 GTest::gtest_main)
@@ -41,3 +46,4 @@ add_dependencies(test_coupled_restart talus)
 talus_warnings(test_coupled_restart)
 # Its tests share one prepared base run in /tmp/talus_test_coupled_restart: one at a time.
 gtest_discover_tests(test_coupled_restart PROPERTIES TIMEOUT 300 RESOURCE_LOCK coupled_restart_base)
+endif()

@@ -162,7 +162,9 @@ talus_warnings(test_run_command)
 gtest_discover_tests(test_run_command PROPERTIES TIMEOUT 120 PROCESSORS 2)
 
 # The command-level hard cases of issue 12 (interrupts inside a long step, projections,
-# refusals before anything is written or prepared), on the prepared packing above.
+# refusals before anything is written or prepared), on the prepared packing above. End to end
+# on the coupled scene (each run builds its RVEs): not built under TALUS_SANITIZE (.ci/run).
+if(NOT TALUS_SANITIZE)
 add_executable(test_run_hard_cases test_run_hard_cases.cpp)
 target_include_directories(test_run_hard_cases PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_run_hard_cases PRIVATE talus_hdf5 GTest::gtest_main)
@@ -172,3 +174,4 @@ target_compile_definitions(test_run_hard_cases PRIVATE TALUS_EXE="$<TARGET_FILE:
 add_dependencies(test_run_hard_cases talus)
 talus_warnings(test_run_hard_cases)
 gtest_discover_tests(test_run_hard_cases PROPERTIES TIMEOUT 300 PROCESSORS 2 FIXTURES_REQUIRED rve_packing)
+endif()
