@@ -51,6 +51,7 @@ TEST(PrepareCommand, WritesTheDefaultPackingFileAndItsFigures) {
   EXPECT_NE(r.output.find("porosity"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("constrained modulus"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("compaction t = "), std::string::npos) << "progress lines: " << r.output;
+  EXPECT_NE(r.output.find(", ETA <= "), std::string::npos) << "a progress line bounds the time left: " << r.output;
 }
 
 TEST(PrepareCommand, BadInputExits2NamingTheKeyAndWritesNothing) {

@@ -52,6 +52,12 @@ function(talus_trouble_test name args)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)  # OUT_DIR: removed first (no stale checkpoints)
   set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_${name} ${ARGN})
 endfunction()
+# Issue 12: a geostatic stage longer than the run is stated (the body is never released), not silent.
+add_test(NAME mpm_run_geostatic_whole_run COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=$<TARGET_FILE:talus>;run;${scene};--out;${runs}/geostatic_whole_run;--set;geostatic.duration=0.5;--set;time.duration=0.02"
+  -DEXPECT_CODE=0 "-DEXPECT_STDERR=geostatic.duration = 0.5 s is not shorter than time.duration = 0.02 s: the whole run is the geostatic stage, the body is never released"
+  -DOUT_DIR=${runs}/geostatic_whole_run -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+set_tests_properties(mpm_run_geostatic_whole_run PROPERTIES TIMEOUT 120)
 talus_trouble_test(trouble_np2 "${throw_out}")
 talus_trouble_test(trouble_usl_np2 "${throw_out};--set;mpm.scheme=\"usl\"")
 talus_trouble_test(trouble_every_step_np2 "${throw_out};--set;output.checkpoint_every=1e-9")
