@@ -52,6 +52,12 @@ function(talus_trouble_test name args)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)  # OUT_DIR: removed first (no stale checkpoints)
   set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 120 PROCESSORS 2 FIXTURES_SETUP run_${name} ${ARGN})
 endfunction()
+# Issue 12: a geostatic stage longer than the run is stated (the body is never released), not silent.
+add_test(NAME mpm_run_geostatic_whole_run COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=$<TARGET_FILE:talus>;run;${scene};--out;${runs}/geostatic_whole_run;--set;geostatic.duration=0.5;--set;time.duration=0.02"
+  -DEXPECT_CODE=0 "-DEXPECT_STDERR=geostatic.duration = 0.5 s is not shorter than time.duration = 0.02 s: the whole run is the geostatic stage, the body is never released"
+  -DOUT_DIR=${runs}/geostatic_whole_run -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+set_tests_properties(mpm_run_geostatic_whole_run PROPERTIES TIMEOUT 120)
 talus_trouble_test(trouble_np2 "${throw_out}")
 talus_trouble_test(trouble_usl_np2 "${throw_out};--set;mpm.scheme=\"usl\"")
 talus_trouble_test(trouble_every_step_np2 "${throw_out};--set;output.checkpoint_every=1e-9")
@@ -162,7 +168,9 @@ talus_warnings(test_run_command)
 gtest_discover_tests(test_run_command PROPERTIES TIMEOUT 120 PROCESSORS 2)
 
 # The command-level hard cases of issue 12 (interrupts inside a long step, projections,
-# refusals before anything is written or prepared), on the prepared packing above.
+# refusals before anything is written or prepared), on the prepared packing above. End to end
+# on the coupled scene (each run builds its RVEs): not built under TALUS_SANITIZE (.ci/run).
+if(NOT TALUS_SANITIZE)
 add_executable(test_run_hard_cases test_run_hard_cases.cpp)
 target_include_directories(test_run_hard_cases PRIVATE ${PROJECT_SOURCE_DIR})  # tests/talus_process.hpp
 target_link_libraries(test_run_hard_cases PRIVATE talus_hdf5 GTest::gtest_main)
@@ -172,3 +180,4 @@ target_compile_definitions(test_run_hard_cases PRIVATE TALUS_EXE="$<TARGET_FILE:
 add_dependencies(test_run_hard_cases talus)
 talus_warnings(test_run_hard_cases)
 gtest_discover_tests(test_run_hard_cases PROPERTIES TIMEOUT 300 PROCESSORS 2 FIXTURES_REQUIRED rve_packing)
+endif()
