@@ -53,6 +53,9 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
       sum.updates += r->run.updates;
       sum.resets += static_cast<std::uint64_t>(r->resets);
       sum.without_pressure += r->run.without_pressure;
+      sum.slept_updates += r->run.slept_updates;
+      sum.sleeps += r->run.sleeps;
+      sum.particle_steps_saved += r->run.particle_steps_saved;
       sum.largest_inertial_number = std::max(sum.largest_inertial_number, r->run.largest_inertial_number);
       sum.largest_physical = std::max(sum.largest_physical, r->run.largest_physical);
       for (std::size_t b = 0; b < coupling::RveStatistics::kBins; ++b)
@@ -61,10 +64,11 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
   int ranks = 1, rank = 0;
   MPI_Comm_size(comm, &ranks);
   MPI_Comm_rank(comm, &rank);
-  double local[8] = {sum.particle_steps, seconds, double(sum.updates), double(sum.without_pressure), bytes, rves,
-                     double(sum.resets), segment_particle_steps};
-  double total[8];
-  MPI_Reduce(local, total, 8, MPI_DOUBLE, MPI_SUM, 0, comm);
+  double local[11] = {sum.particle_steps, seconds, double(sum.updates), double(sum.without_pressure), bytes, rves,
+                      double(sum.resets), segment_particle_steps, double(sum.slept_updates), double(sum.sleeps),
+                      sum.particle_steps_saved};
+  double total[11];
+  MPI_Reduce(local, total, 11, MPI_DOUBLE, MPI_SUM, 0, comm);
   double largest_local[2] = {sum.largest_inertial_number, sum.largest_physical}, largest_all[2] = {0, 0};
   MPI_Reduce(largest_local, largest_all, 2, MPI_DOUBLE, MPI_MAX, 0, comm);
   const double largest = largest_all[0], largest_phys = largest_all[1];
@@ -85,6 +89,9 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
     << "  \"rve_updates\": " << num(total[2]) << ",\n"
     << "  \"rve_updates_without_pressure\": " << num(total[3]) << ",\n"
     << "  \"rve_thin_box_resets\": " << num(total[6]) << ",\n"
+    << "  \"rve_slept_updates\": " << num(total[8]) << ",\n"
+    << "  \"rve_sleeps\": " << num(total[9]) << ",\n"
+    << "  \"rve_particle_steps_saved\": " << num(total[10]) << ",\n"
     << "  \"inertial_number_max\": " << num(largest) << ",\n"
     << "  \"inertial_number_p95\": " << num(p95) << ",\n"
     << "  \"inertial_number_physical_max\": " << num(largest_phys) << ",\n"

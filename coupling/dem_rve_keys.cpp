@@ -38,6 +38,27 @@ void add_dem_rve_keys(scene::Schema& s) {
                "rve_resets and summary.json); reset applies only to a box made thin by stretching: one that lost "
                "more than 1 % of its packing's volume (compression) stops as with stop",
        .default_value = "\"stop\"", .choices = {"stop", "reset"}});
+  // Quiescent RVEs (coupling/rve_sleep.hpp): the switch and its tolerances (dimensionless).
+  const std::vector<std::string> on{"true"};
+  add({.path = "sleep", .kind = Kind::boolean,
+       .help = "a point whose loading is negligible and whose RVE is in equilibrium keeps its stress without "
+               "stepping DEM (its RVE frozen) until its loading wakes it; exact under rollback and restart",
+       .default_value = "false"});
+  add({.path = "sleep_strain", .kind = Kind::real,
+       .help = "largest strain increment norm(grad v) dt (Frobenius, rotation included) of the step a point falls asleep in, and "
+               "the most a sleep skips: it wakes when the sum over its sleeping steps would pass this",
+       .default_value = "1.0e-5", .min = 0.0, .max = 1e-2, .min_exclusive = true, .switch_key = "sleep",
+       .switched_on = on});
+  add({.path = "sleep_unbalanced_force", .kind = Kind::real,
+       .help = "equilibrium to fall asleep: mean net force on the RVE's particles over the mean contact normal "
+               "force (Yade's unbalancedForce; as preparation.unbalanced_ratio)",
+       .default_value = "1.0e-3", .min = 0.0, .max = 1.0, .min_exclusive = true, .switch_key = "sleep",
+       .switched_on = on});
+  add({.path = "sleep_kinetic_energy", .kind = Kind::real,
+       .help = "equilibrium to fall asleep: the RVE's fluctuation kinetic energy over p V (the Reynolds stress "
+               "against the pressure)",
+       .default_value = "1.0e-6", .min = 0.0, .max = 1.0, .min_exclusive = true, .switch_key = "sleep",
+       .switched_on = on});
   add_rve_keys(s, scope);
   add_preparation_keys(s, scope);
   // Looking inside material points: their RVE particles as a .vtu series.

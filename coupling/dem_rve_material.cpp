@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "coupling/rve_preparation.hpp"
 #include "coupling/rve_state_bytes.hpp"
 #include "scene/number_text.hpp"
 #include "dem/state_check.hpp"
@@ -44,6 +45,14 @@ struct Counters {
   double largest_inertial_number, largest_physical;
   double histogram[RveStatistics::kBins], physical_histogram[RveStatistics::kBins];
 };
+// The point's sleep (materials[].rve.sleep), after the counters: an image without it (written
+// before sleep existed) is of a point that never slept.
+struct SleepRecord {
+  std::int64_t asleep;
+  double strain, skipped_time, unbalanced_force, kinetic_ratio;
+  std::uint64_t slept_updates, sleeps;
+  double particle_steps_saved;
+};
 }  // namespace
 
 void RvePointState::pack(std::vector<std::byte>& out) const {
@@ -59,6 +68,10 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
   Eigen::Map<Mat3>(c.scatter) = average.scatter;
   const auto* b = reinterpret_cast<const std::byte*>(&c);
   out.insert(out.end(), b, b + sizeof c);
+  const SleepRecord r{sleep.asleep, sleep.strain, sleep.skipped_time, unbalanced_force, kinetic_ratio,
+                      run.slept_updates, run.sleeps, run.particle_steps_saved};
+  const auto* rb = reinterpret_cast<const std::byte*>(&r);
+  out.insert(out.end(), rb, rb + sizeof r);
 }
 
 void RvePointState::unpack(std::span<const std::byte>& in) {
@@ -94,6 +107,26 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
                       std::all_of(run.histogram.begin(), run.histogram.end(), is_count) &&
                       std::all_of(run.physical_histogram.begin(), run.physical_histogram.end(), is_count);
   if (!counts) throw std::runtime_error("RVE image: its inertial-number statistics are not counts of updates");
+  unpack_sleep(in);
+}
+
+void RvePointState::unpack_sleep(std::span<const std::byte>& in) {
+  sleep = SleepState{};
+  unbalanced_force = kinetic_ratio = 0.0;
+  if (in.empty()) return;  // an image from before sleep existed
+  SleepRecord r;
+  if (in.size() < sizeof r) throw std::runtime_error("RVE image ends inside its sleep record");
+  std::memcpy(&r, in.data(), sizeof r);
+  in = in.subspan(sizeof r);
+  auto amount = [](double v) { return std::isfinite(v) && v >= 0; };
+  if ((r.asleep != 0 && r.asleep != 1) || !amount(r.strain) || !amount(r.skipped_time) ||
+      !amount(r.particle_steps_saved) || !(r.unbalanced_force >= 0) ||
+      !(std::isnan(r.kinetic_ratio) || r.kinetic_ratio >= 0) ||
+      r.slept_updates > run.updates || r.sleeps > run.updates)
+    throw std::runtime_error("RVE image: its sleep record holds values no run makes");
+  sleep = {.asleep = r.asleep == 1, .strain = r.strain, .skipped_time = r.skipped_time};
+  unbalanced_force = r.unbalanced_force, kinetic_ratio = r.kinetic_ratio;
+  run.slept_updates = r.slept_updates, run.sleeps = r.sleeps, run.particle_steps_saved = r.particle_steps_saved;
 }
 
 void RvePointState::check_against_packing(const dem::Rve::State& s) const {
@@ -126,10 +159,15 @@ void RvePointState::mark_step_start() {
     reset_due = false;
     ++resets;
     rve_ = DemRve::thin_box_reset(*packing_, rve_);
+    sleep.asleep = false;  // (a reset was due: the point was not asleep)
   }
   resets_at_mark_ = resets;
   reset_due_at_mark_ = reset_due;
   run_at_mark_ = run;
+  // A sleeping point returns `average`; a step that woke it and is rolled back must not change it.
+  sleep_at_mark_ = sleep;
+  average_at_mark_ = average;
+  pressure_at_mark_ = pressure;
   rve_.mark_rollback();
 }
 
@@ -139,6 +177,9 @@ void RvePointState::roll_back_step() {
   resets = resets_at_mark_;
   reset_due = reset_due_at_mark_;
   run = run_at_mark_;
+  sleep = sleep_at_mark_;
+  average = average_at_mark_;
+  pressure = pressure_at_mark_;
 }
 
 // ---- material ----
@@ -166,6 +207,10 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const double scale = settings_.time_scale;
   const int n = substeps(dt);
   const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
+  if (s.sleep.asleep && stays_asleep(s, grad_v, dt, n)) {
+    record_update(s, G);
+    return s.average.contact + s.average.reynolds;  // the stress it fell asleep with
+  }
   if (s.reset_due && !s.rve().has_rollback_mark()) {  // no solver marks steps here (tests, tools)
     s.reset_due = false;
     ++s.resets;
@@ -190,6 +235,13 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   s.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   s.average = a;
   s.pressure = -sigma.trace() / 3.0;
+  stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
+  record_update(s, G);
+  if (settings_.sleep) judge_sleep(s, grad_v, dt);
+  return sigma;
+}
+
+void DemRve::record_update(RvePointState& s, const Mat3& G) const {
   // Inertial number of the RVE's own flow (design.md): γ̇ = sqrt(2) |dev D|.
   const Mat3 D = 0.5 * (G + G.transpose());
   const Mat3 dev = D - D.trace() / 3.0 * Mat3::Identity();
@@ -200,12 +252,38 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
                       : s.pressure > 0.01 * packing_->pressure
                           ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
                           : std::numeric_limits<double>::quiet_NaN();
-  stats_.particle_steps += static_cast<double>(n) * static_cast<double>(s.rve().particles().size());
   ++stats_.updates;
-  stats_.add_inertial_number(s.inertial_number, scale);
+  stats_.add_inertial_number(s.inertial_number, settings_.time_scale);
   ++s.run.updates;
-  s.run.add_inertial_number(s.inertial_number, scale);
-  return sigma;
+  s.run.add_inertial_number(s.inertial_number, settings_.time_scale);
+}
+
+bool DemRve::stays_asleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt, int substeps) const {
+  // The strain and rotation this sleep has skipped, with this step's: past the tolerance, it wakes.
+  const double strain = s.sleep.strain + strain_increment(grad_v, dt);
+  if (!settings_.sleep || !(strain <= settings_.sleep_tolerances.strain)) {
+    s.sleep.asleep = false;
+    s.sleep.strain = 0.0;
+    return false;
+  }
+  s.sleep.strain = strain;
+  s.sleep.skipped_time += dt / settings_.time_scale;
+  s.substeps = 0;
+  const double saved = static_cast<double>(substeps) * static_cast<double>(s.rve().particles().size());
+  ++s.run.slept_updates, ++stats_.slept_updates;
+  s.run.particle_steps_saved += saved, stats_.particle_steps_saved += saved;
+  return true;
+}
+
+void DemRve::judge_sleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt) const {
+  s.unbalanced_force = unbalanced_ratio(s.rve(), s.average.contact);  // +inf without contacts
+  s.kinetic_ratio = kinetic_energy_ratio(s.average.kinetic_energy, s.pressure, s.rve().volume());
+  if (s.reset_due) return;  // its next step starts from another RVE
+  if (!may_fall_asleep(settings_.sleep_tolerances, strain_increment(grad_v, dt), s.unbalanced_force, s.kinetic_ratio))
+    return;
+  s.sleep.asleep = true;
+  s.sleep.strain = 0.0;
+  ++s.run.sleeps, ++stats_.sleeps;
 }
 
 double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
@@ -318,9 +396,12 @@ std::string DemRve::restored_disagreement(const mpm::StateRef& ref, const mpm::R
   if (s.run.updates > pt.steps)
     return "it counts " + std::to_string(s.run.updates) + " RVE updates in " + std::to_string(pt.steps) + " steps";
   // A sum of up to ~1e7 substeps against one of the MPM steps: 1e-9 is far above their round-off.
-  const double t = pt.time / settings_.time_scale;
-  if (!(std::abs(rve.time() - t) <= 1e-9 * t))
-    return "its RVE's clock " + num(rve.time()) + " s is not the run's " + num(pt.time) + " s / time_scale";
+  // A sleeping point's RVE does not step: its clock and the time it slept make the run's.
+  const double t = pt.time / settings_.time_scale, clock = rve.time() + s.sleep.skipped_time;
+  if (!(std::abs(clock - t) <= 1e-9 * t))
+    return "its RVE's clock " + num(rve.time()) + " s" +
+           (s.sleep.skipped_time > 0 ? " and the " + num(s.sleep.skipped_time) + " s it slept" : std::string()) +
+           " is not the run's " + num(pt.time) + " s / time_scale";
   return "";
 }
 
@@ -360,8 +441,12 @@ dem::Rve DemRve::thin_box_reset(const PreparedPacking& packing, const dem::Rve& 
 }
 
 std::vector<mpm::OutputField> DemRve::output_fields() const {
-  return {{"porosity", 1},     {"coordination", 1}, {"inertial_number", 1}, {"rve_substeps", 1},
-          {"rve_cost", 1},     {"rve_resets", 1},   {"stress_scatter", 9}};
+  std::vector<mpm::OutputField> f{{"porosity", 1}, {"coordination", 1}, {"inertial_number", 1}, {"rve_substeps", 1},
+                                  {"rve_cost", 1},   {"rve_resets", 1},   {"stress_scatter", 9}};
+  if (settings_.sleep)  // what decides a point's sleep, to tune materials[].rve.sleep_* by
+    f.insert(f.end(), {{"rve_asleep", 1}, {"rve_slept_updates", 1}, {"rve_unbalanced_force", 1},
+                       {"rve_kinetic_ratio", 1}});
+  return f;
 }
 
 void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) const {
@@ -374,6 +459,11 @@ void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) cons
   out[5] = s.resets;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) out[6 + 3 * i + j] = s.average.scatter(i, j);  // row-major, as VTK tensors
+  if (!settings_.sleep) return;
+  out[15] = s.sleep.asleep ? 1.0 : 0.0;
+  out[16] = static_cast<double>(s.run.slept_updates);
+  out[17] = std::isfinite(s.unbalanced_force) ? s.unbalanced_force : std::numeric_limits<double>::quiet_NaN();
+  out[18] = s.kinetic_ratio;
 }
 
 std::optional<mpm::Matrix3d> DemRve::initial_stress(const mpm::StateRef& ref) const {

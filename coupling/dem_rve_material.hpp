@@ -11,6 +11,7 @@
 #include <string>
 
 #include "coupling/prepared_packing.hpp"
+#include "coupling/rve_sleep.hpp"
 #include "coupling/rve_statistics.hpp"
 #include "dem/rve.hpp"
 #include "mpm/material.hpp"
@@ -26,6 +27,9 @@ struct DemRveSettings {
   // packing scaled to its current volume (fabric and contact history lost).
   enum class ThinBox { stop, reset };
   ThinBox thin_box = ThinBox::stop;
+  // Quiescent points keep their stress without stepping DEM (coupling/rve_sleep.hpp).
+  bool sleep = false;
+  SleepTolerances sleep_tolerances;
 };
 
 // One point's heavy state: its RVE and what the last update measured.
@@ -61,11 +65,16 @@ class RvePointState final : public mpm::MaterialState {
   // Of this point since the run started (packed with it: a restart's summary.json holds the
   // whole run): updates and the inertial numbers they reached (seconds and particle_steps unused).
   RveStatistics run;
+  // Sleep (DemRveSettings::sleep): the point's sleep state and the equilibrium measures of its
+  // last stepped update (rve_unbalanced_force, rve_kinetic_ratio; NaN where undefined).
+  SleepState sleep;
+  double unbalanced_force = 0.0, kinetic_ratio = 0.0;
 
  private:
   // An image read back (migration, restart) must be a state of this packing with
   // values a run could have made (dem/state_check.hpp). Throws std::runtime_error.
   void check_against_packing(const dem::Rve::State& s) const;
+  void unpack_sleep(std::span<const std::byte>& in);  // the image's sleep record, if it has one
 
   std::shared_ptr<const PreparedPacking> packing_;
   dem::Rve rve_;
@@ -73,6 +82,9 @@ class RvePointState final : public mpm::MaterialState {
   int resets_at_mark_ = 0;
   bool reset_due_at_mark_ = false;
   RveStatistics run_at_mark_;
+  SleepState sleep_at_mark_;
+  dem::StressAverage average_at_mark_;
+  double pressure_at_mark_ = 0.0;
   friend class DemRve;
 };
 
@@ -130,6 +142,13 @@ class DemRve final : public mpm::Material {
   static constexpr double kRestoredRoundOff = 1e-12;
   static constexpr double kRestoredKinematics = 0.1;
   std::string not_reset_note(const dem::Rve& rve) const;  // why a stopped RVE was not reset ("" if n/a)
+  // A sleeping point's update: true (and its counters advanced) while it stays asleep under
+  // grad_v; false when grad_v wakes it (or sleep is off), its sleep then ended.
+  bool stays_asleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt, int substeps) const;
+  // After a stepped update: the equilibrium measures, and whether the point falls asleep.
+  void judge_sleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt) const;
+  // One more update of the point: its inertial number of its RVE's rate G (= time_scale grad v) and pressure, counted.
+  void record_update(RvePointState& s, const dem::Mat3& G) const;
 
   std::shared_ptr<const PreparedPacking> packing_;
   DemRveSettings settings_;

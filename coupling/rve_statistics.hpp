@@ -23,6 +23,9 @@ struct RveStatistics {
   double search_seconds = 0.0;       // of which in neighbour-list builds, s
   std::uint64_t updates = 0;         // point updates
   std::uint64_t resets = 0;          // thin-box resets of RVEs (materials[].rve.thin_box = reset)
+  std::uint64_t slept_updates = 0;   // of the updates, those of a sleeping point (materials[].rve.sleep): no DEM
+  std::uint64_t sleeps = 0;          // times a point fell asleep
+  double particle_steps_saved = 0.0; // particle-steps its sleeping updates did not step
   std::uint64_t without_pressure = 0;  // updates of an RVE below 1 % of p0 under shear (I undefined: a granular gas)
   double largest_inertial_number = 0.0;  // I_RVE (time_scale included), over updates with a pressure
   double largest_physical = 0.0;         // I_phys = I_RVE / time_scale, the flow's own

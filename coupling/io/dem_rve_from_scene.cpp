@@ -57,6 +57,11 @@ std::unique_ptr<mpm::Material> DemRve::from_scene(const scene::Scene& sc, const 
   s.time_scale = sc.real(prefix + "time_scale");
   s.random_rotation = sc.boolean(prefix + "random_rotation");
   if (sc.string(prefix + "thin_box") == "reset") s.thin_box = DemRveSettings::ThinBox::reset;
+  s.sleep = sc.boolean(prefix + "sleep");
+  if (s.sleep)
+    s.sleep_tolerances = {.strain = sc.real(prefix + "sleep_strain"),
+                          .unbalanced_force = sc.real(prefix + "sleep_unbalanced_force"),
+                          .kinetic_energy = sc.real(prefix + "sleep_kinetic_energy")};
   return std::make_unique<DemRve>(std::move(packing), s);
 }
 
