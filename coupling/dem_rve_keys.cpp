@@ -44,9 +44,14 @@ void add_dem_rve_keys(scene::Schema& s) {
        .help = "a point whose loading is negligible and whose RVE is in equilibrium keeps its stress without "
                "stepping DEM (its RVE frozen) until its loading wakes it; exact under rollback and restart",
        .default_value = "false"});
+  add({.path = "sleep_strain_increment", .kind = Kind::real,
+       .help = "to fall asleep: the step's strain increment norm(grad v) dt (Frobenius, rotation included) at most "
+               "this; a steady creep below it is skipped (at most this per step), so keep it far below sleep_strain",
+       .default_value = "1.0e-7", .min = 0.0, .max = 1e-2, .min_exclusive = true, .switch_key = "sleep",
+       .switched_on = on});
   add({.path = "sleep_strain", .kind = Kind::real,
-       .help = "largest strain increment norm(grad v) dt (Frobenius, rotation included) of the step a point falls asleep in, and "
-               "the most a sleep skips: it wakes when the sum over its sleeping steps would pass this",
+       .help = "the most strain a sleep skips: a point wakes (and steps) once the sum of norm(grad v) dt over its "
+               "sleeping steps would pass this (the stress it misses: about the packing's modulus x this)",
        .default_value = "1.0e-5", .min = 0.0, .max = 1e-2, .min_exclusive = true, .switch_key = "sleep",
        .switched_on = on});
   add({.path = "sleep_unbalanced_force", .kind = Kind::real,

@@ -14,7 +14,7 @@ double kinetic_energy_ratio(double kinetic_energy, double pressure, double volum
 
 bool may_fall_asleep(const SleepTolerances& tol, double strain, double unbalanced, double kinetic) {
   // NaN (a measure undefined) compares false: such an RVE stays awake.
-  return strain <= tol.strain && unbalanced <= tol.unbalanced_force && kinetic <= tol.kinetic_energy;
+  return strain <= tol.strain_increment && unbalanced <= tol.unbalanced_force && kinetic <= tol.kinetic_energy;
 }
 
 }  // namespace talus::coupling

@@ -5,9 +5,12 @@
 //
 // Loading: the strain increment ‖∇v‖ Δt of the point's whole ∇v (spin included:
 // a sleeping point does not turn its held stress, so a spin must wake it). A point
-// falls asleep only after a stepped update with ‖∇v‖ Δt <= strain, and wakes as
-// soon as the sum of ‖∇v‖ Δt over its sleeping steps would pass `strain`: the
-// deformation (and rotation) a sleep skips is at most `strain`.
+// falls asleep only after a stepped update with ‖∇v‖ Δt <= strain_increment, and
+// wakes as soon as the sum of ‖∇v‖ Δt over its sleeping steps would pass `strain`:
+// a sleep skips at most `strain`. The two differ on purpose: under a steady creep
+// of e per step a point that fell asleep at e <= strain would sleep strain/e steps,
+// step one, and sleep again, skipping nearly all of the creep; with e <= strain_increment
+// it skips at most strain_increment per step of the run.
 // Equilibrium, at the end of that stepped update: the unbalanced-force ratio
 // mean_i |f_i| / mean contact normal force (Yade's unbalancedForce; the preparation's
 // unbalanced_ratio, coupling/rve_preparation.hpp) and the kinetic ratio K / (p V)
@@ -23,7 +26,8 @@
 namespace talus::coupling {
 
 struct SleepTolerances {
-  double strain = 1e-5;            // skipped ‖∇v‖ Δt per sleep, and the largest per step to fall asleep
+  double strain_increment = 1e-7;  // the largest ‖∇v‖ Δt of the step a point falls asleep in
+  double strain = 1e-5;            // the most Σ ‖∇v‖ Δt a sleep skips
   double unbalanced_force = 1e-3;  // mean |f_i| / mean contact normal force
   double kinetic_energy = 1e-6;    // K / (p V)
 };

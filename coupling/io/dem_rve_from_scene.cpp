@@ -58,10 +58,15 @@ std::unique_ptr<mpm::Material> DemRve::from_scene(const scene::Scene& sc, const 
   s.random_rotation = sc.boolean(prefix + "random_rotation");
   if (sc.string(prefix + "thin_box") == "reset") s.thin_box = DemRveSettings::ThinBox::reset;
   s.sleep = sc.boolean(prefix + "sleep");
-  if (s.sleep)
-    s.sleep_tolerances = {.strain = sc.real(prefix + "sleep_strain"),
+  if (s.sleep) {
+    s.sleep_tolerances = {.strain_increment = sc.real(prefix + "sleep_strain_increment"),
+                          .strain = sc.real(prefix + "sleep_strain"),
                           .unbalanced_force = sc.real(prefix + "sleep_unbalanced_force"),
                           .kinetic_energy = sc.real(prefix + "sleep_kinetic_energy")};
+    if (s.sleep_tolerances.strain_increment > s.sleep_tolerances.strain)
+      sc.fail(prefix + "sleep_strain_increment",
+              "is above " + prefix + "sleep_strain: a point would fall asleep under a loading that wakes it");
+  }
   return std::make_unique<DemRve>(std::move(packing), s);
 }
 
