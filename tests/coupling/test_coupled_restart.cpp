@@ -244,3 +244,52 @@ TEST(CoupledRestart, PerPointOutputsMustBeTheRunsOwn) {
     EXPECT_NE(r.output.find("rve_point_5"), std::string::npos) << c.name << ": names the file\n" << r.output;
   }
 }
+
+namespace {
+
+// Sleep tolerances loose enough that the tiny scene's points sleep and wake within 0.01 s.
+const std::string kSleepy =
+    "--set materials.0.rve.sleep=true --set materials.0.rve.sleep_strain_increment=1e-3 "
+    "--set materials.0.rve.sleep_strain=1e-2 --set materials.0.rve.sleep_unbalanced_force=1.0 "
+    "--set materials.0.rve.sleep_kinetic_energy=1.0";
+
+std::size_t asleep_in(const fs::path& ckpt) {
+  auto packing = std::make_shared<const coupling::PreparedPacking>(
+      coupling::io::read_prepared_packing((dir() / "packing.h5").string()));
+  mpm::MaterialTable materials;
+  materials.push_back(std::make_unique<coupling::DemRve>(packing, coupling::DemRveSettings{.dt_dem = 1e-12}));
+  const std::vector<std::uint8_t> raw = read_packed(ckpt);
+  std::span<const std::byte> in(reinterpret_cast<const std::byte*>(raw.data()), raw.size());
+  mpm::MaterialPoints<2> pts;
+  pts.unpack(in, materials);
+  std::size_t n = 0;
+  for (std::size_t p = 0; p < pts.size(); ++p) n += rve_of(pts, p).sleep.asleep;
+  return n;
+}
+
+}  // namespace
+
+// materials[].rve.sleep: the sleep is part of each point's record. A run restarted from a
+// checkpoint with sleeping points continues bitwise: its final points (RVE images, sleep
+// records, counters) are the uninterrupted run's byte for byte, and so are the summary's sums.
+TEST(CoupledRestart, ASleepingRunRestartsBitwise) {
+  base_checkpoint();
+  const fs::path whole = dir() / "sleep_whole", continued = dir() / "sleep_continued";
+  fs::remove_all(whole), fs::remove_all(continued);
+  const auto a = talus_run("--out '" + whole.string() + "' " + kSleepy, "sleep_whole");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const fs::path ckpt = whole / "checkpoint_00001.h5";
+  EXPECT_GT(asleep_in(ckpt), 0u) << "the restart should start from sleeping points";
+  const auto b = talus_run("--restart '" + ckpt.string() + "' --out '" + continued.string() + "' " + kSleepy,
+                           "sleep_continued");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(read_packed(whole / "checkpoint_final.h5"), read_packed(continued / "checkpoint_final.h5"));
+  const std::string sw = talus::test::text_of(whole / "summary.json");
+  const std::string sc = talus::test::text_of(continued / "summary.json");
+  EXPECT_GT(json_number(sw, "rve_slept_updates"), 0.0) << sw;
+  EXPECT_LT(json_number(sw, "rve_slept_updates"), json_number(sw, "rve_updates")) << "some woke";
+  EXPECT_GT(json_number(sw, "rve_particle_steps_saved"), 0.0) << sw;
+  for (const char* key : {"rve_particle_steps", "rve_updates", "rve_slept_updates", "rve_sleeps",
+                          "rve_particle_steps_saved"})
+    EXPECT_EQ(json_number(sc, key), json_number(sw, key)) << key;
+}
