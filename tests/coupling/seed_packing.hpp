@@ -6,9 +6,12 @@
 #include "coupling/prepared_packing.hpp"
 #include "dem/packing.hpp"
 
-inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6, const char* tangential = "history") {
+// `box`: another side keeps the spheres and the lattice's cell count (3 cells in 6/7 m: the dense
+// 7-cell packing's porosity with 108 spheres).
+inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6, const char* tangential = "history",
+                                                         double box = 2.0) {
   using namespace talus;
-  dem::Packing p = dem::fcc_packing(cells, 2.0, 0.2, 2650.0);
+  dem::Packing p = dem::fcc_packing(cells, box, 0.2, 2650.0);
   dem::RveParams params;  // its defaults are the seed's material
   params.contact.tangential = tangential;
   dem::Rve rve(params, std::move(p.particles), p.lattice);

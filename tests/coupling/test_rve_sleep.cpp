@@ -30,11 +30,11 @@ constexpr double kDtDem = 3.688e-5;  // the seed's DEM step, s
 constexpr double kDtMpm = 1e-3;      // an MPM step: 28 substeps
 constexpr double kSleepStrain = 1e-4;
 
-// The dense 7-cell FCC packing (1372 spheres) with sleep on: falls asleep at a strain
+// The dense FCC packing of the 7-cell seed case, 3 cells of it (108 spheres: seconds under ASan), with sleep on: falls asleep at a strain
 // increment of 1e-6 per step, skips at most 1e-4 per sleep; equilibrium at the
 // preparation's 1e-3 unbalanced ratio and K/(pV) 1e-6.
 DemRve sleeping_material() {
-  auto packing = std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(7, "history"));
+  auto packing = std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(3, "history", 3 * 2.0 / 7));
   return DemRve(packing, {.dt_dem = kDtDem,
                           .sleep = true,
                           .sleep_tolerances = {.strain_increment = 1e-6,
@@ -110,7 +110,7 @@ TEST(RveSleep, AWokenRveContinuesAsTheFrozenOne) {
   EXPECT_EQ(image(point(s).rve()), frozen_image) << "a sleeping RVE is not stepped";
   EXPECT_EQ(point(s).particle_steps, spent);
   EXPECT_EQ(point(s).run.slept_updates, 4u);
-  EXPECT_EQ(point(s).run.particle_steps_saved, 4.0 * n * 1372);
+  EXPECT_EQ(point(s).run.particle_steps_saved, 4.0 * n * 108);
   const double skipped = 4 * creep().norm() * kDtMpm;
   EXPECT_DOUBLE_EQ(point(s).sleep.strain, skipped);
   // The deformation the sleep skipped, against an awake twin of the frozen RVE under the same
