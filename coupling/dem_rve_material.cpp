@@ -51,7 +51,7 @@ struct SleepRecord {
   std::int64_t asleep;
   double strain, skipped_time, unbalanced_force, kinetic_ratio;
   std::uint64_t slept_updates, sleeps;
-  double particle_steps_saved;
+  double particle_steps_saved, strain_increment;
 };
 }  // namespace
 
@@ -69,7 +69,7 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
   const auto* b = reinterpret_cast<const std::byte*>(&c);
   out.insert(out.end(), b, b + sizeof c);
   const SleepRecord r{sleep.asleep, sleep.strain, sleep.skipped_time, unbalanced_force, kinetic_ratio,
-                      run.slept_updates, run.sleeps, run.particle_steps_saved};
+                      run.slept_updates, run.sleeps, run.particle_steps_saved, strain_increment};
   const auto* rb = reinterpret_cast<const std::byte*>(&r);
   out.insert(out.end(), rb, rb + sizeof r);
 }
@@ -112,7 +112,7 @@ void RvePointState::unpack(std::span<const std::byte>& in) {
 
 void RvePointState::unpack_sleep(std::span<const std::byte>& in) {
   sleep = SleepState{};
-  unbalanced_force = kinetic_ratio = 0.0;
+  unbalanced_force = kinetic_ratio = strain_increment = 0.0;
   if (in.empty()) return;  // an image from before sleep existed
   SleepRecord r;
   if (in.size() < sizeof r) throw std::runtime_error("RVE image ends inside its sleep record");
@@ -120,12 +120,12 @@ void RvePointState::unpack_sleep(std::span<const std::byte>& in) {
   in = in.subspan(sizeof r);
   auto amount = [](double v) { return std::isfinite(v) && v >= 0; };
   if ((r.asleep != 0 && r.asleep != 1) || !amount(r.strain) || !amount(r.skipped_time) ||
-      !amount(r.particle_steps_saved) || !(r.unbalanced_force >= 0) ||
+      !amount(r.particle_steps_saved) || !amount(r.strain_increment) || !(r.unbalanced_force >= 0) ||
       !(std::isnan(r.kinetic_ratio) || r.kinetic_ratio >= 0) ||
       r.slept_updates > run.updates || r.sleeps > run.updates)
     throw std::runtime_error("RVE image: its sleep record holds values no run makes");
   sleep = {.asleep = r.asleep == 1, .strain = r.strain, .skipped_time = r.skipped_time};
-  unbalanced_force = r.unbalanced_force, kinetic_ratio = r.kinetic_ratio;
+  unbalanced_force = r.unbalanced_force, kinetic_ratio = r.kinetic_ratio, strain_increment = r.strain_increment;
   run.slept_updates = r.slept_updates, run.sleeps = r.sleeps, run.particle_steps_saved = r.particle_steps_saved;
 }
 
@@ -260,7 +260,8 @@ void DemRve::record_update(RvePointState& s, const Mat3& G) const {
 
 bool DemRve::stays_asleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt, int substeps) const {
   // The strain and rotation this sleep has skipped, with this step's: past the tolerance, it wakes.
-  const double strain = s.sleep.strain + strain_increment(grad_v, dt);
+  s.strain_increment = strain_increment(grad_v, dt);
+  const double strain = s.sleep.strain + s.strain_increment;
   if (!settings_.sleep || !(strain <= settings_.sleep_tolerances.strain)) {
     s.sleep.asleep = false;
     s.sleep.strain = 0.0;
@@ -278,8 +279,9 @@ bool DemRve::stays_asleep(RvePointState& s, const mpm::Matrix3d& grad_v, double 
 void DemRve::judge_sleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt) const {
   s.unbalanced_force = unbalanced_ratio(s.rve(), s.average.contact);  // +inf without contacts
   s.kinetic_ratio = kinetic_energy_ratio(s.average.kinetic_energy, s.pressure, s.rve().volume());
+  s.strain_increment = strain_increment(grad_v, dt);
   if (s.reset_due) return;  // its next step starts from another RVE
-  if (!may_fall_asleep(settings_.sleep_tolerances, strain_increment(grad_v, dt), s.unbalanced_force, s.kinetic_ratio))
+  if (!may_fall_asleep(settings_.sleep_tolerances, s.strain_increment, s.unbalanced_force, s.kinetic_ratio))
     return;
   s.sleep.asleep = true;
   s.sleep.strain = 0.0;
@@ -444,8 +446,8 @@ std::vector<mpm::OutputField> DemRve::output_fields() const {
   std::vector<mpm::OutputField> f{{"porosity", 1}, {"coordination", 1}, {"inertial_number", 1}, {"rve_substeps", 1},
                                   {"rve_cost", 1},   {"rve_resets", 1},   {"stress_scatter", 9}};
   if (settings_.sleep)  // what decides a point's sleep, to tune materials[].rve.sleep_* by
-    f.insert(f.end(), {{"rve_asleep", 1}, {"rve_slept_updates", 1}, {"rve_unbalanced_force", 1},
-                       {"rve_kinetic_ratio", 1}});
+    f.insert(f.end(), {{"rve_asleep", 1}, {"rve_slept_updates", 1}, {"rve_strain_increment", 1},
+                       {"rve_unbalanced_force", 1}, {"rve_kinetic_ratio", 1}});
   return f;
 }
 
@@ -462,8 +464,9 @@ void DemRve::output_values(const mpm::StateRef& ref, std::span<double> out) cons
   if (!settings_.sleep) return;
   out[15] = s.sleep.asleep ? 1.0 : 0.0;
   out[16] = static_cast<double>(s.run.slept_updates);
-  out[17] = std::isfinite(s.unbalanced_force) ? s.unbalanced_force : std::numeric_limits<double>::quiet_NaN();
-  out[18] = s.kinetic_ratio;
+  out[17] = s.strain_increment;
+  out[18] = std::isfinite(s.unbalanced_force) ? s.unbalanced_force : std::numeric_limits<double>::quiet_NaN();
+  out[19] = s.kinetic_ratio;
 }
 
 std::optional<mpm::Matrix3d> DemRve::initial_stress(const mpm::StateRef& ref) const {

@@ -65,10 +65,10 @@ class RvePointState final : public mpm::MaterialState {
   // Of this point since the run started (packed with it: a restart's summary.json holds the
   // whole run): updates and the inertial numbers they reached (seconds and particle_steps unused).
   RveStatistics run;
-  // Sleep (DemRveSettings::sleep): the point's sleep state and the equilibrium measures of its
-  // last stepped update (rve_unbalanced_force, rve_kinetic_ratio; NaN where undefined).
+  // Sleep (DemRveSettings::sleep): the point's sleep state, the strain increment norm(grad v) dt of
+  // its last update and the equilibrium measures of its last stepped one (NaN or inf: undefined).
   SleepState sleep;
-  double unbalanced_force = 0.0, kinetic_ratio = 0.0;
+  double strain_increment = 0.0, unbalanced_force = 0.0, kinetic_ratio = 0.0;
 
  private:
   // An image read back (migration, restart) must be a state of this packing with

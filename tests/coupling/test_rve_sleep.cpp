@@ -221,7 +221,7 @@ TEST(RveSleep, TheStateImageKeepsTheSleep) {
   // A sleep record of values no run makes is refused.
   std::vector<std::byte> bad = bytes;
   const double minus = -1.0;
-  std::memcpy(bad.data() + bad.size() - 7 * sizeof(double), &minus, sizeof minus);  // its strain
+  std::memcpy(bad.data() + bad.size() - 8 * sizeof(double), &minus, sizeof minus);  // its strain
   std::span<const std::byte> bad_in(bad);
   EXPECT_THROW(m.make_state()->unpack(bad_in), std::runtime_error);
 }
