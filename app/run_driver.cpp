@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -101,6 +102,10 @@ class Run {
   std::uint64_t points_total_ = 0;
   double last_output_time_ = -1;
   double comm_seconds_ = 0;  // this rank's time in grid sums and dt agreement
+  double grid_sum_seconds_ = 0;  // the part of it inside the grid's allreduce (the rest is waiting)
+  // This rank's CPU seconds inside step() and inside its collective points: their difference is the
+  // rank's own work, which a loaded machine does not inflate as it does wall time (load balance).
+  double step_cpu_ = 0, comm_cpu_ = 0;
   // summary.json's phase times, this rank's wall seconds: inside solver_.step(), re-balancing
   // (communication), writing outputs and checkpoints.
   double step_seconds_ = 0, rebalance_seconds_ = 0, output_seconds_ = 0;
@@ -108,11 +113,22 @@ class Run {
   std::string phase_seconds_json();
 };
 
-// Adds the wall time of its scope to `into`, however the scope ends.
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Adds the wall time of its scope to `into` (and the thread's CPU time to `*cpu`), however the scope ends.
 struct AddSeconds {
   double& into;
+  double* cpu = nullptr;
   Clock::time_point t0 = Clock::now();
-  ~AddSeconds() { into += std::chrono::duration<double>(Clock::now() - t0).count(); }
+  double c0 = cpu ? thread_cpu_seconds() : 0.0;
+  ~AddSeconds() {
+    into += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (cpu) *cpu += thread_cpu_seconds() - c0;
+  }
 };
 
 template <int D>
@@ -127,17 +143,16 @@ void Run<D>::hook_up() {
   auto& grid = solver_.grid();
   // Time inside the hooks is communication plus waiting for the slowest rank.
   solver_.hooks.min_over_ranks = [this](double dt) {
-    const auto t0 = Clock::now();
-    const double m = sync_.min(dt);
-    comm_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
-    return m;
+    const AddSeconds timed{comm_seconds_, &comm_cpu_};
+    return sync_.min(dt);
   };
   solver_.hooks.sum_grid = [this, &grid](std::span<double> values) {
-    const auto t0 = Clock::now();
+    const AddSeconds timed{comm_seconds_, &comm_cpu_};
     sync_.check();  // a collective point: stop here if another rank failed
+    const auto t1 = Clock::now();  // every rank is here: what follows is the allreduce alone
     const std::size_t first = static_cast<std::size_t>(values.data() - grid.transfer_block().data());
     reducer_.sum(values, first);
-    comm_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    grid_sum_seconds_ += std::chrono::duration<double>(Clock::now() - t1).count();
   };
   solver_.hooks.log = [this](const std::string& line) { say(line); };
 }
@@ -341,25 +356,43 @@ std::string Run<D>::effects_json() const {
 
 // "phase_seconds": the mean over ranks of each rank's wall seconds per phase (collective).
 // rve_stepping is the time inside Rve::advance (neighbour_search is part of it); grid is
-// the rest of the MPM step outside its communication; communication adds re-balancing.
+// the rest of the MPM step outside its communication; communication adds re-balancing and
+// splits into grid_allreduce (the grid sums themselves) and waiting (at the collective
+// points, mostly for the rank with the dearest RVEs); rve_stepping_max is the slowest rank's.
 template <int D>
 std::string Run<D>::phase_seconds_json() {
   double rve = 0, search = 0;
   for (const auto& m : solver_.materials())
     if (const auto* r = dynamic_cast<const coupling::DemRve*>(m.get()))
       rve += r->statistics().seconds, search += r->statistics().search_seconds;
-  double local[5] = {rve, search, step_seconds_ - rve - comm_seconds_, comm_seconds_ + rebalance_seconds_,
-                     output_seconds_};
-  double sum[5];
-  MPI_Reduce(local, sum, 5, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  const double comm = comm_seconds_ + rebalance_seconds_;
+  double local[7] = {rve, search, step_seconds_ - rve - comm_seconds_, comm, output_seconds_, grid_sum_seconds_,
+                     comm - grid_sum_seconds_};
+  double sum[7], rve_max = 0;
+  MPI_Reduce(local, sum, 7, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&rve, &rve_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  const double compute = step_cpu_ - comm_cpu_;
+  std::vector<double> computes(static_cast<std::size_t>(size_));
+  MPI_Gather(&compute, 1, MPI_DOUBLE, computes.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (rank_ != 0) return "";
+  const double mean = std::accumulate(computes.begin(), computes.end(), 0.0) / size_;
+  std::ostringstream cpus;
+  for (std::size_t r = 0; r < computes.size(); ++r) cpus << (r ? ", " : "") << computes[r];
   std::ostringstream o;
   o << std::setprecision(6) << "  \"phase_seconds\": {\"rve_stepping\": " << sum[0] / size_
     << ", \"neighbour_search\": " << sum[1] / size_ << ", \"grid\": " << sum[2] / size_
-    << ", \"communication\": " << sum[3] / size_ << ", \"output\": " << sum[4] / size_ << "},\n"
+    << ", \"communication\": " << sum[3] / size_ << ", \"output\": " << sum[4] / size_
+    << ", \"grid_allreduce\": " << sum[5] / size_ << ", \"waiting\": " << sum[6] / size_
+    << ", \"rve_stepping_max\": " << rve_max << "},\n"
     << "  \"phase_note\": \"mean over ranks of wall seconds; rve_stepping includes neighbour_search; grid is the "
-       "MPM step outside the RVEs and communication; communication includes re-balancing; output includes "
-       "checkpoints\",\n";
+       "MPM step outside the RVEs and communication; communication includes re-balancing and is grid_allreduce (the "
+       "grid sums) plus waiting (for the slowest rank, at the collective points); output includes checkpoints; "
+       "rve_stepping_max is the slowest rank's rve_stepping\",\n"
+    << "  \"rank_compute_cpu_seconds\": [" << cpus.str() << "],\n"
+    << "  \"compute_imbalance\": " << (mean > 0 ? *std::max_element(computes.begin(), computes.end()) / mean : 1.0)
+    << ",\n"
+    << "  \"compute_note\": \"each rank's CPU seconds in its MPM steps outside the collective points (its own work, "
+       "not inflated by other processes as wall time is); compute_imbalance = max / mean\",\n";
   return o.str();
 }
 
@@ -410,9 +443,10 @@ bool Run<D>::step_everywhere(std::string& trouble) {
   }
   bool failed = false, stepped = false;
   try {
-    const AddSeconds timed{step_seconds_};
+    const AddSeconds timed{step_seconds_, &step_cpu_};
     solver_.step();
     stepped = true;
+    const AddSeconds waited{comm_seconds_, &comm_cpu_};  // where the ranks wait for the slowest one's RVEs
     sync_.check();  // end of step: the collective point that meets a failure after the last hook
   } catch (const mpm::parallel::RemoteTrouble&) {
     failed = true;
