@@ -357,6 +357,7 @@ class Validation {
       throw scene::SceneError("the scene has " + std::to_string(points) + " material points, fewer than the " +
                               std::to_string(size_) + " MPI ranks; use fewer ranks or more points per cell");
     setup.rebalance_every = scene->integer("parallel.rebalance_every");
+    setup.rank_cpu = scene->boolean("parallel.rank_cpu");
     read_rve_point_selection(*scene, setup.rve_points);
   }
   void restart() {

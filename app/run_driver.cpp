@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -103,9 +104,13 @@ class Run {
   double last_output_time_ = -1;
   double comm_seconds_ = 0;  // this rank's time in grid sums and dt agreement
   double grid_sum_seconds_ = 0;  // the part of it inside the grid's allreduce (the rest is waiting)
-  // This rank's CPU seconds inside step() and inside its collective points: their difference is the
-  // rank's own work, which a loaded machine does not inflate as it does wall time (load balance).
+  // The fastest grid sum and their count: calls x fastest is the allreduce's cost on a quiet machine.
+  double grid_sum_fastest_ = std::numeric_limits<double>::infinity();
+  std::uint64_t grid_sums_ = 0;
+  // parallel.rank_cpu: this rank's CPU seconds inside step() and inside its collective points; their
+  // difference is the rank's own work, which a loaded machine does not inflate as it does wall time.
   double step_cpu_ = 0, comm_cpu_ = 0;
+  double* cpu(double& seconds) { return setup_.rank_cpu ? &seconds : nullptr; }
   // summary.json's phase times, this rank's wall seconds: inside solver_.step(), re-balancing
   // (communication), writing outputs and checkpoints.
   double step_seconds_ = 0, rebalance_seconds_ = 0, output_seconds_ = 0;
@@ -143,16 +148,19 @@ void Run<D>::hook_up() {
   auto& grid = solver_.grid();
   // Time inside the hooks is communication plus waiting for the slowest rank.
   solver_.hooks.min_over_ranks = [this](double dt) {
-    const AddSeconds timed{comm_seconds_, &comm_cpu_};
+    const AddSeconds timed{comm_seconds_, cpu(comm_cpu_)};
     return sync_.min(dt);
   };
   solver_.hooks.sum_grid = [this, &grid](std::span<double> values) {
-    const AddSeconds timed{comm_seconds_, &comm_cpu_};
+    const AddSeconds timed{comm_seconds_, cpu(comm_cpu_)};
     sync_.check();  // a collective point: stop here if another rank failed
     const auto t1 = Clock::now();  // every rank is here: what follows is the allreduce alone
     const std::size_t first = static_cast<std::size_t>(values.data() - grid.transfer_block().data());
     reducer_.sum(values, first);
-    grid_sum_seconds_ += std::chrono::duration<double>(Clock::now() - t1).count();
+    const double took = std::chrono::duration<double>(Clock::now() - t1).count();
+    grid_sum_seconds_ += took;
+    grid_sum_fastest_ = std::min(grid_sum_fastest_, took);
+    ++grid_sums_;
   };
   solver_.hooks.log = [this](const std::string& line) { say(line); };
 }
@@ -371,6 +379,8 @@ std::string Run<D>::phase_seconds_json() {
   double sum[7], rve_max = 0;
   MPI_Reduce(local, sum, 7, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   MPI_Reduce(&rve, &rve_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  double fastest = grid_sums_ > 0 ? grid_sum_fastest_ : 0.0, fastest_max = 0;
+  MPI_Reduce(&fastest, &fastest_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   const double compute = step_cpu_ - comm_cpu_;
   std::vector<double> computes(static_cast<std::size_t>(size_));
   MPI_Gather(&compute, 1, MPI_DOUBLE, computes.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
@@ -388,11 +398,16 @@ std::string Run<D>::phase_seconds_json() {
        "MPM step outside the RVEs and communication; communication includes re-balancing and is grid_allreduce (the "
        "grid sums) plus waiting (for the slowest rank, at the collective points); output includes checkpoints; "
        "rve_stepping_max is the slowest rank's rve_stepping\",\n"
-    << "  \"rank_compute_cpu_seconds\": [" << cpus.str() << "],\n"
-    << "  \"compute_imbalance\": " << (mean > 0 ? *std::max_element(computes.begin(), computes.end()) / mean : 1.0)
-    << ",\n"
-    << "  \"compute_note\": \"each rank's CPU seconds in its MPM steps outside the collective points (its own work, "
-       "not inflated by other processes as wall time is); compute_imbalance = max / mean\",\n";
+    << "  \"grid_allreduce_calls\": " << grid_sums_ << ",\n"
+    << "  \"grid_allreduce_fastest_seconds\": " << fastest_max << ",\n"
+    << "  \"grid_allreduce_note\": \"the fastest grid sum of a run (the slowest rank's): calls x fastest is what "
+       "the allreduce costs on a quiet machine\",\n";
+  if (setup_.rank_cpu)
+    o << "  \"rank_compute_cpu_seconds\": [" << cpus.str() << "],\n"
+      << "  \"compute_imbalance\": " << (mean > 0 ? *std::max_element(computes.begin(), computes.end()) / mean : 1.0)
+      << ",\n"
+      << "  \"compute_note\": \"parallel.rank_cpu: each rank's CPU seconds in its MPM steps outside the collective "
+         "points (its own work, not inflated by other processes as wall time is); compute_imbalance = max / mean\",\n";
   return o.str();
 }
 
@@ -443,10 +458,10 @@ bool Run<D>::step_everywhere(std::string& trouble) {
   }
   bool failed = false, stepped = false;
   try {
-    const AddSeconds timed{step_seconds_, &step_cpu_};
+    const AddSeconds timed{step_seconds_, cpu(step_cpu_)};
     solver_.step();
     stepped = true;
-    const AddSeconds waited{comm_seconds_, &comm_cpu_};  // where the ranks wait for the slowest one's RVEs
+    const AddSeconds waited{comm_seconds_, cpu(comm_cpu_)};  // where the ranks wait for the slowest one's RVEs
     sync_.check();  // end of step: the collective point that meets a failure after the last hook
   } catch (const mpm::parallel::RemoteTrouble&) {
     failed = true;
@@ -528,9 +543,9 @@ int Run<D>::run() {
   schedule_from_start();
   const InterruptGuard interrupts;  // SIGINT/SIGTERM: every rank stops after the same step
   std::string trouble;
-  auto signal_anywhere = [] {
+  auto signal_anywhere = [this] {
     int signal = InterruptGuard::signal_received();
-    MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     return signal;
   };
   while (!mpm::time_reached(solver_.time(), duration)) {

@@ -22,6 +22,7 @@ struct RunSetup {
   std::string scene_name;               // for messages
   std::string scene_toml;               // Scene::to_toml, stored in checkpoints
   long rebalance_every = 100;           // steps, 0 = never
+  bool rank_cpu = false;                // parallel.rank_cpu: time each rank's CPU seconds (load balance)
   std::optional<mpm::io::RestartImages> restart;  // from --restart, already read
   std::string restart_file;
   RvePointSelection rve_points;         // output.rve_points / output.rve_near

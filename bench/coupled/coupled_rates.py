@@ -8,8 +8,10 @@ the wall time, the RVE particle-steps in all and per wall second per rank (and p
 CPU second of all ranks, measured here with getrusage), the shares of the wall time
 outside the RVEs, inside the replicated grid's allreduce, waiting at the collective
 points (for the slowest rank), in the rest of the grid step and in output, the RVE
-imbalance (slowest rank's RVE wall seconds / the mean) and the compute imbalance
-(the same from each rank's CPU seconds: not inflated by a loaded machine), the
+imbalance (slowest rank's RVE wall seconds / the mean) and, with --set
+parallel.rank_cpu=true, the compute imbalance (the same from each rank's CPU
+seconds: not inflated by a loaded machine, but its clock reads shift where the
+machine's preemptions are booked, so the shares are taken without it), the
 speed-up over the first rank count of the same round, and the ratio to the 1.0e6
 particle-steps per second of richefeu/mpmxdem on one core of this machine. A last
 table gives the median [min-max] over the rounds.
@@ -19,6 +21,7 @@ table gives the median [min-max] over the rounds.
   bench/coupled/coupled_rates.py build --quick --repeat 3  # three rounds: the spread on a shared machine
   bench/coupled/coupled_rates.py build-base build        # two builds side by side, run in turn
   bench/coupled/coupled_rates.py build --duration 0.3 --ranks 1
+  bench/coupled/coupled_rates.py build --quick --set parallel.rank_cpu=true   # + each rank's CPU seconds
 
 Each build prepares its own packing first (`talus prepare`, outside the timed
 runs: a change of round-off in dem/ changes the packing too). The machine is
@@ -44,12 +47,14 @@ def run(cmd, log):
         sys.exit(f"coupled_rates: {' '.join(cmd)} failed ({done.returncode}); see {log}")
 
 
-def measure(build, ranks, packing, out, duration):
+def measure(build, ranks, packing, out, duration, sets):
     talus = os.path.join(os.path.abspath(build), "talus")
     cmd = ["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), talus, "run", SCENE,
            "--out", out, "--overwrite", "--set", f"materials.0.rve.packing_file={packing}"]
     if duration is not None:
         cmd += ["--set", f"time.duration={duration}"]
+    for kv in sets:
+        cmd += ["--set", kv]
     print("  " + " ".join(cmd), flush=True)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     run(cmd, out + ".log")
@@ -86,6 +91,8 @@ def main():
     ap.add_argument("--duration", type=float, help="time.duration, s (overrides --quick)")
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2], help="rank counts to run (default: 1 2)")
     ap.add_argument("--repeat", type=int, default=1, help="rounds; each round runs every build and rank count in turn")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scene override for every run (repeatable), e.g. parallel.rank_cpu=true")
     ap.add_argument("--work", default=os.path.join(ROOT, "out", "bench_coupled"), help="output root")
     args = ap.parse_args()
     duration = args.duration if args.duration is not None else (0.1 if args.quick else None)
@@ -110,7 +117,7 @@ def main():
         for b, build in enumerate(args.builds):
             wall = {}
             for n in args.ranks:
-                s = measure(build, n, packings[b], os.path.join(works[b], f"round{r}_np{n}"), duration)
+                s = measure(build, n, packings[b], os.path.join(works[b], f"round{r}_np{n}"), duration, args.set)
                 wall[n] = s["wall_seconds"]
                 rows.append((r, build, n, s, wall[n] and wall[args.ranks[0]] / wall[n]))
 

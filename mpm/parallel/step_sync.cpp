@@ -15,6 +15,7 @@ double sync(MPI_Comm comm, bool trouble, double value, bool& any_trouble) {
 }  // namespace
 
 double StepSync::min(double value) {
+  if (size_ == 1) return value;
   bool trouble = false;
   const double m = sync(comm_, false, value, trouble);
   if (trouble) throw RemoteTrouble();
@@ -22,6 +23,7 @@ double StepSync::min(double value) {
 }
 
 void StepSync::report_trouble() {
+  if (size_ == 1) return;
   bool trouble = false;
   (void)sync(comm_, true, std::numeric_limits<double>::infinity(), trouble);
 }

@@ -7,6 +7,8 @@
 // trouble flag. A rank that caught an error calls report_trouble() exactly once;
 // that call matches the other ranks' next collective point, where they see the
 // flag and throw RemoteTrouble. All ranks then leave the step together.
+// On one rank there is nobody to tell: no collective is made (on a loaded machine each
+// one can cost a time slice, as Open MPI yields the CPU while it waits).
 #pragma once
 
 #include <stdexcept>
@@ -23,7 +25,7 @@ class RemoteTrouble : public std::runtime_error {
 
 class StepSync {
  public:
-  explicit StepSync(MPI_Comm comm) : comm_(comm) {}
+  explicit StepSync(MPI_Comm comm) : comm_(comm) { MPI_Comm_size(comm_, &size_); }
   // Collective point: minimum of `value` over ranks; throws RemoteTrouble when a rank reported trouble.
   double min(double value);
   // Collective point without a value (hooks, end of step); throws RemoteTrouble likewise.
@@ -34,6 +36,7 @@ class StepSync {
 
  private:
   MPI_Comm comm_;
+  int size_ = 1;
 };
 
 }  // namespace talus::mpm::parallel
