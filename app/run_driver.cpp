@@ -116,6 +116,7 @@ class Run {
   double step_seconds_ = 0, rebalance_seconds_ = 0, output_seconds_ = 0;
   std::string effects_json() const;
   std::string phase_seconds_json();
+  std::string rank_cpu_json();
 };
 
 double thread_cpu_seconds() {
@@ -381,13 +382,8 @@ std::string Run<D>::phase_seconds_json() {
   MPI_Reduce(&rve, &rve_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   double fastest = grid_sums_ > 0 ? grid_sum_fastest_ : 0.0, fastest_max = 0;
   MPI_Reduce(&fastest, &fastest_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
-  const double compute = step_cpu_ - comm_cpu_;
-  std::vector<double> computes(static_cast<std::size_t>(size_));
-  MPI_Gather(&compute, 1, MPI_DOUBLE, computes.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  const std::string cpu_json = rank_cpu_json();  // collective
   if (rank_ != 0) return "";
-  const double mean = std::accumulate(computes.begin(), computes.end(), 0.0) / size_;
-  std::ostringstream cpus;
-  for (std::size_t r = 0; r < computes.size(); ++r) cpus << (r ? ", " : "") << computes[r];
   std::ostringstream o;
   o << std::setprecision(6) << "  \"phase_seconds\": {\"rve_stepping\": " << sum[0] / size_
     << ", \"neighbour_search\": " << sum[1] / size_ << ", \"grid\": " << sum[2] / size_
@@ -401,13 +397,26 @@ std::string Run<D>::phase_seconds_json() {
     << "  \"grid_allreduce_calls\": " << grid_sums_ << ",\n"
     << "  \"grid_allreduce_fastest_seconds\": " << fastest_max << ",\n"
     << "  \"grid_allreduce_note\": \"the fastest grid sum of a run (the slowest rank's): calls x fastest is what "
-       "the allreduce costs on a quiet machine\",\n";
-  if (setup_.rank_cpu)
-    o << "  \"rank_compute_cpu_seconds\": [" << cpus.str() << "],\n"
-      << "  \"compute_imbalance\": " << (mean > 0 ? *std::max_element(computes.begin(), computes.end()) / mean : 1.0)
-      << ",\n"
-      << "  \"compute_note\": \"parallel.rank_cpu: each rank's CPU seconds in its MPM steps outside the collective "
-         "points (its own work, not inflated by other processes as wall time is); compute_imbalance = max / mean\",\n";
+       "the allreduce costs on a quiet machine\",\n"
+    << cpu_json;
+  return o.str();
+}
+
+// parallel.rank_cpu: each rank's CPU seconds of work and their max / mean (collective; "" without it).
+template <int D>
+std::string Run<D>::rank_cpu_json() {
+  if (!setup_.rank_cpu) return "";
+  const double compute = step_cpu_ - comm_cpu_;
+  std::vector<double> computes(static_cast<std::size_t>(size_));
+  MPI_Gather(&compute, 1, MPI_DOUBLE, computes.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (rank_ != 0) return "";
+  const double mean = std::accumulate(computes.begin(), computes.end(), 0.0) / size_;
+  std::ostringstream o;
+  o << std::setprecision(6) << "  \"rank_compute_cpu_seconds\": [";
+  for (std::size_t r = 0; r < computes.size(); ++r) o << (r ? ", " : "") << computes[r];
+  o << "],\n  \"compute_imbalance\": " << (mean > 0 ? *std::max_element(computes.begin(), computes.end()) / mean : 1.0)
+    << ",\n  \"compute_note\": \"parallel.rank_cpu: each rank's CPU seconds in its MPM steps outside the collective "
+       "points (its own work, not inflated by other processes as wall time is); compute_imbalance = max / mean\",\n";
   return o.str();
 }
 
