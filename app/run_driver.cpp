@@ -367,7 +367,8 @@ std::string Run<D>::effects_json() const {
 // rve_stepping is the time inside Rve::advance (neighbour_search is part of it); grid is
 // the rest of the MPM step outside its communication; communication adds re-balancing and
 // splits into grid_allreduce (the grid sums themselves) and waiting (at the collective
-// points, mostly for the rank with the dearest RVEs); rve_stepping_max is the slowest rank's.
+// points, mostly for the rank with the dearest RVEs, plus re-balancing); rve_stepping_max is the
+// slowest rank's.
 template <int D>
 std::string Run<D>::phase_seconds_json() {
   double rve = 0, search = 0;
@@ -392,7 +393,8 @@ std::string Run<D>::phase_seconds_json() {
     << ", \"rve_stepping_max\": " << rve_max << "},\n"
     << "  \"phase_note\": \"mean over ranks of wall seconds; rve_stepping includes neighbour_search; grid is the "
        "MPM step outside the RVEs and communication; communication includes re-balancing and is grid_allreduce (the "
-       "grid sums) plus waiting (for the slowest rank, at the collective points); output includes checkpoints; "
+       "grid sums) plus waiting (for the slowest rank, at the collective points, and re-balancing); output includes "
+       "checkpoints; "
        "rve_stepping_max is the slowest rank's rve_stepping\",\n"
     << "  \"grid_allreduce_calls\": " << grid_sums_ << ",\n"
     << "  \"grid_allreduce_fastest_seconds\": " << fastest_max << ",\n"
