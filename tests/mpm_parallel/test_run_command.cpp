@@ -5,9 +5,11 @@
 
 #include <hdf5.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -197,4 +199,51 @@ TEST(RunInterrupt, AnInterruptUnderMpiexecEndsEveryRankCleanly) {
   EXPECT_NE(log.find("continue with mpirun -np 2 talus run"), std::string::npos) << log;
   EXPECT_NE(text_of(out / "summary.json").find("\"status\": \"interrupted\""), std::string::npos);
   EXPECT_GT(talus::test::hdf5_attribute(out / "checkpoint_interrupted.h5", "time"), 0.0);
+}
+
+namespace {
+// The number after `"key": ` in a summary.json text (NaN when absent).
+double summary_number(const std::string& text, const std::string& key, std::size_t* end = nullptr) {
+  const std::size_t at = text.find("\"" + key + "\": ");
+  if (at == std::string::npos) return NAN;
+  const char* begin = text.c_str() + at + key.size() + 4 + (text[at + key.size() + 4] == '[' ? 1 : 0);
+  char* stop = nullptr;
+  const double v = std::strtod(begin, &stop);
+  if (end) *end = static_cast<std::size_t>(stop - text.c_str());
+  return v;
+}
+double cpu_seconds(const rusage& r) {
+  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) + 1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+}  // namespace
+
+// summary.json's split of communication (issue 11): MUSL sums the grid twice a step (P2G with
+// forces, then the re-mapped momentum), the allreduce and the waiting add up to the
+// communication (to the 6 printed digits), and with parallel.rank_cpu each rank's CPU seconds
+// of work are positive and together no more than what the processes used (getrusage).
+TEST(RunSummary, TheCommunicationSplitAndEachRanksCpuSecondsHoldUnderMpiexec) {
+  const fs::path out = fresh_dir("phase_split");
+  const std::string log = out.string() + ".log";
+  const std::string cmd = std::string(TALUS_MPIEXEC) + " -n 2 '" + TALUS_EXE + "' run '" SMALL_COLLAPSE "' --out '" +
+                          out.string() + "' --set time.duration=0.02 --set parallel.rank_cpu=true > '" + log + "' 2>&1";
+  rusage before{}, after{};
+  getrusage(RUSAGE_CHILDREN, &before);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << text_of(log);
+  getrusage(RUSAGE_CHILDREN, &after);
+  const std::string s = text_of(out / "summary.json");
+  const double steps = summary_number(s, "steps");
+  ASSERT_GT(steps, 0) << s;
+  EXPECT_EQ(summary_number(s, "grid_allreduce_calls"), 2 * steps) << s;
+  const double comm = summary_number(s, "communication"), reduce = summary_number(s, "grid_allreduce"),
+               wait = summary_number(s, "waiting");
+  EXPECT_NEAR(reduce + wait, comm, 1e-5 * comm + 2e-6) << s;
+  EXPECT_GT(summary_number(s, "grid_allreduce_fastest_seconds"), 0) << s;
+  std::size_t end = 0;
+  const double rank0 = summary_number(s, "rank_compute_cpu_seconds", &end);
+  ASSERT_EQ(s.compare(end, 2, ", "), 0) << s;
+  const double rank1 = std::strtod(s.c_str() + end + 2, nullptr);
+  EXPECT_GT(rank0, 0) << s;
+  EXPECT_GT(rank1, 0) << s;
+  EXPECT_LE(rank0 + rank1, cpu_seconds(after) - cpu_seconds(before) + 0.02) << s;  // + two clock ticks
+  EXPECT_NEAR(summary_number(s, "compute_imbalance"), std::max(rank0, rank1) / (0.5 * (rank0 + rank1)), 1e-5) << s;
 }
