@@ -8,8 +8,9 @@
 // far less than reducing the whole arrays, and it is exact: a node outside the
 // union is zero on every rank.
 //
-// Scale (design.md): a replicated grid costs O(nodes) memory and mask traffic per
-// rank per step, fine to ~1e6 nodes. Past that, decompose the grid: each rank owns
+// Scale (design.md): a replicated grid costs O(nodes) memory, mask traffic and node work
+// on every rank per step; docs/benchmarks.md ("Coupled scaling") models it: within 5 % of
+// the RVE work to ~64-100 ranks of 64 RVE points each. Past that, decompose the grid: each rank owns
 // a box of cells (the same space-filling-curve territories the points already
 // follow), keeps a halo of one stencil width, and exchanges halo node sums with its
 // neighbours only (the CB-Geo/ExaMPM design); points then migrate when they leave
