@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Tables and plots of a talus study: study.csv, study.json, study_<quantity>.png in DIR.
 
-Usage: scripts/study_report.py DIR   (talus study calls it; rerun it on a finished study freely)
+Usage: scripts/study_report.py DIR [--with OTHER_DIR ...]
+  (talus study calls it with DIR alone; rerun it on a finished study freely)
 Reads DIR/study_plan.json (written by talus study) and each run's outputs in DIR/runs/<name>/.
 study.csv: one row per configuration and repeat: the swept values, each quantity, its error bar,
 its error against the reference (the reference configuration's mean over its repeats), the costs.
@@ -9,6 +10,9 @@ Each plot: |error against the reference| (relative) against CPU seconds on log a
 configuration (mean over repeats; error bar: the repeats' standard error, or the block-averaged
 one of a single run), the Pareto front (no other point both cheaper and closer) drawn and its
 points labelled with their settings.
+--with OTHER_DIR: another finished study of the same quantities (e.g. the Drucker-Prager column of
+study 4 beside study 2) drawn on DIR's plots as a second series, its errors against DIR's
+reference (values and profile), so both are read on one scale; listed in study.json under "with".
 """
 import csv
 import json
@@ -60,18 +64,27 @@ def pareto(points):
     return front
 
 
-def plot(plan, name, configs, ref_cost, out):
+def plot(plan, name, configs, ref_cost, out, others=()):
+    """configs: this study's points; others: (study name, points) drawn beside them, on the same front."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 5))
-    pts = [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], c["label"]) for c in configs
-           if not c["reference"] and c["rel_error"] > 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
+
+    def usable(points):
+        return [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], c["label"]) for c in points
+                if not c["reference"] and c["rel_error"] > 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
+
+    series = [("configuration", "o", usable(configs))] + [(n, "s", usable(p)) for n, p in others]
+    pts = [p for _, _, s in series for p in s]
+    for legend, marker, s in series:
+        if s:
+            x, y = np.array([p[0] for p in s]), np.array([p[1] for p in s])
+            bar = np.array([p[2] if math.isfinite(p[2]) else 0.0 for p in s])
+            ax.errorbar(x, y, yerr=[np.minimum(bar, 0.9 * y), bar], fmt=marker, capsize=3, label=legend)
     if pts:
         x = np.array([p[0] for p in pts])
         y = np.array([p[1] for p in pts])
-        bar = np.array([p[2] if math.isfinite(p[2]) else 0.0 for p in pts])
-        ax.errorbar(x, y, yerr=[np.minimum(bar, 0.9 * y), bar], fmt="o", capsize=3, label="configuration")
         front = pareto(list(zip(x, y)))
         ax.plot(x[front], y[front], "-", color="tab:red", label="Pareto front")
         for i in front:
@@ -89,18 +102,79 @@ def plot(plan, name, configs, ref_cost, out):
     plt.close(fig)
 
 
-def main():
-    out = sys.argv[1]
-    plan = json.load(open(os.path.join(out, "study_plan.json")))
+def reference_profile_of(plan):
+    """h(x) profile_l2 is measured against: profile_reference, else the study's reference run."""
+    if plan["command"] != "run":
+        return None
+    ref_runs = [r for r in plan["runs"] if r["reference"]]
+    src = plan.get("profile_reference") or (ref_runs[0]["dir"] if ref_runs else "")
+    try:
+        return sq.profile_of(src) if src else None
+    except FileNotFoundError:
+        return None
+
+
+def per_configuration(plan, results, quantities, error, ref_value):
+    """Mean over each configuration's repeats: (study.json entries, per-quantity plot points, reference's cost)."""
     runs = plan["runs"]
     ref_runs = [r for r in runs if r["reference"]]
-    reference_profile = None
-    if plan["command"] == "run":
-        src = plan.get("profile_reference") or (ref_runs[0]["dir"] if ref_runs else "")
-        try:
-            reference_profile = sq.profile_of(src) if src else None
-        except FileNotFoundError:
-            reference_profile = None
+    configs = {}
+    for r, (q, c) in zip(runs, results):
+        configs.setdefault(r["configuration"], []).append((r, q, c))
+    entries, ref_cost = [], 0.0
+    ref_values = ref_runs[0]["values"] if ref_runs else runs[0]["values"]
+    per_q = {name: [] for name in quantities}
+    for cname, members in configs.items():
+        r0 = members[0][0]
+        cpu = float(np.mean([c["cpu_seconds"] for _, _, c in members]))
+        entry = {"configuration": cname, "values": dict(zip(plan["keys"], r0["values"])), "reference": r0["reference"],
+                 "repeats": len(members), "cpu_seconds": cpu,
+                 "wall_seconds": float(np.mean([c["wall_seconds"] for _, _, c in members])),
+                 "particle_steps": float(np.mean([c["particle_steps"] for _, _, c in members]))}
+        if r0["reference"]:
+            ref_cost = cpu
+        for name in quantities:
+            vals = np.array([q[name][0] for _, q, _ in members], float)
+            bars = [q[name][1] for _, q, _ in members]
+            mean = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
+            if len(vals) > 1:
+                bar = float(np.nanstd(vals, ddof=1) / math.sqrt(len(vals)))
+            else:
+                bar = bars[0] if bars[0] is not None else math.nan
+            err = error(name, mean)
+            scale = abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else 1.0
+            entry[name] = {"value": mean, "error_bar": bar, "error_vs_reference": err}
+            per_q[name].append({"label": label(plan, r0["values"], ref_values), "reference": r0["reference"], "cpu_seconds": cpu,
+                                "rel_error": err / scale, "rel_bar": bar / scale})
+        entries.append(entry)
+    return entries, per_q, ref_cost
+
+
+def overlay(other_dir, quantities, error, ref_value, reference_profile):
+    """Another study's configurations with their errors against this study's reference (its own
+    reference run is a point like the others)."""
+    plan = json.load(open(os.path.join(other_dir, "study_plan.json")))
+    name = os.path.splitext(os.path.basename(plan["study_file"]))[0]
+    missing = [q for q in quantities if q not in plan["quantities"]]
+    if missing:
+        raise SystemExit(f"study_report: --with {other_dir}: the study has no {', '.join(missing)}")
+    results = [extract(plan, r, reference_profile) for r in plan["runs"]]
+    entries, per_q, _ = per_configuration(plan, results, quantities, error, ref_value)
+    for points in per_q.values():
+        for p in points:
+            p["label"] = f"{name}: {p['label']}"
+            p["reference"] = False
+    return name, entries, per_q
+
+
+def main():
+    args = sys.argv[1:]
+    if not args or args[0].startswith("--") or len(args) % 2 == 0 or any(a != "--with" for a in args[1::2]):
+        raise SystemExit("usage: scripts/study_report.py DIR [--with OTHER_DIR ...]")
+    out, others = args[0], args[2::2]
+    plan = json.load(open(os.path.join(out, "study_plan.json")))
+    runs = plan["runs"]
+    reference_profile = reference_profile_of(plan)
     results = [extract(plan, r, reference_profile) for r in runs]
     quantities = plan["quantities"]
 
@@ -136,42 +210,20 @@ def main():
         w.writerows(rows)
 
     # Per configuration (mean over repeats) for the plots and study.json.
-    configs = {}
-    for r, (q, c) in zip(runs, results):
-        configs.setdefault(r["configuration"], []).append((r, q, c))
-    summary = {"study_file": plan["study_file"], "keys": plan["keys"], "quantities": {}, "configurations": []}
-    ref_cost = 0.0
-    ref_values = ref_runs[0]["values"] if ref_runs else runs[0]["values"]
-    per_q = {name: [] for name in quantities}
-    for cname, members in configs.items():
-        r0 = members[0][0]
-        cpu = float(np.mean([c["cpu_seconds"] for _, _, c in members]))
-        entry = {"configuration": cname, "values": dict(zip(plan["keys"], r0["values"])), "reference": r0["reference"],
-                 "repeats": len(members), "cpu_seconds": cpu,
-                 "wall_seconds": float(np.mean([c["wall_seconds"] for _, _, c in members])),
-                 "particle_steps": float(np.mean([c["particle_steps"] for _, _, c in members]))}
-        if r0["reference"]:
-            ref_cost = cpu
-        for name in quantities:
-            vals = np.array([q[name][0] for _, q, _ in members], float)
-            bars = [q[name][1] for _, q, _ in members]
-            mean = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
-            if len(vals) > 1:
-                bar = float(np.nanstd(vals, ddof=1) / math.sqrt(len(vals)))
-            else:
-                bar = bars[0] if bars[0] is not None else math.nan
-            err = error(name, mean)
-            scale = abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else 1.0
-            entry[name] = {"value": mean, "error_bar": bar, "error_vs_reference": err}
-            per_q[name].append({"label": label(plan, r0["values"], ref_values), "reference": r0["reference"], "cpu_seconds": cpu,
-                                "rel_error": err / scale, "rel_bar": bar / scale})
-        summary["configurations"].append(entry)
+    entries, per_q, ref_cost = per_configuration(plan, results, quantities, error, ref_value)
+    summary = {"study_file": plan["study_file"], "keys": plan["keys"], "quantities": {}, "configurations": entries}
+    with_points = []
+    for other in others:
+        name, other_entries, other_q = overlay(other, quantities, error, ref_value, reference_profile)
+        summary.setdefault("with", {})[name] = other_entries
+        with_points.append((name, other_q))
     for name in quantities:
         summary["quantities"][name] = {"unit": UNITS.get(name, "-"), "reference_value": ref_value[name]}
     with open(os.path.join(out, "study.json"), "w") as f:
         json.dump(summary, f, indent=1, default=lambda v: None)
     for name in quantities:
-        plot(plan, name, per_q[name], ref_cost, os.path.join(out, f"study_{name}.png"))
+        plot(plan, name, per_q[name], ref_cost, os.path.join(out, f"study_{name}.png"),
+             [(n, q[name]) for n, q in with_points])
     print(f"study_report: {out}/study.csv ({len(rows)} rows), study.json, "
           + ", ".join(f"study_{n}.png" for n in quantities))
 

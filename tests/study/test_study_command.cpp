@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/talus_process.hpp"
@@ -242,5 +243,71 @@ TEST(StudyCombine, ProductZipAndOneAtATime) {
   // One at a time: the reference (22/2), then each key alone at the other's reference value.
   EXPECT_EQ(settings(combined("one", "one_at_a_time")),
             (std::set<std::string>{"22.0/2", "20.0/2", "24.0/2", "22.0/1"}));
+}
+}  // namespace
+
+namespace {
+// The Drucker-Prager column cut at 0.3 s (0.25 s after the gate opens) at two friction angles: a
+// second or so a study.
+fs::path dp_study(const std::string& name, double other_angle, double reference_angle) {
+  return write(name + ".toml", "command = \"run\"\n"
+                               "base = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
+                               "set = [\"time.duration=0.3\"]\n"
+                               "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\"]\n"
+                               "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [22.0, " +
+                                   std::to_string(other_angle) + "]\n[reference]\n\"materials.0.friction_angle\" = " +
+                                   std::to_string(reference_angle) + "\n");
+}
+
+double runout_of(const std::string& study, const std::string& angle_prefix) {
+  std::vector<std::string> header;
+  for (const auto& r : read_csv(kWork / study / "study.csv", &header))
+    if (r.at("materials.0.friction_angle").rfind(angle_prefix, 0) == 0) return std::stod(r.at("runout"));
+  ADD_FAILURE() << study << ": no row at " << angle_prefix;
+  return NAN;
+}
+
+// study_report.py DIR --with OTHER: the other study's runs measured against DIR's reference
+// (study 4's Drucker-Prager column on study 2's plots), not against their own.
+TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
+  for (const auto& [name, other, ref] : {std::tuple{"with_a", 26.0, 22.0}, std::tuple{"with_b", 30.0, 30.0}}) {
+    fs::remove_all(kWork / name);
+    const auto r = run_talus(TALUS_EXE, "study '" + dp_study(name, other, ref).string() + "' --out '" +
+                                            (kWork / name).string() + "'",
+                             kWork / (std::string(name) + ".log"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const fs::path png = kWork / "with_a" / "study_runout.png";
+  const auto alone = fs::file_size(png);
+  const auto r = run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_report.py' '" +
+                                                   (kWork / "with_a").string() + "' --with '" +
+                                                   (kWork / "with_b").string() + "'",
+                           kWork / "with_report.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(fs::file_size(png), alone) << "the plot gains the other study's points";
+  const std::string json = text_of(kWork / "with_a" / "study.json");
+  ASSERT_NE(json.find("\"with\""), std::string::npos) << json;
+  const std::string with = json.substr(json.find("\"with\""));
+  // with_b's 22-degree run is the same deterministic run as with_a's reference: error 0 in
+  // run-out and profile; its 30-degree run is off by the difference the two tables show
+  // (with_b's own table has it at 0: its own reference).
+  auto error_of = [&](std::size_t entry, const std::string& q) {
+    const std::size_t at = with.find("\"" + q + "\"", entry);
+    const std::size_t e = with.find("\"error_vs_reference\":", at);
+    return std::stod(with.substr(e + 21));
+  };
+  const std::size_t first = with.find("\"configuration\": \"c000\""), second = with.find("\"configuration\": \"c001\"");
+  ASSERT_NE(first, std::string::npos);
+  ASSERT_NE(second, std::string::npos);
+  EXPECT_EQ(error_of(first, "runout"), 0.0);
+  EXPECT_EQ(error_of(first, "profile_l2"), 0.0);
+  const double expected = std::abs(runout_of("with_b", "30") - runout_of("with_a", "22"));
+  EXPECT_GT(expected, 0.0) << "30 and 22 degrees must run out differently by 0.3 s";
+  EXPECT_NEAR(error_of(second, "runout"), expected, 1e-12 * (1 + expected));
+  const auto bad = run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_report.py' '" +
+                                                     (kWork / "with_a").string() + "' --width x",
+                             kWork / "with_bad.log");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("usage"), std::string::npos) << bad.output;
 }
 }  // namespace
