@@ -268,7 +268,8 @@ double runout_of(const std::string& study, const std::string& angle_prefix) {
 }
 
 // study_report.py DIR --with OTHER: the other study's runs measured against DIR's reference
-// (study 4's Drucker-Prager column on study 2's plots), not against their own.
+// (study 4's Drucker-Prager column on study 2's plots), not against their own; and
+// study_profiles.py drawing runs of both on one plot.
 TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
   for (const auto& [name, other, ref] : {std::tuple{"with_a", 26.0, 22.0}, std::tuple{"with_b", 30.0, 30.0}}) {
     fs::remove_all(kWork / name);
@@ -304,6 +305,16 @@ TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
   const double expected = std::abs(runout_of("with_b", "30") - runout_of("with_a", "22"));
   EXPECT_GT(expected, 0.0) << "30 and 22 degrees must run out differently by 0.3 s";
   EXPECT_NEAR(error_of(second, "runout"), expected, 1e-12 * (1 + expected));
+  // study_profiles.py: the final deposits of runs of both studies on one plot.
+  const fs::path profiles = kWork / "with_profiles.png";
+  fs::remove(profiles);
+  const auto p = run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_profiles.py' '" + profiles.string() +
+                                                   "' '" + (kWork / "with_a" / "runs" / "c000").string() + "=22 deg' '" +
+                                                   (kWork / "with_b" / "runs" / "c001").string() + "'",
+                           kWork / "with_profiles.log");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("2 runs"), std::string::npos) << p.output;
+  EXPECT_EQ(text_of(profiles).substr(1, 3), "PNG");
   const auto bad = run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_report.py' '" +
                                                      (kWork / "with_a").string() + "' --width x",
                              kWork / "with_bad.log");
