@@ -402,7 +402,8 @@ TEST(PreparedPackingFile, MeasuredValuesAndParticlesAreRecomputed) {
                         Edit{"measured/constrained_modulus", 1e4, "measured/constrained_modulus"},
                         Edit{"measured/pressure", 1.5, "measured/pressure"},
                         Edit{"rve/particles/radius", 1.05, "diameter"},
-                        Edit{"rve/particles/mass", 1.01, "material.density"}}) {
+                        Edit{"rve/particles/mass", 1.01, "material.density"},
+                        Edit{"rve/history/force", 1e6, "'history' entry"}}) {  // springs past mu f_n
     io::write_prepared_packing(file.string(), p);
     if (e.factor == 0.0) overwrite(file, e.dataset, {0.9});  // porosity 0.9: a valid number, not this packing's
     else scale(file, e.dataset, e.factor);

@@ -290,6 +290,11 @@ TEST(RunHardCases, ImpossibleRveSettingsAreNamedNotBlamedOnTheStep) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("because materials.*.rve.time_scale = 1e+06"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("use a smaller time.cfl"), std::string::npos) << r.output;
+  // The stop's advice names the RVE key and how to apply it (a restart refuses a changed one).
+  EXPECT_NE(r.output.find("such as materials.N.rve.dt, is part of the stored physics: change it in the scene and run "
+                          "afresh"),
+            std::string::npos)
+      << r.output;
   for (const std::string command : {"run", "prepare"}) {
     const fs::path dir = fresh_dir("count_1_" + command);
     const std::string target = command == "run" ? dir.string() : (dir / "p.h5").string();
