@@ -23,4 +23,5 @@ add_executable(test_dem
 )
 target_link_libraries(test_dem PRIVATE talus_dem GTest::gtest_main)
 talus_warnings(test_dem)
+talus_test_pch(test_dem)
 gtest_discover_tests(test_dem)
