@@ -73,15 +73,24 @@ def plot(plan, name, configs, ref_cost, out, others=()):
 
     def usable(points):
         return [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], c["label"]) for c in points
-                if not c["reference"] and c["rel_error"] > 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
+                if not c["reference"] and c["rel_error"] >= 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
 
     series = [("configuration", "o", usable(configs))] + [(n, "s", usable(p)) for n, p in others]
+    # An error of exactly 0 (e.g. a run-out equal to the reference's on the same point spacing) has no
+    # place on log axes: drawn as a triangle at half the smallest nonzero error, labelled "= reference".
+    positive = [p[1] for _, _, s in series for p in s if p[1] > 0]
+    floor = 0.5 * min(positive) if positive else 1e-3
+    series = [(n, m, [(x, y if y > 0 else floor, b, l if y > 0 else l + " (= reference)") for x, y, b, l in s])
+              for n, m, s in series]
     pts = [p for _, _, s in series for p in s]
     for legend, marker, s in series:
         if s:
             x, y = np.array([p[0] for p in s]), np.array([p[1] for p in s])
             bar = np.array([p[2] if math.isfinite(p[2]) else 0.0 for p in s])
             ax.errorbar(x, y, yerr=[np.minimum(bar, 0.9 * y), bar], fmt=marker, capsize=3, label=legend)
+            zero = y == floor
+            if zero.any():
+                ax.plot(x[zero], y[zero], "v", color="black", label=f"{legend}: error 0 (drawn at {floor:.2g})")
     if pts:
         x = np.array([p[0] for p in pts])
         y = np.array([p[1] for p in pts])
