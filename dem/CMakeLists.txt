@@ -9,7 +9,9 @@ add_library(talus_dem
   contact/contact_laws.cpp
   contact/contact_model.cpp
   contact_forces.cpp
+  integrator.cpp
   rve.cpp
+  rve_guards.cpp
   rve_frame.cpp
   state_check.cpp
 )

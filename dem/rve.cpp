@@ -13,6 +13,8 @@
 #include <utility>
 
 #include "dem/contact_forces.hpp"
+#include "dem/integrator.hpp"
+#include "dem/rve_guards.hpp"
 #include "text/number_text.hpp"
 
 namespace talus::dem {
@@ -65,21 +67,12 @@ struct TensorStats {
 
 }  // namespace
 
-struct Rve::Drift {
-  double largest_move = 0.0;  // largest displacement since the neighbour build, m
-  double speed = 0.0;         // largest |c| after the first half kick, m/s
-  double flow_step = 0.0;     // speed × dt, m
-  std::size_t fastest = 0;    // the particle of that speed
-  bool lost = false;          // a particle needed more than 4 wraps along an axis
-  double check = 0.0;         // sum of positions and peculiar velocities: NaN/inf shows here
-  bool intact() const { return !lost && std::isfinite(check); }
-};
-
 struct Rve::StressSums {
   Mat3 contact = Mat3::Zero(), reynolds = Mat3::Zero();
   TensorStats total;            // of σ_c + σ_R, for the scatter
   double kinetic_energy = 0.0;  // at the last step, J
   double largest_flow_step = 0.0;
+  VelocityMoments moments;      // of the step's final velocities (half_kick), for accumulate_stress
 };
 
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
@@ -413,10 +406,12 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   start_forces(grad_v);
   StressSums sums;
   const std::atomic<int>* cancel = workspace().cancel;
+  const KickOptions kick = kick_options();
   for (int step = 0; step < n_steps; ++step) {
     if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
     const FrameStep frame = frame_step(grad_v, dt);
-    const Drift drift = kick_drift_wrap(frame, dt);
+    const Drift drift = kick_drift_wrap(particles_, wraps_, x_build_, frame, U_, dt, kick);
+    if (kick.ledger) energy_.damping += drift.damping, energy_.imposed_work += drift.imposed;
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
     commit_frame(grad_v, frame, dt);
@@ -426,8 +421,14 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       forces(dt, lf);
     }
     guard_forces(drift, lf, dt);
-    half_kick(0.5 * dt);
-    if (steps_ % drift_interval == 0) remove_drift();
+    const HalfKick k = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress);
+    if (kick.ledger) energy_.damping += k.damping;
+    sums.moments = k.moments;  // the kicked velocities' Reynolds sums and kinetic energy, from the same pass
+    if (steps_ % drift_interval == 0) {
+      const double removed = remove_drift(particles_);
+      if (kick.ledger) energy_.damping += removed;
+      sums.moments = velocity_moments(particles_, params_.reynolds_stress);
+    }
     accumulate_stress(lf, sums);
   }
   out.contact = sums.contact / n_steps;
@@ -478,83 +479,14 @@ FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   return f;
 }
 
-namespace {
-
-// Global damping force of a particle (peculiar velocity c at x), N: c_d c', or
-// c_d (c' + U' x') from rest (DampingReference). Its arguments are the loops'
-// locals (kick_drift_wrap, half_kick).
-inline Vec3 drag(double cd, bool from_rest, const Mat3& U, const Vec3& c, const Vec3& x) {
-  return from_rest ? Vec3(cd * (c + U * x)) : Vec3(cd * c);
-}
-
-}  // namespace
-
-Rve::Drift Rve::kick_drift_wrap(const FrameStep& f, double dt) {
-  Particles& p = particles_;
-  const double h = 0.5 * dt;
-  // First half kick, the drift (FrameStep: Strang splitting of the force kicks
-  // and the exactly integrated linear flow keeps velocity Verlet's second
-  // order), then wrap z, y, x: a wrap keeps c (the lab jump ∓U a is implicit).
-  // The step's maps are copied to locals and each particle is read and written
-  // once: the particle stores may alias any double, members included.
-  Drift d;
-  double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
-  double damping = 0.0, imposed = 0.0;    // J
-  const Mat3 U = f.U, Rt = f.Rt, C = f.C, Lr = f.Lr, U_flow = U_;
-  const Vec3 w0 = f.w0, w1 = f.w1;
-  const double half[3] = {0.5 * Lr(0, 0), 0.5 * Lr(1, 1), 0.5 * Lr(2, 2)};
-  const double cd = params_.damping;
-  const bool from_rest = params_.damping_reference == DampingReference::rest;
-  const double turn = params_.rotation ? h : 0.0;  // effects.rotation = false: torques turn nobody
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3 x = p.x[i], c = p.v[i];
-    const Vec3 fd = drag(cd, from_rest, U_flow, c, x), before = c;
-    c += (h / p.mass[i]) * (p.force[i] - fd);
-    damping += h * fd.dot(0.5 * (before + c));  // exact share of the kick's change of ½ m |c|²
-    const Vec3 omega = p.omega[i] + (turn / p.inertia[i]) * p.torque[i];
-    const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
-    if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    const Vec3 flow = upper_times(U, x) + Rt * c;  // U upper triangular (FrameStep)
-    x += dt * flow;
-    const double c2 = c.squaredNorm();
-    c = C * c;
-    imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
-    p.omega[i] = Rt * (omega + w0) - w1;  // ω' relative to the frame: the lab spin is kept through the drift
-    Image w = wraps_[i];
-    for (int a = 2; a >= 0; --a) {
-      for (int guard = 0; x[a] >= half[a]; ++guard) {
-        if (guard == 4) { d.lost = true; break; }
-        x -= Lr.col(a), w[a] -= 1;
-      }
-      for (int guard = 0; x[a] < -half[a]; ++guard) {
-        if (guard == 4) { d.lost = true; break; }
-        x += Lr.col(a), w[a] += 1;
-      }
-    }
-    const Vec3 moved = x - image_shift(Lr, w) - x_build_[i];
-    largest2 = std::max(largest2, moved.squaredNorm());
-    d.check += x.sum() + c.sum();
-    p.x[i] = x, p.v[i] = c, wraps_[i] = w;
-  }
-  energy_.damping += damping;
-  energy_.imposed_work += imposed;
-  d.largest_move = std::sqrt(largest2);
-  d.speed = std::sqrt(fastest2);
-  d.flow_step = d.speed * dt;
-  return d;
+KickOptions Rve::kick_options() const {
+  return {params_.damping, params_.damping_reference == DampingReference::rest, params_.rotation,
+          params_.energy_ledger};
 }
 
 void Rve::guard_flow_step(const Drift& d, double dt) {
-  // High-rate guard: past flow_step_limit r_min per step relative to the flow,
-  // spheres can pass through each other within a step (energy from nothing).
-  const double limit = flow_step_limit * r_min_;
-  if (!(d.flow_step > limit && d.intact())) return;
-  fail("particle " + std::to_string(d.fastest) + " moved " + number(d.flow_step) +
-       " m relative to the imposed flow in one step of " + number(dt) + " s at step " + std::to_string(steps_ + 1) +
-       " (peculiar speed |c| = " + number(d.speed) + " m/s), more than " + number(flow_step_limit) +
-       " r_min = " + number(limit) +
-       " m: contacts are not resolved (spheres can pass through each other). Use a time step of at most " +
-       number(0.5 * limit / d.speed) + " s or a lower loading rate");
+  const std::string trouble = flow_step_failure(d, dt, flow_step_limit * r_min_, flow_step_limit, steps_ + 1);
+  if (!trouble.empty()) fail(trouble);
 }
 
 void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
@@ -588,69 +520,20 @@ Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
 }
 
 void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
-  if (!d.intact() || !lf.allFinite())
-    fail("RVE state turned non-finite or a particle escaped the box at step " + std::to_string(steps_) +
-         " (time step too large?)");
-  if (overlap_excess_ > 0) {
-    const DeepestOverlap o = deepest_overlap(particles_, pairs_, wraps_, Lr_);
-    fail("overlap of particles " + std::to_string(o.i) + " and " + std::to_string(o.j) + " reached " +
-         number(o.ratio) + " of the smaller radius at step " + std::to_string(steps_) + ", more than " +
-         number(overlap_limit) + " (spheres passing through each other: reduce the loading rate or the time step)");
-  }
-  if (!(volume() > solid_volume_))
-    fail("porosity " + number(porosity()) + " left (0, 1) at step " + std::to_string(steps_) +
-         ": the box volume " + number(volume()) + " m^3 is below the solid volume " + number(solid_volume_) + " m^3");
+  std::string trouble = state_failure(d, lf, steps_);
+  if (trouble.empty() && overlap_excess_ > 0)  // the pair named by a scan, only now
+    trouble = overlap_failure(deepest_overlap(particles_, pairs_, wraps_, Lr_), overlap_limit, steps_);
+  if (trouble.empty()) trouble = porosity_failure(volume(), solid_volume_, steps_);
   // A Hertz contact stiffens with overlap: past the δ of the start-up check
   // the step may no longer be stable for it (a hard collision would gain energy).
-  if (deepest_ > delta_ref_ && dt > normal_critical_step(deepest_))
-    fail("DEM time step " + number(dt) + " s became unstable at step " + std::to_string(steps_) +
-         ": an overlap of " + number(deepest_) + " m stiffens the Hertz contact to a critical step of " +
-         limit_number(normal_critical_step(deepest_)) + " s (reduce the time step or the loading rate)");
-}
-
-void Rve::half_kick(double h) {
-  Particles& p = particles_;
-  double damping = 0.0;
-  const Mat3 U = U_;  // members in locals, as in kick_drift_wrap
-  const double cd = params_.damping;
-  const bool from_rest = params_.damping_reference == DampingReference::rest;
-  const double turn = params_.rotation ? h : 0.0;  // effects.rotation = false: torques turn nobody
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 before = p.v[i];
-    const Vec3 d = drag(cd, from_rest, U, before, p.x[i]);
-    const Vec3 c = before + (h / p.mass[i]) * (p.force[i] - d);
-    damping += h * d.dot(0.5 * (before + c));
-    p.v[i] = c;
-    if (turn > 0.0) p.omega[i] += (turn / p.inertia[i]) * p.torque[i];
-  }
-  energy_.damping += damping;
-}
-
-void Rve::remove_drift() {
-  // Contact forces sum to zero, but round-off and damping leave a net
-  // fluctuation momentum that a long periodic run would integrate.
-  Particles& p = particles_;
-  Vec3 momentum = Vec3::Zero();
-  double mass = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    momentum += p.mass[i] * p.v[i];
-    mass += p.mass[i];
-  }
-  const Vec3 drift = momentum / mass;
-  for (auto& v : p.v) v -= drift;
-  energy_.damping += 0.5 * mass * drift.squaredNorm();  // Σ ½m|c|² drops by exactly ½ M |drift|²
+  if (trouble.empty() && deepest_ > delta_ref_)
+    trouble = hertz_step_failure(dt, deepest_, normal_critical_step(deepest_), steps_);
+  if (!trouble.empty()) fail(trouble);
 }
 
 void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
-  const Particles& p = particles_;
-  Mat3 reynolds = Mat3::Zero();
-  double ke = 0.0;
-  const bool with_reynolds = params_.reynolds_stress;  // effects.reynolds_stress
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3& u = p.v[i];  // peculiar velocity c
-    if (with_reynolds) reynolds.noalias() -= p.mass[i] * u * u.transpose();
-    ke += 0.5 * p.mass[i] * u.squaredNorm();
-  }
+  const double ke = sums.moments.kinetic;
+  const Mat3 reynolds = -sums.moments.matrix();  // σ_R V = −Σ m c' c'ᵀ
   // Stress of this step, in the lab frame (paper Eqs. 20-21).
   const double V = volume();
   const Mat3 sc = Q_ * (lf / V) * Q_.transpose();
@@ -670,12 +553,23 @@ double Rve::coordination() const {
   return particles_.size() > 0 ? 2.0 * static_cast<double>(contacts_) / static_cast<double>(particles_.size()) : 0.0;
 }
 
+Rve::MemoryParts Rve::memory_parts() const {
+  MemoryParts m;
+  m.particles = particle_bytes(particles_);
+  m.build = bytes(x_build_) + bytes(wraps_);
+  m.pairs = bytes(pairs_.j) + bytes(pairs_.image) + bytes(pairs_.first);
+  m.springs = bytes(pairs_.spring) + bytes(pairs_.rolling);
+  m.rollback_particles = particle_bytes(rollback_.particles);
+  m.rollback_build = bytes(rollback_.x_at_build);
+  m.rollback_springs = bytes(rollback_.history) + bytes(rollback_.rolling);
+  m.other = params_.contact.normal.capacity() + params_.contact.tangential.capacity();
+  return m;
+}
+
 std::size_t Rve::memory_bytes() const {
-  std::size_t b = particle_bytes(particles_) + bytes(x_build_) + bytes(wraps_) + pair_bytes(pairs_);
-  b += particle_bytes(rollback_.particles) + bytes(rollback_.x_at_build) + bytes(rollback_.history) +
-       bytes(rollback_.rolling);
-  b += params_.contact.normal.capacity() + params_.contact.tangential.capacity();
-  return b;
+  const MemoryParts m = memory_parts();
+  return m.particles + m.build + m.pairs + m.springs + m.rollback_particles + m.rollback_build + m.rollback_springs +
+         m.other;
 }
 
 void Rve::save_state(State& s) const {

@@ -18,6 +18,9 @@
 
 namespace talus::dem {
 
+struct Drift;        // dem/integrator.hpp: what the drift of a step saw
+struct KickOptions;  // dem/integrator.hpp: the effects the kicks apply
+
 enum class DampingReference {
   mean_flow,  // c_d c': damps the peculiar velocity, fluctuations about the imposed flow (default)
   rest,       // c_d (c' + U' x'): the paper's literal Eq. 14 in the RVE frame
@@ -206,11 +209,18 @@ class Rve {
   double time() const { return time_; }
   std::uint64_t steps() const { return steps_; }
   std::size_t contact_count() const;
+  std::size_t pair_count() const { return pairs_.size(); }  // listed neighbour pairs (candidates)
   double porosity() const;
   double coordination() const;     // 2 × contacts / particles
   // Heap footprint of this RVE, bytes (particles, pair list, rollback copy;
   // not the shared workspace), for the benchmark report.
   std::size_t memory_bytes() const;
+  // memory_bytes() by part (the benchmark prints them: where the bytes are).
+  struct MemoryParts {
+    std::size_t particles = 0, build = 0, pairs = 0, springs = 0, rollback_particles = 0, rollback_build = 0,
+                rollback_springs = 0, other = 0;
+  };
+  MemoryParts memory_parts() const;
   // The workspace of the calling thread, shared by every Rve it advances.
   static RveWorkspace& workspace();
   double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
@@ -289,18 +299,17 @@ class Rve {
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
   // Phases of advance() (rve.cpp; the frame step itself: step_frame, rve_frame.hpp), in the order a step runs them.
-  struct Drift;       // what the drift saw: largest move, fastest particle, escapes
+  // The integrator (kicks, drift, damping: dem/integrator.hpp) and the guards'
+  // messages (dem/rve_guards.hpp) are free functions; these members book their results.
   struct StressSums;  // stress sums and scatter over the steps of one advance()
   void start_forces(const Mat3& grad_v);
   FrameStep frame_step(const Mat3& grad_v, double dt);
-  Drift kick_drift_wrap(const FrameStep& f, double dt);
+  KickOptions kick_options() const;  // the params' damping, rotation and ledger, for the kicks
   void guard_flow_step(const Drift& d, double dt);
   void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
   Mat3 set_frame_rates(const Mat3& grad_v);  // U_, w_ of the current Q; returns W'
   double spin_energy(const Vec3& w) const;   // ½ Σ I |ω' + w|², J: the lab spins' energy for the frame spin w
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
-  void half_kick(double h);
-  void remove_drift();
   void accumulate_stress(const Mat3& lf, StressSums& sums);  // and the kinetic energy of the ledger
   // Resets the RVE to the start of advance() and throws RveError(what + where it reset to).
   [[noreturn]] void fail(const std::string& what);

@@ -206,6 +206,11 @@ int main(int argc, char** argv) {
               rve.contact_count(), rve.coordination(), rve.memory_bytes(), Rve::workspace().memory_bytes());
   std::printf("memory_bytes_per_rve %zu\n", rve.memory_bytes());  // machine-readable
   std::printf("memory_bytes_per_particle %.0f\n", static_cast<double>(rve.memory_bytes()) / n);
+  const Rve::MemoryParts mp = rve.memory_parts();
+  std::printf("bench_rve: bytes per particle: particles %.0f, build positions and wraps %.0f, pair list %.0f "
+              "(%zu pairs), springs %.0f; rollback copy: particles %.0f, build positions %.0f, springs %.0f\n",
+              mp.particles / n, mp.build / n, mp.pairs / n, rve.pair_count(), mp.springs / n, mp.rollback_particles / n,
+              mp.rollback_build / n, mp.rollback_springs / n);
   std::printf("bench_rve: %.3f s for %ld steps: %.4g particle-steps/s\n", seconds, steps, speed);
   // Mean stress over the timed steps (Pa, tension positive): xx yy zz xy xz yz, to set beside LAMMPS.
   const Mat3 sc = contact_sum / static_cast<double>(steps), sr = reynolds_sum / static_cast<double>(steps);

@@ -1,0 +1,309 @@
+#include "dem/integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace talus::dem {
+
+bool Drift::intact() const { return !lost && std::isfinite(check); }
+
+Mat3 VelocityMoments::matrix() const {
+  Mat3 m;
+  m << s00, s01, s02, s01, s11, s12, s02, s12, s22;
+  return m;
+}
+
+namespace {
+
+// One particle's share of the moments (Eigen's (m c_a) c_b order for the sums).
+template <bool Reynolds>
+inline void add_moments(VelocityMoments& s, double m, double c0, double c1, double c2) {
+  if constexpr (Reynolds) {
+    const double m0 = m * c0, m1 = m * c1, m2 = m * c2;
+    s.s00 += m0 * c0, s.s01 += m0 * c1, s.s02 += m0 * c2, s.s11 += m1 * c1, s.s12 += m1 * c2, s.s22 += m2 * c2;
+  }
+  s.kinetic += 0.5 * m * (c0 * c0 + c1 * c1 + c2 * c2);
+}
+
+template <bool Reynolds>
+VelocityMoments moments_pass(const Particles& p) {
+  VelocityMoments s;
+  for (std::size_t i = 0; i < p.size(); ++i) add_moments<Reynolds>(s, p.mass[i], p.v[i][0], p.v[i][1], p.v[i][2]);
+  return s;
+}
+
+}  // namespace
+
+VelocityMoments velocity_moments(const Particles& p, bool with_reynolds) {
+  return with_reynolds ? moments_pass<true>(p) : moments_pass<false>(p);
+}
+
+namespace {
+
+// What a particle loop does, fixed per call: a turning frame (W' != 0: Rᵀ, w'
+// and a full C), drag from rest, rotation, the ledger's sums.
+template <bool Turning, bool FromRest, bool Rotation, bool Ledger>
+struct Pass {
+  static constexpr bool turning = Turning, from_rest = FromRest, rotation = Rotation, ledger = Ledger;
+};
+
+// f(Pass<...>{}) for the pass the flags name.
+template <class F>
+auto dispatch(bool turning, bool from_rest, bool rotation, bool ledger, F&& f) {
+  auto with_ledger = [&]<bool T, bool D, bool R>() {
+    return ledger ? f(Pass<T, D, R, true>{}) : f(Pass<T, D, R, false>{});
+  };
+  auto with_rotation = [&]<bool T, bool D>() {
+    return rotation ? with_ledger.template operator()<T, D, true>() : with_ledger.template operator()<T, D, false>();
+  };
+  auto with_drag = [&]<bool T>() {
+    return from_rest ? with_rotation.template operator()<T, true>() : with_rotation.template operator()<T, false>();
+  };
+  return turning ? with_drag.template operator()<true>() : with_drag.template operator()<false>();
+}
+
+// Global damping force (N): c_d c', or c_d (c' + U' x') from rest.
+template <bool FromRest>
+inline Vec3 drag(double cd, const Mat3& U, const Vec3& c, const Vec3& x) {
+  if constexpr (FromRest) return Vec3(cd * (c + U * x));
+  else return Vec3(cd * c);
+}
+
+// The frame's maps without a turn: Rᵀ = I, w'_0 = w'_1 = 0 and C upper
+// triangular (e^{−U' dt}), so they reduce to identities and an upper-triangular
+// product (the same sums less exact zeros: every seed case, every upper G).
+bool turning(const FrameStep& f) {
+  const Mat3& C = f.C;
+  return !(f.Rt == Mat3::Identity() && f.w0.isZero(0.0) && f.w1.isZero(0.0) && C(1, 0) == 0.0 && C(2, 0) == 0.0 &&
+           C(2, 1) == 0.0);
+}
+
+// kick_drift_wrap_pass without a turn or drag from rest (every seed case and the
+// coupled default), written component by component in Eigen's order of
+// operations (the same round-off): GCC keeps the components in registers,
+// where Eigen's 2+1 packet splitting of a Vec3 shuffles them (198 -> 175
+// instructions a particle on the loose 864, callgrind).
+template <bool Rotation, bool Ledger>
+Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
+                            const FrameStep& f, double dt, double cd) {
+  const double h = 0.5 * dt;
+  Drift d;
+  double largest2 = 0.0, fastest2 = 0.0, damping = 0.0, imposed = 0.0, check = 0.0;
+  const double u00 = f.U(0, 0), u01 = f.U(0, 1), u02 = f.U(0, 2), u11 = f.U(1, 1), u12 = f.U(1, 2), u22 = f.U(2, 2);
+  const double c00 = f.C(0, 0), c01 = f.C(0, 1), c02 = f.C(0, 2), c11 = f.C(1, 1), c12 = f.C(1, 2), c22 = f.C(2, 2);
+  const double l00 = f.Lr(0, 0), l01 = f.Lr(0, 1), l02 = f.Lr(0, 2), l11 = f.Lr(1, 1), l12 = f.Lr(1, 2),
+               l22 = f.Lr(2, 2);
+  const double half[3] = {0.5 * l00, 0.5 * l11, 0.5 * l22};
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& xi = p.x[i];
+    const Vec3& vi = p.v[i];
+    const Vec3& fi = p.force[i];
+    double x0 = xi[0], x1 = xi[1], x2 = xi[2];
+    const double b0 = vi[0], b1 = vi[1], b2 = vi[2];  // c before the kick
+    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2, s = h / p.mass[i];
+    double c0 = b0 + s * (fi[0] - d0), c1 = b1 + s * (fi[1] - d1), c2 = b2 + s * (fi[2] - d2);
+    if constexpr (Ledger) damping += h * (d0 * (0.5 * (b0 + c0)) + d1 * (0.5 * (b1 + c1)) + d2 * (0.5 * (b2 + c2)));
+    const double u2 = c0 * c0 + c1 * c1 + c2 * c2;  // this drift moves i by dt c relative to the flow
+    if (u2 > fastest2) fastest2 = u2, d.fastest = i;
+    const double f0 = u00 * x0 + u01 * x1 + u02 * x2 + c0, f1 = u11 * x1 + u12 * x2 + c1,
+                 f2 = u22 * x2 + c2;
+    x0 += dt * f0, x1 += dt * f1, x2 += dt * f2;
+    const double n0 = c00 * c0 + c01 * c1 + c02 * c2, n1 = c11 * c1 + c12 * c2, n2 = c22 * c2;
+    if constexpr (Ledger) imposed += 0.5 * p.mass[i] * ((n0 * n0 + n1 * n1 + n2 * n2) - u2);
+    // Wrap z, y, x (Lr upper triangular: column a moves components 0..a).
+    Image w = wraps[i];
+    int w0 = w[0], w1 = w[1], w2 = w[2];
+    for (int guard = 0; x2 >= half[2]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 -= l02, x1 -= l12, x2 -= l22, --w2;
+    }
+    for (int guard = 0; x2 < -half[2]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 += l02, x1 += l12, x2 += l22, ++w2;
+    }
+    for (int guard = 0; x1 >= half[1]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 -= l01, x1 -= l11, --w1;
+    }
+    for (int guard = 0; x1 < -half[1]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 += l01, x1 += l11, ++w1;
+    }
+    for (int guard = 0; x0 >= half[0]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 -= l00, --w0;
+    }
+    for (int guard = 0; x0 < -half[0]; ++guard) {
+      if (guard == 4) { d.lost = true; break; }
+      x0 += l00, ++w0;
+    }
+    w = Image(w0, w1, w2);
+    const Vec3& xb = x_build[i];
+    const double m0 = x0 - (l00 * w[0] + l01 * w[1] + l02 * w[2]) - xb[0],
+                 m1 = x1 - (l11 * w[1] + l12 * w[2]) - xb[1], m2 = x2 - l22 * w[2] - xb[2];
+    largest2 = std::max(largest2, m0 * m0 + m1 * m1 + m2 * m2);
+    check += (x0 + x1 + x2) + (n0 + n1 + n2);
+    p.x[i] = Vec3(x0, x1, x2), p.v[i] = Vec3(n0, n1, n2), wraps[i] = w;
+    if constexpr (Rotation) {  // last: its stores may alias anything read above
+      Vec3& o = p.omega[i];
+      const Vec3& t = p.torque[i];
+      const double r = h / p.inertia[i];
+      o = Vec3(o[0] + r * t[0], o[1] + r * t[1], o[2] + r * t[2]);
+    }
+  }
+  d.check = check;
+  d.damping = damping;
+  d.imposed = imposed;
+  d.largest_move = std::sqrt(largest2);
+  d.speed = std::sqrt(fastest2);
+  d.flow_step = d.speed * dt;
+  return d;
+}
+
+template <class P>
+Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
+                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd) {
+  const double h = 0.5 * dt;
+  // The step's maps in locals and each particle read and written once: the
+  // particle stores may alias any double.
+  Drift d;
+  double largest2 = 0.0, fastest2 = 0.0;  // largest |c|², (m/s)², for the high-rate guard
+  double damping = 0.0, imposed = 0.0;    // J
+  const Mat3 U = f.U, Rt = f.Rt, C = f.C, Lr = f.Lr, U_flow = U_flow_in;
+  const Vec3 w0 = f.w0, w1 = f.w1;
+  const double half[3] = {0.5 * Lr(0, 0), 0.5 * Lr(1, 1), 0.5 * Lr(2, 2)};
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 x = p.x[i], c = p.v[i];
+    const Vec3 fd = drag<P::from_rest>(cd, U_flow, c, x), before = c;
+    c += (h / p.mass[i]) * (p.force[i] - fd);
+    if constexpr (P::ledger) damping += h * fd.dot(0.5 * (before + c));  // the kick's exact share of Δ ½ m |c|²
+    Vec3 omega = p.omega[i];
+    if constexpr (P::rotation) omega += (h / p.inertia[i]) * p.torque[i];
+    const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
+    if (u2 > fastest2) fastest2 = u2, d.fastest = i;
+    if constexpr (P::turning) {
+      x += dt * (upper_times(U, x) + Rt * c);
+      const double c2 = c.squaredNorm();
+      c = C * c;
+      if constexpr (P::ledger) imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
+      p.omega[i] = Rt * (omega + w0) - w1;  // ω' relative to the frame: the lab spin is kept through the drift
+    } else {
+      x += dt * (upper_times(U, x) + c);
+      const double c2 = c.squaredNorm();
+      c = upper_times(C, c);
+      if constexpr (P::ledger) imposed += 0.5 * p.mass[i] * (c.squaredNorm() - c2);
+      if constexpr (P::rotation) p.omega[i] = omega;
+    }
+    Image w = wraps[i];
+    for (int a = 2; a >= 0; --a) {
+      for (int guard = 0; x[a] >= half[a]; ++guard) {
+        if (guard == 4) { d.lost = true; break; }
+        x -= Lr.col(a), w[a] -= 1;
+      }
+      for (int guard = 0; x[a] < -half[a]; ++guard) {
+        if (guard == 4) { d.lost = true; break; }
+        x += Lr.col(a), w[a] += 1;
+      }
+    }
+    const Vec3 moved = x - image_shift(Lr, w) - x_build[i];
+    largest2 = std::max(largest2, moved.squaredNorm());
+    d.check += x.sum() + c.sum();
+    p.x[i] = x, p.v[i] = c, wraps[i] = w;
+  }
+  d.damping = damping;
+  d.imposed = imposed;
+  d.largest_move = std::sqrt(largest2);
+  d.speed = std::sqrt(fastest2);
+  d.flow_step = d.speed * dt;
+  return d;
+}
+
+// half_kick_pass with the drag c_d c', component by component (as kick_drift_wrap_plain).
+template <bool Rotation, bool Ledger, bool Reynolds>
+HalfKick half_kick_plain(Particles& p, double h, double cd) {
+  double damping = 0.0;
+  VelocityMoments moments;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3& v = p.v[i];
+    const Vec3& fi = p.force[i];
+    const double b0 = v[0], b1 = v[1], b2 = v[2], s = h / p.mass[i];
+    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2;
+    const double c0 = b0 + s * (fi[0] - d0), c1 = b1 + s * (fi[1] - d1), c2 = b2 + s * (fi[2] - d2);
+    if constexpr (Ledger) damping += h * (d0 * (0.5 * (b0 + c0)) + d1 * (0.5 * (b1 + c1)) + d2 * (0.5 * (b2 + c2)));
+    v = Vec3(c0, c1, c2);
+    add_moments<Reynolds>(moments, p.mass[i], c0, c1, c2);
+    if constexpr (Rotation) {
+      Vec3& o = p.omega[i];
+      const Vec3& t = p.torque[i];
+      const double r = h / p.inertia[i];
+      o = Vec3(o[0] + r * t[0], o[1] + r * t[1], o[2] + r * t[2]);
+    }
+  }
+  return {damping, moments};
+}
+
+template <class P>
+double half_kick_pass(P, Particles& p, const Mat3& U_in, double h, double cd) {
+  double damping = 0.0;
+  const Mat3 U = U_in;  // in a local, as in kick_drift_wrap
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 before = p.v[i];
+    const Vec3 d = drag<P::from_rest>(cd, U, before, p.x[i]);
+    const Vec3 c = before + (h / p.mass[i]) * (p.force[i] - d);
+    if constexpr (P::ledger) damping += h * d.dot(0.5 * (before + c));
+    p.v[i] = c;
+    if constexpr (P::rotation) p.omega[i] += (h / p.inertia[i]) * p.torque[i];
+  }
+  return damping;
+}
+
+}  // namespace
+
+Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
+                      const Mat3& U_flow, double dt, const KickOptions& o) {
+  if (!turning(f) && !o.from_rest) {
+    if (o.rotation)
+      return o.ledger ? kick_drift_wrap_plain<true, true>(p, wraps, x_build, f, dt, o.damping)
+                      : kick_drift_wrap_plain<true, false>(p, wraps, x_build, f, dt, o.damping);
+    return o.ledger ? kick_drift_wrap_plain<false, true>(p, wraps, x_build, f, dt, o.damping)
+                    : kick_drift_wrap_plain<false, false>(p, wraps, x_build, f, dt, o.damping);
+  }
+  return dispatch(turning(f), o.from_rest, o.rotation, o.ledger,
+                  [&](auto pass) { return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping); });
+}
+
+HalfKick half_kick(Particles& p, const Mat3& U, double h, const KickOptions& o, bool with_reynolds) {
+  if (!o.from_rest) {
+    auto plain = [&]<bool Rotation, bool Ledger>() {
+      return with_reynolds ? half_kick_plain<Rotation, Ledger, true>(p, h, o.damping)
+                           : half_kick_plain<Rotation, Ledger, false>(p, h, o.damping);
+    };
+    if (o.rotation)
+      return o.ledger ? plain.template operator()<true, true>() : plain.template operator()<true, false>();
+    return o.ledger ? plain.template operator()<false, true>() : plain.template operator()<false, false>();
+  }
+  // The turn does not enter the kick: one flag less to instantiate.
+  HalfKick k;
+  k.damping = dispatch(false, o.from_rest, o.rotation, o.ledger,
+                       [&](auto pass) { return half_kick_pass(pass, p, U, h, o.damping); });
+  k.moments = velocity_moments(p, with_reynolds);
+  return k;
+}
+
+double remove_drift(Particles& p) {
+  Vec3 momentum = Vec3::Zero();
+  double mass = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    momentum += p.mass[i] * p.v[i];
+    mass += p.mass[i];
+  }
+  const Vec3 drift = momentum / mass;
+  for (auto& v : p.v) v -= drift;
+  return 0.5 * mass * drift.squaredNorm();  // Σ ½m|c|² drops by exactly ½ M |drift|²
+}
+
+}  // namespace talus::dem
