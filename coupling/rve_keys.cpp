@@ -1,5 +1,6 @@
 #include "coupling/rve_keys.hpp"
 
+#include "dem/contact_cutoff.hpp"
 #include "scene/number_text.hpp"
 
 #include <cmath>
@@ -156,9 +157,9 @@ void check_count_fills_a_box(const scene::Scene& s, const std::string& prefix) {
   auto key = [&](const char* k) { return prefix + k; };
   const double count = static_cast<double>(s.integer(key("packing.count")));
   const double d_min = s.real(key("packing.diameter_min")), d_max = s.real(key("packing.diameter_max"));
-  const double skin = s.real(key("neighbour.skin")) > 0 ? s.real(key("neighbour.skin")) : 0.1 * d_min;
+  const double skin = dem::verlet_skin(s.real(key("neighbour.skin")), d_min / 2);
   const double sphere = std::numbers::pi / 6 * d_max * d_max * d_max, densest = std::numbers::pi / std::sqrt(18.0);
-  const double two_rc = 2 * (d_min + skin), widest = std::cbrt(count * sphere / densest);
+  const double two_rc = 2 * dem::contact_cutoff(d_min / 2, skin), widest = std::cbrt(count * sphere / densest);
   if (widest >= two_rc) return;
   const double needed = std::ceil(two_rc * two_rc * two_rc * densest / sphere);
   s.fail(key("packing.count"),

@@ -1,6 +1,5 @@
 // The contact cut-off rule of an RVE, in one place, so that a scene check can refuse
-// a box too small before an Rve is built. dem::Rve applies the same rule at build
-// (rve.cpp computes skin_ and rc_ this way; it is to call these in its next change).
+// a box too small before an Rve is built. dem::Rve calls these at build (rve.cpp).
 #pragma once
 
 namespace talus::dem {

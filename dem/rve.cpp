@@ -1,3 +1,4 @@
+#include "dem/contact_cutoff.hpp"
 #include "dem/rve.hpp"
 
 #include "dem/rve_frame.hpp"
@@ -109,8 +110,8 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
               Q0.determinant() > 0,
           "initial frame Q0 must be a rotation (|Q0ᵀQ0 − I| <= 1e-12, det Q0 > 0)");
   r_min_ = r_min;
-  skin_ = params_.skin > 0 ? params_.skin : 0.2 * r_min;
-  rc_ = 2.0 * r_max + skin_;
+  skin_ = verlet_skin(params_.skin, r_min);
+  rc_ = contact_cutoff(r_max, skin_);
   check_box(L_);
 
   reduction_ = reduction_of(L_);
