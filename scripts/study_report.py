@@ -9,7 +9,7 @@ its error against the reference (the reference configuration's mean over its rep
 Each plot: |error against the reference| (relative) against CPU seconds on log axes, one point per
 configuration (mean over repeats; error bar: the repeats' standard error, or the block-averaged
 one of a single run), the Pareto front (no other point both cheaper and closer) drawn and its
-points labelled with their settings.
+points labelled with their settings (the other points too, smaller).
 --with OTHER_DIR: another finished study of the same quantities (e.g. the Drucker-Prager column of
 study 4 beside study 2) drawn on DIR's plots as a second series, its errors against DIR's
 reference (values and profile), so both are read on one scale; listed in study.json under "with".
@@ -96,8 +96,9 @@ def plot(plan, name, configs, ref_cost, out, others=()):
         y = np.array([p[1] for p in pts])
         front = pareto(list(zip(x, y)))
         ax.plot(x[front], y[front], "-", color="tab:red", label="Pareto front")
-        for i in front:
-            ax.annotate(pts[i][3], (x[i], y[i]), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        for i in range(len(pts)):  # every point labelled (a study has a few dozen at most), the front's larger
+            ax.annotate(pts[i][3], (x[i], y[i]), textcoords="offset points", xytext=(4, 4),
+                        fontsize=7 if i in front else 5.5, color="black" if i in front else "dimgray")
         ax.set_xscale("log")
         ax.set_yscale("log")
     if ref_cost > 0:
