@@ -31,6 +31,21 @@ std::vector<fs::path> owned_entries(const fs::path& dir, const OutputFiles& file
   return out;
 }
 
+namespace {
+
+// NAME.tmp of an owned NAME beside a manifest: a file talus was writing (it writes NAME.tmp,
+// then renames it) when the run was killed (e.g. mpirun's SIGKILL 1 s after its SIGTERM),
+// so no manifest could list it yet.
+bool half_written(const fs::path& dir, const std::string& name, const OutputFiles& files) {
+  const std::string suffix = ".tmp";
+  std::error_code ec;
+  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+         files.owns(name.substr(0, name.size() - suffix.size())) && fs::is_regular_file(dir / name, ec) &&
+         fs::exists(dir / kManifestName, ec);
+}
+
+}  // namespace
+
 std::set<std::string> manifest_entries(const fs::path& dir) {
   std::set<std::string> out;
   std::ifstream in(dir / kManifestName);
@@ -57,7 +72,7 @@ void check_fresh_output(const fs::path& dir, const OutputFiles& files, bool over
   int count = 0;
   for (const fs::path& p : earlier) {
     const std::string name = p.filename().string();
-    if (name == kManifestName || listed.count(name)) continue;
+    if (name == kManifestName || listed.count(name) || half_written(dir, name, files)) continue;
     if (++count <= 5) foreign += (foreign.empty() ? "" : ", ") + name + (fs::is_directory(p, ec) ? "/" : "");
   }
   if (count > 0)
@@ -68,8 +83,10 @@ void check_fresh_output(const fs::path& dir, const OutputFiles& files, bool over
                      ": move or remove " + (count == 1 ? "it" : "them") + " yourself, or choose another --out");
 }
 
-void remove_owned(const fs::path& dir) {
+void remove_owned(const fs::path& dir, const OutputFiles& files) {
   std::error_code ec;
+  for (const fs::path& p : owned_entries(dir, files))
+    if (half_written(dir, p.filename().string(), files)) fs::remove(p, ec);
   for (const std::string& name : manifest_entries(dir)) fs::remove_all(dir / name, ec);
   fs::remove(dir / kManifestName, ec);
 }

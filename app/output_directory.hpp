@@ -36,9 +36,9 @@ std::set<std::string> manifest_entries(const std::filesystem::path& dir);
 // naming every entry `files` owns that the manifest does not list.
 void check_fresh_output(const std::filesystem::path& dir, const OutputFiles& files, bool overwrite);
 
-// Removes what the manifest of `dir` lists, and the manifest (the --overwrite of a
-// fresh run, after check_fresh_output).
-void remove_owned(const std::filesystem::path& dir);
+// Removes what the manifest of `dir` lists, the half-written files of `files` a killed
+// run left beside it, and the manifest (the --overwrite of a fresh run, after check_fresh_output).
+void remove_owned(const std::filesystem::path& dir, const OutputFiles& files);
 
 // Refuses (InputError naming `what` and the path) a file that could not be written
 // there: the path is a directory, an ancestor is a file, or the nearest existing

@@ -431,7 +431,7 @@ int run_command(const CommandArgs& args) {
   std::string io_error;
   if (rank == 0) {
     try {
-      if (v.clear_out && args.overwrite) remove_owned(setup.out);
+      if (v.clear_out && args.overwrite) remove_owned(setup.out, kRunFiles);
       // Not an error (a continuation's first checkpoint may precede its first output), but said.
       for (const char* series : {"scene.pvd", "grid.pvd"})
         if (setup.restart && !fs::exists(setup.out / series))

@@ -299,7 +299,7 @@ class RveLoop {
   }
 
   void open_outputs() {
-    if (args_.restart.empty() && args_.overwrite) remove_owned(p_.dir);
+    if (args_.restart.empty() && args_.overwrite) remove_owned(p_.dir, kRveFiles);
     manifest_.emplace(p_.dir, kRveFiles);
     start_files(p_.dir, p_.rs.scene, p_.rve, args_.restart, p_.cont.csv_kept);
     manifest_->record();

@@ -143,6 +143,10 @@ std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, co
   if (plan.command == "run" && plan.ranks > 1) {
     a = {"mpirun", "-np", std::to_string(plan.ranks)};
     if (geteuid() == 0) a.push_back("--allow-run-as-root");  // containers run as root; Open MPI refuses it otherwise
+    // On SIGINT Open MPI's mpirun waits odls_base_sigkill_timeout (1 s), sends SIGTERM, and
+    // SIGKILLs after as long again: too short for a loaded machine to finish the step and write
+    // checkpoint_interrupted.h5 (seen: only its .tmp left). The user's own setting wins.
+    if (!std::getenv("OMPI_MCA_odls_base_sigkill_timeout")) a.insert(a.end(), {"--mca", "odls_base_sigkill_timeout", "10"});
   }
   a.insert(a.end(), {exe.string(), plan.command, plan.base, "--out", dir.string()});
   for (const auto& s : run.sets) a.insert(a.end(), {"--set", s});

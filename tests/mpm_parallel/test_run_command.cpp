@@ -83,9 +83,13 @@ TEST(RunOutput, AUsedDirectoryIsRefusedUnlessOverwriteWhichRemovesOnlyWhatTalusW
   EXPECT_EQ(text_of(out / "summary.json"), summary);
   for (const char* name : {"checkpoint_00042.h5", "points_notes.txt", "points_of_interest", "rve_point_mine"})
     fs::remove_all(out / name);
+  // A checkpoint half-written when the run was killed (mpirun's SIGKILL 1 s after its
+  // SIGTERM): no manifest could list it, but its name says talus was writing it.
+  std::ofstream(out / "checkpoint_interrupted.h5.tmp") << "half";
   const Result again = run(args + " --overwrite");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_FALSE(fs::exists(out / "checkpoint_00001.h5"));  // the earlier run's: removed
+  EXPECT_FALSE(fs::exists(out / "checkpoint_interrupted.h5.tmp"));
   EXPECT_EQ(text_of(out / "notes.txt"), "mine");
   EXPECT_TRUE(fs::exists(out / "checkpoint_final.h5"));
   EXPECT_NE(text_of(out / "talus_manifest.txt").find("checkpoint_final.h5\n"), std::string::npos);
