@@ -146,8 +146,7 @@ void RvePointState::check_against_packing(const dem::Rve::State& s) const {
     // particles, so the bound uses dt_dem / 10: a corrupt value (1e308) is still far past it, and
     // a state that fast would trip the guard in its next full substep anyway.
     dem::check_state_rates(s, 0.1 * dt_dem_);
-    // The springs against the laws; the point's flow rate is not in its image (infinity).
-    dem::check_state_springs(s, packing_->params, dt_dem_, std::numeric_limits<double>::infinity());
+    // The springs are checked against the point's rate (DemRve::restored_disagreement).
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("RVE image: ") + e.what());
   }
@@ -399,6 +398,7 @@ std::string DemRve::restored_disagreement(const mpm::StateRef& ref, const mpm::R
            " steps x " + std::to_string(rve.particles().size()) + " particles";
   if (s.run.updates > pt.steps)
     return "it counts " + std::to_string(s.run.updates) + " RVE updates in " + std::to_string(pt.steps) + " steps";
+  if (const std::string d = springs_disagreement(s, pt); !d.empty()) return d;
   // A sum of up to ~1e7 substeps against one of the MPM steps: 1e-9 is far above their round-off.
   // A sleeping point's RVE does not step: its clock and the time it slept make the run's.
   const double t = pt.time / settings_.time_scale, clock = rve.time() + s.sleep.skipped_time;
@@ -406,6 +406,20 @@ std::string DemRve::restored_disagreement(const mpm::StateRef& ref, const mpm::R
     return "its RVE's clock " + num(rve.time()) + " s" +
            (s.sleep.skipped_time > 0 ? " and the " + num(s.sleep.skipped_time) + " s it slept" : std::string()) +
            " is not the run's " + num(pt.time) + " s / time_scale";
+  return "";
+}
+
+std::string DemRve::springs_disagreement(const RvePointState& s, const mpm::RestoredPoint& pt) const {
+  if (!pt.grad_v.allFinite()) return "its last velocity gradient is not finite";
+  // The last substeps ran under time_scale grad v, so |U' l| <= 2 s |grad v|_F |l| bounds the
+  // dashpots' share. A sleeping RVE's springs are older than that rate: the approach limit then.
+  const double rate = s.sleep.asleep ? std::numeric_limits<double>::infinity()
+                                     : 2.0 * settings_.time_scale * pt.grad_v.norm();
+  try {
+    dem::check_state_springs(s.rve().state(), packing_->params, settings_.dt_dem, rate);
+  } catch (const std::invalid_argument& e) {
+    return std::string("RVE image: ") + e.what();
+  }
   return "";
 }
 

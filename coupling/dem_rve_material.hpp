@@ -113,7 +113,8 @@ class DemRve final : public mpm::Material {
   std::string trouble_cause(const mpm::StateRef& state) const override;
   // The RVE image of a restarted point against the point: its mass ρ_s (1 − n0) V0, V/V0
   // against the RVE's det L over the packing's, F against the RVE's, Q0 against the
-  // point id's random_rotation, L0 against the packing, the clock and counters.
+  // point id's random_rotation, L0 against the packing, the clock and counters, the springs
+  // against the contact laws at the point's last grad v.
   std::string restored_disagreement(const mpm::StateRef& state, const mpm::RestoredPoint& point) const override;
 
   const PreparedPacking& packing() const { return *packing_; }
@@ -134,6 +135,8 @@ class DemRve final : public mpm::Material {
  private:
   double volume_ratio(const dem::Rve& rve) const;  // V / V of the packing
   dem::Mat3 initial_frame(std::uint64_t point_id) const;  // Q0 of a point's RVE
+  // The RVE's springs against the laws at the rate of the point's last step (dem::check_state_springs).
+  std::string springs_disagreement(const RvePointState& s, const mpm::RestoredPoint& pt) const;
   // Restart checks: products of the same doubles agree to round-off. The point's F (forward
   // Euler per MPM step) and the RVE's lattice and frame (per substep) differ by second-order
   // terms, at most (strain per step) x (total strain): measured 1.8e-6 after the 153 steps of

@@ -196,12 +196,15 @@ Vec3 nearest_branch(const Vec3& xi, const Vec3& xj, const Mat3& Lr) {
 
 // The largest relative speed of the pair's contact points at the force evaluation
 // (m/s): the stored speeds less the half kick after it, the mean flow across |l|,
-// x 2 for the drag and SLLOD terms of that kick (each at most the speed itself).
-double contact_speed(const Particles& p, std::size_t i, std::size_t j, double dist, double dt, double flow_rate) {
+// x 2 for the drag and SLLOD terms of that kick (each at most the speed itself). A spin moves
+// a sphere's surface tangentially only, so the normal speed (`spins` false) leaves it out.
+double contact_speed(const Particles& p, std::size_t i, std::size_t j, double dist, double dt, double flow_rate,
+                     bool spins) {
   double v = flow_rate * dist;
-  for (const std::size_t k : {i, j})
-    v += p.v[k].norm() + p.radius[k] * p.omega[k].norm() +
-         0.5 * dt * (p.force[k].norm() / p.mass[k] + p.radius[k] * p.torque[k].norm() / p.inertia[k]);
+  for (const std::size_t k : {i, j}) {
+    v += p.v[k].norm() + 0.5 * dt * p.force[k].norm() / p.mass[k];
+    if (spins) v += p.radius[k] * (p.omega[k].norm() + 0.5 * dt * p.torque[k].norm() / p.inertia[k]);
+  }
   return 2.0 * v;
 }
 
@@ -216,10 +219,11 @@ struct SpringCheck {
     const TangentialHistory& h = s.history[k];
     const Vec3 l = nearest_branch(p.x[h.i], p.x[h.j], Lr);
     const double dist = l.norm(), delta = p.radius[h.i] + p.radius[h.j] - dist;
-    const double speed = contact_speed(p, h.i, h.j, dist, dt, flow_rate);
+    const double speed = contact_speed(p, h.i, h.j, dist, dt, flow_rate, true);
     // An approach closing r_i + r_j in one step passes the spheres through each other (the
     // overlap guard stops at 0.5 r_min): the bound when the flow rate is not known.
-    const double approach = std::min(speed, (p.radius[h.i] + p.radius[h.j]) / dt);
+    const double approach =
+        std::min(contact_speed(p, h.i, h.j, dist, dt, flow_rate, false), (p.radius[h.i] + p.radius[h.j]) / dt);
     const bool touching = delta + slack > 0;
     const double fn = laws.elastic(delta + slack) + (touching && laws.gamma_n > 0 ? laws.gamma_n * approach : 0.0);
     const std::string entry = "entry " + std::to_string(k) + " (pair " + std::to_string(h.i) + ", " +

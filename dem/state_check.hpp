@@ -53,8 +53,9 @@ void check_state_rates(const Rve::State& state, double dt);
 // touch holds zero and a touching one at most its cap, to 1e-9 relative (the
 // round-off of one cap) and 1e-12 of the box in the overlap. A dashpot raises
 // f_n (normal) and the sticking spring (tangential) by its force: the relative
-// contact speed is bounded by the stored speeds, kicks and `flow_rate` |l|
-// (1/s, a bound of |U'|; infinity when the caller does not know it), and an
+// contact speed is bounded by the stored speeds (the normal one without the
+// spins), kicks and `flow_rate` |l| (1/s, a bound of |U'|; infinity when the
+// caller does not know it), and an
 // approach by one that closes r_i + r_j in one step of `dt` (s, the step the
 // state was made with): past it the spheres pass through each other. The
 // message names 'history' or 'history/rolling', the entry, the pair, the

@@ -61,6 +61,7 @@ struct StateRef {
 struct RestoredPoint {
   std::uint64_t id = 0;
   Matrix3d F = Matrix3d::Identity();  // deformation gradient (2D: F_zz = 1)
+  Matrix3d grad_v = Matrix3d::Zero(); // 1/s, the last step's full grad v (what its update was given)
   double mass = 0, volume = 0, volume0 = 0;  // kg, m^3
   double time = 0;                   // s, of the checkpoint
   std::uint64_t steps = 0;           // MPM steps of the checkpoint

@@ -50,6 +50,7 @@ void check_points_match(const MaterialPoints<D>& pts, std::size_t first, std::si
     RestoredPoint restored{.id = pts.id[p], .mass = pts.mass[p], .volume = pts.volume[p],
                            .volume0 = pts.volume0[p], .time = table.header.time, .steps = table.header.steps};
     restored.F.template topLeftCorner<D, D>() = pts.F(p);
+    restored.grad_v = pts.grad_v(p);
     if (const std::string d = materials[m]->restored_disagreement(pts.state(p), restored); !d.empty())
       throw std::runtime_error(point + ": its packed material state does not belong to it: " + d +
                                " (the file was edited or is corrupt)");

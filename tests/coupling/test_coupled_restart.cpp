@@ -145,10 +145,11 @@ TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
                           s.rve() = dem::Rve::restore(s.rve().params(), st);
                         }),
                  "volume ratio");
-  // The most loaded tangential spring 1e6 x in the image (issue 12: "time step too large?" before).
-  // (The image holds no flow rate, so the normal dashpot's share of mu f_n is bounded by an
-  // approach of r_i + r_j per DEM step: a spring 1e6 x past its cap is refused, not one 2 x.)
-  expect_refused(edited("spring_x1e6",
+  // The most loaded tangential spring 10 x in the image (issue 12: "time step too large?" before).
+  // The scene has normal dashpots, whose share of mu f_n is bounded by the point's last grad v
+  // (the relative speed of the pair): without that rate the bound was an approach of r_i + r_j
+  // per DEM step (~100 m/s here), which let a spring 10 x (not 1e6 x) through.
+  expect_refused(edited("spring_x10",
                         [](mpm::MaterialPoints<2>& pts) {
                           coupling::RvePointState& s = rve_of(pts, 0);
                           dem::Rve::State st = s.rve().state();
@@ -156,7 +157,7 @@ TEST(CoupledRestart, APointAndItsRveImageMustAgree) {
                           auto most = std::max_element(st.history.begin(), st.history.end(), [](auto& a, auto& b) {
                             return a.force.norm() < b.force.norm();
                           });
-                          most->force *= 1e6;
+                          most->force *= 10.0;
                           s.rve() = dem::Rve::restore(s.rve().params(), st);
                         }),
                  "'history' entry ");
