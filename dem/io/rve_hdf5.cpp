@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <utility>
+#include <variant>
 #include <vector>
 
 namespace talus::dem::io {
@@ -192,51 +193,95 @@ struct FieldReader {
 
 const char* reference_name(DampingReference r) { return r == DampingReference::rest ? "rest" : "mean_flow"; }
 
+// One stored value of a struct S: its dataset name, unit, member. `effect`: written since the
+// effects were declared (December 2026); older files lack it and ran with the default.
+template <class S>
+struct StoredField {
+  const char* name;
+  const char* unit;
+  std::variant<std::string S::*, double S::*, bool S::*, std::uint64_t S::*, DampingReference S::*> member;
+  bool effect = false;
+};
+
+// The parameters (group params/): a new one is a line here.
+const StoredField<ContactParams> kContactFields[] = {
+    {"normal", "law name", &ContactParams::normal},
+    {"kn", "N/m (linear) or N/m^1.5 (hertz)", &ContactParams::kn},
+    {"tangential", "law name", &ContactParams::tangential},
+    {"kt", "N/m", &ContactParams::kt},
+    {"friction", "1", &ContactParams::friction},
+    {"normal_damping", "N s/m", &ContactParams::normal_damping},
+    {"tangential_damping", "N s/m", &ContactParams::tangential_damping},
+    {"rolling", "law name", &ContactParams::rolling, true},
+    {"rolling_friction", "1", &ContactParams::rolling_friction, true},
+    {"rolling_damping", "N m s", &ContactParams::rolling_damping, true},
+};
+const StoredField<RveParams> kRveFields[] = {
+    {"damping", "N s/m", &RveParams::damping},
+    {"damping_reference", "mean_flow or rest", &RveParams::damping_reference},
+    {"skin", "m", &RveParams::skin},
+    {"rotation", "0 or 1", &RveParams::rotation, true},
+    {"reynolds_stress", "0 or 1", &RveParams::reynolds_stress, true},
+};
+// The run record of a talus rve checkpoint (group run/).
+const StoredField<RveRunRecord> kRunFields[] = {
+    {"scene", "TOML text", &RveRunRecord::scene_toml},
+    {"outputs", "rows", &RveRunRecord::outputs},
+    {"schedule_step", "DEM steps", &RveRunRecord::schedule_step},
+    {"schedule_time", "s", &RveRunRecord::schedule_time},
+    {"scheduled_time", "s", &RveRunRecord::scheduled_time},
+    {"last_row_time", "s", &RveRunRecord::last_row_time},
+};
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+
+template <class S, std::size_t N>
+void write_fields(hid_t g, const S& s, const StoredField<S> (&fields)[N]) {
+  for (const StoredField<S>& f : fields)
+    std::visit(Overloaded{[&](std::string S::*m) { write_string(g, f.name, s.*m); },
+                          [&](double S::*m) { write_double(g, f.name, s.*m); },
+                          [&](bool S::*m) { write_u64(g, f.name, s.*m ? 1 : 0); },
+                          [&](std::uint64_t S::*m) { write_u64(g, f.name, s.*m); },
+                          [&](DampingReference S::*m) { write_string(g, f.name, reference_name(s.*m)); }},
+               f.member);
+}
+
+// Reads `fields` from group/ (`effects`: the file has the effect fields).
+template <class S, std::size_t N>
+void read_fields(hid_t g, const std::string& group, S& s, const StoredField<S> (&fields)[N], bool effects,
+                 const std::string& where) {
+  for (const StoredField<S>& f : fields) {
+    if (f.effect && !effects) continue;
+    const std::string path = group + "/" + f.name;
+    std::visit(Overloaded{[&](std::string S::*m) { s.*m = read_string(g, path); },
+                          [&](double S::*m) { s.*m = read_double(g, path); },
+                          [&](bool S::*m) { s.*m = read_u64(g, path) != 0; },
+                          [&](std::uint64_t S::*m) { s.*m = read_u64(g, path); },
+                          [&](DampingReference S::*m) {
+                            const std::string ref = read_string(g, path);
+                            if (ref == "rest") s.*m = DampingReference::rest;
+                            else if (ref == "mean_flow") s.*m = DampingReference::mean_flow;
+                            else fail(where, "dataset '" + path + "' is '" + ref + "', expected 'mean_flow' or 'rest'");
+                          }},
+               f.member);
+  }
+}
+
 void write_params(hid_t g, const RveParams& params) {
   Handle p(hdf5::create_group(g, "params"), H5Gclose);
-  const ContactParams& c = params.contact;
-  write_string(p.get(), "normal", c.normal);
-  write_double(p.get(), "kn", c.kn);
-  write_string(p.get(), "tangential", c.tangential);
-  write_double(p.get(), "kt", c.kt);
-  write_double(p.get(), "friction", c.friction);
-  write_double(p.get(), "normal_damping", c.normal_damping);
-  write_double(p.get(), "tangential_damping", c.tangential_damping);
-  write_double(p.get(), "damping", params.damping);
-  write_string(p.get(), "damping_reference", reference_name(params.damping_reference));
-  write_double(p.get(), "skin", params.skin);
-  // The effects (added December 2026; a file without them has the defaults: read_rve_state).
-  write_string(p.get(), "rolling", c.rolling);
-  write_double(p.get(), "rolling_friction", c.rolling_friction);
-  write_double(p.get(), "rolling_damping", c.rolling_damping);
-  write_u64(p.get(), "rotation", params.rotation ? 1 : 0);
-  write_u64(p.get(), "reynolds_stress", params.reynolds_stress ? 1 : 0);
+  write_fields(p.get(), params.contact, kContactFields);
+  write_fields(p.get(), params, kRveFields);
 }
 
 RveParams read_params(hid_t g, const std::string& where) {
   RveParams params;
-  ContactParams& c = params.contact;
-  c.normal = read_string(g, "params/normal");
-  c.kn = read_double(g, "params/kn");
-  c.tangential = read_string(g, "params/tangential");
-  c.kt = read_double(g, "params/kt");
-  c.friction = read_double(g, "params/friction");
-  c.normal_damping = read_double(g, "params/normal_damping");
-  c.tangential_damping = read_double(g, "params/tangential_damping");
-  params.damping = read_double(g, "params/damping");
-  const std::string ref = read_string(g, "params/damping_reference");
-  if (ref == "rest") params.damping_reference = DampingReference::rest;
-  else if (ref == "mean_flow") params.damping_reference = DampingReference::mean_flow;
-  else fail(where, "dataset 'params/damping_reference' is '" + ref + "', expected 'mean_flow' or 'rest'");
-  params.skin = read_double(g, "params/skin");
   // Effects: absent from files written before they were declared, which ran with the defaults.
-  if (has_link(g, "params/rolling")) {
-    c.rolling = read_string(g, "params/rolling");
-    c.rolling_friction = read_double(g, "params/rolling_friction");
-    c.rolling_damping = read_double(g, "params/rolling_damping");
-    params.rotation = read_u64(g, "params/rotation") != 0;
-    params.reynolds_stress = read_u64(g, "params/reynolds_stress") != 0;
-  }
+  const bool effects = has_link(g, "params/rolling");
+  read_fields(g, "params", params.contact, kContactFields, effects, where);
+  read_fields(g, "params", params, kRveFields, effects, where);
   return params;
 }
 
@@ -324,12 +369,7 @@ void write_rve_checkpoint(const std::string& path, const RveParams& params, cons
     write_rve_state(file, params, state, where);
     naming(where, [&] {
       Handle g(hdf5::create_group(file, "run"), H5Gclose);
-      write_string(g.get(), "scene", run.scene_toml);
-      write_u64(g.get(), "outputs", run.outputs);
-      write_u64(g.get(), "schedule_step", run.schedule_step);
-      write_double(g.get(), "schedule_time", run.schedule_time);
-      write_double(g.get(), "scheduled_time", run.scheduled_time);
-      write_double(g.get(), "last_row_time", run.last_row_time);
+      write_fields(g.get(), run, kRunFields);
     });
   });
 }
@@ -365,14 +405,7 @@ RveCheckpoint read_rve_checkpoint(const std::string& path) {
   out.rve = read_rve_state(file.get(), where);
   if (!has_link(file.get(), "run"))
     fail(where, "missing group 'run' (an RVE state, but not a checkpoint written by talus rve)");
-  naming(where, [&] {
-    out.run.scene_toml = read_string(file.get(), "run/scene");
-    out.run.outputs = read_u64(file.get(), "run/outputs");
-    out.run.schedule_step = read_u64(file.get(), "run/schedule_step");
-    out.run.schedule_time = read_double(file.get(), "run/schedule_time");
-    out.run.scheduled_time = read_double(file.get(), "run/scheduled_time");
-    out.run.last_row_time = read_double(file.get(), "run/last_row_time");
-  });
+  naming(where, [&] { read_fields(file.get(), "run", out.run, kRunFields, true, where); });
   check_run_record(out, where);
   return out;
 }
