@@ -6,6 +6,10 @@
 #include "coupling/prepared_packing.hpp"
 #include "dem/packing.hpp"
 
+// The seed's DEM step (design.md), s, and the coupled tests' MPM step: 28 substeps of 3.571e-5 s.
+inline constexpr double kDtDem = 3.688e-5;
+inline constexpr double kDtMpm = 1e-3;
+
 // `box`: another side keeps the spheres and the lattice's cell count (3 cells in 6/7 m: the dense
 // 7-cell packing's porosity with 108 spheres).
 inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6, const char* tangential = "history",
@@ -21,6 +25,6 @@ inline talus::coupling::PreparedPacking seed_fcc_packing(int cells = 6, const ch
   out.solid_density = 2650.0;
   out.porosity = rve.porosity();
   out.constrained_modulus = 1e6;
-  out.dt = 3.688e-5;
+  out.dt = kDtDem;
   return out;
 }

@@ -20,9 +20,6 @@ using dem::Mat3;
 
 namespace {
 
-constexpr double kDtDem = 3.688e-5;  // the seed's DEM step, s
-constexpr double kDtMpm = 1e-3;      // an MPM step: 28 substeps of 3.571e-5 s
-
 std::shared_ptr<const coupling::PreparedPacking> packing(int cells = 6, const char* tangential = "history") {
   return std::make_shared<const coupling::PreparedPacking>(seed_fcc_packing(cells, tangential));
 }

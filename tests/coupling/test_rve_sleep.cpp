@@ -26,8 +26,6 @@ using dem::Mat3;
 
 namespace {
 
-constexpr double kDtDem = 3.688e-5;  // the seed's DEM step, s
-constexpr double kDtMpm = 1e-3;      // an MPM step: 28 substeps
 constexpr double kSleepStrain = 1e-4;
 
 // The dense FCC packing of the 7-cell seed case, 3 cells of it (108 spheres: seconds under ASan), with sleep on: falls asleep at a strain
