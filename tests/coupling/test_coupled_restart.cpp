@@ -23,6 +23,7 @@
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "mpm/material_points.hpp"
 #include "tests/hdf5_attribute.hpp"
+#include "tests/scratch_dir.hpp"
 #include "tests/talus_process.hpp"
 
 using namespace talus;
@@ -32,13 +33,8 @@ namespace {
 
 const fs::path kScene = fs::path(TALUS_SOURCE_DIR) / "tests/coupling/coupled_restart.toml";
 
-// One folder per build (keyed by the executable's path): two checkouts' test runs on
-// one machine would otherwise prepare and edit the same base run at the same time.
-fs::path dir() {
-  static const fs::path d = fs::temp_directory_path() / ("talus_test_coupled_restart_" +
-                                                         std::to_string(std::hash<std::string>{}(TALUS_EXE)));
-  return d;
-}
+// One folder per build: two checkouts' test runs would otherwise prepare and edit one base run.
+fs::path dir() { return talus::test::scratch_dir("talus_test_coupled_restart"); }
 
 std::string packing_set() { return "--set 'materials.0.rve.packing_file=\"" + (dir() / "packing.h5").string() + "\"'"; }
 

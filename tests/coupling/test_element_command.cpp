@@ -17,6 +17,7 @@
 
 #include "tests/csv_table.hpp"
 #include "tests/talus_process.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,7 +35,7 @@ std::map<long, std::map<std::string, double>> read_rows(const fs::path& file) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_element" / name;
+  const fs::path dir = talus::test::scratch_dir("talus_test_element") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

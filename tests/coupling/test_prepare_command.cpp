@@ -12,6 +12,7 @@
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "tests/talus_process.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -28,7 +29,7 @@ Result prepare(const std::string& args, const fs::path& dir) {
 }
 
 fs::path test_dir() {
-  return fs::temp_directory_path() / "talus_test_prepare_command" /
+  return talus::test::scratch_dir("talus_test_prepare_command") /
          ::testing::UnitTest::GetInstance()->current_test_info()->name();
 }
 

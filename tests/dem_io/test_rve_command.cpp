@@ -25,6 +25,7 @@
 #include "dem/io/rve_hdf5.hpp"
 #include "tests/csv_table.hpp"
 #include "tests/talus_process.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,7 +36,7 @@ const std::string kHeader =
     "sr_xx,sr_yy,sr_zz,sr_xy,sr_xz,sr_yz,kinetic_energy";
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_rve_command" / name;
+  const fs::path dir = talus::test::scratch_dir("talus_test_rve_command") / name;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
   return dir;
@@ -47,7 +48,7 @@ using Result = talus::test::TalusResult;
 // Runs `talus <args>` in `cwd`, capturing its output.
 Result run_talus(const std::string& args, const fs::path& cwd = fs::temp_directory_path()) {
   // One log per test: ctest -j runs the tests of this file in parallel processes.
-  const fs::path log = fs::temp_directory_path() / "talus_test_rve_command" /
+  const fs::path log = talus::test::scratch_dir("talus_test_rve_command") /
                        (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
   return talus::test::run_talus(TALUS_EXE, args, log, cwd);
 }
@@ -208,7 +209,7 @@ TEST(RveCommand, TooThinBoxStopsWithCheckpoint) {
 
 TEST(RveCommand, UnknownKeyInFileIsNamedWithLine) {
   const fs::path out = fresh_dir("bad_unknown");
-  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "typo.toml";
+  const fs::path file = talus::test::scratch_dir("talus_test_rve_command") / "typo.toml";
   std::ofstream(file) << "[packing]\ncells = 2\n\n[loading]\nduraton = 1.0\n";
   expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
                   {"loading.duraton", "typo.toml:5"});
@@ -216,7 +217,7 @@ TEST(RveCommand, UnknownKeyInFileIsNamedWithLine) {
 
 TEST(RveCommand, WrongTypeIsNamedWithLine) {
   const fs::path out = fresh_dir("bad_type");
-  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "wrong_type.toml";
+  const fs::path file = talus::test::scratch_dir("talus_test_rve_command") / "wrong_type.toml";
   std::ofstream(file) << "# comment\n[packing]\ncells = \"six\"\n";
   expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
                   {"packing.cells", "wrong_type.toml:3"});
@@ -536,7 +537,7 @@ TEST(RveBadInput, ThePrintedCriticalStepCanBeUsedVerbatim) {
 
 TEST(RveBadInput, NotASceneAndEmptyStringsAreRefused) {
   const fs::path out = fresh_dir("not_a_scene");
-  const fs::path empty = fs::temp_directory_path() / "talus_test_rve_command" / "empty.toml";
+  const fs::path empty = talus::test::scratch_dir("talus_test_rve_command") / "empty.toml";
   std::ofstream(empty).close();
   for (const std::string& target : {std::string("/dev/null"), empty.string(), fs::temp_directory_path().string()})
     expect_rejected(run_talus("rve '" + target + "' --out '" + out.string() + "'"), out, {target});
@@ -711,7 +712,7 @@ TEST(RveInterrupt, SigintAndSigtermWriteACheckpointAndTheRestartCommand) {
   }
   // Continued with the printed command (and a duration), the interrupted run writes the
   // stress.csv of one uninterrupted run, byte for byte.
-  const fs::path out = fs::temp_directory_path() / "talus_test_rve_command" / "sigint", ref = fresh_dir("sigint_ref");
+  const fs::path out = talus::test::scratch_dir("talus_test_rve_command") / "sigint", ref = fresh_dir("sigint_ref");
   const double t = talus::dem::io::read_rve_checkpoint((out / "checkpoint.h5").string()).rve.state.time;
   const std::string sets = kSmallDense + " --set output.every=0.1 --set loading.duration=" + std::to_string(std::ceil(t) + 0.5);
   const std::string shear = "rve '" + scene("simple_shear_864.toml") + "'" + sets;
@@ -723,7 +724,7 @@ TEST(RveInterrupt, SigintAndSigtermWriteACheckpointAndTheRestartCommand) {
 
 TEST(RveBadInput, AnArrayOfTablesWhereATableIsExpectedIsExitTwo) {
   const fs::path out = fresh_dir("array_of_tables");
-  const fs::path file = fs::temp_directory_path() / "talus_test_rve_command" / "array_of_tables.toml";
+  const fs::path file = talus::test::scratch_dir("talus_test_rve_command") / "array_of_tables.toml";
   std::ofstream(file) << "[[packing]]\ntype = \"fcc\"\n";  // "stoul" and exit 1 before
   expect_rejected(run_talus("rve '" + file.string() + "' --out '" + out.string() + "'"), out,
                   {"array_of_tables.toml:1: key 'packing': expected one table [packing]"});

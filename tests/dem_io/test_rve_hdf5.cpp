@@ -14,6 +14,7 @@
 #include "dem/io/rve_hdf5.hpp"
 #include "dem/packing.hpp"
 #include "tests/hdf5_attribute.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace talus::dem;
 namespace fs = std::filesystem;
@@ -21,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_dem_io";
+  const fs::path dir = talus::test::scratch_dir("talus_test_dem_io");
   fs::create_directories(dir);
   return dir / name;
 }

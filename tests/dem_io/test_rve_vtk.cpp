@@ -17,6 +17,7 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include "dem/io/rve_vtk.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace talus::dem;
 namespace fs = std::filesystem;
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_dem_io" / name;
+  const fs::path dir = talus::test::scratch_dir("talus_test_dem_io") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -21,6 +21,7 @@
 #include "mpm/io/checkpoint.hpp"
 #include "mpm/io/vtk_output.hpp"
 #include "tests/mpm_parallel/mpi_world.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace {
 
@@ -37,7 +38,7 @@ std::string text_of(const fs::path& file) {
 
 // A fresh directory shared by all ranks, named after the test and the rank count.
 fs::path shared_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("talus_mpm_parallel_" + name + "_np" + std::to_string(world_size()));
+  const fs::path dir = talus::test::scratch_dir("talus_mpm_parallel") / (name + "_np" + std::to_string(world_size()));
   if (world_rank() == 0) {
     fs::remove_all(dir);
     fs::create_directories(dir);

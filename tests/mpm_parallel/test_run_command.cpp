@@ -19,13 +19,14 @@
 
 #include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_run_command" / name;
+  const fs::path dir = talus::test::scratch_dir("talus_test_run_command") / name;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
   return dir;
@@ -35,7 +36,7 @@ using talus::test::text_of;
 using Result = talus::test::TalusResult;
 
 Result run(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / "talus_test_run_command" /
+  const fs::path log = talus::test::scratch_dir("talus_test_run_command") /
                        (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
   return talus::test::run_talus(TALUS_EXE, "run '" SMALL_COLLAPSE "' " + args, log);
 }
@@ -51,7 +52,7 @@ TEST(RunBadInput, EmptyOutAndRestartAreRefused) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find(": must not be empty"), std::string::npos) << r.output;
   }
-  EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "talus_test_run_command" / "empty_restart"));
+  EXPECT_FALSE(fs::exists(talus::test::scratch_dir("talus_test_run_command") / "empty_restart"));
 }
 
 // --overwrite removes what a talus run wrote there (its manifest), nothing else: entries
@@ -174,7 +175,7 @@ TEST(RunInterrupt, SigintAndSigtermEndASerialRunWithACheckpointThatRestarts) {
     expect_clean_end(out, log, signal == SIGINT ? "SIGINT" : "SIGTERM");
   }
   // The interrupted state continues: a short extension past it.
-  const fs::path out = fs::temp_directory_path() / "talus_test_run_command" / "sigint";
+  const fs::path out = talus::test::scratch_dir("talus_test_run_command") / "sigint";
   const double t = talus::test::hdf5_attribute(out / "checkpoint_interrupted.h5", "time");
   const Result r = run("--restart '" + (out / "checkpoint_interrupted.h5").string() + "' --out '" + out.string() +
                        "' --set time.duration=" + std::to_string(t + 0.005));

@@ -18,6 +18,7 @@
 
 #include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using talus::test::text_of;
@@ -26,7 +27,7 @@ using Result = talus::test::TalusResult;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_run_hard_cases" / name;
+  const fs::path dir = talus::test::scratch_dir("talus_test_run_hard_cases") / name;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
   return dir;
@@ -35,7 +36,7 @@ fs::path fresh_dir(const std::string& name) {
 std::string test_name() { return ::testing::UnitTest::GetInstance()->current_test_info()->name(); }
 
 Result run_cli(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / "talus_test_run_hard_cases" / (test_name() + ".log");
+  const fs::path log = talus::test::scratch_dir("talus_test_run_hard_cases") / (test_name() + ".log");
   return talus::test::run_talus(TALUS_EXE, args, log);
 }
 

@@ -9,6 +9,7 @@
 #include "scene/budget.hpp"
 #include "scene/number_text.hpp"
 #include "scene/scene.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace talus::scene;
 
@@ -282,7 +283,7 @@ TEST(Scene, ArrayOfTablesWhereATableIsExpectedIsASceneError) {
 // ---- not a scene ----
 TEST(Scene, DirectoryDeviceAndEmptyFileAreNotScenes) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "talus_test_scene_not_a_scene";
+  const fs::path dir = talus::test::scratch_dir("talus_test_scene_not_a_scene");
   fs::create_directories(dir);
   const fs::path empty = dir / "empty.toml", comments = dir / "comments.toml";
   std::ofstream(empty).close();
