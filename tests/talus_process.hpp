@@ -37,4 +37,10 @@ inline TalusResult run_talus(const std::string& exe, const std::string& args, co
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(log)};
 }
 
+// The shell words that start `exe` on `ranks` MPI ranks through `mpiexec` (the launcher
+// line, e.g. TALUS_MPIEXEC), or `exe` alone for ranks = 0.
+inline std::string launch_words(const std::string& mpiexec, int ranks, const std::string& exe) {
+  return (ranks > 0 ? mpiexec + " -n " + std::to_string(ranks) + " " : std::string()) + "'" + exe + "'";
+}
+
 }  // namespace talus::test

@@ -140,9 +140,9 @@ namespace {
 // taken steps, returns its exit status; `log` gets its output.
 int interrupted(const fs::path& out, int ranks, int signal, std::string& log) {
   const fs::path log_file = out.parent_path() / (out.filename().string() + ".log");
-  std::string cmd = std::string("exec ") + (ranks > 0 ? std::string(TALUS_MPIEXEC) + " -n " + std::to_string(ranks) + " " : "") +
-                    "'" + TALUS_EXE + "' run '" SMALL_COLLAPSE "' --out '" + out.string() +
-                    "' --set time.duration=1000 > '" + log_file.string() + "' 2>&1";
+  const std::string cmd = "exec " + talus::test::launch_words(TALUS_MPIEXEC, ranks, TALUS_EXE) +
+                          " run '" SMALL_COLLAPSE "' --out '" + out.string() + "' --set time.duration=1000 > '" +
+                          log_file.string() + "' 2>&1";
   fs::remove(log_file);  // an earlier run's log would say "step " at once
   const pid_t pid = fork();
   if (pid == 0) {
@@ -218,7 +218,7 @@ double cpu_seconds(const rusage& r) {
 TEST(RunSummary, TheCommunicationSplitAndEachRanksCpuSecondsHoldUnderMpiexec) {
   const fs::path out = fresh_dir("phase_split");
   const std::string log = out.string() + ".log";
-  const std::string cmd = std::string(TALUS_MPIEXEC) + " -n 2 '" + TALUS_EXE + "' run '" SMALL_COLLAPSE "' --out '" +
+  const std::string cmd = talus::test::launch_words(TALUS_MPIEXEC, 2, TALUS_EXE) + " run '" SMALL_COLLAPSE "' --out '" +
                           out.string() + "' --set time.duration=0.02 --set parallel.rank_cpu=true > '" + log + "' 2>&1";
   rusage before{}, after{};
   getrusage(RUSAGE_CHILDREN, &before);

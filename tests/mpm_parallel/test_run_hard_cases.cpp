@@ -366,8 +366,8 @@ TEST(RunHardCases, AnEditedPackingModulusIsRefusedOnEveryRankCount) {
   std::ofstream(scene) << text;
   for (const int ranks : {1, 2, 3}) {
     const fs::path out = dir / ("out_np" + std::to_string(ranks));
-    const std::string command = std::string(TALUS_MPIEXEC) + " -n " + std::to_string(ranks) + " '" + TALUS_EXE +
-                                "' run '" + scene.string() + "' --out '" + out.string() + "'";
+    const std::string command = talus::test::launch_words(TALUS_MPIEXEC, ranks, TALUS_EXE) + " run '" +
+                                scene.string() + "' --out '" + out.string() + "'";
     const Result r = talus::test::run_talus("sh", "-c \"" + command + "\"", dir / ("np" + std::to_string(ranks) + ".log"));
     EXPECT_EQ(r.exit_code, 2) << ranks << " ranks: " << r.output;
     EXPECT_NE(r.output.find("packing file '" + packing.string() + "': dataset 'measured/constrained_modulus' holds"),
