@@ -80,9 +80,15 @@ set(rve_scene ${CMAKE_CURRENT_SOURCE_DIR}/small_rve_collapse.toml)
 set(rve_packing ${runs}/rve_packing_sand.h5)
 add_test(NAME mpm_run_rve_prepare COMMAND $<TARGET_FILE:talus> prepare ${rve_scene} --out ${rve_packing})
 set_tests_properties(mpm_run_rve_prepare PROPERTIES TIMEOUT 120 FIXTURES_SETUP rve_packing)
+# A fixed step (time.dt_max = 2.4e-4 s, below the CFL limit of >= 2.5e-4 s all run): every run takes
+# the same steps and DEM substeps. The CFL step follows the points' velocities, so round-off can
+# flip a discrete choice (the substeps n = ceil(dt / (s dt_DEM)) as dt drifts through a boundary, a
+# landing step): with it, 1 vs 2 ranks on seed 3 differed by 1.04e-4 of the stress at the end
+# (fixed step: 1.0e-7). The bounds are in test_run_compare.cpp.
 function(talus_rve_run_test name ranks)
   add_test(NAME mpm_run_${name} COMMAND ${TALUS_MPIEXEC} -n ${ranks} $<TARGET_FILE:talus> run ${rve_scene}
-           --out ${runs}/${name} --overwrite --set materials.0.rve.packing_file=\"${rve_packing}\" ${ARGN})
+           --out ${runs}/${name} --overwrite --set materials.0.rve.packing_file=\"${rve_packing}\"
+           --set time.dt_max=2.4e-4 ${ARGN})
   set_tests_properties(mpm_run_${name} PROPERTIES TIMEOUT 300 PROCESSORS ${ranks} FIXTURES_SETUP run_${name}
                        FIXTURES_REQUIRED rve_packing)
 endfunction()

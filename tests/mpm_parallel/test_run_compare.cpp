@@ -120,22 +120,45 @@ TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
   for (int c : owned) EXPECT_GT(c, 0);
 }
 
-// RVE-backed points (MPM x DEM): every point's RVE is independent of the others, so
-// the rank count changes only the order of the grid sums; a DEM packing amplifies that
-// round-off (chaotic contacts): measured 8.4e-7 (1 vs 2 ranks) and 6.3e-8 (1 vs 3) of the
-// stress after ~290 MPM steps x ~16 substeps. 1e-5 leaves room for that growth and stays
-// far below a physical difference (a migrated point that lost its RVE state would restart
-// from the packing: a difference of order 1).
+// RVE-backed points (MPM x DEM): every point's RVE is independent of the others, so the rank
+// count changes only the order of the grid sums at the ranks' borders, which the DEM packings
+// amplify (chaotic contacts, heavy-tailed): no one draw sets a bound. The bounds come from an
+// ensemble (tests/mpm_parallel/rank_roundoff_ensemble.py: 1 vs 2 and 1 vs 3 ranks on the packings
+// of seeds 3, 4, 5 at the fixed step of CMakeLists.txt) and a physical difference: a point that
+// lost its RVE state when it migrated (a mutant restoring it from the packing; 2 ranks, seed 3).
+//                               ensemble, largest of 6   lost RVE state
+//   t = 0.04 s (geostatic, after the first re-balance at step 100):
+//     stress                    2.4e-8                   0.11
+//     position                  1.1e-11                  5.7e-5
+//   t = 0.08 s (0.03 s into the collapse, after the re-balances at steps 200 and 300):
+//     stress                    1.5e-3 (1.0e-7 to 2e-6 for the other five)   0.22
+//     position                  3.4e-7                   2.5e-4
+// The quasi-static stage does not amplify round-off, so it carries the sharp bound (40x the
+// ensemble, 1e5x below the lost state); the collapse's bound is ~7x above the ensemble's tail and
+// ~15x below the lost state. This test failed on the mutant's run at both times.
+struct CoupledBounds {
+  const char* file;
+  double stress, position;
+};
+constexpr CoupledBounds kCoupledBounds[] = {{"checkpoint_00001.h5", 1e-6, 1e-9}, {"checkpoint_final.h5", 1e-2, 1e-5}};
+
 TEST(RunCompare, CoupledRunsAgreeAcrossRankCountsAndRestartBitwise) {
-  const auto one = final_state("rve_np1"), two = final_state("rve_np2"), three = final_state("rve_np3");
-  EXPECT_EQ(one.header.steps, three.header.steps);
-  EXPECT_EQ(one.mass, three.mass);
-  const double d2 = relative_difference(one.stress, two.stress), d3 = relative_difference(one.stress, three.stress);
-  std::cout << "coupled: stress 1 vs 2 ranks " << d2 << ", 1 vs 3 ranks " << d3 << ", position 1 vs 3 "
-            << relative_difference(one.position, three.position) << "\n";
-  EXPECT_LT(d2, 1e-5);
-  EXPECT_LT(d3, 1e-5);
-  EXPECT_LT(relative_difference(one.position, three.position), 1e-9);
+  for (const CoupledBounds& b : kCoupledBounds) {
+    const auto one = read_checkpoint_points(kRuns / "rve_np1" / b.file);
+    for (const char* run : {"rve_np2", "rve_np3"}) {
+      const auto other = read_checkpoint_points(kRuns / run / b.file);
+      const std::string what = std::string("rve_np1 vs ") + run + ", " + b.file;
+      ASSERT_EQ(one.id, other.id) << what;
+      EXPECT_EQ(one.header.steps, other.header.steps) << what;  // the fixed step: the same steps
+      EXPECT_EQ(one.mass, other.mass) << what;
+      const double ds = relative_difference(one.stress, other.stress);
+      const double dx = relative_difference(one.position, other.position);
+      std::cout << "coupled, " << what << ": stress " << ds << ", position " << dx << "\n";
+      EXPECT_LT(ds, b.stress) << what;
+      EXPECT_LT(dx, b.position) << what;
+    }
+  }
+  const auto two = final_state("rve_np2"), three = final_state("rve_np3");
   std::vector<int> owned(3, 0);
   for (int r : three.rank) ++owned.at(static_cast<std::size_t>(r));
   for (int c : owned) EXPECT_GT(c, 0);
