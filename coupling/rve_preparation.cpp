@@ -232,7 +232,9 @@ PreparedPacking prepare_packing(dem::Packing loose, const dem::RveParams& run_pa
   out.porosity = end.porosity;
   out.coordination = end.coordination;
   out.unbalanced_ratio = end.unbalanced_ratio;
-  out.constrained_modulus = measure_constrained_modulus(rve, dt, settings.probe_strain);
+  // Probed on the state as stored (its own clock, L0 and basis), so a read of the file
+  // re-measures the same value (prepared_packing_check.cpp); the live relaxed Rve differs from it.
+  out.constrained_modulus = measure_constrained_modulus(Rve::restore(run_params, out.state), dt, settings.probe_strain);
   out.dt = dt;
   return out;
 }

@@ -13,6 +13,7 @@
 #include <iostream>
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
+#include "coupling/prepared_packing_check.hpp"
 #include "coupling/preparation_keys.hpp"
 #include "coupling/rve_keys.hpp"
 #include "coupling/rve_preparation.hpp"
@@ -147,13 +148,22 @@ TEST(Preparation, PackingIsStaticAtTargetPressure) {
   EXPECT_EQ(p.state.L0, p.state.L);
 }
 
+// Each packing also passes the check a read of its file makes (prepared_packing_check.cpp):
+// its modulus is probed on the state as stored, so the reread probe gives it bitwise
+// (probed on the live relaxed Rve, the friction 0.5 packing's came back 3e-5 apart, and
+// talus run refused the file talus prepare had just written).
 TEST(Preparation, LowerCompactionFrictionGivesDenserPacking) {
-  const double loose = prepare({"preparation.friction=0.5"}).porosity;
-  const double dense = prepare({"preparation.friction=0.0"}).porosity;
+  const PreparedPacking loose = prepare({"preparation.friction=0.5"});
+  const PreparedPacking dense = prepare({"preparation.friction=0.0"});
   const double middle = reference().porosity;  // friction 0.1
-  std::cerr << "porosity at compaction friction 0, 0.1, 0.5: " << dense << ", " << middle << ", " << loose << "\n";
-  EXPECT_LT(dense, middle);
-  EXPECT_LT(middle, loose);
+  std::cerr << "porosity at compaction friction 0, 0.1, 0.5: " << dense.porosity << ", " << middle << ", "
+            << loose.porosity << "\n";
+  EXPECT_LT(dense.porosity, middle);
+  EXPECT_LT(middle, loose.porosity);
+  for (const PreparedPacking* p : {&loose, &dense, &reference()}) {
+    EXPECT_EQ(prepared_packing_disagreement(*p), "");
+    EXPECT_EQ(measure_constrained_modulus(Rve::restore(p->params, p->state), p->dt, 1e-4), p->constrained_modulus);
+  }
 }
 
 // Bounds on M that do not use the probe: from below the bulk modulus K of an
