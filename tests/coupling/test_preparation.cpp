@@ -18,6 +18,7 @@
 #include "coupling/rve_keys.hpp"
 #include "coupling/rve_preparation.hpp"
 #include "dem/io/rve_hdf5.hpp"
+#include "tests/scratch_dir.hpp"
 #include "tests/small_packing.hpp"
 
 using namespace talus;
@@ -250,7 +251,7 @@ TEST(PreparationKeys, AreValidatedByName) {
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "talus_test_coupling";
+  const fs::path dir = talus::test::scratch_dir("talus_test_coupling");
   fs::create_directories(dir);
   return dir / name;
 }
