@@ -18,4 +18,5 @@ add_executable(test_mpm
 target_link_libraries(test_mpm PRIVATE talus_mpm GTest::gtest_main)
 target_compile_definitions(test_mpm PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 talus_warnings(test_mpm)
+talus_test_pch(test_mpm)
 gtest_discover_tests(test_mpm DISCOVERY_TIMEOUT 30)
