@@ -134,8 +134,9 @@ TEST(RunCompare, OneTwoAndThreeRanksAgreeToRoundOff) {
 //     stress                    1.5e-3 (1.0e-7 to 2e-6 for the other five)   0.22
 //     position                  3.4e-7                   2.5e-4
 // The quasi-static stage does not amplify round-off, so it carries the sharp bound (40x the
-// ensemble, 1e5x below the lost state); the collapse's bound is ~7x above the ensemble's tail and
-// ~15x below the lost state. This test failed on the mutant's run at both times.
+// ensemble, 1e5x below the lost state); the collapse's bounds are 7x (stress) and 30x (position)
+// above the ensemble's tail and 20x below the lost state. This test failed on the mutant's run at
+// both times.
 struct CoupledBounds {
   const char* file;
   double stress, position;
