@@ -17,6 +17,9 @@
 // bare RVE (frictionless, so non-rotating in the force loop, no dashpot, no ledger), in
 // two alternating rounds (the faster of each kept), and prints each one's rate.
 //
+// Instruction counts of the timed steps alone (the warm-up runs uninstrumented):
+//   valgrind --tool=callgrind --instr-atstart=no bench_rve --cells 7 --warmup 13558 --steps 500
+//
 // --warmup steps run first, untimed (from rest the lattice has no contacts; after
 // ~1 s of shear, 27 116 steps, the packing is in its flowing regime).
 #include <chrono>
@@ -28,6 +31,13 @@
 #include <iostream>
 #include <string>
 #include <utility>
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>  // instruction counts of the timed steps only (valgrind --instr-atstart=no)
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "dem/packing.hpp"
@@ -196,7 +206,9 @@ int main(int argc, char** argv) {
   };
   run(warmup, false);
   const auto t0 = std::chrono::steady_clock::now();
+  CALLGRIND_START_INSTRUMENTATION;
   run(steps, true);
+  CALLGRIND_STOP_INSTRUMENTATION;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double n = static_cast<double>(rve.particles().size());
   const double speed = n * static_cast<double>(steps) / seconds;
