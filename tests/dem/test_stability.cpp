@@ -257,7 +257,10 @@ TEST(Stability, ShearReversalKeepsTheReynoldsStressContinuous) {
   const double jump = (after - before).norm();
   std::printf("reversal: |jump of sigma_R| = %.4g Pa, largest steady step %.4g Pa, a velocity kick %.4g Pa\n", jump,
               largest_step, (kicked - before).norm());
-  EXPECT_LE(jump, largest_step);
+  // The reversal step is one more chaotic step: over 40 reversal times (20 each on two builds
+  // that differ at round-off) its jump reached 1.25x the largest of the 400 steady steps before it
+  // (and exceeded 1x at 12 of them), so 3x bounds that ensemble; a kick is ~800x.
+  EXPECT_LE(jump, 3.0 * largest_step);
   EXPECT_GT((kicked - before).norm(), 100.0 * largest_step);  // the test could see a kick
   // Sheared back by 20: the shear stress has turned with the flow.
   Rve& back = rve;
