@@ -42,16 +42,22 @@ namespace {
 
 // What a particle loop does, fixed per call: a turning frame (W' != 0: Rᵀ, w'
 // and a full C), drag from rest, rotation, the ledger's sums.
-template <bool Turning, bool FromRest, bool Rotation, bool Ledger>
+template <bool Turning, bool FromRest, bool Rotation, bool Ledger, bool Kick2 = false, bool Reynolds = false>
 struct Pass {
   static constexpr bool turning = Turning, from_rest = FromRest, rotation = Rotation, ledger = Ledger;
+  static constexpr bool kick2 = Kick2, reynolds = Reynolds;  // a deferred half kick first; its moments' six sums
 };
 
-// f(Pass<...>{}) for the pass the flags name.
-template <class F>
-auto dispatch(bool turning, bool from_rest, bool rotation, bool ledger, F&& f) {
+// f(Pass<...>{}) for the pass the flags name; `kick2` (a deferred half kick,
+// never with the ledger) and `reynolds` only for kick_drift_wrap.
+template <bool WithKick2 = false, class F>
+auto dispatch(bool turning, bool from_rest, bool rotation, bool ledger, F&& f, bool kick2 = false,
+              bool reynolds = false) {
   auto with_ledger = [&]<bool T, bool D, bool R>() {
-    return ledger ? f(Pass<T, D, R, true>{}) : f(Pass<T, D, R, false>{});
+    if (ledger) return f(Pass<T, D, R, true>{});
+    if constexpr (WithKick2)
+      if (kick2) return reynolds ? f(Pass<T, D, R, false, true, true>{}) : f(Pass<T, D, R, false, true, false>{});
+    return f(Pass<T, D, R, false>{});
   };
   auto with_rotation = [&]<bool T, bool D>() {
     return rotation ? with_ledger.template operator()<T, D, true>() : with_ledger.template operator()<T, D, false>();
@@ -83,11 +89,14 @@ bool turning(const FrameStep& f) {
 // operations (the same round-off): GCC keeps the components in registers,
 // where Eigen's 2+1 packet splitting of a Vec3 shuffles them (198 -> 175
 // instructions a particle on the loose 864, callgrind).
-template <bool Rotation, bool Ledger>
+// Kick2: the last step's deferred second half kick first (half_kick_plain's arithmetic,
+// its moments into `moments`), so velocities and spins are loaded and stored once.
+template <bool Rotation, bool Ledger, bool Kick2, bool Reynolds>
 Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
-                            const FrameStep& f, double dt, double cd) {
+                            const FrameStep& f, double dt, double cd, VelocityMoments& kicked) {
   const double h = 0.5 * dt;
   Drift d;
+  VelocityMoments moments;  // a local: the particle stores may alias `kicked`
   double largest2 = 0.0, fastest2 = 0.0, damping = 0.0, imposed = 0.0, check = 0.0;
   const double u00 = f.U(0, 0), u01 = f.U(0, 1), u02 = f.U(0, 2), u11 = f.U(1, 1), u12 = f.U(1, 2), u22 = f.U(2, 2);
   const double c00 = f.C(0, 0), c01 = f.C(0, 1), c02 = f.C(0, 2), c11 = f.C(1, 1), c12 = f.C(1, 2), c22 = f.C(2, 2);
@@ -100,8 +109,13 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
     const Vec3& vi = p.v[i];
     const Vec3& fi = p.force[i];
     double x0 = xi[0], x1 = xi[1], x2 = xi[2];
-    const double b0 = vi[0], b1 = vi[1], b2 = vi[2];  // c before the kick
-    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2, s = h / p.mass[i];
+    double b0 = vi[0], b1 = vi[1], b2 = vi[2];  // c before the kick
+    const double s = h / p.mass[i];
+    if constexpr (Kick2) {
+      b0 = b0 + s * (fi[0] - cd * b0), b1 = b1 + s * (fi[1] - cd * b1), b2 = b2 + s * (fi[2] - cd * b2);
+      add_moments<Reynolds>(moments, p.mass[i], b0, b1, b2);
+    }
+    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2;
     double c0 = b0 + s * (fi[0] - d0), c1 = b1 + s * (fi[1] - d1), c2 = b2 + s * (fi[2] - d2);
     if constexpr (Ledger) damping += h * (d0 * (0.5 * (b0 + c0)) + d1 * (0.5 * (b1 + c1)) + d2 * (0.5 * (b2 + c2)));
     const double u2 = c0 * c0 + c1 * c1 + c2 * c2;  // this drift moves i by dt c relative to the flow
@@ -149,9 +163,12 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
       Vec3& o = p.omega[i];
       const Vec3& t = p.torque[i];
       const double r = h / p.inertia[i];
-      o = Vec3(o[0] + r * t[0], o[1] + r * t[1], o[2] + r * t[2]);
+      double o0 = o[0], o1 = o[1], o2 = o[2];
+      if constexpr (Kick2) o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
+      o = Vec3(o0 + r * t[0], o1 + r * t[1], o2 + r * t[2]);
     }
   }
+  kicked = moments;
   d.check = check;
   d.damping = damping;
   d.imposed = imposed;
@@ -163,8 +180,9 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
 
 template <class P>
 Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
-                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd) {
+                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd, VelocityMoments& kicked) {
   const double h = 0.5 * dt;
+  VelocityMoments moments;  // a local: the particle stores may alias `kicked`
   // The step's maps in locals and each particle read and written once: the
   // particle stores may alias any double.
   Drift d;
@@ -176,10 +194,15 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 x = p.x[i], c = p.v[i];
+    Vec3 omega = p.omega[i];
+    if constexpr (P::kick2) {  // half_kick_pass's arithmetic
+      c += (h / p.mass[i]) * (p.force[i] - drag<P::from_rest>(cd, U_flow, c, x));
+      if constexpr (P::rotation) omega += (h / p.inertia[i]) * p.torque[i];
+      add_moments<P::reynolds>(moments, p.mass[i], c[0], c[1], c[2]);
+    }
     const Vec3 fd = drag<P::from_rest>(cd, U_flow, c, x), before = c;
     c += (h / p.mass[i]) * (p.force[i] - fd);
     if constexpr (P::ledger) damping += h * fd.dot(0.5 * (before + c));  // the kick's exact share of Δ ½ m |c|²
-    Vec3 omega = p.omega[i];
     if constexpr (P::rotation) omega += (h / p.inertia[i]) * p.torque[i];
     const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
@@ -212,6 +235,7 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
     d.check += x.sum() + c.sum();
     p.x[i] = x, p.v[i] = c, wraps[i] = w;
   }
+  kicked = moments;
   d.damping = damping;
   d.imposed = imposed;
   d.largest_move = std::sqrt(largest2);
@@ -265,15 +289,29 @@ double half_kick_pass(P, Particles& p, const Mat3& U_in, double h, double cd) {
 
 Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
                       const Mat3& U_flow, double dt, const KickOptions& o) {
+  DeferredKick none;
+  return kick_drift_wrap(p, wraps, x_build, f, U_flow, dt, o, none);
+}
+
+Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
+                      const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k) {
+  const bool kick2 = k.due && !o.ledger;
+  k.due = false;
+  k.moments = VelocityMoments();
+  VelocityMoments& m = k.moments;
   if (!turning(f) && !o.from_rest) {
-    if (o.rotation)
-      return o.ledger ? kick_drift_wrap_plain<true, true>(p, wraps, x_build, f, dt, o.damping)
-                      : kick_drift_wrap_plain<true, false>(p, wraps, x_build, f, dt, o.damping);
-    return o.ledger ? kick_drift_wrap_plain<false, true>(p, wraps, x_build, f, dt, o.damping)
-                    : kick_drift_wrap_plain<false, false>(p, wraps, x_build, f, dt, o.damping);
+    auto plain = [&]<bool Rotation>() {
+      if (o.ledger) return kick_drift_wrap_plain<Rotation, true, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      if (!kick2) return kick_drift_wrap_plain<Rotation, false, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      return k.with_reynolds ? kick_drift_wrap_plain<Rotation, false, true, true>(p, wraps, x_build, f, dt, o.damping, m)
+                             : kick_drift_wrap_plain<Rotation, false, true, false>(p, wraps, x_build, f, dt, o.damping, m);
+    };
+    return o.rotation ? plain.template operator()<true>() : plain.template operator()<false>();
   }
-  return dispatch(turning(f), o.from_rest, o.rotation, o.ledger,
-                  [&](auto pass) { return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping); });
+  return dispatch<true>(
+      turning(f), o.from_rest, o.rotation, o.ledger,
+      [&](auto pass) { return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping, m); }, kick2,
+      k.with_reynolds);
 }
 
 HalfKick half_kick(Particles& p, const Mat3& U, double h, const KickOptions& o, bool with_reynolds) {

@@ -51,6 +51,21 @@ struct VelocityMoments {
   double s00 = 0.0, s01 = 0.0, s02 = 0.0, s11 = 0.0, s12 = 0.0, s22 = 0.0;  // kg m²/s²
   Mat3 matrix() const;   // Σ m c' c'ᵀ
 };
+
+// The last step's second half kick, left to the next step's pass (one walk over
+// the particles instead of two, the same arithmetic): `due` set by the caller,
+// `moments` (of the kicked velocities, the six sums `with_reynolds`) filled by
+// the pass. Not with KickOptions::ledger (the ledger reads the spins between the kicks).
+struct DeferredKick {
+  bool due = false;
+  bool with_reynolds = true;
+  VelocityMoments moments;
+};
+// kick_drift_wrap after the deferred half kick by dt/2 of `k` (when k.due; the
+// forces of the last step, U_flow for the drag from rest), which it clears.
+Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
+                      const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k);
+
 // The moments of p.v; the six sums only `with_reynolds` (else 0).
 VelocityMoments velocity_moments(const Particles& p, bool with_reynolds);
 

@@ -138,6 +138,10 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
   for (double r : p.radius) solid_volume_ += 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
 
+bool Rve::box_fits(const Mat3& L) const {
+  return L(0, 0) >= 2.0 * rc_ && L(1, 1) >= 2.0 * rc_ && L(2, 2) >= 2.0 * rc_;
+}
+
 void Rve::check_box(const Mat3& L) const {
   for (int a = 0; a < 3; ++a)
     if (!(L(a, a) >= 2.0 * rc_))
@@ -408,10 +412,25 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   StressSums sums;
   const std::atomic<int>* cancel = workspace().cancel;
   const KickOptions kick = kick_options();
+  // A step's second half kick is left to the next step's first pass (one walk over the particles,
+  // the same arithmetic), but for the last step, a drift removal and the ledger; so is its stress.
+  DeferredKick deferred;
+  deferred.with_reynolds = params_.reynolds_stress;
+  Mat3 lf_deferred;
+  auto settle = [&] {  // the deferred kick on its own, before anything else may read or turn the state
+    if (!deferred.due) return;
+    deferred.due = false;
+    sums.moments = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress).moments;
+    accumulate_stress(lf_deferred, sums);
+  };
   for (int step = 0; step < n_steps; ++step) {
     if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
-    const FrameStep frame = frame_step(grad_v, dt);
-    const Drift drift = kick_drift_wrap(particles_, wraps_, x_build_, frame, U_, dt, kick);
+    if (deferred.due && rebase_due()) settle();
+    const FrameStep frame = frame_step(grad_v, dt, step > 0);
+    if (!box_fits(frame.L)) settle(), check_box(frame.L);  // throws before anything of this step changed
+    const bool kicked = deferred.due;
+    const Drift drift = kick_drift_wrap(particles_, wraps_, x_build_, frame, U_, dt, kick, deferred);
+    if (kicked) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
     if (kick.ledger) energy_.damping += drift.damping, energy_.imposed_work += drift.imposed;
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
@@ -422,6 +441,10 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       forces(dt, lf);
     }
     guard_forces(drift, lf, dt);
+    if (!kick.ledger && step + 1 < n_steps && steps_ % drift_interval != 0) {
+      deferred.due = true, lf_deferred = lf;
+      continue;
+    }
     const HalfKick k = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress);
     if (kick.ledger) energy_.damping += k.damping;
     sums.moments = k.moments;  // the kicked velocities' Reynolds sums and kinetic energy, from the same pass
@@ -462,10 +485,15 @@ double Rve::kinetic_energy() const {
   return 0.5 * k + spin_energy(w_);
 }
 
-FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
+bool Rve::rebase_due() {
+  if (volume() != gate_volume_) gate_volume_ = volume(), gate_ = rebase_gate * std::cbrt(gate_volume_);
+  return std::min({L_(0, 0), L_(1, 1), L_(2, 2)}) < gate_;
+}
+
+FrameStep Rve::frame_step(const Mat3& grad_v, double dt, bool rates_known) {
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
   const Vec3 w_before = w_;
-  Mat3 W = set_frame_rates(grad_v);
+  Mat3 W = rates_known ? W_ : set_frame_rates(grad_v);
   // A new grad v (between advance() calls) keeps the spins relative to the frame (design.md):
   // the lab spins change with w', work the continuum does on the grains.
   if (w_known_ && w_ != w_before) energy_.imposed_work += spin_energy(w_) - spin_energy(w_before);
@@ -473,11 +501,8 @@ FrameStep Rve::frame_step(const Mat3& grad_v, double dt) {
   // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
   // re-express the RVE in a reduced basis before the step. Upper shear keeps
   // min L_ii = V^(1/3) and never gets here.
-  const double thinnest = std::min({L_(0, 0), L_(1, 1), L_(2, 2)});
-  if (thinnest < rebase_gate * std::cbrt(volume()) && rebase(grad_v)) W = set_frame_rates(grad_v);
-  FrameStep f = step_frame(grad_v, Q_, L_, U_, W, reduction_, dt);
-  check_box(f.L);  // throws before anything of this step changed
-  return f;
+  if (rebase_due() && rebase(grad_v)) W = set_frame_rates(grad_v);
+  return step_frame(grad_v, Q_, L_, U_, W, reduction_, dt);
 }
 
 KickOptions Rve::kick_options() const {
@@ -503,7 +528,7 @@ void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
   ++steps_;
   // The rates of the frame the forces are evaluated in: frame_step's for f.Q, unless Q was just corrected.
   if (reorthonormalize) set_frame_rates(grad_v);
-  else U_ = f.U1, w_ = f.w1;
+  else U_ = f.U1, W_ = f.W1, w_ = f.w1;
 }
 
 double Rve::spin_energy(const Vec3& w) const {
@@ -514,10 +539,9 @@ double Rve::spin_energy(const Vec3& w) const {
 }
 
 Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
-  Mat3 W;
-  frame_rates(grad_v, Q_, U_, W);
-  w_ = axial(W);
-  return W;
+  frame_rates(grad_v, Q_, U_, W_);
+  w_ = axial(W_);
+  return W_;
 }
 
 void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {

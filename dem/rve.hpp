@@ -282,6 +282,8 @@ class Rve {
   double solid_volume_ = 0.0;        // Σ 4/3 π r³, m³
   Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
   Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
+  Mat3 W_ = Mat3::Zero();            // W' of the current frame, 1/s (U_, W_ and w_ are set together)
+  double gate_volume_ = -1.0, gate_ = 0.0;  // rebase_gate V^(1/3) of the volume gate_volume_ (a cache), m
   bool w_known_ = false;             // w_ is that of the last step (not after construction or restore)
   LatticeReduction reduction_;       // imaging basis chosen at the last build
   Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
@@ -303,7 +305,9 @@ class Rve {
   // messages (dem/rve_guards.hpp) are free functions; these members book their results.
   struct StressSums;  // stress sums and scatter over the steps of one advance()
   void start_forces(const Mat3& grad_v);
-  FrameStep frame_step(const Mat3& grad_v, double dt);
+  // `rates_known`: U_, W_ are the rates of grad_v in the frame Q_ already (a later step of one call).
+  FrameStep frame_step(const Mat3& grad_v, double dt, bool rates_known);
+  bool rebase_due();  // min L_ii < rebase_gate V^(1/3): rebase() may change the state
   KickOptions kick_options() const;  // the params' damping, rotation and ledger, for the kicks
   void guard_flow_step(const Drift& d, double dt);
   void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
@@ -315,7 +319,8 @@ class Rve {
   [[noreturn]] void fail(const std::string& what);
   [[noreturn]] void cancelled();  // the same reset, then RveCancelled
 
-  void check_box(const Mat3& L) const;
+  bool box_fits(const Mat3& L) const;  // every L_ii >= 2 r_c
+  void check_box(const Mat3& L) const;  // throws RveError naming the axis unless box_fits(L)
   double normal_critical_step(double delta) const;  // of the lightest pair at overlap delta, s
   void rebuild();
   bool wants_rebuild(double largest_displacement) const;

@@ -10,24 +10,26 @@ FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat
   // Upper-triangular G' (W' = 0) or a spin alone (U' = 0): the first-order
   // update is exact (simple shear) or leaves L untouched; otherwise step the
   // lattice and frame exactly (a turning frame makes (I + U'dt) first order).
-  if (W.isZero(0.0) || U.isZero(0.0)) {
-    f.U = U;
+  const bool turns = !W.isZero(0.0);
+  f.U = U;  // in: U' of the step start; out: the lattice rate of the step
+  if (!turns || U.isZero(0.0)) {
     f.L = (Mat3::Identity() + dt * U) * L;
-    const Mat3 R = rotation_increment(W, dt);
-    f.Q = Q * R;
+    const Mat3 R = turns ? rotation_increment(W, dt) : Mat3::Identity();  // exp(0) = I: the frame stays
+    f.Q = turns ? Mat3(Q * R) : Q;
     f.Rt = R.transpose();
   } else {
-    f.U = U;  // in: U' of the step start; out: the lattice rate of the step
     exact_frame_step(Q, L, W, dt, f.U, f.Q, f.L);
     f.Rt = f.Q.transpose() * Q;
   }
-  Mat3 W1;
-  frame_rates(grad_v, f.Q, f.U1, W1);
-  f.w1 = axial(W1);
+  f.W1 = W;  // the frame did not turn: its rates are the start's
+  if (turns) frame_rates(grad_v, f.Q, f.U1, f.W1);
+  else f.U1 = U;
+  f.w1 = axial(f.W1);
   f.Lr = reduced_lattice(f.L, reduction);
   // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
   const Mat3 Gdt = (U + W) * dt;
-  f.C = f.Rt * ((Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt));
+  const Mat3 E = (Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt);
+  f.C = turns ? Mat3(f.Rt * E) : E;  // Rᵀ = I without a turn
   return f;
 }
 

@@ -22,7 +22,7 @@ inline Vec3 axial(const Mat3& W) { return Vec3(W(2, 1), W(0, 2), W(1, 0)); }
 struct FrameStep {
   Mat3 L, Lr, Q, W;  // lattice, imaging lattice and frame after the step; W' at its start
   Vec3 w0, w1;       // axial vectors of W' in the start and end frames
-  Mat3 U1;           // U' in the end frame (the rates the step's forces are evaluated with)
+  Mat3 U1, W1;       // U', W' in the end frame (the rates the step's forces are evaluated with)
   Mat3 U;            // lattice rate of the step, (L_next − L) L⁻¹ / dt (upper triangular)
   Mat3 Rt;           // Rᵀ = Q_nextᵀ Q: frame components before → after the step
   Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
