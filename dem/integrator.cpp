@@ -84,6 +84,15 @@ bool turning(const FrameStep& f) {
            C(2, 1) == 0.0);
 }
 
+// The sums of a kick-drift-wrap pass into its Drift: largest |moved|² and |c|², the ledger's works.
+void finish_drift(Drift& d, double largest2, double fastest2, double damping, double imposed, double dt) {
+  d.damping = damping;
+  d.imposed = imposed;
+  d.largest_move = std::sqrt(largest2);
+  d.speed = std::sqrt(fastest2);
+  d.flow_step = d.speed * dt;
+}
+
 // kick_drift_wrap_pass without a turn or drag from rest (every seed case and the
 // coupled default), written component by component in Eigen's order of
 // operations (the same round-off): GCC keeps the components in registers,
@@ -170,11 +179,7 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
   }
   kicked = moments;
   d.check = check;
-  d.damping = damping;
-  d.imposed = imposed;
-  d.largest_move = std::sqrt(largest2);
-  d.speed = std::sqrt(fastest2);
-  d.flow_step = d.speed * dt;
+  finish_drift(d, largest2, fastest2, damping, imposed, dt);
   return d;
 }
 
@@ -236,11 +241,7 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
     p.x[i] = x, p.v[i] = c, wraps[i] = w;
   }
   kicked = moments;
-  d.damping = damping;
-  d.imposed = imposed;
-  d.largest_move = std::sqrt(largest2);
-  d.speed = std::sqrt(fastest2);
-  d.flow_step = d.speed * dt;
+  finish_drift(d, largest2, fastest2, damping, imposed, dt);
   return d;
 }
 

@@ -77,7 +77,7 @@ struct Rve::StressSums {
 };
 
 Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
-    : params_(std::move(params)), particles_(std::move(particles)), L_(L0), Q_(Q0), L0_(L0), Q0_(Q0) {
+    : params_(std::move(params)), particles_(std::move(particles)), kept_{.L = L0, .Q = Q0, .L0 = L0, .Q0 = Q0} {
   const ContactParams& c = params_.contact;
   model_ = contact::contact_model(c);
   require(c.kn > 0 && std::isfinite(c.kn), "contact.kn must be positive");
@@ -104,18 +104,18 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
     r_min = std::min(r_min, p.radius[i]);
     r_max = std::max(r_max, p.radius[i]);
   }
-  require(L_.allFinite() && L_(1, 0) == 0 && L_(2, 0) == 0 && L_(2, 1) == 0, "lattice L0 must be upper triangular");
-  require(L_(0, 0) > 0 && L_(1, 1) > 0 && L_(2, 2) > 0, "lattice L0 needs a positive diagonal");
+  require(kept_.L.allFinite() && kept_.L(1, 0) == 0 && kept_.L(2, 0) == 0 && kept_.L(2, 1) == 0, "lattice L0 must be upper triangular");
+  require(kept_.L(0, 0) > 0 && kept_.L(1, 1) > 0 && kept_.L(2, 2) > 0, "lattice L0 needs a positive diagonal");
   require(Q0.allFinite() && (Q0.transpose() * Q0 - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-12 &&
               Q0.determinant() > 0,
           "initial frame Q0 must be a rotation (|Q0ᵀQ0 − I| <= 1e-12, det Q0 > 0)");
   r_min_ = r_min;
   skin_ = verlet_skin(params_.skin, r_min);
   rc_ = contact_cutoff(r_max, skin_);
-  check_box(L_);
+  check_box(kept_.L);
 
-  reduction_ = reduction_of(L_);
-  Lr_ = reduced_lattice(L_, reduction_);
+  reduction_ = reduction_of(kept_.L);
+  Lr_ = reduced_lattice(kept_.L, reduction_);
   // Bring every particle into the box (a wrap keeps the peculiar velocity).
   for (auto& x : p.x)
     for (int a = 2; a >= 0; --a) {
@@ -123,8 +123,8 @@ Rve::Rve(RveParams params, Particles particles, const Mat3& L0, const Mat3& Q0)
       if (k != 0) x -= k * Lr_.col(a);
     }
   wraps_.assign(n, Image::Zero());
-  x_build_ = p.x;
-  L_build_ = L_;
+  kept_.x_at_build = p.x;
+  kept_.L_at_build = kept_.L;
   Lr_build_ = Lr_;
 
   // Critical step (see the header): two lightest spheres, stiffest contact.
@@ -161,11 +161,11 @@ double Rve::normal_critical_step(double delta) const {
 }
 
 void Rve::rebuild() {
-  reduction_ = reduction_of(L_);
-  Lr_ = reduced_lattice(L_, reduction_);
-  L_build_ = L_;
+  reduction_ = reduction_of(kept_.L);
+  Lr_ = reduced_lattice(kept_.L, reduction_);
+  kept_.L_at_build = kept_.L;
   Lr_build_ = Lr_;
-  x_build_ = particles_.x;
+  kept_.x_at_build = particles_.x;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
   RveWorkspace& ws = workspace();
   const auto t0 = std::chrono::steady_clock::now();
@@ -173,7 +173,7 @@ void Rve::rebuild() {
   adopt_pairs(ws.pairs);
   search_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   built_ = true;
-  ++builds_;
+  ++kept_.neighbour_builds;
 }
 
 namespace {
@@ -264,29 +264,29 @@ std::size_t RveWorkspace::memory_bytes() const {
 }
 
 Mat3 Rve::deformation_gradient() const {
-  const Mat3 A = Q_ * L_ * unimodular_inverse(B_);  // the starting lab basis F Q0 L0, carried along
+  const Mat3 A = kept_.Q * kept_.L * unimodular_inverse(kept_.basis);  // the starting lab basis F Q0 L0, carried along
   // A L0⁻¹ by back-substitution (L0 upper triangular): X L0 = A ⇔ L0ᵀ Xᵀ = Aᵀ; F = X Q0ᵀ.
-  return L0_.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose() * Q0_.transpose();
+  return kept_.L0.transpose().triangularView<Eigen::Lower>().solve(A.transpose()).transpose() * kept_.Q0.transpose();
 }
 
 bool Rve::rebase(const Mat3& grad_v, double gain) {
   require(grad_v.allFinite(), "rebase: non-finite velocity gradient");
   require(gain >= 1.0, "rebase: gain must be >= 1");
   Rebasis nb;
-  if (!find_rebasis(L_, gain, nb)) return false;
+  if (!find_rebasis(kept_.L, gain, nb)) return false;
   // L B = R L_new: R turns new-frame components into old-frame ones. The
   // state is frame components of lab vectors (c', Qᵀω, forces, springs):
   // rotated, and a wrap into the new box keeps c.
   const Mat3 Rt = nb.R.transpose();
   const Mat3 Lr = reduced_lattice(nb.L, reduction_of(nb.L));
   Mat3 U_new, W_new;
-  frame_rates(grad_v, Q_ * nb.R, U_new, W_new);
+  frame_rates(grad_v, kept_.Q * nb.R, U_new, W_new);
   const Vec3 w_new = axial(W_new);  // ω' is relative to the frame's spin, which the new basis changes
   Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3 x = Rt * p.x[i];
     p.v[i] = Rt * p.v[i];
-    p.omega[i] = Rt * (p.omega[i] + w_) - w_new;
+    p.omega[i] = Rt * (p.omega[i] + kept_.frame_spin) - w_new;
     p.force[i] = Rt * p.force[i];
     p.torque[i] = Rt * p.torque[i];
     for (int a = 2; a >= 0; --a) {  // into the new box, z, y, x
@@ -297,11 +297,11 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   }
   for (auto& f : pairs_.spring) f = Rt * f;  // carried over by pair in rebuild()
   for (auto& m : pairs_.rolling) m = Rt * m;
-  Q_ = Q_ * nb.R;
-  L_ = nb.L;
-  B_ = B_ * nb.B;
+  kept_.Q = kept_.Q * nb.R;
+  kept_.L = nb.L;
+  kept_.basis = kept_.basis * nb.B;
   set_frame_rates(grad_v);
-  ++rebases_;
+  ++kept_.rebases;
   rebuild();
   contacts_ = count_contacts();
   return true;
@@ -309,9 +309,9 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
 
 void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
   require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
-  const Mat3 Gp = Q_.transpose() * grad_v * Q_;
+  const Mat3 Gp = kept_.Q.transpose() * grad_v * kept_.Q;
   Mat3 U, W;
-  frame_rates(grad_v, Q_, U, W);
+  frame_rates(grad_v, kept_.Q, U, W);
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     particles_.v[i] = -(Gp * particles_.x[i]);
     particles_.omega[i] = -axial(W);  // lab spin 0 in a frame that turns with W'
@@ -329,19 +329,19 @@ bool Rve::wants_rebuild(double largest_displacement) const {
 }
 
 void Rve::forces(double dt, Mat3& branch_force_sum) {
-  const ContactInputs in{U_, w_, Lr_, dt, overlap_limit, params_.energy_ledger};
+  const ContactInputs in{U_, kept_.frame_spin, Lr_, dt, overlap_limit, params_.energy_ledger};
   const ContactResult r = contact_forces(model_, in, particles_, pairs_, wraps_);
   branch_force_sum = r.lf;
   contacts_ = r.contacts;
   deepest_ = r.deepest;
   overlap_excess_ = r.overlap_excess;
   if (!params_.energy_ledger) return;
-  energy_.stored = r.stored;
+  kept_.energy.stored = r.stored;
   if (dt > 0.0) {  // the work of the step at its end point: the sum telescopes to dt (P_end − P_0) / 2
-    energy_.imposed_work += dt * r.power;
-    energy_.friction += r.friction;
-    energy_.dashpot += r.dashpot;
-    energy_.rolling += r.rolling;
+    kept_.energy.imposed_work += dt * r.power;
+    kept_.energy.friction += r.friction;
+    kept_.energy.dashpot += r.dashpot;
+    kept_.energy.rolling += r.rolling;
   }
 }
 
@@ -366,7 +366,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   set_frame_rates(grad_v);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
-    largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - x_build_[i]).norm());
+    largest = std::max(largest, (particles_.x[i] - image_shift(Lr_, wraps_[i]) - kept_.x_at_build[i]).norm());
   if (wants_rebuild(largest)) rebuild();
   Mat3 lf;
   forces(0.0, lf);
@@ -379,8 +379,8 @@ StressAverage Rve::measure(const Mat3& grad_v) {
     ke += 0.5 * particles_.mass[i] * u.squaredNorm();
   }
   StressAverage out;
-  out.contact = Q_ * (lf / V) * Q_.transpose();
-  out.reynolds = Q_ * (reynolds / V) * Q_.transpose();
+  out.contact = kept_.Q * (lf / V) * kept_.Q.transpose();
+  out.reynolds = kept_.Q * (reynolds / V) * kept_.Q.transpose();
   out.kinetic_energy = ke;
   out.contacts = contacts_;
   out.steps = 0;
@@ -389,7 +389,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
 
 void Rve::fail(const std::string& what) {
   reset_to_rollback();
-  throw RveError(what + "; RVE reset to step " + std::to_string(steps_));
+  throw RveError(what + "; RVE reset to step " + std::to_string(kept_.steps));
 }
 
 void Rve::cancelled() {
@@ -429,9 +429,9 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     const FrameStep frame = frame_step(grad_v, dt, step > 0);
     if (!box_fits(frame.L)) settle(), check_box(frame.L);  // throws before anything of this step changed
     const bool kicked = deferred.due;
-    const Drift drift = kick_drift_wrap(particles_, wraps_, x_build_, frame, U_, dt, kick, deferred);
+    const Drift drift = kick_drift_wrap(particles_, wraps_, kept_.x_at_build, frame, U_, dt, kick, deferred);
     if (kicked) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
-    if (kick.ledger) energy_.damping += drift.damping, energy_.imposed_work += drift.imposed;
+    if (kick.ledger) kept_.energy.damping += drift.damping, kept_.energy.imposed_work += drift.imposed;
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
     commit_frame(grad_v, frame, dt);
@@ -441,16 +441,16 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       forces(dt, lf);
     }
     guard_forces(drift, lf, dt);
-    if (!kick.ledger && step + 1 < n_steps && steps_ % drift_interval != 0) {
+    if (!kick.ledger && step + 1 < n_steps && kept_.steps % drift_interval != 0) {
       deferred.due = true, lf_deferred = lf;
       continue;
     }
     const HalfKick k = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress);
-    if (kick.ledger) energy_.damping += k.damping;
+    if (kick.ledger) kept_.energy.damping += k.damping;
     sums.moments = k.moments;  // the kicked velocities' Reynolds sums and kinetic energy, from the same pass
-    if (steps_ % drift_interval == 0) {
+    if (kept_.steps % drift_interval == 0) {
       const double removed = remove_drift(particles_);
-      if (kick.ledger) energy_.damping += removed;
+      if (kick.ledger) kept_.energy.damping += removed;
       sums.moments = velocity_moments(particles_, params_.reynolds_stress);
     }
     accumulate_stress(lf, sums);
@@ -467,42 +467,42 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
 
 void Rve::start_forces(const Mat3& grad_v) {
   if (!built_) rebuild();
-  if (steps_ != 0) return;
+  if (kept_.steps != 0) return;
   // The first half kick needs the forces of the starting configuration (a
   // packing may start in contact); without them Verlet drops to first order.
   // dt = 0: springs act but are not incremented, so this is idempotent.
   Mat3 lf;
   set_frame_rates(grad_v);
   forces(0.0, lf);
-  energy_.kinetic = energy_.kinetic0 = kinetic_energy();
-  energy_.stored0 = energy_.stored;
+  kept_.energy.kinetic = kept_.energy.kinetic0 = kinetic_energy();
+  kept_.energy.stored0 = kept_.energy.stored;
 }
 
 double Rve::kinetic_energy() const {
   const Particles& p = particles_;
   double k = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) k += p.mass[i] * p.v[i].squaredNorm();
-  return 0.5 * k + spin_energy(w_);
+  return 0.5 * k + spin_energy(kept_.frame_spin);
 }
 
 bool Rve::rebase_due() {
   if (volume() != gate_volume_) gate_volume_ = volume(), gate_ = rebase_gate * std::cbrt(gate_volume_);
-  return std::min({L_(0, 0), L_(1, 1), L_(2, 2)}) < gate_;
+  return std::min({kept_.L(0, 0), kept_.L(1, 1), kept_.L(2, 2)}) < gate_;
 }
 
 FrameStep Rve::frame_step(const Mat3& grad_v, double dt, bool rates_known) {
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
-  const Vec3 w_before = w_;
+  const Vec3 w_before = kept_.frame_spin;
   Mat3 W = rates_known ? W_ : set_frame_rates(grad_v);
   // A new grad v (between advance() calls) keeps the spins relative to the frame (design.md):
   // the lab spins change with w', work the continuum does on the grains.
-  if (w_known_ && w_ != w_before) energy_.imposed_work += spin_energy(w_) - spin_energy(w_before);
-  w_known_ = true;
+  if (kept_.frame_spin_known && kept_.frame_spin != w_before) kept_.energy.imposed_work += spin_energy(kept_.frame_spin) - spin_energy(w_before);
+  kept_.frame_spin_known = true;
   // A thin box (e.g. lower-triangle shear, which the flip cannot reduce):
   // re-express the RVE in a reduced basis before the step. Upper shear keeps
   // min L_ii = V^(1/3) and never gets here.
   if (rebase_due() && rebase(grad_v)) W = set_frame_rates(grad_v);
-  return step_frame(grad_v, Q_, L_, U_, W, reduction_, dt);
+  return step_frame(grad_v, kept_.Q, kept_.L, U_, W, reduction_, dt);
 }
 
 KickOptions Rve::kick_options() const {
@@ -511,24 +511,24 @@ KickOptions Rve::kick_options() const {
 }
 
 void Rve::guard_flow_step(const Drift& d, double dt) {
-  const std::string trouble = flow_step_failure(d, dt, flow_step_limit * r_min_, flow_step_limit, steps_ + 1);
+  const std::string trouble = flow_step_failure(d, dt, flow_step_limit * r_min_, flow_step_limit, kept_.steps + 1);
   if (!trouble.empty()) fail(trouble);
 }
 
 void Rve::commit_frame(const Mat3& grad_v, const FrameStep& f, double dt) {
-  L_ = f.L;
+  kept_.L = f.L;
   Lr_ = f.Lr;
-  Q_ = f.Q;
+  kept_.Q = f.Q;
   // Round-off makes the product drift from orthonormal (7e-11 after 2e6
   // steps, measured); one Newton-Schulz step Q (3I − QᵀQ)/2 every 100 steps
   // squares the error. W = 0 skips it: Q stays exactly what it was.
-  const bool reorthonormalize = (steps_ + 1) % drift_interval == 0 && !f.W.isZero(0.0);
-  if (reorthonormalize) Q_ = 0.5 * Q_ * (3.0 * Mat3::Identity() - Q_.transpose() * Q_);
-  time_ += dt;
-  ++steps_;
+  const bool reorthonormalize = (kept_.steps + 1) % drift_interval == 0 && !f.W.isZero(0.0);
+  if (reorthonormalize) kept_.Q = 0.5 * kept_.Q * (3.0 * Mat3::Identity() - kept_.Q.transpose() * kept_.Q);
+  kept_.time += dt;
+  ++kept_.steps;
   // The rates of the frame the forces are evaluated in: frame_step's for f.Q, unless Q was just corrected.
   if (reorthonormalize) set_frame_rates(grad_v);
-  else U_ = f.U1, W_ = f.W1, w_ = f.w1;
+  else U_ = f.U1, W_ = f.W1, kept_.frame_spin = f.w1;
 }
 
 double Rve::spin_energy(const Vec3& w) const {
@@ -539,20 +539,20 @@ double Rve::spin_energy(const Vec3& w) const {
 }
 
 Mat3 Rve::set_frame_rates(const Mat3& grad_v) {
-  frame_rates(grad_v, Q_, U_, W_);
-  w_ = axial(W_);
+  frame_rates(grad_v, kept_.Q, U_, W_);
+  kept_.frame_spin = axial(W_);
   return W_;
 }
 
 void Rve::guard_forces(const Drift& d, const Mat3& lf, double dt) {
-  std::string trouble = state_failure(d, lf, steps_);
+  std::string trouble = state_failure(d, lf, kept_.steps);
   if (trouble.empty() && overlap_excess_ > 0)  // the pair named by a scan, only now
-    trouble = overlap_failure(deepest_overlap(particles_, pairs_, wraps_, Lr_), overlap_limit, steps_);
-  if (trouble.empty()) trouble = porosity_failure(volume(), solid_volume_, steps_);
+    trouble = overlap_failure(deepest_overlap(particles_, pairs_, wraps_, Lr_), overlap_limit, kept_.steps);
+  if (trouble.empty()) trouble = porosity_failure(volume(), solid_volume_, kept_.steps);
   // A Hertz contact stiffens with overlap: past the δ of the start-up check
   // the step may no longer be stable for it (a hard collision would gain energy).
   if (trouble.empty() && deepest_ > delta_ref_)
-    trouble = hertz_step_failure(dt, deepest_, normal_critical_step(deepest_), steps_);
+    trouble = hertz_step_failure(dt, deepest_, normal_critical_step(deepest_), kept_.steps);
   if (!trouble.empty()) fail(trouble);
 }
 
@@ -561,13 +561,13 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   const Mat3 reynolds = -sums.moments.matrix();  // σ_R V = −Σ m c' c'ᵀ
   // Stress of this step, in the lab frame (paper Eqs. 20-21).
   const double V = volume();
-  const Mat3 sc = Q_ * (lf / V) * Q_.transpose();
-  const Mat3 sr = Q_ * (reynolds / V) * Q_.transpose();
+  const Mat3 sc = kept_.Q * (lf / V) * kept_.Q.transpose();
+  const Mat3 sr = kept_.Q * (reynolds / V) * kept_.Q.transpose();
   sums.contact += sc;
   sums.reynolds += sr;
   sums.total.add(sc + sr);
   sums.kinetic_energy = ke;
-  if (params_.energy_ledger) energy_.kinetic = ke + spin_energy(w_);
+  if (params_.energy_ledger) kept_.energy.kinetic = ke + spin_energy(kept_.frame_spin);
 }
 
 double Rve::porosity() const {
@@ -581,7 +581,7 @@ double Rve::coordination() const {
 Rve::MemoryParts Rve::memory_parts() const {
   MemoryParts m;
   m.particles = particle_bytes(particles_);
-  m.build = bytes(x_build_) + bytes(wraps_);
+  m.build = bytes(kept_.x_at_build) + bytes(wraps_);
   m.pairs = bytes(pairs_.j) + bytes(pairs_.image) + bytes(pairs_.first);
   m.springs = bytes(pairs_.spring) + bytes(pairs_.rolling);
   m.rollback_particles = particle_bytes(rollback_.particles);
@@ -603,21 +603,8 @@ void Rve::save_state(State& s) const {
 }
 
 void Rve::save_lattice_and_counters(State& s) const {
-  s.L = L_;
-  s.Q = Q_;
-  s.L0 = L0_;
-  s.Q0 = Q0_;
-  s.basis = B_;
-  s.rebases = rebases_;
-  s.L_at_build = L_build_;
-  s.x_at_build = x_build_;
+  static_cast<LatticeAndCounters&>(s) = kept_;  // every field the RVE keeps as stored, at once
   collect_springs(s.history, s.rolling);
-  s.time = time_;
-  s.steps = steps_;
-  s.neighbour_builds = builds_;
-  s.energy = energy_;
-  s.frame_spin = w_;
-  s.frame_spin_known = w_known_;
 }
 
 void Rve::save_rollback() {
@@ -665,7 +652,7 @@ void Rve::compute_wraps() {
   // x = (trajectory since the build) + Lr w, the trajectory within skin/2 of
   // x_at_build: back-substitution with rounding recovers w exactly.
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    Vec3 d = particles_.x[i] - x_build_[i];
+    Vec3 d = particles_.x[i] - kept_.x_at_build[i];
     Image w;
     for (int a = 2; a >= 0; --a) {
       w[a] = static_cast<int>(std::lround(d[a] / Lr_(a, a)));
@@ -695,24 +682,20 @@ Rve Rve::restore(RveParams params, const State& s) {
 
   Rve r(std::move(params), s.particles, s.L, s.Q0);
   r.particles_ = s.particles;  // exactly as saved (the constructor may have re-wrapped round-off)
-  r.Q_ = s.Q;
-  r.L0_ = s.L0;
-  r.B_ = s.basis;
-  r.rebases_ = s.rebases;
-  r.time_ = s.time;
-  r.steps_ = s.steps;
+  r.kept_ = s;                 // and every field the RVE keeps as stored
   // The neighbour list is rebuilt as it was built: from x_at_build and L_at_build.
-  r.L_ = s.L_at_build;
+  r.kept_.L = s.L_at_build;
   r.particles_.x = s.x_at_build;
   r.rebuild();
+  r.kept_.neighbour_builds = s.neighbour_builds;  // (rebuild() counted one)
   r.particles_.x = s.particles.x;
-  r.L_ = s.L;
-  r.Lr_ = reduced_lattice(r.L_, r.reduction_);
+  r.kept_.L = s.L;
+  r.Lr_ = reduced_lattice(r.kept_.L, r.reduction_);
   r.compute_wraps();
   // advance() rebuilds once a particle has moved skin/2 since the build, so a
   // saved state lies within skin/2 of its x_at_build (modulo wraps).
   for (std::size_t i = 0; i < n; ++i)
-    require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.x_build_[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
+    require((r.particles_.x[i] - image_shift(r.Lr_, r.wraps_[i]) - r.kept_.x_at_build[i]).norm() <= 0.5 * r.skin_ * (1.0 + 1e-6),
             "restore: particle " + std::to_string(i) + " is farther than skin/2 from its x_at_build "
             "(x_at_build does not belong to this state)");
   if (!r.install_springs(s.history, s.rolling))
@@ -722,10 +705,6 @@ Rve Rve::restore(RveParams params, const State& s) {
       require(found, "restore: history pair (" + std::to_string(h.i) + ", " + std::to_string(h.j) +
                          ") is not a neighbour at the saved build");
     }
-  r.builds_ = s.neighbour_builds;
-  r.energy_ = s.energy;
-  r.w_ = s.frame_spin;
-  r.w_known_ = s.frame_spin_known;
   r.contacts_ = r.count_contacts();
   return r;
 }

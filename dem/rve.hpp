@@ -180,15 +180,15 @@ class Rve {
 
   const RveParams& params() const { return params_; }
   const Particles& particles() const { return particles_; }
-  const Mat3& lattice() const { return L_; }          // current basis (deformation history: deformation_gradient())
-  const Mat3& rotation() const { return Q_; }         // RVE frame → lab frame
-  const Mat3& initial_rotation() const { return Q0_; }  // Q0 of the constructor
+  const Mat3& lattice() const { return kept_.L; }          // current basis (deformation history: deformation_gradient())
+  const Mat3& rotation() const { return kept_.Q; }         // RVE frame → lab frame
+  const Mat3& initial_rotation() const { return kept_.Q0; }  // Q0 of the constructor
   // F of the lab frame since the start (dimensionless): F = Q L B⁻¹ L0⁻¹ Q0ᵀ,
   // with B the product of the re-bases so far (A_lab = Q L = F Q0 L0 B).
   Mat3 deformation_gradient() const;
-  const IMat3& basis_change() const { return B_; }    // B, integer, det +1
-  const Mat3& reference_lattice() const { return L0_; }  // L0 of the constructor
-  std::uint64_t rebases() const { return rebases_; }
+  const IMat3& basis_change() const { return kept_.basis; }    // B, integer, det +1
+  const Mat3& reference_lattice() const { return kept_.L0; }  // L0 of the constructor
+  std::uint64_t rebases() const { return kept_.rebases; }
 
   // Re-basis of a thin box (LAMMPS UEF style; design.md Conventions): when the
   // QR of a reduced basis L B of the same lattice has a smallest diagonal more
@@ -205,9 +205,9 @@ class Rve {
   static constexpr double rebase_gate = 0.75;
   static constexpr double rebase_gain = 1.25;
 
-  double volume() const { return L_(0, 0) * L_(1, 1) * L_(2, 2); }  // det L (upper triangular), m^3
-  double time() const { return time_; }
-  std::uint64_t steps() const { return steps_; }
+  double volume() const { return kept_.L(0, 0) * kept_.L(1, 1) * kept_.L(2, 2); }  // det L (upper triangular), m^3
+  double time() const { return kept_.time; }
+  std::uint64_t steps() const { return kept_.steps; }
   std::size_t contact_count() const;
   std::size_t pair_count() const { return pairs_.size(); }  // listed neighbour pairs (candidates)
   double porosity() const;
@@ -225,10 +225,10 @@ class Rve {
   static RveWorkspace& workspace();
   double cutoff() const { return rc_; }      // r_c = 2 r_max + skin, m
   double skin() const { return skin_; }      // Verlet skin, m
-  std::uint64_t neighbour_builds() const { return builds_; }
+  std::uint64_t neighbour_builds() const { return kept_.neighbour_builds; }
   // Wall time this object spent in neighbour-list builds, s (summary.json's phase times; not state).
   double neighbour_seconds() const { return search_seconds_; }
-  const EnergyLedger& energy() const { return energy_; }  // since the first step (State carries it)
+  const EnergyLedger& energy() const { return kept_.energy; }  // since the first step (State carries it)
 
   // Whole state for checkpoints: restoring it continues bitwise identically,
   // the energy ledger included. particles.v is the peculiar velocity c' and
@@ -238,19 +238,18 @@ class Rve {
   // prepared packings). Its fields are described once in dem/rve_state_fields.hpp
   // (name, unit, shape, invariant, the version that added them): files, byte
   // images, checks and the rollback copy follow that table.
-  struct State {
-    Particles particles;
-    Mat3 L, Q;
+  // The fields of State the Rve keeps just as they are stored (Rve::kept_): the
+  // state, its restore and the rollback copy take them as one, so a new one is a
+  // line here and its line in the field table. The particles and the springs
+  // (kept in the pair list) are the rest of State.
+  struct LatticeAndCounters {
+    Mat3 L = Mat3::Identity(), Q = Mat3::Identity();  // lattice (current basis), frame (RVE frame → lab)
     Mat3 L0 = Mat3::Identity();          // lattice at the start (constructor)
     Mat3 Q0 = Mat3::Identity();          // frame at the start (constructor)
     IMat3 basis = IMat3::Identity();     // B of deformation_gradient(): product of the re-bases
     std::uint64_t rebases = 0;
-    Mat3 L_at_build;                     // lattice when the neighbour list was built
+    Mat3 L_at_build = Mat3::Identity();  // lattice when the neighbour list was built
     std::vector<Vec3> x_at_build;        // positions when the neighbour list was built
-    std::vector<TangentialHistory> history;
-    // Rolling spring M_r (torque on i, N m) of each history entry, same order; empty without
-    // rolling resistance (so the seed's laws keep nothing more per contact).
-    std::vector<Vec3> rolling;
     double time = 0.0;
     std::uint64_t steps = 0;
     std::uint64_t neighbour_builds = 0;
@@ -258,7 +257,14 @@ class Rve {
     // w' of the last step's end frame (rad/s): a new grad v books the change of
     // the lab spins' energy against it (version 4; unknown in a version-3 state).
     Vec3 frame_spin = Vec3::Zero();
-    bool frame_spin_known = false;
+    bool frame_spin_known = false;       // frame_spin is that of the last step (not after construction)
+  };
+  struct State : LatticeAndCounters {
+    Particles particles;
+    std::vector<TangentialHistory> history;
+    // Rolling spring M_r (torque on i, N m) of each history entry, same order; empty without
+    // rolling resistance (so the seed's laws keep nothing more per contact).
+    std::vector<Vec3> rolling;
   };
   State state() const;
   static Rve restore(RveParams params, const State& state);
@@ -267,12 +273,7 @@ class Rve {
   // Implementation fields are the dem core's to choose (ghosts, cells, Verlet list...).
   RveParams params_;
   Particles particles_;
-  Mat3 L_, Q_;
-  Mat3 L0_, Q0_;
-  IMat3 B_ = IMat3::Identity();
-  std::uint64_t rebases_ = 0;
-  double time_ = 0.0;
-  std::uint64_t steps_ = 0;
+  LatticeAndCounters kept_;          // L, Q, L0, Q0, B, rebases, L and x at the build, time, steps, builds, ledger, w'
 
   contact::ContactModel model_;      // the laws params_.contact names, as types
   double skin_ = 0.0, rc_ = 0.0, dt_critical_ = 0.0, r_min_ = 0.0;  // m, m, s, m
@@ -281,23 +282,18 @@ class Rve {
   double overlap_excess_ = -1.0;     // > 0: a contact of the last force evaluation is deeper than overlap_limit allows
   double solid_volume_ = 0.0;        // Σ 4/3 π r³, m³
   Mat3 U_ = Mat3::Zero();            // U' of the current frame Q, 1/s (contacts, damping)
-  Vec3 w_ = Vec3::Zero();            // w', axial vector of W' of the current frame, rad/s
-  Mat3 W_ = Mat3::Zero();            // W' of the current frame, 1/s (U_, W_ and w_ are set together)
+  Mat3 W_ = Mat3::Zero();            // W' of the current frame, 1/s (U_, W_ and w' = kept_.frame_spin set together)
   double gate_volume_ = -1.0, gate_ = 0.0;  // rebase_gate V^(1/3) of the volume gate_volume_ (a cache), m
-  bool w_known_ = false;             // w_ is that of the last step (not after construction or restore)
   LatticeReduction reduction_;       // imaging basis chosen at the last build
-  Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(L_, reduction_)
-  Mat3 L_build_ = Mat3::Identity(), Lr_build_ = Mat3::Identity();
-  std::vector<Vec3> x_build_;        // positions at the last build
+  Mat3 Lr_ = Mat3::Identity();       // imaging lattice: reduced_lattice(kept_.L, reduction_)
+  Mat3 Lr_build_ = Mat3::Identity();  // imaging lattice of the last build
   std::vector<Image> wraps_;         // x = (continuous trajectory) + Lr wraps, since the build
   PairList pairs_;
   bool built_ = false;
-  std::uint64_t builds_ = 0;
   double search_seconds_ = 0.0;      // wall time in rebuild(), s
   std::size_t contacts_ = 0;
   State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant)
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
-  EnergyLedger energy_;
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
   // Phases of advance() (rve.cpp; the frame step itself: step_frame, rve_frame.hpp), in the order a step runs them.
@@ -305,13 +301,13 @@ class Rve {
   // messages (dem/rve_guards.hpp) are free functions; these members book their results.
   struct StressSums;  // stress sums and scatter over the steps of one advance()
   void start_forces(const Mat3& grad_v);
-  // `rates_known`: U_, W_ are the rates of grad_v in the frame Q_ already (a later step of one call).
+  // `rates_known`: U_, W_ are the rates of grad_v in the frame kept_.Q already (a later step of one call).
   FrameStep frame_step(const Mat3& grad_v, double dt, bool rates_known);
   bool rebase_due();  // min L_ii < rebase_gate V^(1/3): rebase() may change the state
   KickOptions kick_options() const;  // the params' damping, rotation and ledger, for the kicks
   void guard_flow_step(const Drift& d, double dt);
   void commit_frame(const Mat3& grad_v, const FrameStep& f, double dt);
-  Mat3 set_frame_rates(const Mat3& grad_v);  // U_, w_ of the current Q; returns W'
+  Mat3 set_frame_rates(const Mat3& grad_v);  // U_, kept_.frame_spin of the current Q; returns W'
   double spin_energy(const Vec3& w) const;   // ½ Σ I |ω' + w|², J: the lab spins' energy for the frame spin w
   void guard_forces(const Drift& d, const Mat3& lf, double dt);
   void accumulate_stress(const Mat3& lf, StressSums& sums);  // and the kinetic energy of the ledger

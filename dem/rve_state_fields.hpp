@@ -1,8 +1,9 @@
 // The fields of an RVE state (Rve::State), described once: name, unit, shape and
 // invariant. The HDF5 layout (dem/io/rve_hdf5.cpp), the byte image of a coupled
 // point (coupling/rve_state_bytes.cpp), the value checks (dem/state_check.cpp),
-// the rollback copy and Rve::restore() all walk these tables, so a new field is
-// one line here (plus its member in Rve::State, and where Rve keeps it).
+// the rollback copy and Rve::restore() all walk these tables or take the fields
+// as one struct (Rve::LatticeAndCounters, which the Rve keeps as stored), so a new
+// field is one line here plus its member in that struct (or in Particles).
 #pragma once
 
 #include <tuple>
