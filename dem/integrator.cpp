@@ -84,6 +84,15 @@ bool turning(const FrameStep& f) {
            C(2, 1) == 0.0);
 }
 
+// r = M a in Eigen's order of operations for a 3x3 times a Vec3 (rows 0 and 1
+// left to right, its 2-wide packet; row 2 as a0 + (a1 + a2), its scalar redux):
+// bitwise the products of kick_drift_wrap_pass, checked on 2e6 random cases.
+inline void eigen_times(const Mat3& M, double a0, double a1, double a2, double& r0, double& r1, double& r2) {
+  r0 = M(0, 0) * a0 + M(0, 1) * a1 + M(0, 2) * a2;
+  r1 = M(1, 0) * a0 + M(1, 1) * a1 + M(1, 2) * a2;
+  r2 = M(2, 0) * a0 + (M(2, 1) * a1 + M(2, 2) * a2);
+}
+
 // The sums of a kick-drift-wrap pass into its Drift: largest |moved|² and |c|², the ledger's works.
 void finish_drift(Drift& d, double largest2, double fastest2, double damping, double imposed, double dt) {
   d.damping = damping;
@@ -100,9 +109,14 @@ void finish_drift(Drift& d, double largest2, double fastest2, double damping, do
 // instructions a particle on the loose 864, callgrind).
 // Kick2: the last step's deferred second half kick first (half_kick_plain's arithmetic,
 // its moments into `moments`), so velocities and spins are loaded and stored once.
-template <bool Rotation, bool Ledger, bool Kick2, bool Reynolds>
+// Turning (the coupled case, W' != 0; not with the ledger): Rᵀ c', the full C and
+// ω' ← Rᵀ (ω' + w'_0) − w'_1 as kick_drift_wrap_pass computes them (eigen_times).
+template <bool Turning, bool Rotation, bool Ledger, bool Kick2, bool Reynolds>
 Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
                             const FrameStep& f, double dt, double cd, VelocityMoments& kicked) {
+  static_assert(!(Turning && Ledger), "the ledger's turning pass is kick_drift_wrap_pass");
+  const Mat3 Rt = f.Rt, C = f.C;  // locals: the particle stores may alias f
+  const double a0 = f.w0[0], a1 = f.w0[1], a2 = f.w0[2], e0 = f.w1[0], e1 = f.w1[1], e2 = f.w1[2];
   const double h = 0.5 * dt;
   Drift d;
   VelocityMoments moments;  // a local: the particle stores may alias `kicked`
@@ -129,10 +143,14 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
     if constexpr (Ledger) damping += h * (d0 * (0.5 * (b0 + c0)) + d1 * (0.5 * (b1 + c1)) + d2 * (0.5 * (b2 + c2)));
     const double u2 = c0 * c0 + c1 * c1 + c2 * c2;  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    const double f0 = u00 * x0 + u01 * x1 + u02 * x2 + c0, f1 = u11 * x1 + u12 * x2 + c1,
-                 f2 = u22 * x2 + c2;
+    double r0 = c0, r1 = c1, r2 = c2;  // Rᵀ c' (c' without a turn)
+    if constexpr (Turning) eigen_times(Rt, c0, c1, c2, r0, r1, r2);
+    const double f0 = u00 * x0 + u01 * x1 + u02 * x2 + r0, f1 = u11 * x1 + u12 * x2 + r1,
+                 f2 = u22 * x2 + r2;
     x0 += dt * f0, x1 += dt * f1, x2 += dt * f2;
-    const double n0 = c00 * c0 + c01 * c1 + c02 * c2, n1 = c11 * c1 + c12 * c2, n2 = c22 * c2;
+    double n0, n1, n2;
+    if constexpr (Turning) eigen_times(C, c0, c1, c2, n0, n1, n2);
+    else n0 = c00 * c0 + c01 * c1 + c02 * c2, n1 = c11 * c1 + c12 * c2, n2 = c22 * c2;
     if constexpr (Ledger) imposed += 0.5 * p.mass[i] * ((n0 * n0 + n1 * n1 + n2 * n2) - u2);
     // Wrap z, y, x (Lr upper triangular: column a moves components 0..a).
     Image w = wraps[i];
@@ -168,13 +186,21 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
     largest2 = std::max(largest2, m0 * m0 + m1 * m1 + m2 * m2);
     check += (x0 + x1 + x2) + (n0 + n1 + n2);
     p.x[i] = Vec3(x0, x1, x2), p.v[i] = Vec3(n0, n1, n2), wraps[i] = w;
-    if constexpr (Rotation) {  // last: its stores may alias anything read above
+    if constexpr (Rotation || Turning) {  // last: its stores may alias anything read above
       Vec3& o = p.omega[i];
-      const Vec3& t = p.torque[i];
-      const double r = h / p.inertia[i];
       double o0 = o[0], o1 = o[1], o2 = o[2];
-      if constexpr (Kick2) o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
-      o = Vec3(o0 + r * t[0], o1 + r * t[1], o2 + r * t[2]);
+      if constexpr (Rotation) {
+        const Vec3& t = p.torque[i];
+        const double r = h / p.inertia[i];
+        if constexpr (Kick2) o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
+        o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
+      }
+      if constexpr (Turning) {  // relative to the frame: the lab spin is kept through the drift
+        double q0, q1, q2;
+        eigen_times(Rt, o0 + a0, o1 + a1, o2 + a2, q0, q1, q2);
+        o0 = q0 - e0, o1 = q1 - e1, o2 = q2 - e2;
+      }
+      o = Vec3(o0, o1, o2);
     }
   }
   kicked = moments;
@@ -300,14 +326,20 @@ Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector
   k.due = false;
   k.moments = VelocityMoments();
   VelocityMoments& m = k.moments;
-  if (!turning(f) && !o.from_rest) {
-    auto plain = [&]<bool Rotation>() {
-      if (o.ledger) return kick_drift_wrap_plain<Rotation, true, false, false>(p, wraps, x_build, f, dt, o.damping, m);
-      if (!kick2) return kick_drift_wrap_plain<Rotation, false, false, false>(p, wraps, x_build, f, dt, o.damping, m);
-      return k.with_reynolds ? kick_drift_wrap_plain<Rotation, false, true, true>(p, wraps, x_build, f, dt, o.damping, m)
-                             : kick_drift_wrap_plain<Rotation, false, true, false>(p, wraps, x_build, f, dt, o.damping, m);
+  const bool turns = turning(f);
+  if (!o.from_rest && !(turns && o.ledger)) {
+    auto plain = [&]<bool Turning, bool Rotation>() {
+      if constexpr (!Turning)
+        if (o.ledger)
+          return kick_drift_wrap_plain<Turning, Rotation, true, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      if (!kick2)
+        return kick_drift_wrap_plain<Turning, Rotation, false, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      return k.with_reynolds
+                 ? kick_drift_wrap_plain<Turning, Rotation, false, true, true>(p, wraps, x_build, f, dt, o.damping, m)
+                 : kick_drift_wrap_plain<Turning, Rotation, false, true, false>(p, wraps, x_build, f, dt, o.damping, m);
     };
-    return o.rotation ? plain.template operator()<true>() : plain.template operator()<false>();
+    if (turns) return o.rotation ? plain.template operator()<true, true>() : plain.template operator()<true, false>();
+    return o.rotation ? plain.template operator()<false, true>() : plain.template operator()<false, false>();
   }
   return dispatch<true>(
       turning(f), o.from_rest, o.rotation, o.ledger,
