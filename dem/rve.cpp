@@ -182,13 +182,18 @@ namespace {
 // shrank to under half its capacity is re-allocated, so a copy held by each
 // of thousands of RVEs carries no 2x push_back slack; rare reallocations.
 template <class T>
-void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
-  const std::size_t n = src.size();
+void reserve_fitted(std::vector<T>& dst, std::size_t n) {  // dst emptied, with room for n at that rule
   if (dst.capacity() < n || dst.capacity() > 2 * n + 256) {
     std::vector<T> fresh;
     fresh.reserve(n + n / 8);
     dst.swap(fresh);
   }
+  dst.clear();
+}
+
+template <class T>
+void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
+  reserve_fitted(dst, src.size());
   dst.assign(src.begin(), src.end());
 }
 
@@ -220,12 +225,7 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
   auto loaded_at = [&](std::uint32_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
   std::size_t loaded = 0;
   for (std::uint32_t q = 0; q < pairs_.size(); ++q) loaded += loaded_at(q) ? 1 : 0;
-  if (out.capacity() < loaded || out.capacity() > 2 * loaded + 256) {  // no 2x slack kept (assign_fitted)
-    std::vector<TangentialHistory> fresh;
-    fresh.reserve(loaded + loaded / 8);
-    out.swap(fresh);
-  }
-  out.clear();
+  reserve_fitted(out, loaded);  // no 2x slack kept
   rolling.clear();
   if (rolls) rolling.reserve(out.capacity());
   if (pairs_.first.empty()) return;
@@ -235,6 +235,39 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
         out.push_back({i, pairs_.j[q], pairs_.spring[q]});
         if (rolls) rolling.push_back(pairs_.rolling[q]);
       }
+}
+
+void Rve::save_rollback_springs() {
+  const bool rolls = !pairs_.rolling.empty();
+  auto loaded_at = [&](std::size_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
+  rollback_pairs_ = pairs_.size();
+  reserve_fitted(rollback_loaded_, (rollback_pairs_ + 63) / 64);
+  rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
+  std::size_t loaded = 0;
+  for (std::size_t q = 0; q < rollback_pairs_; ++q) loaded += loaded_at(q) ? 1 : 0;
+  reserve_fitted(rollback_springs_, loaded);
+  reserve_fitted(rollback_rolling_, rolls ? loaded : 0);
+  for (std::size_t q = 0; q < rollback_pairs_; ++q)
+    if (loaded_at(q)) {
+      rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64);
+      rollback_springs_.push_back(pairs_.spring[q]);
+      if (rolls) rollback_rolling_.push_back(pairs_.rolling[q]);
+    }
+}
+
+void Rve::install_rollback_springs() {
+  if (rollback_springs_.empty()) return;  // none loaded (or no list yet at the mark)
+  if (pairs_.size() != rollback_pairs_)  // restore() rebuilt another list: a defect, not input
+    throw std::logic_error("Rve: rollback: " + std::to_string(pairs_.size()) + " listed pairs, " +
+                           std::to_string(rollback_pairs_) + " at the mark");
+  const bool rolls = !pairs_.rolling.empty() && rollback_rolling_.size() == rollback_springs_.size();
+  std::size_t k = 0;
+  for (std::size_t q = 0; q < rollback_pairs_; ++q)
+    if (rollback_loaded_[q / 64] >> (q % 64) & 1u) {
+      pairs_.spring[q] = rollback_springs_[k];
+      if (rolls) pairs_.rolling[q] = rollback_rolling_[k];
+      ++k;
+    }
 }
 
 bool Rve::install_springs(const std::vector<TangentialHistory>& springs, const std::vector<Vec3>& rolling) {
@@ -586,7 +619,8 @@ Rve::MemoryParts Rve::memory_parts() const {
   m.springs = bytes(pairs_.spring) + bytes(pairs_.rolling);
   m.rollback_particles = particle_bytes(rollback_.particles);
   m.rollback_build = bytes(rollback_.x_at_build);
-  m.rollback_springs = bytes(rollback_.history) + bytes(rollback_.rolling);
+  m.rollback_springs = bytes(rollback_.history) + bytes(rollback_.rolling) + bytes(rollback_loaded_) +
+                       bytes(rollback_springs_) + bytes(rollback_rolling_);
   m.other = params_.contact.normal.capacity() + params_.contact.tangential.capacity();
   return m;
 }
@@ -613,7 +647,8 @@ void Rve::save_rollback() {
   for_each_field(particle_fields, [&](const auto& field) {
     if (!field.info.constant) field.get(s.particles) = field.get(particles_);
   });
-  save_lattice_and_counters(s);
+  static_cast<LatticeAndCounters&>(s) = kept_;
+  save_rollback_springs();  // by pair-list place, not as s.history (which stays empty)
 }
 
 void Rve::reset_to_rollback() {
@@ -623,7 +658,13 @@ void Rve::reset_to_rollback() {
   });
   const bool marked = marked_;
   const double searched = search_seconds_;  // a diagnostic of this object, not of the state
-  *this = restore(params_, s);
+  std::vector<std::uint64_t> loaded = std::move(rollback_loaded_);
+  std::vector<Vec3> springs = std::move(rollback_springs_), rolling = std::move(rollback_rolling_);
+  const std::size_t listed = rollback_pairs_;
+  *this = restore(params_, s);  // rebuilds the mark's pair list from x_at_build, springs unloaded
+  rollback_loaded_ = std::move(loaded), rollback_springs_ = std::move(springs), rollback_rolling_ = std::move(rolling);
+  rollback_pairs_ = listed;
+  install_rollback_springs();
   search_seconds_ = searched;
   for_each_field(particle_fields, [&](const auto& field) {  // constant: not kept twice
     if (field.info.constant) std::remove_reference_t<decltype(field.get(s.particles))>().swap(field.get(s.particles));

@@ -292,7 +292,13 @@ class Rve {
   bool built_ = false;
   double search_seconds_ = 0.0;      // wall time in rebuild(), s
   std::size_t contacts_ = 0;
-  State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant)
+  State rollback_;                   // the one rollback copy (without radius, mass, inertia: constant; springs below)
+  // Its springs by their place in the pair list of the mark, which restore() rebuilds from
+  // x_at_build bit for bit: a bit per listed pair, the loaded ones' values in list order (24 B a
+  // spring, State::history's (i, j, f_t) 32 B).
+  std::vector<std::uint64_t> rollback_loaded_;
+  std::vector<Vec3> rollback_springs_, rollback_rolling_;
+  std::size_t rollback_pairs_ = 0;   // listed pairs at the mark
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
@@ -325,6 +331,8 @@ class Rve {
   void save_state(State& s) const;
   void save_lattice_and_counters(State& s) const;  // all of State but the particles
   void save_rollback();      // the moving part of the state into rollback_ (no allocation once warm)
+  void save_rollback_springs();     // pairs_' loaded springs into rollback_loaded_, rollback_springs_ (rolling_)
+  void install_rollback_springs();  // and back, onto the pair list restore() rebuilt
   void reset_to_rollback();  // the RVE as rollback_ holds it; keeps the copy and the mark
   // Loaded springs of pairs_ (and their rolling springs when rolling resistance is on).
   void collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>& rolling) const;
