@@ -55,6 +55,57 @@ void expect_bitwise_equal(const Rve& a, const Rve& b) {
   EXPECT_EQ(a.steps(), b.steps());
 }
 
+// The springs of two RVEs, pair by pair (state(): i, j, f_t).
+void expect_same_springs(const Rve& a, const Rve& b) {
+  const Rve::State sa = a.state(), sb = b.state();
+  ASSERT_EQ(sa.history.size(), sb.history.size());
+  for (std::size_t k = 0; k < sa.history.size(); ++k) {
+    EXPECT_EQ(sa.history[k].j, sb.history[k].j) << k;
+    EXPECT_EQ(sa.history[k].force, sb.history[k].force) << k;
+  }
+  EXPECT_EQ(sa.particles.force, sb.particles.force);
+}
+
+// A dense frictional packing under shear, a lower-triangle part (turning frame) and compression.
+Rve sheared_dense_rve(Mat3& G) {
+  Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
+  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  G = Mat3::Zero();
+  G(0, 2) = 2.0, G(1, 0) = 0.7, G(2, 2) = -0.2;
+  return Rve(RveParams{}, pk.particles, pk.lattice);
+}
+
+// advance() leaves a substep's second half kick to the next substep's pass, but for a call's
+// last substep: one call of 600 substeps must end bitwise where 600 calls of one substep (no
+// deferral at all) end, with a turning frame, friction and rotation.
+TEST(RveState, OneLongCallEndsBitwiseWhereSingleSubstepCallsEnd) {
+  Mat3 G;
+  Rve once = sheared_dense_rve(G), single = once;
+  once.advance(G, 2e-5, 600);
+  for (int k = 0; k < 600; ++k) single.advance(G, 2e-5, 1);
+  ASSERT_GT(once.contact_count(), 50u);
+  expect_bitwise_equal(once, single);
+  expect_same_springs(once, single);
+}
+
+// The rollback copy keeps its springs by place in the mark's pair list: rolled back and
+// replayed at every one of 40 calls (as a coupled point whose MPM steps all fail once), an RVE
+// ends bitwise where its twin that never rolled back ends, springs and forces included.
+TEST(RveState, RollingBackEveryCallReplaysBitwiseSpringsIncluded) {
+  Mat3 G;
+  Rve replayed = sheared_dense_rve(G), twin = replayed;
+  for (int call = 0; call < 40; ++call) {
+    replayed.mark_rollback();
+    replayed.advance(G, 2e-5, 20);
+    replayed.rollback();
+    replayed.advance(G, 2e-5, 20);
+    twin.advance(G, 2e-5, 20);
+  }
+  ASSERT_GT(replayed.contact_count(), 50u);
+  expect_bitwise_equal(replayed, twin);
+  expect_same_springs(replayed, twin);
+}
+
 void check_restore(Packing pk, const Mat3& G, int before, int after) {
   RveParams prm;
   Rve original(prm, pk.particles, pk.lattice);
