@@ -102,8 +102,8 @@ void finish_drift(Drift& d, double largest2, double fastest2, double damping, do
   d.flow_step = d.speed * dt;
 }
 
-// kick_drift_wrap_pass without a turn or drag from rest (every seed case and the
-// coupled default), written component by component in Eigen's order of
+// kick_drift_wrap_pass without drag from rest (every seed case, and with Turning
+// the coupled points, whose grad v turns the frame), written component by component in Eigen's order of
 // operations (the same round-off): GCC keeps the components in registers,
 // where Eigen's 2+1 packet splitting of a Vec3 shuffles them (198 -> 175
 // instructions a particle on the loose 864, callgrind).
