@@ -42,16 +42,22 @@ namespace {
 
 // What a particle loop does, fixed per call: a turning frame (W' != 0: Rᵀ, w'
 // and a full C), drag from rest, rotation, the ledger's sums.
-template <bool Turning, bool FromRest, bool Rotation, bool Ledger>
+template <bool Turning, bool FromRest, bool Rotation, bool Ledger, bool Kick2 = false, bool Reynolds = false>
 struct Pass {
   static constexpr bool turning = Turning, from_rest = FromRest, rotation = Rotation, ledger = Ledger;
+  static constexpr bool kick2 = Kick2, reynolds = Reynolds;  // a deferred half kick first; its moments' six sums
 };
 
-// f(Pass<...>{}) for the pass the flags name.
-template <class F>
-auto dispatch(bool turning, bool from_rest, bool rotation, bool ledger, F&& f) {
+// f(Pass<...>{}) for the pass the flags name; `kick2` (a deferred half kick,
+// never with the ledger) and `reynolds` only for kick_drift_wrap.
+template <bool WithKick2 = false, class F>
+auto dispatch(bool turning, bool from_rest, bool rotation, bool ledger, F&& f, bool kick2 = false,
+              bool reynolds = false) {
   auto with_ledger = [&]<bool T, bool D, bool R>() {
-    return ledger ? f(Pass<T, D, R, true>{}) : f(Pass<T, D, R, false>{});
+    if (ledger) return f(Pass<T, D, R, true>{});
+    if constexpr (WithKick2)
+      if (kick2) return reynolds ? f(Pass<T, D, R, false, true, true>{}) : f(Pass<T, D, R, false, true, false>{});
+    return f(Pass<T, D, R, false>{});
   };
   auto with_rotation = [&]<bool T, bool D>() {
     return rotation ? with_ledger.template operator()<T, D, true>() : with_ledger.template operator()<T, D, false>();
@@ -78,16 +84,42 @@ bool turning(const FrameStep& f) {
            C(2, 1) == 0.0);
 }
 
-// kick_drift_wrap_pass without a turn or drag from rest (every seed case and the
-// coupled default), written component by component in Eigen's order of
+// r = M a in Eigen's order of operations for a 3x3 times a Vec3 (rows 0 and 1
+// left to right, its 2-wide packet; row 2 as a0 + (a1 + a2), its scalar redux):
+// bitwise the products of kick_drift_wrap_pass, checked on 2e6 random cases.
+inline void eigen_times(const Mat3& M, double a0, double a1, double a2, double& r0, double& r1, double& r2) {
+  r0 = M(0, 0) * a0 + M(0, 1) * a1 + M(0, 2) * a2;
+  r1 = M(1, 0) * a0 + M(1, 1) * a1 + M(1, 2) * a2;
+  r2 = M(2, 0) * a0 + (M(2, 1) * a1 + M(2, 2) * a2);
+}
+
+// The sums of a kick-drift-wrap pass into its Drift: largest |moved|² and |c|², the ledger's works.
+void finish_drift(Drift& d, double largest2, double fastest2, double damping, double imposed, double dt) {
+  d.damping = damping;
+  d.imposed = imposed;
+  d.largest_move = std::sqrt(largest2);
+  d.speed = std::sqrt(fastest2);
+  d.flow_step = d.speed * dt;
+}
+
+// kick_drift_wrap_pass without drag from rest (every seed case, and with Turning
+// the coupled points, whose grad v turns the frame), written component by component in Eigen's order of
 // operations (the same round-off): GCC keeps the components in registers,
 // where Eigen's 2+1 packet splitting of a Vec3 shuffles them (198 -> 175
 // instructions a particle on the loose 864, callgrind).
-template <bool Rotation, bool Ledger>
+// Kick2: the last step's deferred second half kick first (half_kick_plain's arithmetic,
+// its moments into `moments`), so velocities and spins are loaded and stored once.
+// Turning (the coupled case, W' != 0; not with the ledger): Rᵀ c', the full C and
+// ω' ← Rᵀ (ω' + w'_0) − w'_1 as kick_drift_wrap_pass computes them (eigen_times).
+template <bool Turning, bool Rotation, bool Ledger, bool Kick2, bool Reynolds>
 Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
-                            const FrameStep& f, double dt, double cd) {
+                            const FrameStep& f, double dt, double cd, VelocityMoments& kicked) {
+  static_assert(!(Turning && Ledger), "the ledger's turning pass is kick_drift_wrap_pass");
+  const Mat3 Rt = f.Rt, C = f.C;  // locals: the particle stores may alias f
+  const double a0 = f.w0[0], a1 = f.w0[1], a2 = f.w0[2], e0 = f.w1[0], e1 = f.w1[1], e2 = f.w1[2];
   const double h = 0.5 * dt;
   Drift d;
+  VelocityMoments moments;  // a local: the particle stores may alias `kicked`
   double largest2 = 0.0, fastest2 = 0.0, damping = 0.0, imposed = 0.0, check = 0.0;
   const double u00 = f.U(0, 0), u01 = f.U(0, 1), u02 = f.U(0, 2), u11 = f.U(1, 1), u12 = f.U(1, 2), u22 = f.U(2, 2);
   const double c00 = f.C(0, 0), c01 = f.C(0, 1), c02 = f.C(0, 2), c11 = f.C(1, 1), c12 = f.C(1, 2), c22 = f.C(2, 2);
@@ -100,16 +132,25 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
     const Vec3& vi = p.v[i];
     const Vec3& fi = p.force[i];
     double x0 = xi[0], x1 = xi[1], x2 = xi[2];
-    const double b0 = vi[0], b1 = vi[1], b2 = vi[2];  // c before the kick
-    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2, s = h / p.mass[i];
+    double b0 = vi[0], b1 = vi[1], b2 = vi[2];  // c before the kick
+    const double s = h / p.mass[i];
+    if constexpr (Kick2) {
+      b0 = b0 + s * (fi[0] - cd * b0), b1 = b1 + s * (fi[1] - cd * b1), b2 = b2 + s * (fi[2] - cd * b2);
+      add_moments<Reynolds>(moments, p.mass[i], b0, b1, b2);
+    }
+    const double d0 = cd * b0, d1 = cd * b1, d2 = cd * b2;
     double c0 = b0 + s * (fi[0] - d0), c1 = b1 + s * (fi[1] - d1), c2 = b2 + s * (fi[2] - d2);
     if constexpr (Ledger) damping += h * (d0 * (0.5 * (b0 + c0)) + d1 * (0.5 * (b1 + c1)) + d2 * (0.5 * (b2 + c2)));
     const double u2 = c0 * c0 + c1 * c1 + c2 * c2;  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    const double f0 = u00 * x0 + u01 * x1 + u02 * x2 + c0, f1 = u11 * x1 + u12 * x2 + c1,
-                 f2 = u22 * x2 + c2;
+    double r0 = c0, r1 = c1, r2 = c2;  // Rᵀ c' (c' without a turn)
+    if constexpr (Turning) eigen_times(Rt, c0, c1, c2, r0, r1, r2);
+    const double f0 = u00 * x0 + u01 * x1 + u02 * x2 + r0, f1 = u11 * x1 + u12 * x2 + r1,
+                 f2 = u22 * x2 + r2;
     x0 += dt * f0, x1 += dt * f1, x2 += dt * f2;
-    const double n0 = c00 * c0 + c01 * c1 + c02 * c2, n1 = c11 * c1 + c12 * c2, n2 = c22 * c2;
+    double n0, n1, n2;
+    if constexpr (Turning) eigen_times(C, c0, c1, c2, n0, n1, n2);
+    else n0 = c00 * c0 + c01 * c1 + c02 * c2, n1 = c11 * c1 + c12 * c2, n2 = c22 * c2;
     if constexpr (Ledger) imposed += 0.5 * p.mass[i] * ((n0 * n0 + n1 * n1 + n2 * n2) - u2);
     // Wrap z, y, x (Lr upper triangular: column a moves components 0..a).
     Image w = wraps[i];
@@ -145,26 +186,34 @@ Drift kick_drift_wrap_plain(Particles& p, std::vector<Image>& wraps, const std::
     largest2 = std::max(largest2, m0 * m0 + m1 * m1 + m2 * m2);
     check += (x0 + x1 + x2) + (n0 + n1 + n2);
     p.x[i] = Vec3(x0, x1, x2), p.v[i] = Vec3(n0, n1, n2), wraps[i] = w;
-    if constexpr (Rotation) {  // last: its stores may alias anything read above
+    if constexpr (Rotation || Turning) {  // last: its stores may alias anything read above
       Vec3& o = p.omega[i];
-      const Vec3& t = p.torque[i];
-      const double r = h / p.inertia[i];
-      o = Vec3(o[0] + r * t[0], o[1] + r * t[1], o[2] + r * t[2]);
+      double o0 = o[0], o1 = o[1], o2 = o[2];
+      if constexpr (Rotation) {
+        const Vec3& t = p.torque[i];
+        const double r = h / p.inertia[i];
+        if constexpr (Kick2) o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
+        o0 = o0 + r * t[0], o1 = o1 + r * t[1], o2 = o2 + r * t[2];
+      }
+      if constexpr (Turning) {  // relative to the frame: the lab spin is kept through the drift
+        double q0, q1, q2;
+        eigen_times(Rt, o0 + a0, o1 + a1, o2 + a2, q0, q1, q2);
+        o0 = q0 - e0, o1 = q1 - e1, o2 = q2 - e2;
+      }
+      o = Vec3(o0, o1, o2);
     }
   }
+  kicked = moments;
   d.check = check;
-  d.damping = damping;
-  d.imposed = imposed;
-  d.largest_move = std::sqrt(largest2);
-  d.speed = std::sqrt(fastest2);
-  d.flow_step = d.speed * dt;
+  finish_drift(d, largest2, fastest2, damping, imposed, dt);
   return d;
 }
 
 template <class P>
 Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
-                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd) {
+                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd, VelocityMoments& kicked) {
   const double h = 0.5 * dt;
+  VelocityMoments moments;  // a local: the particle stores may alias `kicked`
   // The step's maps in locals and each particle read and written once: the
   // particle stores may alias any double.
   Drift d;
@@ -176,10 +225,15 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 x = p.x[i], c = p.v[i];
+    Vec3 omega = p.omega[i];
+    if constexpr (P::kick2) {  // half_kick_pass's arithmetic
+      c += (h / p.mass[i]) * (p.force[i] - drag<P::from_rest>(cd, U_flow, c, x));
+      if constexpr (P::rotation) omega += (h / p.inertia[i]) * p.torque[i];
+      add_moments<P::reynolds>(moments, p.mass[i], c[0], c[1], c[2]);
+    }
     const Vec3 fd = drag<P::from_rest>(cd, U_flow, c, x), before = c;
     c += (h / p.mass[i]) * (p.force[i] - fd);
     if constexpr (P::ledger) damping += h * fd.dot(0.5 * (before + c));  // the kick's exact share of Δ ½ m |c|²
-    Vec3 omega = p.omega[i];
     if constexpr (P::rotation) omega += (h / p.inertia[i]) * p.torque[i];
     const double u2 = c.squaredNorm();  // this drift moves i by dt c relative to the flow
     if (u2 > fastest2) fastest2 = u2, d.fastest = i;
@@ -212,11 +266,8 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
     d.check += x.sum() + c.sum();
     p.x[i] = x, p.v[i] = c, wraps[i] = w;
   }
-  d.damping = damping;
-  d.imposed = imposed;
-  d.largest_move = std::sqrt(largest2);
-  d.speed = std::sqrt(fastest2);
-  d.flow_step = d.speed * dt;
+  kicked = moments;
+  finish_drift(d, largest2, fastest2, damping, imposed, dt);
   return d;
 }
 
@@ -265,15 +316,35 @@ double half_kick_pass(P, Particles& p, const Mat3& U_in, double h, double cd) {
 
 Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
                       const Mat3& U_flow, double dt, const KickOptions& o) {
-  if (!turning(f) && !o.from_rest) {
-    if (o.rotation)
-      return o.ledger ? kick_drift_wrap_plain<true, true>(p, wraps, x_build, f, dt, o.damping)
-                      : kick_drift_wrap_plain<true, false>(p, wraps, x_build, f, dt, o.damping);
-    return o.ledger ? kick_drift_wrap_plain<false, true>(p, wraps, x_build, f, dt, o.damping)
-                    : kick_drift_wrap_plain<false, false>(p, wraps, x_build, f, dt, o.damping);
+  DeferredKick none;
+  return kick_drift_wrap(p, wraps, x_build, f, U_flow, dt, o, none);
+}
+
+Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
+                      const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k) {
+  const bool kick2 = k.due && !o.ledger;
+  k.due = false;
+  k.moments = VelocityMoments();
+  VelocityMoments& m = k.moments;
+  const bool turns = turning(f);
+  if (!o.from_rest && !(turns && o.ledger)) {
+    auto plain = [&]<bool Turning, bool Rotation>() {
+      if constexpr (!Turning)
+        if (o.ledger)
+          return kick_drift_wrap_plain<Turning, Rotation, true, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      if (!kick2)
+        return kick_drift_wrap_plain<Turning, Rotation, false, false, false>(p, wraps, x_build, f, dt, o.damping, m);
+      return k.with_reynolds
+                 ? kick_drift_wrap_plain<Turning, Rotation, false, true, true>(p, wraps, x_build, f, dt, o.damping, m)
+                 : kick_drift_wrap_plain<Turning, Rotation, false, true, false>(p, wraps, x_build, f, dt, o.damping, m);
+    };
+    if (turns) return o.rotation ? plain.template operator()<true, true>() : plain.template operator()<true, false>();
+    return o.rotation ? plain.template operator()<false, true>() : plain.template operator()<false, false>();
   }
-  return dispatch(turning(f), o.from_rest, o.rotation, o.ledger,
-                  [&](auto pass) { return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping); });
+  return dispatch<true>(
+      turning(f), o.from_rest, o.rotation, o.ledger,
+      [&](auto pass) { return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping, m); }, kick2,
+      k.with_reynolds);
 }
 
 HalfKick half_kick(Particles& p, const Mat3& U, double h, const KickOptions& o, bool with_reynolds) {
