@@ -137,8 +137,9 @@ bool failed_for_good(const fs::path& dir) {
   return s.find(",3,") != std::string::npos;
 }
 
-std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& dir,
+std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& out,
                                   const fs::path& exe) {
+  const fs::path dir = out / study_run_dir(run);
   std::vector<std::string> a;
   if (plan.command == "run" && plan.ranks > 1) {
     a = {"mpirun", "-np", std::to_string(plan.ranks)};
@@ -150,6 +151,7 @@ std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, co
   }
   a.insert(a.end(), {exe.string(), plan.command, plan.base, "--out", dir.string()});
   for (const auto& s : run.sets) a.insert(a.end(), {"--set", s});
+  if (run.packing >= 0) a.insert(a.end(), {"--set", study_packing_set(plan, (out / study_packing_file(run.packing)).string())});
   const fs::path checkpoint = resume_checkpoint(dir, plan.command);
   if (!checkpoint.empty()) a.insert(a.end(), {"--restart", checkpoint.string()});
   else if (fs::exists(dir)) a.push_back("--overwrite");
@@ -171,20 +173,20 @@ std::string command_line(const std::vector<std::string>& argv) {
 }
 
 // The talus prepare of each distinct packing (skipped when its file exists).
-void prepare_packings(const StudyPlan& plan, const fs::path& packing_dir, const fs::path& exe) {
+void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
   for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
-    const fs::path file = packing_dir / ("packing_" + std::to_string(i) + ".h5");
+    const fs::path file = out / study_packing_file(int(i));
+    const fs::path log = fs::path(file).replace_extension(".log");
     if (fs::is_regular_file(file)) continue;
     std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};  // run studies: prepare = base
     for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
     std::cerr << "talus study: preparing packing " << i + 1 << "/" << plan.packing_sets.size() << ": "
               << command_line(a) << "\n";
-    const Outcome o = run_to_end(a, packing_dir / ("packing_" + std::to_string(i) + ".log"));
+    const Outcome o = run_to_end(a, log);
     if (o.exit_code != 0) {
       if (g_signal) throw std::runtime_error("interrupted while preparing " + file.string());
       throw std::runtime_error("talus prepare of " + file.string() + " ended with exit " +
-                               std::to_string(o.exit_code) + ": see " +
-                               (packing_dir / ("packing_" + std::to_string(i) + ".log")).string());
+                               std::to_string(o.exit_code) + ": see " + log.string());
     }
   }
 }
@@ -202,7 +204,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
   double total = 0, done_weight = 0;
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     total += plan.runs[i].weight;
-    const fs::path dir = out / "runs" / plan.runs[i].name;
+    const fs::path dir = out / study_run_dir(plan.runs[i]);
     if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight;
     else todo.push_back(i);
   }
@@ -219,8 +221,8 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
   while (next < todo.size() || !running.empty()) {
     while (!stop && !g_signal && next < todo.size() && running.size() < slots) {
       const StudyRun& r = plan.runs[todo[next]];
-      const fs::path dir = out / "runs" / r.name;
-      const auto argv = run_argv(plan, r, dir, exe);
+      const fs::path dir = out / study_run_dir(r);
+      const auto argv = run_argv(plan, r, out, exe);
       fs::create_directories(dir);
       std::ofstream(dir / "study_command.txt") << command_line(argv) << "\n";
       std::cerr << "talus study: start " << r.name << (r.reference ? " (reference)" : "") << ": "
@@ -244,7 +246,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     const StudyRun& r = plan.runs[it->second.run];
-    const fs::path dir = out / "runs" / r.name;
+    const fs::path dir = out / study_run_dir(r);
     Outcome o;
     o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
@@ -307,16 +309,24 @@ int study_command(const StudyArgs& args) {
   if (args.study.empty()) throw InputError("talus study needs a study file (or --extract RUN_DIR)");
   const fs::path out = args.out.empty() ? fs::path("out") / fs::path(args.study).stem() : fs::path(args.out);
   const fs::path abs_out = fs::absolute(out).lexically_normal();
-  const StudyPlan plan = read_study_plan(args.study, (abs_out / "packings").string());
-  const std::string plan_json = study_plan_json(plan, abs_out.string());
+  const StudyPlan plan = read_study_plan(args.study);
+  const std::string plan_json = study_plan_json(plan);
   const fs::path plan_file = abs_out / "study_plan.json";
   if (fs::exists(plan_file)) {
     if (!args.resume)
       throw InputError(out.string() + " holds a study already: pass --resume to continue it (finished runs are "
                                       "kept), or choose another --out");
-    if (text_of(plan_file) != plan_json)
+    const StoredPlan stored = compare_stored_plan(text_of(plan_file), plan);
+    if (stored.kind == StoredPlan::changed)
       throw InputError(out.string() + "/study_plan.json: the study file " + args.study +
-                       " has changed since this study started (its configurations differ): choose another --out");
+                       " has changed since this study started (its configurations differ; appending zipped rows is "
+                       "the one change --resume takes):\n  " + stored.difference + "\nchoose another --out");
+    if (!stored.legacy_root.empty())
+      std::cerr << "talus study: " << plan_file.string() << " was written by an older talus in " << stored.legacy_root
+                << " (absolute paths): rewritten with paths relative to the study directory\n";
+    if (stored.kind == StoredPlan::appended)
+      std::cerr << "talus study: the study file appends " << stored.appended_runs
+                << " run(s) to the study: they run, the others keep their results\n";
   } else if (fs::exists(abs_out) && !fs::is_empty(abs_out)) {
     throw InputError(out.string() + " exists and is not a study's directory: choose another --out");
   }
@@ -331,7 +341,7 @@ int study_command(const StudyArgs& args) {
   const fs::path exe = self_executable();
   if (!plan.prepare.empty()) {
     fs::create_directories(abs_out / "packings");
-    prepare_packings(plan, abs_out / "packings", exe);
+    prepare_packings(plan, abs_out, exe);
   }
   const int stop = run_all(plan, abs_out, exe);
   if (stop) return stop;

@@ -21,8 +21,8 @@ namespace {
 
 const std::vector<std::string> kRveQuantities{"pressure", "mu", "mu_peak", "coordination", "porosity",
                                               "reynolds_ratio", "cost_per_strain"};
-const std::vector<std::string> kCollapseQuantities{"runout", "height_axis", "height_max", "profile_l2",
-                                                   "time_to_rest"};
+const std::vector<std::string> kCollapseQuantities{"runout",       "height_axis",  "height_max", "profile_l2",
+                                                   "time_to_rest", "front_travel", "speed_end"};
 // The keys a study file may hold (anything else is refused by name).
 const std::set<std::string> kStudyKeys{"command", "seeds", "base",     "set",        "prepare",         "prepare_set",
                                        "combine",  "repeats",  "seed_key",   "first_seed",      "ranks",
@@ -179,7 +179,9 @@ bool is_run_time_rve_key(const std::string& rest) {
 double check_configuration(const StudyPlan& plan, const StudyRun& run) {
   const scene::Schema& schema = plan.command == "rve" ? rve_schema() : run_schema();
   try {
-    const scene::Scene s = scene::Scene::load(schema, plan.base, run.sets);
+    std::vector<std::string> sets = run.sets;
+    if (run.packing >= 0) sets.push_back(study_packing_set(plan, study_packing_file(run.packing)));
+    const scene::Scene s = scene::Scene::load(schema, plan.base, sets);
     double particles = 1.0;
     if (!plan.prepare.empty()) {
       const scene::Scene p = scene::Scene::load(run_schema(), plan.prepare, run.prepare_sets);
@@ -239,7 +241,13 @@ const std::vector<std::string>& study_quantity_names() {
   return all;
 }
 
-StudyPlan read_study_plan(const std::string& file, const std::string& packing_dir) {
+std::string study_run_dir(const StudyRun& run) { return "runs/" + run.name; }
+std::string study_packing_file(int packing) { return "packings/packing_" + std::to_string(packing) + ".h5"; }
+std::string study_packing_set(const StudyPlan& plan, const std::string& file) {
+  return plan.packing_key + "=\"" + file + "\"";
+}
+
+StudyPlan read_study_plan(const std::string& file) {
   Reader r{file};
   if (!fs::is_regular_file(file)) throw InputError(file + ": no such study file");
   toml::table root;
@@ -388,7 +396,7 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
   // Expand into runs.
   const std::string rve_prefix = plan.command == "run" ? rve_material_prefix(plan.base) : "";
   if (!rve_prefix.empty()) plan.prepare = plan.base;
-  const std::string packing_key = rve_prefix.empty() ? "packing_file" : rve_prefix + "packing_file";
+  if (!plan.prepare.empty()) plan.packing_key = rve_prefix.empty() ? "packing_file" : rve_prefix + "packing_file";
   const auto combos = combinations(values, plan.combine, ref);
   for (std::size_t c = 0; c < combos.size(); ++c) {
     char name[32];
@@ -423,7 +431,6 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
         auto it = std::find(plan.packing_sets.begin(), plan.packing_sets.end(), run.prepare_sets);
         if (it == plan.packing_sets.end()) it = plan.packing_sets.insert(it, run.prepare_sets);
         run.packing = int(it - plan.packing_sets.begin());
-        run.sets.push_back(packing_key + "=\"" + (fs::path(packing_dir) / ("packing_" + std::to_string(run.packing) + ".h5")).string() + "\"");
       }
       plan.runs.push_back(std::move(run));
     }
@@ -432,7 +439,8 @@ StudyPlan read_study_plan(const std::string& file, const std::string& packing_di
   return plan;
 }
 
-std::string study_plan_json(const StudyPlan& plan, const std::string& out_dir) {
+std::string study_plan_json(const StudyPlan& plan, const std::string& legacy_root) {
+  const bool legacy = !legacy_root.empty();
   std::ostringstream j;
   j << "{\n  \"study_file\": " << json_string(plan.file) << ",\n  \"command\": " << json_string(plan.command)
     << ",\n  \"base\": " << json_string(plan.base) << ",\n  \"prepare\": " << json_string(plan.prepare)
@@ -449,15 +457,66 @@ std::string study_plan_json(const StudyPlan& plan, const std::string& out_dir) {
     const StudyRun& r = plan.runs[i];
     std::vector<std::string> v;
     for (const auto& x : r.values) v.push_back(x.toml);
+    std::vector<std::string> sets = r.sets;
+    const std::string packing = r.packing < 0 ? "" : study_packing_file(r.packing);
+    if (legacy && r.packing >= 0) sets.push_back(study_packing_set(plan, (fs::path(legacy_root) / packing).string()));
     j << "    {\"name\": " << json_string(r.name) << ", \"configuration\": " << json_string(r.configuration)
       << ", \"values\": " << json_list(v) << ", \"repeat\": " << r.repeat << ", \"seed\": " << r.seed
-      << ", \"reference\": " << (r.reference ? "true" : "false")
-      << ", \"dir\": " << json_string((fs::path(out_dir) / "runs" / r.name).string())
-      << ", \"sets\": " << json_list(r.sets) << ", \"prepare_sets\": " << json_list(r.prepare_sets)
+      << ", \"reference\": " << (r.reference ? "true" : "false") << ", \"dir\": "
+      << json_string(legacy ? (fs::path(legacy_root) / study_run_dir(r)).string() : study_run_dir(r));
+    if (!legacy) j << ", \"packing\": " << json_string(packing);
+    j << ", \"sets\": " << json_list(sets) << ", \"prepare_sets\": " << json_list(r.prepare_sets)
       << ", \"weight\": " << r.weight << "}" << (i + 1 < plan.runs.size() ? "," : "") << "\n";
   }
   j << "  ]\n}\n";
   return j.str();
+}
+
+namespace {
+
+// The plan's lines without trailing commas; the study file's own name is not compared (a copied
+// study resumes from a copied study file), its contents are.
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("  \"study_file\": ", 0) != 0) out.push_back(l.size() && l.back() == ',' ? l.substr(0, l.size() - 1) : l);
+  return out;
+}
+
+// The directory an older talus's plan was written in: its first run's absolute "dir" less /runs/NAME.
+std::string legacy_root_of(const std::string& stored) {
+  const std::string tag = "\"dir\": \"";
+  const std::size_t at = stored.find(tag);
+  if (at == std::string::npos || stored.compare(at + tag.size(), 1, "/") != 0) return "";
+  const std::size_t end = stored.find('"', at + tag.size());
+  const fs::path dir = stored.substr(at + tag.size(), end - at - tag.size());
+  return dir.parent_path().filename() == "runs" ? dir.parent_path().parent_path().string() : "";
+}
+
+}  // namespace
+
+// Same header and the stored runs a prefix of the plan's: the study file only appended
+// configurations (zip rows, e.g. the next angle of a bisection), which then run.
+StoredPlan compare_stored_plan(const std::string& stored, const StudyPlan& plan) {
+  StoredPlan r;
+  r.legacy_root = legacy_root_of(stored);
+  const auto old = lines_of(stored), now = lines_of(study_plan_json(plan, r.legacy_root));
+  if (old == now) return r;
+  std::size_t i = 0;  // the first line that differs
+  while (i < old.size() && i < now.size() && old[i] == now[i]) ++i;
+  // Lines: the header, "  "runs": [", one line per run, "  ]", "}".
+  const auto runs_at = std::find(old.begin(), old.end(), "  \"runs\": [") - old.begin();
+  const std::size_t old_end = old.size() >= 2 ? old.size() - 2 : 0;  // the line "  ]"
+  if (runs_at < std::ptrdiff_t(old_end) && i >= old_end && now.size() > old.size()) {
+    r.kind = StoredPlan::appended;
+    r.appended_runs = now.size() - old.size();
+    return r;
+  }
+  r.kind = StoredPlan::changed;
+  r.difference = "stored: " + (i < old.size() ? old[i] : std::string("(end)")) +
+                 "\n  now:    " + (i < now.size() ? now[i] : std::string("(end)"));
+  return r;
 }
 
 }  // namespace talus::app

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Named quantity extractors of talus study (README "Studies" lists them with units).
 
 Each extractor takes a run directory (and the study's settings) and returns (value, error):
@@ -24,6 +23,9 @@ Collapse (talus run: the final checkpoint's points, the .pvtu outputs for the hi
   profile_l2      -   ||h - h_ref||_2 / ||h_ref||_2 over x (h = 0 beyond a deposit)
   time_to_rest    s   first output time after which the points' kinetic energy sum m v^2 / 2 stays
                       below 1 % of its peak (NaN: not at rest by the end of the run)
+  front_travel    m   the front (as in runout) at the last output minus the front at the first: how
+                      far a slope's toe moved (0 within a point spacing: it stands)
+  speed_end       m/s the largest point speed at the last output (a standing body is at rest)
 Any run (talus study measures them per child process: wait4):
   wall_seconds s, cpu_seconds s (all ranks: mpirun's children included), particle_steps -
   (RVE particle-steps), peak_memory_bytes B (largest resident set of one process).
@@ -223,6 +225,12 @@ def collapse_quantity(name, run_dir, L0, thickness, reference_profile):
         return float(np.sqrt(np.trapz((a - b) ** 2, grid) / np.trapz(b ** 2, grid))), None
     if name == "time_to_rest":
         return time_to_rest(history(run_dir)), None
+    if name == "front_travel":
+        steps = history(run_dir)
+        fronts = [front_of(*deposit_profile(x, cell), cell, thickness) for x in (steps[0][1], steps[-1][1])]
+        return fronts[1] - fronts[0], None
+    if name == "speed_end":
+        return float(np.sqrt(np.sum(history(run_dir)[-1][2] ** 2, axis=1)).max()), None
     raise KeyError(name)
 
 

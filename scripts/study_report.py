@@ -27,7 +27,16 @@ import study_quantities as sq  # noqa: E402
 
 UNITS = {"pressure": "Pa", "mu": "-", "mu_peak": "-", "coordination": "-", "porosity": "-", "reynolds_ratio": "-",
          "cost_per_strain": "s", "runout": "-", "height_axis": "-", "height_max": "-", "profile_l2": "-",
-         "time_to_rest": "s"}
+         "time_to_rest": "s", "front_travel": "m", "speed_end": "m/s"}
+
+
+def load_plan(study_dir):
+    """DIR/study_plan.json with each run's directory resolved (stored relative to DIR; an older
+    talus stored absolute ones, which os.path.join keeps)."""
+    plan = json.load(open(os.path.join(study_dir, "study_plan.json")))
+    for r in plan["runs"]:
+        r["dir"] = os.path.join(study_dir, r["dir"])
+    return plan
 
 
 def extract(plan, run, reference_profile):
@@ -64,23 +73,40 @@ def pareto(points):
     return front
 
 
+def label_offsets(x, y):
+    """Offsets (points) of the point labels: neighbours along the log-x axis alternate above and
+    below, and a point close to the previous one in both axes is pushed further out, so the
+    short labels of a crowded corner do not print over each other."""
+    order = np.argsort(np.log(x) + 1e-9 * np.log(y))
+    offsets = [(4, 4)] * len(x)
+    for k, i in enumerate(order):
+        near = k > 0 and abs(math.log(x[i] / x[order[k - 1]])) < 0.15 and abs(math.log(y[i] / y[order[k - 1]])) < 0.3
+        dy = (4 if k % 2 == 0 else -10) * (2 if near else 1)
+        offsets[i] = (4, dy)
+    return offsets
+
+
 def plot(plan, name, configs, ref_cost, out, others=()):
-    """configs: this study's points; others: (study name, points) drawn beside them, on the same front."""
+    """configs: this study's points; others: (study name, points) drawn beside them, on the same front.
+    Each point is labelled with its short id (c003; another study's with its series number); the
+    settings of every id are listed beside the axes, the Pareto front's in bold."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig = plt.figure(figsize=(10, 5))
+    ax = fig.add_axes([0.08, 0.11, 0.52, 0.8])
 
-    def usable(points):
-        return [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], c["label"]) for c in points
+    def usable(points, prefix):
+        return [(c["cpu_seconds"], c["rel_error"], c["rel_bar"], prefix + c["id"], c["label"]) for c in points
                 if not c["reference"] and c["rel_error"] >= 0 and c["cpu_seconds"] > 0 and math.isfinite(c["rel_error"])]
 
-    series = [("configuration", "o", usable(configs))] + [(n, "s", usable(p)) for n, p in others]
+    series = [("configuration", "o", usable(configs, ""))] + [(f"{k + 2}: {n}", "s", usable(p, f"{k + 2}:"))
+                                                             for k, (n, p) in enumerate(others)]
     # An error of exactly 0 (e.g. a run-out equal to the reference's on the same point spacing) has no
-    # place on log axes: drawn as a triangle at half the smallest nonzero error, labelled "= reference".
+    # place on log axes: drawn as a triangle at half the smallest nonzero error, listed "= reference".
     positive = [p[1] for _, _, s in series for p in s if p[1] > 0]
     floor = 0.5 * min(positive) if positive else 1e-3
-    series = [(n, m, [(x, y if y > 0 else floor, b, l if y > 0 else l + " (= reference)") for x, y, b, l in s])
+    series = [(n, m, [(x, y if y > 0 else floor, b, i, l if y > 0 else l + " (= reference)") for x, y, b, i, l in s])
               for n, m, s in series]
     pts = [p for _, _, s in series for p in s]
     for legend, marker, s in series:
@@ -91,23 +117,28 @@ def plot(plan, name, configs, ref_cost, out, others=()):
             zero = y == floor
             if zero.any():
                 ax.plot(x[zero], y[zero], "v", color="black", label=f"{legend}: error 0 (drawn at {floor:.2g})")
+    front = []
     if pts:
         x = np.array([p[0] for p in pts])
         y = np.array([p[1] for p in pts])
         front = pareto(list(zip(x, y)))
         ax.plot(x[front], y[front], "-", color="tab:red", label="Pareto front")
-        for i in range(len(pts)):  # every point labelled (a study has a few dozen at most), the front's larger
-            ax.annotate(pts[i][3], (x[i], y[i]), textcoords="offset points", xytext=(4, 4),
-                        fontsize=7 if i in front else 5.5, color="black" if i in front else "dimgray")
+        for i, off in enumerate(label_offsets(x, y)):
+            ax.annotate(pts[i][3], (x[i], y[i]), textcoords="offset points", xytext=off, fontsize=7,
+                        color="black" if i in front else "dimgray", fontweight="bold" if i in front else "normal")
         ax.set_xscale("log")
         ax.set_yscale("log")
     if ref_cost > 0:
         ax.axvline(ref_cost, ls="--", color="gray", label="reference's cost")
     ax.set_xlabel("CPU seconds (all ranks)")
     ax.set_ylabel(f"|{name} - reference| / |reference|")
-    ax.set_title(f"{os.path.basename(plan['study_file'])}: {name} [{UNITS.get(name, '-')}] against cost")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.set_title(f"{os.path.basename(plan['study_file'])}: {name} [{UNITS.get(name, '-')}] against cost", fontsize=9)
+    ax.legend(fontsize=7)
+    y0 = 0.91
+    for i, p in enumerate(pts):  # the key: id, settings
+        fig.text(0.62, y0, f"{p[3]}  {p[4]}", fontsize=6.5, va="top", fontweight="bold" if i in front else "normal",
+                 family="monospace")
+        y0 -= 0.8 / max(len(pts), 22)
     fig.savefig(out, dpi=110)
     plt.close(fig)
 
@@ -154,7 +185,7 @@ def per_configuration(plan, results, quantities, error, ref_value):
             err = error(name, mean)
             scale = abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else 1.0
             entry[name] = {"value": mean, "error_bar": bar, "error_vs_reference": err}
-            per_q[name].append({"label": label(plan, r0["values"], ref_values), "reference": r0["reference"], "cpu_seconds": cpu,
+            per_q[name].append({"id": cname, "label": label(plan, r0["values"], ref_values), "reference": r0["reference"], "cpu_seconds": cpu,
                                 "rel_error": err / scale, "rel_bar": bar / scale})
         entries.append(entry)
     return entries, per_q, ref_cost
@@ -163,7 +194,7 @@ def per_configuration(plan, results, quantities, error, ref_value):
 def overlay(other_dir, quantities, error, ref_value, reference_profile):
     """Another study's configurations with their errors against this study's reference (its own
     reference run is a point like the others)."""
-    plan = json.load(open(os.path.join(other_dir, "study_plan.json")))
+    plan = load_plan(other_dir)
     name = os.path.splitext(os.path.basename(plan["study_file"]))[0]
     missing = [q for q in quantities if q not in plan["quantities"]]
     if missing:
@@ -172,7 +203,6 @@ def overlay(other_dir, quantities, error, ref_value, reference_profile):
     entries, per_q, _ = per_configuration(plan, results, quantities, error, ref_value)
     for points in per_q.values():
         for p in points:
-            p["label"] = f"{name}: {p['label']}"
             p["reference"] = False
     return name, entries, per_q
 
@@ -182,7 +212,7 @@ def main():
     if not args or args[0].startswith("--") or len(args) % 2 == 0 or any(a != "--with" for a in args[1::2]):
         raise SystemExit("usage: scripts/study_report.py DIR [--with OTHER_DIR ...]")
     out, others = args[0], args[2::2]
-    plan = json.load(open(os.path.join(out, "study_plan.json")))
+    plan = load_plan(out)
     runs = plan["runs"]
     reference_profile = reference_profile_of(plan)
     results = [extract(plan, r, reference_profile) for r in runs]

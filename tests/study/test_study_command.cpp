@@ -122,6 +122,62 @@ void check_resume() {
   EXPECT_NE(fresh.output.find("--resume"), std::string::npos) << fresh.output;
 }
 
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+// study_plan.json names runs relative to the study directory, so a copy resumes; an older
+// talus's plan (absolute paths, possibly of the directory it was copied from) is read and
+// rewritten; appended zipped rows run alone; any other change is refused naming the line.
+void check_copy_legacy_and_append() {
+  const fs::path study = kWork / "size.toml", original = kWork / "size", copy = kWork / "size_copy";
+  const std::string plan = text_of(original / "study_plan.json");
+  EXPECT_NE(plan.find("\"dir\": \"runs/c000\""), std::string::npos) << plan;
+  EXPECT_EQ(plan.find((kWork / "size" / "runs").string()), std::string::npos) << "no path into the study directory:\n" << plan;
+  fs::remove_all(copy);
+  fs::copy(original, copy, fs::copy_options::recursive);
+  auto resume = [&](const fs::path& file, const std::string& log) {
+    return run_talus(TALUS_EXE, "study '" + file.string() + "' --out '" + copy.string() + "' --resume", kWork / log);
+  };
+  const auto moved = resume(study, "size_copy.log");
+  ASSERT_EQ(moved.exit_code, 0) << moved.output;
+  EXPECT_NE(moved.output.find("2 already done"), std::string::npos) << moved.output;
+  EXPECT_EQ(moved.output.find("talus study: start"), std::string::npos) << moved.output;
+
+  // The plan as the talus before this one wrote it for the original directory (absolute paths).
+  const std::string legacy = replaced(replaced(plan, "\"dir\": \"runs/", "\"dir\": \"" + original.string() + "/runs/"),
+                                      ", \"packing\": \"\"", "");
+  ASSERT_NE(legacy, plan);
+  std::ofstream(copy / "study_plan.json") << legacy;
+  const auto old = resume(study, "size_copy_legacy.log");
+  ASSERT_EQ(old.exit_code, 0) << old.output;
+  EXPECT_NE(old.output.find("older talus in " + original.string()), std::string::npos) << old.output;
+  EXPECT_NE(old.output.find("2 already done"), std::string::npos) << old.output;
+  EXPECT_EQ(text_of(copy / "study_plan.json"), plan) << "rewritten with relative paths";
+
+  // A third zipped row (2 cells in a looser box) runs alone; the two finished runs keep theirs.
+  const std::string cost_before = text_of(copy / "runs" / "c000" / "study_cost.csv");
+  std::string three = replaced(size_study(), "values = [2, 4]", "values = [2, 4, 2]");
+  three = replaced(three, "1.1428571428571428]", "1.1428571428571428, 0.6]");
+  const auto appended = resume(write("size_three.toml", three), "size_copy_append.log");
+  ASSERT_EQ(appended.exit_code, 0) << appended.output;
+  EXPECT_NE(appended.output.find("appends 1 run(s)"), std::string::npos) << appended.output;
+  EXPECT_NE(appended.output.find("start c002"), std::string::npos) << appended.output;
+  EXPECT_EQ(appended.output.find("start c000"), std::string::npos) << appended.output;
+  EXPECT_EQ(text_of(copy / "runs" / "c000" / "study_cost.csv"), cost_before);
+  std::vector<std::string> header;
+  EXPECT_EQ(read_csv(copy / "study.csv", &header).size(), 3u);
+
+  // A changed value is another study: refused, naming the line that differs.
+  const auto changed = resume(write("size_changed.toml", replaced(three, "1.1428571428571428, 0.6]", "1.1428571428571428, 0.65]")),
+                              "size_copy_changed.log");
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("has changed"), std::string::npos) << changed.output;
+  EXPECT_NE(changed.output.find("stored:"), std::string::npos) << changed.output;
+}
+
 // One run of the study (each ctest test is its own process: one test, so it runs once).
 TEST(SizeStudy, TableTrendPlotsAndResume) {
   fs::remove_all(kWork / "size");
@@ -144,6 +200,10 @@ TEST(SizeStudy, TableTrendPlotsAndResume) {
   {
     SCOPED_TRACE("resume does no work; a fresh study into the directory is refused");
     check_resume();
+  }
+  {
+    SCOPED_TRACE("a copied study resumes, an older plan is read, appended rows run alone");
+    check_copy_legacy_and_append();
   }
 }
 
