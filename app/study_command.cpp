@@ -194,7 +194,26 @@ void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path
 struct Running {
   std::size_t run;
   std::chrono::steady_clock::time_point start;
+  fs::file_time_type started;  // on the file clock: a summary.json written since is this attempt's
 };
+
+// Passes the study's signal to each running configuration, once, but not to a run that has
+// already left its time loop (its summary.json written by this attempt: finished, or stopped on
+// numerical trouble) and is only exiting: mpirun aborts a job when one rank exits non-zero (exit 3)
+// and is then still waiting for the other ranks, and a SIGINT in that state crashed mpirun itself
+// (exit 139 with a backtrace, study 2's c009) although the run had written its result.
+void forward_signal(const StudyPlan& plan, const std::map<pid_t, Running>& running, const fs::path& out, int sig) {
+  for (const auto& [pid, r] : running) {
+    const fs::path summary = out / study_run_dir(plan.runs[r.run]) / "summary.json";
+    std::error_code ec;
+    if (fs::exists(summary) && fs::last_write_time(summary, ec) >= r.started && !ec) {
+      std::cerr << "talus study: " << plan.runs[r.run].name << " has written its summary.json: not signalled, it is "
+                << "exiting by itself\n";
+      continue;
+    }
+    kill(pid, sig);
+  }
+}
 
 // Runs the plan's configurations that have not finished, `slots` at a time.
 // Returns 0, or the exit status that stopped the study (2: a run refused its input,
@@ -227,7 +246,8 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
       std::ofstream(dir / "study_command.txt") << command_line(argv) << "\n";
       std::cerr << "talus study: start " << r.name << (r.reference ? " (reference)" : "") << ": "
                 << command_line(argv) << "\n";
-      running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now()};
+      running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now(),
+                                               fs::file_time_type::clock::now()};
       ++next;
     }
     int status = 0;
@@ -236,7 +256,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
     if (pid < 0) {
       if (errno == EINTR && g_signal && !stop) {
         stop = g_signal == SIGINT ? 130 : 143;
-        for (const auto& [p, _] : running) kill(p, g_signal);
+        forward_signal(plan, running, out, g_signal);
         std::cerr << "talus study: interrupted: the running configurations write their checkpoints; "
                      "talus study --resume continues\n";
       }
@@ -267,7 +287,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
       stop = o.exit_code == 2 ? 2 : (o.exit_code == 130 || o.exit_code == 143) ? o.exit_code : 1;
       std::cerr << "talus study: " << r.name << " ended with exit " << o.exit_code << ": see " << (dir / "log.txt").string()
                 << "\n";
-      for (const auto& [p, _] : running) kill(p, SIGINT);
+      forward_signal(plan, running, out, SIGINT);
     }
   }
   return stop;
