@@ -45,6 +45,7 @@ int run_command(const CommandArgs& args);
 struct StudyArgs {
   std::string study, out, extract;
   bool resume = false;
+  std::vector<std::string> only;  // --only: run just these runs (a second lane beside a running study)
 };
 int study_command(const StudyArgs& args);
 

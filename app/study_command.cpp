@@ -218,17 +218,30 @@ void forward_signal(const StudyPlan& plan, const std::map<pid_t, Running>& runni
 // Runs the plan's configurations that have not finished, `slots` at a time.
 // Returns 0, or the exit status that stopped the study (2: a run refused its input,
 // 130/143: interrupted).
-int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
+// The pid of the talus study running `dir`'s run now (its study_running file), 0 for none.
+pid_t running_elsewhere(const fs::path& dir) {
+  std::ifstream in(dir / "study_running");
+  long pid = 0;
+  if (!(in >> pid) || pid <= 0 || pid == long(getpid())) return 0;
+  return kill(pid_t(pid), 0) == 0 || errno == EPERM ? pid_t(pid) : 0;
+}
+
+int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, const std::vector<std::string>& only) {
   std::vector<std::size_t> todo;
   double total = 0, done_weight = 0;
+  std::size_t already = 0;
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     total += plan.runs[i].weight;
     const fs::path dir = out / study_run_dir(plan.runs[i]);
-    if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight;
-    else todo.push_back(i);
+    const bool mine = only.empty() || std::find(only.begin(), only.end(), plan.runs[i].name) != only.end();
+    if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight, ++already;
+    else if (const pid_t other = running_elsewhere(dir))
+      std::cerr << "talus study: " << plan.runs[i].name << " is being run by another talus study (pid " << other
+                << "): skipped\n";
+    else if (mine) todo.push_back(i);
   }
-  const std::size_t already = plan.runs.size() - todo.size();
-  std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun), "
+  std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun"
+            << (todo.size() + already < plan.runs.size() ? "; " + std::to_string(todo.size()) + " to run here" : "") << "), "
             << "projected " << total
             << (plan.command == "rve" ? " particle-steps\n" : " (relative work for the ETA: simulated s x spheres per RVE / time_scale)\n");
   const std::size_t slots = plan.command == "rve" ? std::size_t(plan.ranks) : 1;
@@ -244,6 +257,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
       const auto argv = run_argv(plan, r, out, exe);
       fs::create_directories(dir);
       std::ofstream(dir / "study_command.txt") << command_line(argv) << "\n";
+      std::ofstream(dir / "study_running") << getpid() << "\n";  // another lane leaves this run alone
       std::cerr << "talus study: start " << r.name << (r.reference ? " (reference)" : "") << ": "
                 << command_line(argv) << "\n";
       running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now(),
@@ -273,6 +287,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
     o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
     append_cost(dir, o);
+    fs::remove(dir / "study_running");
     running.erase(it);
     if (o.exit_code == 0 || o.exit_code == 3) {
       ++finished_count;
@@ -330,6 +345,9 @@ int study_command(const StudyArgs& args) {
   const fs::path out = args.out.empty() ? fs::path("out") / fs::path(args.study).stem() : fs::path(args.out);
   const fs::path abs_out = fs::absolute(out).lexically_normal();
   const StudyPlan plan = read_study_plan(args.study);
+  for (const auto& name : args.only)
+    if (std::none_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) { return r.name == name; }))
+      throw InputError("--only " + name + ": no such run in " + args.study + " (runs are c000, c001, ...; c003_r1 for a repeat)");
   const std::string plan_json = study_plan_json(plan);
   const fs::path plan_file = abs_out / "study_plan.json";
   if (fs::exists(plan_file)) {
@@ -363,7 +381,7 @@ int study_command(const StudyArgs& args) {
     fs::create_directories(abs_out / "packings");
     prepare_packings(plan, abs_out, exe);
   }
-  const int stop = run_all(plan, abs_out, exe);
+  const int stop = run_all(plan, abs_out, exe, args.only);
   if (stop) return stop;
   std::cerr << "talus study: extracting the quantities and writing the plots\n";
   if (run_script("study_report.py", {abs_out.string()}, "study.csv, study.json and the plots") != 0)

@@ -2,6 +2,7 @@
 // dense FCC seed packing at the same solid fraction), its table, plots, resume, and the
 // study-file errors that must exit 2 naming the key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -138,7 +139,7 @@ void check_copy_legacy_and_append() {
   EXPECT_EQ(plan.find((kWork / "size" / "runs").string()), std::string::npos) << "no path into the study directory:\n" << plan;
   fs::remove_all(copy);
   fs::copy(original, copy, fs::copy_options::recursive);
-  auto resume = [&](const fs::path& file, const std::string& log) {
+  const auto resume = [&](const fs::path& file, const std::string& log) {
     return run_talus(TALUS_EXE, "study '" + file.string() + "' --out '" + copy.string() + "' --resume", kWork / log);
   };
   const auto moved = resume(study, "size_copy.log");
@@ -158,12 +159,28 @@ void check_copy_legacy_and_append() {
   EXPECT_EQ(text_of(copy / "study_plan.json"), plan) << "rewritten with relative paths";
 
   // A third zipped row (2 cells in a looser box) runs alone; the two finished runs keep theirs.
+  // First as a second lane would see it while another talus study runs it (its study_running
+  // names a live process, here this test): skipped; --only names runs of the study or exit 2.
   const std::string cost_before = text_of(copy / "runs" / "c000" / "study_cost.csv");
   std::string three = replaced(size_study(), "values = [2, 4]", "values = [2, 4, 2]");
   three = replaced(three, "1.1428571428571428]", "1.1428571428571428, 0.6]");
-  const auto appended = resume(write("size_three.toml", three), "size_copy_append.log");
+  const fs::path three_file = write("size_three.toml", three);
+  auto lane = [&](const std::string& only, const std::string& log) {
+    return run_talus(TALUS_EXE, "study '" + three_file.string() + "' --out '" + copy.string() + "' --resume --only " + only,
+                     kWork / log);
+  };
+  const auto unknown = lane("c009", "size_copy_only_unknown.log");
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--only c009"), std::string::npos) << unknown.output;
+  fs::create_directories(copy / "runs" / "c002");
+  std::ofstream(copy / "runs" / "c002" / "study_running") << getpid() << "\n";
+  const auto busy = lane("c002", "size_copy_busy.log");
+  EXPECT_NE(busy.output.find("appends 1 run(s)"), std::string::npos) << busy.output;
+  EXPECT_NE(busy.output.find("c002 is being run by another talus study"), std::string::npos) << busy.output;
+  EXPECT_EQ(busy.output.find("talus study: start"), std::string::npos) << busy.output;
+  fs::remove(copy / "runs" / "c002" / "study_running");
+  const auto appended = lane("c002", "size_copy_append.log");
   ASSERT_EQ(appended.exit_code, 0) << appended.output;
-  EXPECT_NE(appended.output.find("appends 1 run(s)"), std::string::npos) << appended.output;
   EXPECT_NE(appended.output.find("start c002"), std::string::npos) << appended.output;
   EXPECT_EQ(appended.output.find("start c000"), std::string::npos) << appended.output;
   EXPECT_EQ(text_of(copy / "runs" / "c000" / "study_cost.csv"), cost_before);
