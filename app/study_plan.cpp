@@ -22,7 +22,7 @@ namespace {
 const std::vector<std::string> kRveQuantities{"pressure", "mu", "mu_peak", "coordination", "porosity",
                                               "reynolds_ratio", "cost_per_strain"};
 const std::vector<std::string> kCollapseQuantities{"runout",       "height_axis",  "height_max", "profile_l2",
-                                                   "time_to_rest", "front_travel", "speed_end"};
+                                                   "time_to_rest", "front_travel", "speed_end",  "displacement_max"};
 // The keys a study file may hold (anything else is refused by name).
 const std::set<std::string> kStudyKeys{"command", "seeds", "base",     "set",        "prepare",         "prepare_set",
                                        "combine",  "repeats",  "seed_key",   "first_seed",      "ranks",
@@ -474,13 +474,20 @@ std::string study_plan_json(const StudyPlan& plan, const std::string& legacy_roo
 
 namespace {
 
-// The plan's lines without trailing commas; the study file's own name is not compared (a copied
-// study resumes from a copied study file), its contents are.
+// The plan's lines that say what runs, without trailing commas. Not compared: the study file's own
+// name (a copied study resumes from a copied study file) and what is extracted from the runs
+// (quantities and their settings: scripts/study_report.py reads them anew each time).
 std::vector<std::string> lines_of(const std::string& text) {
+  static const char* const kExtraction[] = {"study_file", "quantities", "window", "blocks", "collapse",
+                                            "deposit_thickness", "profile_reference"};
   std::vector<std::string> out;
   std::stringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (l.rfind("  \"study_file\": ", 0) != 0) out.push_back(l.size() && l.back() == ',' ? l.substr(0, l.size() - 1) : l);
+  for (std::string l; std::getline(in, l);) {
+    const bool skip = std::any_of(std::begin(kExtraction), std::end(kExtraction), [&](const char* key) {
+      return l.rfind("  \"" + std::string(key) + "\": ", 0) == 0;
+    });
+    if (!skip) out.push_back(l.size() && l.back() == ',' ? l.substr(0, l.size() - 1) : l);
+  }
   return out;
 }
 

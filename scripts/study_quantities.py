@@ -26,6 +26,8 @@ Collapse (talus run: the final checkpoint's points, the .pvtu outputs for the hi
   front_travel    m   the front (as in runout) at the last output minus the front at the first: how
                       far a slope's toe moved (0 within a point spacing: it stands)
   speed_end       m/s the largest point speed at the last output (a standing body is at rest)
+  displacement_max m  the largest distance one material point moved from the first output to the
+                      last (a standing slope only settles: mm; a failing one slides: cm)
 Any run (talus study measures them per child process: wait4):
   wall_seconds s, cpu_seconds s (all ranks: mpirun's children included), particle_steps -
   (RVE particle-steps), peak_memory_bytes B (largest resident set of one process).
@@ -174,21 +176,34 @@ def read_vtu_points(path):
     return out
 
 
-def history(run_dir):
-    """(t, positions, velocities, masses) of every output of a talus run, from scene.pvd."""
+def history(run_dir, with_ids=False):
+    """(t, positions, velocities, masses) of every output of a talus run, from scene.pvd; with_ids:
+    (t, positions, velocities, masses, point ids) (the pieces' order changes as points migrate)."""
     pvd = open(os.path.join(run_dir, "scene.pvd")).read()
     steps = []
     for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd):
         pvtu_path = os.path.join(run_dir, f)
         pieces = re.findall(r'<Piece\s+Source="([^"]+)"', open(pvtu_path).read())
-        xs, vs, ms = [], [], []
+        xs, vs, ms, ids = [], [], [], []
         for p in pieces:
             d = read_vtu_points(os.path.join(os.path.dirname(pvtu_path), p))
             xs.append(d["Points"])
             vs.append(d["velocity"])
             ms.append(d["mass"])
-        steps.append((float(t), np.vstack(xs), np.vstack(vs), np.concatenate(ms)))
+            ids.append(d["id"])
+        step = (float(t), np.vstack(xs), np.vstack(vs), np.concatenate(ms))
+        steps.append(step + (np.concatenate(ids),) if with_ids else step)
     return steps
+
+
+def displacement_max(steps):
+    """Largest distance one point moved between the first output and the last (matched by id)."""
+    (_, x0, _, _, id0), (_, x1, _, _, id1) = steps[0], steps[-1]
+    start = x0[np.argsort(id0)]
+    end = x1[np.argsort(id1)]
+    if not np.array_equal(np.sort(id0), np.sort(id1)):
+        raise ValueError("the first and last outputs hold different points")
+    return float(np.sqrt(((end - start) ** 2).sum(axis=1)).max())
 
 
 def time_to_rest(steps):
@@ -229,6 +244,8 @@ def collapse_quantity(name, run_dir, L0, thickness, reference_profile):
         steps = history(run_dir)
         fronts = [front_of(*deposit_profile(x, cell), cell, thickness) for x in (steps[0][1], steps[-1][1])]
         return fronts[1] - fronts[0], None
+    if name == "displacement_max":
+        return displacement_max(history(run_dir, with_ids=True)), None
     if name == "speed_end":
         return float(np.sqrt(np.sum(history(run_dir)[-1][2] ** 2, axis=1)).max()), None
     raise KeyError(name)

@@ -27,7 +27,8 @@ import study_quantities as sq  # noqa: E402
 
 UNITS = {"pressure": "Pa", "mu": "-", "mu_peak": "-", "coordination": "-", "porosity": "-", "reynolds_ratio": "-",
          "cost_per_strain": "s", "runout": "-", "height_axis": "-", "height_max": "-", "profile_l2": "-",
-         "time_to_rest": "s", "front_travel": "m", "speed_end": "m/s"}
+         "time_to_rest": "s", "front_travel": "m", "speed_end": "m/s",
+         "displacement_max": "m"}
 
 
 def load_plan(study_dir):
@@ -136,8 +137,9 @@ def plot(plan, name, configs, ref_cost, out, others=()):
     ax.legend(fontsize=7)
     y0 = 0.91
     for i, p in enumerate(pts):  # the key: id, settings
-        fig.text(0.62, y0, f"{p[3]}  {p[4]}", fontsize=6.5, va="top", fontweight="bold" if i in front else "normal",
-                 family="monospace")
+        text = f"{p[3]}  {p[4]}"
+        fig.text(0.62, y0, text if len(text) <= 68 else text[:67] + "…", fontsize=6.5, va="top",
+                 fontweight="bold" if i in front else "normal", family="monospace")
         y0 -= 0.8 / max(len(pts), 22)
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -330,19 +330,21 @@ fs::path dp_study(const std::string& name, double other_angle, double reference_
   return write(name + ".toml", "command = \"run\"\n"
                                "base = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
                                "set = [\"time.duration=0.3\"]\n"
-                               "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\"]\n"
+                               "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\", \"front_travel\", "
+                               "\"displacement_max\"]\n"
                                "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [22.0, " +
                                    std::to_string(other_angle) + "]\n[reference]\n\"materials.0.friction_angle\" = " +
                                    std::to_string(reference_angle) + "\n");
 }
 
-double runout_of(const std::string& study, const std::string& angle_prefix) {
+double quantity_of(const std::string& study, const std::string& angle_prefix, const std::string& q = "runout") {
   std::vector<std::string> header;
   for (const auto& r : read_csv(kWork / study / "study.csv", &header))
-    if (r.at("materials.0.friction_angle").rfind(angle_prefix, 0) == 0) return std::stod(r.at("runout"));
+    if (r.at("materials.0.friction_angle").rfind(angle_prefix, 0) == 0) return std::stod(r.at(q));
   ADD_FAILURE() << study << ": no row at " << angle_prefix;
   return NAN;
 }
+double runout_of(const std::string& study, const std::string& angle_prefix) { return quantity_of(study, angle_prefix); }
 
 // study_report.py DIR --with OTHER: the other study's runs measured against DIR's reference
 // (study 4's Drucker-Prager column on study 2's plots), not against their own; and
@@ -379,6 +381,15 @@ TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
   ASSERT_NE(second, std::string::npos);
   EXPECT_EQ(error_of(first, "runout"), 0.0);
   EXPECT_EQ(error_of(first, "profile_l2"), 0.0);
+  // front_travel (first and last .pvtu) is the run-out (final checkpoint) times L0 = 0.1 m: the column's
+  // front starts at x = L0 exactly. The point at the final front started inside the column, so some
+  // point moved at least that far: displacement_max >= front_travel.
+  for (const char* angle : {"22", "26"}) {
+    const double travel = quantity_of("with_a", angle, "front_travel");
+    EXPECT_NEAR(travel, 0.1 * runout_of("with_a", angle), 1e-12) << angle;
+    EXPECT_GT(travel, 0.0) << angle;
+    EXPECT_GE(quantity_of("with_a", angle, "displacement_max"), travel) << angle;
+  }
   const double expected = std::abs(runout_of("with_b", "30") - runout_of("with_a", "22"));
   EXPECT_GT(expected, 0.0) << "30 and 22 degrees must run out differently by 0.3 s";
   EXPECT_NEAR(error_of(second, "runout"), expected, 1e-12 * (1 + expected));
