@@ -8,7 +8,8 @@ bodies.0.vertices are the slope polygon (0,0) (X,0) (X,0.05) (toe,0.05) (0.1,0.3
 angle is atan(0.25 / (toe - 0.1)). Its study.csv gives displacement_max, front_travel and
 speed_end; a study that
 also sweeps materials.0.friction_angle is drawn as one series per angle. --phi draws the measured
-friction angles as vertical lines. Prints the table it draws.
+friction angles as vertical lines. Prints the table it draws, and for each run the largest point
+displacement every 0.1 s (a standing slope settles and stops; a failing one keeps sliding).
 """
 import csv
 import json
@@ -16,10 +17,24 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import study_quantities as sq  # noqa: E402
+
 
 def face_angle(vertices):
     v = json.loads(vertices)
     return math.degrees(math.atan2(0.3 - v[7], v[6] - v[8]))
+
+
+def displacement_history(run_dir, every=0.1):
+    """[(t, largest displacement since the first output)] every `every` s of outputs."""
+    steps = sq.history(run_dir, with_ids=True)
+    out, next_t = [], every
+    for step in steps[1:]:
+        if step[0] >= next_t - 1e-9:
+            out.append((step[0], sq.displacement_max([steps[0], step])))
+            next_t += every
+    return out
 
 
 def series_of(study_dir, label):
@@ -63,6 +78,10 @@ def main():
                 print(f"{name:40s} {p[4]:>5s} face {p[0]:5.1f} deg  largest displacement {100 * p[5]:6.2f} cm  "
                       f"toe travel {100 * p[1]:5.1f} cm  "
                       f"speed at the end {p[2]:.4f} m/s  {p[3]:.0f} CPU s")
+                if "phi" not in name:
+                    hist = displacement_history(os.path.join(d, "runs", p[4]))
+                    print(" " * 47 + "largest displacement (cm) at t = " +
+                          ", ".join(f"{t:.1f}: {100 * u:.2f}" for t, u in hist))
     for spec in phis:
         deg, _, label = spec.partition("=")
         for ax in (a0, a1, a2):
