@@ -1,21 +1,26 @@
 #!/usr/bin/python3
 """Study 3's plot: a slope's largest point displacement, toe travel and fastest point at the end
-against the face angle.
+and its slide against the face angle.
 
 Usage: scripts/study_slope.py OUT.png STUDY_DIR[=LABEL] ... [--phi DEG[=LABEL] ...]
 Each STUDY_DIR is a finished talus study of slopes (cases/studies/slope_angle_*.toml) whose swept
 bodies.0.vertices are the slope polygon (0,0) (X,0) (X,0.05) (toe,0.05) (0.1,0.3) (0,0.3): the face
 angle is atan(0.25 / (toe - 0.1)). Its study.csv gives displacement_max, front_travel and
-speed_end; a study that
+speed_end, its runs' outputs the slide (the body's mean horizontal speed over the last 0.1 s); a
+study that
 also sweeps materials.0.friction_angle is drawn as one series per angle. --phi draws the measured
 friction angles as vertical lines. Prints the table it draws, and for each run the largest point
-displacement every 0.1 s (a standing slope settles and stops; a failing one keeps sliding).
+displacement and the mean horizontal displacement of the slope body (the points that started above
+the foundation) every 0.1 s: a standing slope settles and stops, a failing one slides faster and
+faster.
 """
 import csv
 import json
 import math
 import os
 import sys
+
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import study_quantities as sq  # noqa: E402
@@ -26,27 +31,39 @@ def face_angle(vertices):
     return math.degrees(math.atan2(0.3 - v[7], v[6] - v[8]))
 
 
-def displacement_history(run_dir, every=0.1):
-    """[(t, largest displacement since the first output)] every `every` s of outputs."""
+def displacement_history(run_dir, every=0.1, above=0.06):
+    """[(t, largest displacement, mean horizontal displacement of the points that started above
+    y = `above` (the slope body, not its foundation))] since the first output, every `every` s."""
     steps = sq.history(run_dir, with_ids=True)
+    x0 = steps[0][1][np.argsort(steps[0][4])]
+    body = x0[:, 1] > above
     out, next_t = [], every
     for step in steps[1:]:
         if step[0] >= next_t - 1e-9:
-            out.append((step[0], sq.displacement_max([steps[0], step])))
+            x = step[1][np.argsort(step[4])]
+            out.append((step[0], sq.displacement_max([steps[0], step]), float((x - x0)[body, 0].mean())))
             next_t += every
     return out
 
 
 def series_of(study_dir, label):
+    """{series name: [(face angle, row, displacement history)]} sorted by angle; unfinished runs left out."""
     rows = list(csv.DictReader(open(os.path.join(study_dir, "study.csv"))))
     out = {}
     for r in rows:
+        if not math.isfinite(float(r["displacement_max"])):
+            continue
         phi = r.get("materials.0.friction_angle")
         name = f"{label}, phi = {phi} deg" if phi else label
-        out.setdefault(name, []).append((face_angle(r["bodies.0.vertices"]), float(r["front_travel"]),
-                                         float(r["speed_end"]), float(r["cpu_seconds"]), r["run"],
-                                         float(r["displacement_max"])))
-    return {k: sorted(v) for k, v in out.items()}
+        hist = displacement_history(os.path.join(study_dir, "runs", r["run"]))
+        out.setdefault(name, []).append((face_angle(r["bodies.0.vertices"]), r, hist))
+    return {k: sorted(v, key=lambda p: p[0]) for k, v in out.items()}
+
+
+def slide_speed(hist):
+    """The slope body's mean horizontal speed over the last 0.1 s (m/s)."""
+    (t0, _, u0), (t1, _, u1) = hist[-2], hist[-1]
+    return (u1 - u0) / (t1 - t0)
 
 
 def main():
@@ -71,17 +88,16 @@ def main():
         for name, pts in series_of(d, label or os.path.basename(d.rstrip("/"))).items():
             x = [p[0] for p in pts]
             marker = "o-" if "phi" not in name else "s--"
-            a0.plot(x, [100 * p[5] for p in pts], marker, label=name, ms=5)
-            a1.plot(x, [100 * p[1] for p in pts], marker, label=name, ms=5)
-            a2.plot(x, [p[2] for p in pts], marker, label=name, ms=5)
-            for p in pts:
-                print(f"{name:40s} {p[4]:>5s} face {p[0]:5.1f} deg  largest displacement {100 * p[5]:6.2f} cm  "
-                      f"toe travel {100 * p[1]:5.1f} cm  "
-                      f"speed at the end {p[2]:.4f} m/s  {p[3]:.0f} CPU s")
-                if "phi" not in name:
-                    hist = displacement_history(os.path.join(d, "runs", p[4]))
-                    print(" " * 47 + "largest displacement (cm) at t = " +
-                          ", ".join(f"{t:.1f}: {100 * u:.2f}" for t, u in hist))
+            a0.plot(x, [100 * float(r["displacement_max"]) for _, r, _ in pts], marker, label=name, ms=5)
+            a1.plot(x, [1000 * max(slide_speed(h), 1e-5) for _, _, h in pts], marker, label=name, ms=5)
+            a2.plot(x, [float(r["speed_end"]) for _, r, _ in pts], marker, label=name, ms=5)
+            for angle, r, h in pts:
+                print(f"{name:34s} {r['run']:>5s} face {angle:4.1f} deg: largest displacement "
+                      f"{100 * float(r['displacement_max']):5.2f} cm, slide {1000 * slide_speed(h):5.2f} mm/s, "
+                      f"toe travel {100 * float(r['front_travel']):4.1f} cm, fastest point {float(r['speed_end']):.3f} m/s, "
+                      f"{float(r['cpu_seconds']):.0f} CPU s, {float(r['wall_seconds']):.0f} wall s")
+                print(" " * 40 + "largest / body's mean horizontal displacement (cm) at t = " +
+                      ", ".join(f"{t:.1f}: {100 * u:.2f} / {100 * ux:.3f}" for t, u, ux in h))
     for spec in phis:
         deg, _, label = spec.partition("=")
         for ax in (a0, a1, a2):
@@ -92,7 +108,8 @@ def main():
     a0.set_ylabel("largest point displacement (cm)")
     a0.set_yscale("log")
     a1.set_xlabel("face angle (deg)")
-    a1.set_ylabel("toe travel at the end (cm)")
+    a1.set_ylabel("slope body's mean horizontal speed, t = 0.4-0.5 s (mm/s)")
+    a1.set_yscale("log")
     a2.set_xlabel("face angle (deg)")
     a2.set_ylabel("fastest point at the end (m/s)")
     a2.set_yscale("log")
