@@ -89,7 +89,7 @@ def main():
             x = [p[0] for p in pts]
             marker = "o-" if "phi" not in name else "s--"
             a0.plot(x, [100 * float(r["displacement_max"]) for _, r, _ in pts], marker, label=name, ms=5)
-            a1.plot(x, [1000 * max(slide_speed(h), 1e-5) for _, _, h in pts], marker, label=name, ms=5)
+            a1.plot(x, [1000 * slide_speed(h) for _, _, h in pts], marker, label=name, ms=5)
             a2.plot(x, [float(r["speed_end"]) for _, r, _ in pts], marker, label=name, ms=5)
             for angle, r, h in pts:
                 print(f"{name:34s} {r['run']:>5s} face {angle:4.1f} deg: largest displacement "
@@ -102,19 +102,23 @@ def main():
         deg, _, label = spec.partition("=")
         for ax in (a0, a1, a2):
             ax.axvline(float(deg), color="gray", ls=":", lw=1)
-        a0.annotate(label or f"{deg} deg", (float(deg), 0.97), xycoords=("data", "axes fraction"), rotation=90,
-                    fontsize=7, va="top", ha="right", color="dimgray")
+        a1.annotate(label or f"{deg} deg", (float(deg), 0.03), xycoords=("data", "axes fraction"), rotation=90,
+                    fontsize=7, va="bottom", ha="right", color="dimgray")
     a0.set_xlabel("face angle (deg)")
     a0.set_ylabel("largest point displacement (cm)")
     a0.set_yscale("log")
     a1.set_xlabel("face angle (deg)")
     a1.set_ylabel("slope body's mean horizontal speed, t = 0.4-0.5 s (mm/s)")
-    a1.set_yscale("log")
+    a1.set_yscale("symlog", linthresh=1.0)
+    for level, text in ((1.0, "stands below"), (3.0, "fails above")):
+        a1.axhline(level, color="black", lw=0.6, ls="--")
+        a1.annotate(text, (0.01, level), xycoords=("axes fraction", "data"), fontsize=7, va="bottom")
     a2.set_xlabel("face angle (deg)")
     a2.set_ylabel("fastest point at the end (m/s)")
     a2.set_yscale("log")
     a0.legend(fontsize=7)
-    a1.set_title("slope 0.25 m high on a 5 cm foundation, 2 cm grid, at t = 0.5 s (released at 0.1 s)", fontsize=9)
+    fig.suptitle("slope 0.25 m high on a 5 cm foundation, 2 cm grid, at t = 0.5 s (released at 0.1 s); "
+                 "dotted: the packing's friction angles", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     print(f"wrote {out}")
