@@ -173,11 +173,16 @@ std::string command_line(const std::vector<std::string>& argv) {
 }
 
 // The talus prepare of each distinct packing (skipped when its file exists).
-void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
+// --only: the packings of the named runs alone (a lane prepares what it runs).
+void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path& exe,
+                      const std::vector<std::string>& only) {
   for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
     const fs::path file = out / study_packing_file(int(i));
     const fs::path log = fs::path(file).replace_extension(".log");
-    if (fs::is_regular_file(file)) continue;
+    const bool needed = only.empty() || std::any_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) {
+                          return r.packing == int(i) && std::find(only.begin(), only.end(), r.name) != only.end();
+                        });
+    if (fs::is_regular_file(file) || !needed) continue;
     std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};  // run studies: prepare = base
     for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
     std::cerr << "talus study: preparing packing " << i + 1 << "/" << plan.packing_sets.size() << ": "
@@ -379,7 +384,7 @@ int study_command(const StudyArgs& args) {
   const fs::path exe = self_executable();
   if (!plan.prepare.empty()) {
     fs::create_directories(abs_out / "packings");
-    prepare_packings(plan, abs_out, exe);
+    prepare_packings(plan, abs_out, exe, args.only);
   }
   const int stop = run_all(plan, abs_out, exe, args.only);
   if (stop) return stop;
