@@ -6,8 +6,8 @@ Usage: scripts/study_slope.py OUT.png STUDY_DIR[=LABEL] ... [--phi DEG[=LABEL] .
 Each STUDY_DIR is a finished talus study of slopes (cases/studies/slope_angle_*.toml) whose swept
 bodies.0.vertices are the slope polygon (0,0) (X,0) (X,0.05) (toe,0.05) (0.1,0.3) (0,0.3): the face
 angle is atan(0.25 / (toe - 0.1)). Its study.csv gives displacement_max, front_travel and
-speed_end, its runs' outputs the slide (the body's mean horizontal speed over the last 0.1 s); a
-study that
+speed_end, its runs' outputs the slide (the body's mean horizontal speed over t = 0.1-0.2 s, the
+first 0.1 s after the geostatic stage, and over the last 0.1 s); a study that
 also sweeps materials.0.friction_angle is drawn as one series per angle. --phi draws the measured
 friction angles as vertical lines. Prints the table it draws, and for each run the largest point
 displacement and the mean horizontal displacement of the slope body (the points that started above
@@ -33,7 +33,8 @@ def face_angle(vertices):
 
 def displacement_history(run_dir, every=0.1, above=0.06):
     """[(t, largest displacement, mean horizontal displacement of the points that started above
-    y = `above` (the slope body, not its foundation))] since the first output, every `every` s."""
+    y = `above` (the slope body, not its foundation), kinetic energy (J/m))] since the first
+    output, every `every` s."""
     steps = sq.history(run_dir, with_ids=True)
     x0 = steps[0][1][np.argsort(steps[0][4])]
     body = x0[:, 1] > above
@@ -41,7 +42,8 @@ def displacement_history(run_dir, every=0.1, above=0.06):
     for step in steps[1:]:
         if step[0] >= next_t - 1e-9:
             x = step[1][np.argsort(step[4])]
-            out.append((step[0], sq.displacement_max([steps[0], step]), float((x - x0)[body, 0].mean())))
+            ke = 0.5 * float(np.sum(step[3] * np.sum(step[2] ** 2, axis=1)))
+            out.append((step[0], sq.displacement_max([steps[0], step]), float((x - x0)[body, 0].mean()), ke))
             next_t += every
     return out
 
@@ -60,9 +62,10 @@ def series_of(study_dir, label):
     return {k: sorted(v, key=lambda p: p[0]) for k, v in out.items()}
 
 
-def slide_speed(hist):
-    """The slope body's mean horizontal speed over the last 0.1 s (m/s)."""
-    (t0, _, u0), (t1, _, u1) = hist[-2], hist[-1]
+def slide_speed(hist, window=-1):
+    """The slope body's mean horizontal speed (m/s) over the 0.1 s that ends at hist[window]: the
+    last by default; window=1: t = 0.1-0.2 s, the first 0.1 s after a 0.1 s geostatic stage."""
+    (t0, _, u0, _), (t1, _, u1, _) = hist[window - 1], hist[window]
     return (u1 - u0) / (t1 - t0)
 
 
@@ -89,15 +92,19 @@ def main():
             x = [p[0] for p in pts]
             marker = "o-" if "phi" not in name else "s--"
             a0.plot(x, [100 * float(r["displacement_max"]) for _, r, _ in pts], marker, label=name, ms=5)
-            a1.plot(x, [1000 * slide_speed(h) for _, _, h in pts], marker, label=name, ms=5)
+            line = a1.plot(x, [1000 * slide_speed(h, 1) for _, _, h in pts], marker, label=f"{name}: t = 0.1-0.2 s",
+                           ms=5)[0]
+            a1.plot(x, [1000 * slide_speed(h) for _, _, h in pts], marker[0], ls=":", color=line.get_color(),
+                    alpha=0.4, ms=3, label=f"{name}: t = 0.4-0.5 s")
             a2.plot(x, [float(r["speed_end"]) for _, r, _ in pts], marker, label=name, ms=5)
             for angle, r, h in pts:
                 print(f"{name:34s} {r['run']:>5s} face {angle:4.1f} deg: largest displacement "
-                      f"{100 * float(r['displacement_max']):5.2f} cm, slide {1000 * slide_speed(h):5.2f} mm/s, "
+                      f"{100 * float(r['displacement_max']):5.2f} cm, slide {1000 * slide_speed(h, 1):5.2f} mm/s at 0.1-0.2 s, "
+                      f"{1000 * slide_speed(h):5.2f} at 0.4-0.5 s, "
                       f"toe travel {100 * float(r['front_travel']):4.1f} cm, fastest point {float(r['speed_end']):.3f} m/s, "
                       f"{float(r['cpu_seconds']):.0f} CPU s, {float(r['wall_seconds']):.0f} wall s")
-                print(" " * 40 + "largest / body's mean horizontal displacement (cm) at t = " +
-                      ", ".join(f"{t:.1f}: {100 * u:.2f} / {100 * ux:.3f}" for t, u, ux in h))
+                print(" " * 40 + "largest / body's mean horizontal displacement (cm) / kinetic energy (mJ/m) at t = " +
+                      ", ".join(f"{t:.1f}: {100 * u:.2f} / {100 * ux:.3f} / {1000 * ke:.2g}" for t, u, ux, ke in h))
     for spec in phis:
         deg, _, label = spec.partition("=")
         for ax in (a0, a1, a2):
@@ -108,7 +115,8 @@ def main():
     a0.set_ylabel("largest point displacement (cm)")
     a0.set_yscale("log")
     a1.set_xlabel("face angle (deg)")
-    a1.set_ylabel("slope body's mean horizontal speed, t = 0.4-0.5 s (mm/s)")
+    a1.set_ylabel("slope body's mean horizontal speed (mm/s)")
+    a1.legend(fontsize=6)
     a1.set_yscale("symlog", linthresh=1.0)
     for level, text in ((1.0, "stands below"), (3.0, "fails above")):
         a1.axhline(level, color="black", lw=0.6, ls="--")
