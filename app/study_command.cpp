@@ -137,8 +137,9 @@ bool failed_for_good(const fs::path& dir) {
   return s.find(",3,") != std::string::npos;
 }
 
-std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& dir,
+std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, const fs::path& out,
                                   const fs::path& exe) {
+  const fs::path dir = out / study_run_dir(run);
   std::vector<std::string> a;
   if (plan.command == "run" && plan.ranks > 1) {
     a = {"mpirun", "-np", std::to_string(plan.ranks)};
@@ -150,6 +151,7 @@ std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, co
   }
   a.insert(a.end(), {exe.string(), plan.command, plan.base, "--out", dir.string()});
   for (const auto& s : run.sets) a.insert(a.end(), {"--set", s});
+  if (run.packing >= 0) a.insert(a.end(), {"--set", study_packing_set(plan, (out / study_packing_file(run.packing)).string())});
   const fs::path checkpoint = resume_checkpoint(dir, plan.command);
   if (!checkpoint.empty()) a.insert(a.end(), {"--restart", checkpoint.string()});
   else if (fs::exists(dir)) a.push_back("--overwrite");
@@ -171,20 +173,25 @@ std::string command_line(const std::vector<std::string>& argv) {
 }
 
 // The talus prepare of each distinct packing (skipped when its file exists).
-void prepare_packings(const StudyPlan& plan, const fs::path& packing_dir, const fs::path& exe) {
+// --only: the packings of the named runs alone (a lane prepares what it runs).
+void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path& exe,
+                      const std::vector<std::string>& only) {
   for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
-    const fs::path file = packing_dir / ("packing_" + std::to_string(i) + ".h5");
-    if (fs::is_regular_file(file)) continue;
+    const fs::path file = out / study_packing_file(int(i));
+    const fs::path log = fs::path(file).replace_extension(".log");
+    const bool needed = only.empty() || std::any_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) {
+                          return r.packing == int(i) && std::find(only.begin(), only.end(), r.name) != only.end();
+                        });
+    if (fs::is_regular_file(file) || !needed) continue;
     std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};  // run studies: prepare = base
     for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
     std::cerr << "talus study: preparing packing " << i + 1 << "/" << plan.packing_sets.size() << ": "
               << command_line(a) << "\n";
-    const Outcome o = run_to_end(a, packing_dir / ("packing_" + std::to_string(i) + ".log"));
+    const Outcome o = run_to_end(a, log);
     if (o.exit_code != 0) {
       if (g_signal) throw std::runtime_error("interrupted while preparing " + file.string());
       throw std::runtime_error("talus prepare of " + file.string() + " ended with exit " +
-                               std::to_string(o.exit_code) + ": see " +
-                               (packing_dir / ("packing_" + std::to_string(i) + ".log")).string());
+                               std::to_string(o.exit_code) + ": see " + log.string());
     }
   }
 }
@@ -192,22 +199,54 @@ void prepare_packings(const StudyPlan& plan, const fs::path& packing_dir, const 
 struct Running {
   std::size_t run;
   std::chrono::steady_clock::time_point start;
+  fs::file_time_type started;  // on the file clock: a summary.json written since is this attempt's
 };
+
+// Passes the study's signal to each running configuration, once, but not to a run that has
+// already left its time loop (its summary.json written by this attempt: finished, or stopped on
+// numerical trouble) and is only exiting: mpirun aborts a job when one rank exits non-zero (exit 3)
+// and is then still waiting for the other ranks, and a SIGINT in that state crashed mpirun itself
+// (exit 139 with a backtrace, study 2's c009) although the run had written its result.
+void forward_signal(const StudyPlan& plan, const std::map<pid_t, Running>& running, const fs::path& out, int sig) {
+  for (const auto& [pid, r] : running) {
+    const fs::path summary = out / study_run_dir(plan.runs[r.run]) / "summary.json";
+    std::error_code ec;
+    if (fs::exists(summary) && fs::last_write_time(summary, ec) >= r.started && !ec) {
+      std::cerr << "talus study: " << plan.runs[r.run].name << " has written its summary.json: not signalled, it is "
+                << "exiting by itself\n";
+      continue;
+    }
+    kill(pid, sig);
+  }
+}
 
 // Runs the plan's configurations that have not finished, `slots` at a time.
 // Returns 0, or the exit status that stopped the study (2: a run refused its input,
 // 130/143: interrupted).
-int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
+// The pid of the talus study running `dir`'s run now (its study_running file), 0 for none.
+pid_t running_elsewhere(const fs::path& dir) {
+  std::ifstream in(dir / "study_running");
+  long pid = 0;
+  if (!(in >> pid) || pid <= 0 || pid == long(getpid())) return 0;
+  return kill(pid_t(pid), 0) == 0 || errno == EPERM ? pid_t(pid) : 0;
+}
+
+int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, const std::vector<std::string>& only) {
   std::vector<std::size_t> todo;
   double total = 0, done_weight = 0;
+  std::size_t already = 0;
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     total += plan.runs[i].weight;
-    const fs::path dir = out / "runs" / plan.runs[i].name;
-    if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight;
-    else todo.push_back(i);
+    const fs::path dir = out / study_run_dir(plan.runs[i]);
+    const bool mine = only.empty() || std::find(only.begin(), only.end(), plan.runs[i].name) != only.end();
+    if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight, ++already;
+    else if (const pid_t other = running_elsewhere(dir))
+      std::cerr << "talus study: " << plan.runs[i].name << " is being run by another talus study (pid " << other
+                << "): skipped\n";
+    else if (mine) todo.push_back(i);
   }
-  const std::size_t already = plan.runs.size() - todo.size();
-  std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun), "
+  std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun"
+            << (todo.size() + already < plan.runs.size() ? "; " + std::to_string(todo.size()) + " to run here" : "") << "), "
             << "projected " << total
             << (plan.command == "rve" ? " particle-steps\n" : " (relative work for the ETA: simulated s x spheres per RVE / time_scale)\n");
   const std::size_t slots = plan.command == "rve" ? std::size_t(plan.ranks) : 1;
@@ -219,13 +258,15 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
   while (next < todo.size() || !running.empty()) {
     while (!stop && !g_signal && next < todo.size() && running.size() < slots) {
       const StudyRun& r = plan.runs[todo[next]];
-      const fs::path dir = out / "runs" / r.name;
-      const auto argv = run_argv(plan, r, dir, exe);
+      const fs::path dir = out / study_run_dir(r);
+      const auto argv = run_argv(plan, r, out, exe);
       fs::create_directories(dir);
       std::ofstream(dir / "study_command.txt") << command_line(argv) << "\n";
+      std::ofstream(dir / "study_running") << getpid() << "\n";  // another lane leaves this run alone
       std::cerr << "talus study: start " << r.name << (r.reference ? " (reference)" : "") << ": "
                 << command_line(argv) << "\n";
-      running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now()};
+      running[spawn(argv, dir / "log.txt")] = {todo[next], std::chrono::steady_clock::now(),
+                                               fs::file_time_type::clock::now()};
       ++next;
     }
     int status = 0;
@@ -234,7 +275,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
     if (pid < 0) {
       if (errno == EINTR && g_signal && !stop) {
         stop = g_signal == SIGINT ? 130 : 143;
-        for (const auto& [p, _] : running) kill(p, g_signal);
+        forward_signal(plan, running, out, g_signal);
         std::cerr << "talus study: interrupted: the running configurations write their checkpoints; "
                      "talus study --resume continues\n";
       }
@@ -244,13 +285,14 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     const StudyRun& r = plan.runs[it->second.run];
-    const fs::path dir = out / "runs" / r.name;
+    const fs::path dir = out / study_run_dir(r);
     Outcome o;
     o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
     o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
     append_cost(dir, o);
+    fs::remove(dir / "study_running");
     running.erase(it);
     if (o.exit_code == 0 || o.exit_code == 3) {
       ++finished_count;
@@ -265,7 +307,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe) {
       stop = o.exit_code == 2 ? 2 : (o.exit_code == 130 || o.exit_code == 143) ? o.exit_code : 1;
       std::cerr << "talus study: " << r.name << " ended with exit " << o.exit_code << ": see " << (dir / "log.txt").string()
                 << "\n";
-      for (const auto& [p, _] : running) kill(p, SIGINT);
+      forward_signal(plan, running, out, SIGINT);
     }
   }
   return stop;
@@ -307,16 +349,27 @@ int study_command(const StudyArgs& args) {
   if (args.study.empty()) throw InputError("talus study needs a study file (or --extract RUN_DIR)");
   const fs::path out = args.out.empty() ? fs::path("out") / fs::path(args.study).stem() : fs::path(args.out);
   const fs::path abs_out = fs::absolute(out).lexically_normal();
-  const StudyPlan plan = read_study_plan(args.study, (abs_out / "packings").string());
-  const std::string plan_json = study_plan_json(plan, abs_out.string());
+  const StudyPlan plan = read_study_plan(args.study);
+  for (const auto& name : args.only)
+    if (std::none_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) { return r.name == name; }))
+      throw InputError("--only " + name + ": no such run in " + args.study + " (runs are c000, c001, ...; c003_r1 for a repeat)");
+  const std::string plan_json = study_plan_json(plan);
   const fs::path plan_file = abs_out / "study_plan.json";
   if (fs::exists(plan_file)) {
     if (!args.resume)
       throw InputError(out.string() + " holds a study already: pass --resume to continue it (finished runs are "
                                       "kept), or choose another --out");
-    if (text_of(plan_file) != plan_json)
+    const StoredPlan stored = compare_stored_plan(text_of(plan_file), plan);
+    if (stored.kind == StoredPlan::changed)
       throw InputError(out.string() + "/study_plan.json: the study file " + args.study +
-                       " has changed since this study started (its configurations differ): choose another --out");
+                       " has changed since this study started (its configurations differ; appending zipped rows is "
+                       "the one change --resume takes):\n  " + stored.difference + "\nchoose another --out");
+    if (!stored.legacy_root.empty())
+      std::cerr << "talus study: " << plan_file.string() << " was written by an older talus in " << stored.legacy_root
+                << " (absolute paths): rewritten with paths relative to the study directory\n";
+    if (stored.kind == StoredPlan::appended)
+      std::cerr << "talus study: the study file appends " << stored.appended_runs
+                << " run(s) to the study: they run, the others keep their results\n";
   } else if (fs::exists(abs_out) && !fs::is_empty(abs_out)) {
     throw InputError(out.string() + " exists and is not a study's directory: choose another --out");
   }
@@ -331,9 +384,9 @@ int study_command(const StudyArgs& args) {
   const fs::path exe = self_executable();
   if (!plan.prepare.empty()) {
     fs::create_directories(abs_out / "packings");
-    prepare_packings(plan, abs_out / "packings", exe);
+    prepare_packings(plan, abs_out, exe, args.only);
   }
-  const int stop = run_all(plan, abs_out, exe);
+  const int stop = run_all(plan, abs_out, exe, args.only);
   if (stop) return stop;
   std::cerr << "talus study: extracting the quantities and writing the plots\n";
   if (run_script("study_report.py", {abs_out.string()}, "study.csv, study.json and the plots") != 0)

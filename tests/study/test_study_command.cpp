@@ -2,6 +2,7 @@
 // dense FCC seed packing at the same solid fraction), its table, plots, resume, and the
 // study-file errors that must exit 2 naming the key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -122,6 +123,78 @@ void check_resume() {
   EXPECT_NE(fresh.output.find("--resume"), std::string::npos) << fresh.output;
 }
 
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+// study_plan.json names runs relative to the study directory, so a copy resumes; an older
+// talus's plan (absolute paths, possibly of the directory it was copied from) is read and
+// rewritten; appended zipped rows run alone; any other change is refused naming the line.
+void check_copy_legacy_and_append() {
+  const fs::path study = kWork / "size.toml", original = kWork / "size", copy = kWork / "size_copy";
+  const std::string plan = text_of(original / "study_plan.json");
+  EXPECT_NE(plan.find("\"dir\": \"runs/c000\""), std::string::npos) << plan;
+  EXPECT_EQ(plan.find((kWork / "size" / "runs").string()), std::string::npos) << "no path into the study directory:\n" << plan;
+  fs::remove_all(copy);
+  fs::copy(original, copy, fs::copy_options::recursive);
+  const auto resume = [&](const fs::path& file, const std::string& log) {
+    return run_talus(TALUS_EXE, "study '" + file.string() + "' --out '" + copy.string() + "' --resume", kWork / log);
+  };
+  const auto moved = resume(study, "size_copy.log");
+  ASSERT_EQ(moved.exit_code, 0) << moved.output;
+  EXPECT_NE(moved.output.find("2 already done"), std::string::npos) << moved.output;
+  EXPECT_EQ(moved.output.find("talus study: start"), std::string::npos) << moved.output;
+
+  // The plan as the talus before this one wrote it for the original directory (absolute paths).
+  const std::string legacy = replaced(replaced(plan, "\"dir\": \"runs/", "\"dir\": \"" + original.string() + "/runs/"),
+                                      ", \"packing\": \"\"", "");
+  ASSERT_NE(legacy, plan);
+  std::ofstream(copy / "study_plan.json") << legacy;
+  const auto old = resume(study, "size_copy_legacy.log");
+  ASSERT_EQ(old.exit_code, 0) << old.output;
+  EXPECT_NE(old.output.find("older talus in " + original.string()), std::string::npos) << old.output;
+  EXPECT_NE(old.output.find("2 already done"), std::string::npos) << old.output;
+  EXPECT_EQ(text_of(copy / "study_plan.json"), plan) << "rewritten with relative paths";
+
+  // A third zipped row (2 cells in a looser box) runs alone; the two finished runs keep theirs.
+  // First as a second lane would see it while another talus study runs it (its study_running
+  // names a live process, here this test): skipped; --only names runs of the study or exit 2.
+  const std::string cost_before = text_of(copy / "runs" / "c000" / "study_cost.csv");
+  std::string three = replaced(size_study(), "values = [2, 4]", "values = [2, 4, 2]");
+  three = replaced(three, "1.1428571428571428]", "1.1428571428571428, 0.6]");
+  const fs::path three_file = write("size_three.toml", three);
+  auto lane = [&](const std::string& only, const std::string& log) {
+    return run_talus(TALUS_EXE, "study '" + three_file.string() + "' --out '" + copy.string() + "' --resume --only " + only,
+                     kWork / log);
+  };
+  const auto unknown = lane("c009", "size_copy_only_unknown.log");
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--only c009"), std::string::npos) << unknown.output;
+  fs::create_directories(copy / "runs" / "c002");
+  std::ofstream(copy / "runs" / "c002" / "study_running") << getpid() << "\n";
+  const auto busy = lane("c002", "size_copy_busy.log");
+  EXPECT_NE(busy.output.find("appends 1 run(s)"), std::string::npos) << busy.output;
+  EXPECT_NE(busy.output.find("c002 is being run by another talus study"), std::string::npos) << busy.output;
+  EXPECT_EQ(busy.output.find("talus study: start"), std::string::npos) << busy.output;
+  fs::remove(copy / "runs" / "c002" / "study_running");
+  const auto appended = lane("c002", "size_copy_append.log");
+  ASSERT_EQ(appended.exit_code, 0) << appended.output;
+  EXPECT_NE(appended.output.find("start c002"), std::string::npos) << appended.output;
+  EXPECT_EQ(appended.output.find("start c000"), std::string::npos) << appended.output;
+  EXPECT_EQ(text_of(copy / "runs" / "c000" / "study_cost.csv"), cost_before);
+  std::vector<std::string> header;
+  EXPECT_EQ(read_csv(copy / "study.csv", &header).size(), 3u);
+
+  // A changed value is another study: refused, naming the line that differs.
+  const auto changed = resume(write("size_changed.toml", replaced(three, "1.1428571428571428, 0.6]", "1.1428571428571428, 0.65]")),
+                              "size_copy_changed.log");
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("has changed"), std::string::npos) << changed.output;
+  EXPECT_NE(changed.output.find("stored:"), std::string::npos) << changed.output;
+}
+
 // One run of the study (each ctest test is its own process: one test, so it runs once).
 TEST(SizeStudy, TableTrendPlotsAndResume) {
   fs::remove_all(kWork / "size");
@@ -144,6 +217,10 @@ TEST(SizeStudy, TableTrendPlotsAndResume) {
   {
     SCOPED_TRACE("resume does no work; a fresh study into the directory is refused");
     check_resume();
+  }
+  {
+    SCOPED_TRACE("a copied study resumes, an older plan is read, appended rows run alone");
+    check_copy_legacy_and_append();
   }
 }
 
@@ -253,19 +330,21 @@ fs::path dp_study(const std::string& name, double other_angle, double reference_
   return write(name + ".toml", "command = \"run\"\n"
                                "base = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
                                "set = [\"time.duration=0.3\"]\n"
-                               "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\"]\n"
+                               "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\", \"front_travel\", "
+                               "\"displacement_max\"]\n"
                                "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [22.0, " +
                                    std::to_string(other_angle) + "]\n[reference]\n\"materials.0.friction_angle\" = " +
                                    std::to_string(reference_angle) + "\n");
 }
 
-double runout_of(const std::string& study, const std::string& angle_prefix) {
+double quantity_of(const std::string& study, const std::string& angle_prefix, const std::string& q = "runout") {
   std::vector<std::string> header;
   for (const auto& r : read_csv(kWork / study / "study.csv", &header))
-    if (r.at("materials.0.friction_angle").rfind(angle_prefix, 0) == 0) return std::stod(r.at("runout"));
+    if (r.at("materials.0.friction_angle").rfind(angle_prefix, 0) == 0) return std::stod(r.at(q));
   ADD_FAILURE() << study << ": no row at " << angle_prefix;
   return NAN;
 }
+double runout_of(const std::string& study, const std::string& angle_prefix) { return quantity_of(study, angle_prefix); }
 
 // study_report.py DIR --with OTHER: the other study's runs measured against DIR's reference
 // (study 4's Drucker-Prager column on study 2's plots), not against their own; and
@@ -302,6 +381,15 @@ TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
   ASSERT_NE(second, std::string::npos);
   EXPECT_EQ(error_of(first, "runout"), 0.0);
   EXPECT_EQ(error_of(first, "profile_l2"), 0.0);
+  // front_travel (first and last .pvtu) is the run-out (final checkpoint) times L0 = 0.1 m: the column's
+  // front starts at x = L0 exactly. The point at the final front started inside the column, so some
+  // point moved at least that far: displacement_max >= front_travel.
+  for (const char* angle : {"22", "26"}) {
+    const double travel = quantity_of("with_a", angle, "front_travel");
+    EXPECT_NEAR(travel, 0.1 * runout_of("with_a", angle), 1e-12) << angle;
+    EXPECT_GT(travel, 0.0) << angle;
+    EXPECT_GE(quantity_of("with_a", angle, "displacement_max"), travel) << angle;
+  }
   const double expected = std::abs(runout_of("with_b", "30") - runout_of("with_a", "22"));
   EXPECT_GT(expected, 0.0) << "30 and 22 degrees must run out differently by 0.3 s";
   EXPECT_NEAR(error_of(second, "runout"), expected, 1e-12 * (1 + expected));
