@@ -348,15 +348,20 @@ ContactResult contact_forces(const contact::ContactModel& model, const ContactIn
       model.normal, model.tangential, model.dashpot, model.rolling);
 }
 
+Vec3 pair_branch(const Particles& p, const PairList& pairs, const std::vector<Image>& wraps, const Mat3& Lr,
+                 std::uint32_t i, std::uint32_t q) {
+  const std::uint32_t j = pairs.j[q];
+  const Vec3 xu_i = p.x[i] - image_shift(Lr, wraps[i]), xu_j = p.x[j] - image_shift(Lr, wraps[j]);
+  return xu_j + image_shift(Lr, to_image(pairs.image[q])) - xu_i;
+}
+
 DeepestOverlap deepest_overlap(const Particles& p, const PairList& pairs, const std::vector<Image>& wraps,
                                const Mat3& Lr) {
   DeepestOverlap d;
   for (std::uint32_t i = 0; i + 1 < pairs.first.size(); ++i)
     for (std::uint32_t q = pairs.first[i]; q < pairs.first[i + 1]; ++q) {
       const std::uint32_t j = pairs.j[q];
-      // The force loop's branch vector (xu_j − xu_i + Lr n), so both see the same overlaps.
-      const Vec3 xu_i = p.x[i] - image_shift(Lr, wraps[i]), xu_j = p.x[j] - image_shift(Lr, wraps[j]);
-      const Vec3 l = xu_j + image_shift(Lr, to_image(pairs.image[q])) - xu_i;
+      const Vec3 l = pair_branch(p, pairs, wraps, Lr, i, q);
       const double delta = p.radius[i] + p.radius[j] - l.norm();
       const double ratio = delta / std::min(p.radius[i], p.radius[j]);
       if (delta > 0 && ratio > d.ratio) d = {ratio, i, j};

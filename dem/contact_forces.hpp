@@ -42,6 +42,12 @@ struct ContactResult {
 ContactResult contact_forces(const contact::ContactModel& model, const ContactInputs& in, Particles& p,
                              PairList& pairs, const std::vector<Image>& wraps);
 
+// Pair q's branch vector from particle i to its partner through the pair's image, as the
+// force loop forms it (x_j − Lr wraps_j + Lr n − (x_i − Lr wraps_i)), so every reader of
+// the pairs sees the overlaps the forces saw.
+Vec3 pair_branch(const Particles& p, const PairList& pairs, const std::vector<Image>& wraps, const Mat3& Lr,
+                 std::uint32_t i, std::uint32_t q);
+
 // The pair with the largest overlap relative to its smaller radius (for the
 // overlap guard's message; a scan of the pairs, off the time loop's path).
 struct DeepestOverlap {

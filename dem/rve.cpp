@@ -383,10 +383,8 @@ std::size_t Rve::count_contacts() const {
   std::size_t count = 0;
   for (std::uint32_t i = 0; i < particles_.size(); ++i)
     for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q) {
-      const std::uint32_t j = pairs_.j[q];
-      const Vec3 l =
-          particles_.x[j] + image_shift(Lr_, to_image(pairs_.image[q]) + wraps_[i] - wraps_[j]) - particles_.x[i];
-      const double reach = particles_.radius[i] + particles_.radius[j];
+      const Vec3 l = pair_branch(particles_, pairs_, wraps_, Lr_, i, q);
+      const double reach = particles_.radius[i] + particles_.radius[pairs_.j[q]];
       if (l.squaredNorm() < reach * reach && l.squaredNorm() > 0) ++count;
     }
   return count;

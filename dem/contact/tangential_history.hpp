@@ -42,7 +42,8 @@ struct HistoryTangential {
     const Vec3 r = rotate_onto_plane(spring, n);
     const double k = kt * dt;
     const Vec3 trial(r[0] + k * vt[0], r[1] + k * vt[1], r[2] + k * vt[2]);
-    const Vec3 total(trial[0] + gamma_t * vt[0], trial[1] + gamma_t * vt[1], trial[2] + gamma_t * vt[2]);
+    const Vec3 d = tangential_dashpot(gamma_t, vt);
+    const Vec3 total(trial[0] + d[0], trial[1] + d[1], trial[2] + d[2]);
     // coulomb_cap(total, μ f_n) with its test shared: a sticking contact keeps the trial spring.
     const double ff = dot3(total, total), limit = friction * fn;
     if (ff <= limit * limit) {
