@@ -172,6 +172,11 @@ std::string command_line(const std::vector<std::string>& argv) {
   return s;
 }
 
+// Whether this lane runs `name`: every run without --only, else the runs it names.
+bool in_lane(const std::vector<std::string>& only, const std::string& name) {
+  return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+}
+
 // The talus prepare of each distinct packing (skipped when its file exists).
 // --only: the packings of the named runs alone (a lane prepares what it runs).
 void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path& exe,
@@ -179,9 +184,8 @@ void prepare_packings(const StudyPlan& plan, const fs::path& out, const fs::path
   for (std::size_t i = 0; i < plan.packing_sets.size(); ++i) {
     const fs::path file = out / study_packing_file(int(i));
     const fs::path log = fs::path(file).replace_extension(".log");
-    const bool needed = only.empty() || std::any_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) {
-                          return r.packing == int(i) && std::find(only.begin(), only.end(), r.name) != only.end();
-                        });
+    const bool needed = std::any_of(plan.runs.begin(), plan.runs.end(),
+                                    [&](const StudyRun& r) { return r.packing == int(i) && in_lane(only, r.name); });
     if (fs::is_regular_file(file) || !needed) continue;
     std::vector<std::string> a{exe.string(), "prepare", plan.prepare, "--out", file.string()};  // run studies: prepare = base
     for (const auto& s : plan.packing_sets[i]) a.insert(a.end(), {"--set", s});
@@ -238,7 +242,7 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, con
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     total += plan.runs[i].weight;
     const fs::path dir = out / study_run_dir(plan.runs[i]);
-    const bool mine = only.empty() || std::find(only.begin(), only.end(), plan.runs[i].name) != only.end();
+    const bool mine = in_lane(only, plan.runs[i].name);
     if (finished(dir) || failed_for_good(dir)) done_weight += plan.runs[i].weight, ++already;
     else if (const pid_t other = running_elsewhere(dir))
       std::cerr << "talus study: " << plan.runs[i].name << " is being run by another talus study (pid " << other
