@@ -191,6 +191,11 @@ void reserve_fitted(std::vector<T>& dst, std::size_t n) {  // dst emptied, with 
   dst.clear();
 }
 
+// Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
+bool holds_spring(const PairList& pairs, std::size_t q) {
+  return !pairs.spring[q].isZero(0.0) || (!pairs.rolling.empty() && !pairs.rolling[q].isZero(0.0));
+}
+
 template <class T>
 void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
   reserve_fitted(dst, src.size());
@@ -222,16 +227,15 @@ void Rve::adopt_pairs(PairList& built) {
 
 void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>& rolling) const {
   const bool rolls = !pairs_.rolling.empty();
-  auto loaded_at = [&](std::uint32_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
   std::size_t loaded = 0;
-  for (std::uint32_t q = 0; q < pairs_.size(); ++q) loaded += loaded_at(q) ? 1 : 0;
+  for (std::uint32_t q = 0; q < pairs_.size(); ++q) loaded += holds_spring(pairs_, q) ? 1 : 0;
   reserve_fitted(out, loaded);  // no 2x slack kept
   rolling.clear();
   if (rolls) rolling.reserve(out.capacity());
   if (pairs_.first.empty()) return;
   for (std::uint32_t i = 0; i + 1 < pairs_.first.size(); ++i)
     for (std::uint32_t q = pairs_.first[i]; q < pairs_.first[i + 1]; ++q)
-      if (loaded_at(q)) {
+      if (holds_spring(pairs_, q)) {
         out.push_back({i, pairs_.j[q], pairs_.spring[q]});
         if (rolls) rolling.push_back(pairs_.rolling[q]);
       }
@@ -239,16 +243,15 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
 
 void Rve::save_rollback_springs() {
   const bool rolls = !pairs_.rolling.empty();
-  auto loaded_at = [&](std::size_t q) { return !pairs_.spring[q].isZero(0.0) || (rolls && !pairs_.rolling[q].isZero(0.0)); };
   rollback_pairs_ = pairs_.size();
   reserve_fitted(rollback_loaded_, (rollback_pairs_ + 63) / 64);
   rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
   std::size_t loaded = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q) loaded += loaded_at(q) ? 1 : 0;
+  for (std::size_t q = 0; q < rollback_pairs_; ++q) loaded += holds_spring(pairs_, q) ? 1 : 0;
   reserve_fitted(rollback_springs_, loaded);
   reserve_fitted(rollback_rolling_, rolls ? loaded : 0);
   for (std::size_t q = 0; q < rollback_pairs_; ++q)
-    if (loaded_at(q)) {
+    if (holds_spring(pairs_, q)) {
       rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64);
       rollback_springs_.push_back(pairs_.spring[q]);
       if (rolls) rollback_rolling_.push_back(pairs_.rolling[q]);
