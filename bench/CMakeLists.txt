@@ -2,3 +2,6 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rve/CMakeLists.txt)
   add_subdirectory(rve)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/coupled/CMakeLists.txt)
+  add_subdirectory(coupled)
+endif()

@@ -89,12 +89,8 @@ Mat3 matrix_exponential(const Mat3& A) {
   return sum;
 }
 
-void exact_frame_step(const Mat3& Q, const Mat3& L, const Mat3& W, double dt, Mat3& U, Mat3& Q_next,
-                      Mat3& L_next) {
-  const Mat3 E = matrix_exponential((U + W) * dt);  // exp(G' dt)
-  Mat3 R;
-  positive_qr(E * L, R, L_next);
-  Q_next = Q * R;
+void exact_frame_step(const Mat3& E, const Mat3& Q, const Mat3& L, double dt, Mat3& U, Mat3& Q_next, Mat3& L_next) {
+  positive_qr(E * (Q * L), Q_next, L_next);
   // U = (L_next − L) L⁻¹: X L = D ⇔ Lᵀ Xᵀ = Dᵀ (forward substitution).
   const Mat3 D = L_next - L;
   U = L.transpose().triangularView<Eigen::Lower>().solve(D.transpose()).transpose() / dt;

@@ -32,13 +32,12 @@ Mat3 matrix_exponential(const Mat3& A);
 void positive_qr(const Mat3& A, Mat3& Q, Mat3& R);
 
 // One step of the lattice and frame of a turning, deforming RVE, exact for a
-// constant lab gradient: Q_next L_next = exp(G dt) Q L, i.e. the QR split of
-// exp(G' dt) L = R L_next, Q_next = Q R (G' = U' + W' of frame_rates()). `U`
-// becomes the rate of that step, (L_next − L) L⁻¹ / dt (upper triangular), so
-// that images keep moving at U·a. First order (I + U'dt) L drifted from the
-// QR of F L0 by t dt |G|² L (lower shear), which shear then amplifies.
-void exact_frame_step(const Mat3& Q, const Mat3& L, const Mat3& W, double dt, Mat3& U, Mat3& Q_next,
-                      Mat3& L_next);
+// constant lab gradient G: Q_next L_next = exp(G dt) Q L, the QR split of that
+// product (`E` = exp(G dt), lab: constant over a call). `U` becomes the rate of
+// that step, (L_next − L) L⁻¹ / dt (upper triangular), so that images keep
+// moving at U·a. First order (I + U'dt) L drifted from the QR of F L0 by
+// t dt |G|² L (lower shear), which shear then amplifies.
+void exact_frame_step(const Mat3& E, const Mat3& Q, const Mat3& L, double dt, Mat3& U, Mat3& Q_next, Mat3& L_next);
 
 // Unimodular change of basis of an upper-triangular lattice:
 // b1 = a1, b2 = a2 - k21 a1, b3 = a3 - k32 b2 - k31 a1 generate the same lattice.

@@ -446,6 +446,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   StressSums sums;
   const std::atomic<int>* cancel = workspace().cancel;
   const KickOptions kick = kick_options();
+  const FlowExponentials flow = flow_exponentials(grad_v, dt);  // exp(±G dt): grad v is constant over the call
   // A step's second half kick is left to the next step's first pass (one walk over the particles,
   // the same arithmetic), but for the last step, a drift removal and the ledger; so is its stress.
   DeferredKick deferred;
@@ -460,7 +461,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   for (int step = 0; step < n_steps; ++step) {
     if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
     if (deferred.due && rebase_due()) settle();
-    const FrameStep frame = frame_step(grad_v, dt, step > 0);
+    const FrameStep frame = frame_step(grad_v, flow, dt, step > 0);
     if (!box_fits(frame.L)) settle(), check_box(frame.L);  // throws before anything of this step changed
     const bool kicked = deferred.due;
     const Drift drift = kick_drift_wrap(particles_, wraps_, kept_.x_at_build, frame, U_, dt, kick, deferred);
@@ -524,7 +525,7 @@ bool Rve::rebase_due() {
   return std::min({kept_.L(0, 0), kept_.L(1, 1), kept_.L(2, 2)}) < gate_;
 }
 
-FrameStep Rve::frame_step(const Mat3& grad_v, double dt, bool rates_known) {
+FrameStep Rve::frame_step(const Mat3& grad_v, const FlowExponentials& flow, double dt, bool rates_known) {
   // Frame: G' = Qᵀ G Q = U' + W'; the lattice follows U', the frame W'.
   const Vec3 w_before = kept_.frame_spin;
   Mat3 W = rates_known ? W_ : set_frame_rates(grad_v);
@@ -536,7 +537,7 @@ FrameStep Rve::frame_step(const Mat3& grad_v, double dt, bool rates_known) {
   // re-express the RVE in a reduced basis before the step. Upper shear keeps
   // min L_ii = V^(1/3) and never gets here.
   if (rebase_due() && rebase(grad_v)) W = set_frame_rates(grad_v);
-  return step_frame(grad_v, kept_.Q, kept_.L, U_, W, reduction_, dt);
+  return step_frame(grad_v, flow, kept_.Q, kept_.L, U_, W, reduction_, dt);
 }
 
 KickOptions Rve::kick_options() const {

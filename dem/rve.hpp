@@ -308,7 +308,7 @@ class Rve {
   struct StressSums;  // stress sums and scatter over the steps of one advance()
   void start_forces(const Mat3& grad_v);
   // `rates_known`: U_, W_ are the rates of grad_v in the frame kept_.Q already (a later step of one call).
-  FrameStep frame_step(const Mat3& grad_v, double dt, bool rates_known);
+  FrameStep frame_step(const Mat3& grad_v, const FlowExponentials& flow, double dt, bool rates_known);
   bool rebase_due();  // min L_ii < rebase_gate V^(1/3): rebase() may change the state
   KickOptions kick_options() const;  // the params' damping, rotation and ledger, for the kicks
   void guard_flow_step(const Drift& d, double dt);

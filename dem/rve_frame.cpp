@@ -2,8 +2,14 @@
 
 namespace talus::dem {
 
-FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat3& U, const Mat3& W,
-                     const LatticeReduction& reduction, double dt) {
+FlowExponentials flow_exponentials(const Mat3& grad_v, double dt) {
+  const Mat3 Gdt = grad_v * dt;
+  if ((Gdt * Gdt).isZero(0.0)) return {Mat3::Identity() + Gdt, Mat3::Identity() - Gdt};
+  return {matrix_exponential(Gdt), matrix_exponential(-Gdt)};
+}
+
+FrameStep step_frame(const Mat3& grad_v, const FlowExponentials& e, const Mat3& Q, const Mat3& L, const Mat3& U,
+                     const Mat3& W, const LatticeReduction& reduction, double dt) {
   FrameStep f;
   f.W = W;
   f.w0 = axial(W);
@@ -18,7 +24,7 @@ FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat
     f.Q = turns ? Mat3(Q * R) : Q;
     f.Rt = R.transpose();
   } else {
-    exact_frame_step(Q, L, W, dt, f.U, f.Q, f.L);
+    exact_frame_step(e.forward, Q, L, dt, f.U, f.Q, f.L);
     f.Rt = f.Q.transpose() * Q;
   }
   f.W1 = W;  // the frame did not turn: its rates are the start's
@@ -26,10 +32,10 @@ FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat
   else f.U1 = U;
   f.w1 = axial(f.W1);
   f.Lr = reduced_lattice(f.L, reduction);
-  // e^{−G' dt}; a nilpotent G' of square zero (every seed shear) ends the series at I − G' dt.
-  const Mat3 Gdt = (U + W) * dt;
-  const Mat3 E = (Gdt * Gdt).isZero(0.0) ? Mat3(Mat3::Identity() - Gdt) : matrix_exponential(-Gdt);
-  f.C = turns ? Mat3(f.Rt * E) : E;  // Rᵀ = I without a turn
+  // Rᵀ e^{−G' dt} = Q_nextᵀ e^{−G dt} Q. Without a turn it is e^{−U' dt}, upper
+  // triangular: its lower zeros exact (Q = I: the product with I is exact).
+  f.C = f.Q.transpose() * (e.backward * Q);
+  if (!turns) f.C(1, 0) = f.C(2, 0) = f.C(2, 1) = 0.0;
   return f;
 }
 

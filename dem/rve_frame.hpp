@@ -28,10 +28,21 @@ struct FrameStep {
   Mat3 C;            // Rᵀ e^{−G' dt}: the peculiar velocity map of the drift
 };
 
+// exp(±G dt) of the lab grad v over one step: G is constant over an advance()
+// call, so they are computed once a call; in a frame Q, exp(±G' dt) = Qᵀ exp(±G dt) Q
+// (G' = Qᵀ G Q), which the frame step rotates instead of two matrix exponentials
+// a substep. A nilpotent G of square zero (every seed shear) ends the series at I ± G dt.
+struct FlowExponentials {
+  Mat3 forward = Mat3::Identity();   // exp(G dt)
+  Mat3 backward = Mat3::Identity();  // exp(−G dt)
+};
+FlowExponentials flow_exponentials(const Mat3& grad_v, double dt);
+
 // The step of `dt` (s) from frame Q and lattice L, whose rates under `grad_v`
-// (1/s) are U' = `U` and W' = `W` (frame_rates); `reduction` the imaging basis
-// of the last neighbour build. Pure: the caller checks the box of f.L.
-FrameStep step_frame(const Mat3& grad_v, const Mat3& Q, const Mat3& L, const Mat3& U, const Mat3& W,
-                     const LatticeReduction& reduction, double dt);
+// (1/s) are U' = `U` and W' = `W` (frame_rates), `e` the exponentials of that
+// grad_v and dt; `reduction` the imaging basis of the last neighbour build.
+// Pure: the caller checks the box of f.L.
+FrameStep step_frame(const Mat3& grad_v, const FlowExponentials& e, const Mat3& Q, const Mat3& L, const Mat3& U,
+                     const Mat3& W, const LatticeReduction& reduction, double dt);
 
 }  // namespace talus::dem

@@ -9,6 +9,7 @@ add_executable(test_dem
   test_two_spheres.cpp
   test_stress.cpp
   test_lattice_motion.cpp
+  test_frame_step.cpp
   test_state.cpp
   test_state_springs.cpp
   test_simple_shear.cpp

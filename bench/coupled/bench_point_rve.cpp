@@ -1,0 +1,105 @@
+// bench_point_rve: one coupled material point's RVE as the dem_rve material drives
+// it: a prepared packing (talus prepare; the default column's 100 spheres), a
+// mark_rollback() and one advance() of --chunk substeps per MPM step, under a lab
+// ∇v with a lower-triangle part, so that the RVE frame turns at every substep (the
+// coupled case; bench_rve's upper shear never turns it). Prints particle-steps per
+// second, the RVE's memory per particle and the mean lab stress to 17 digits (two
+// builds with the same arithmetic print the same digits).
+//
+//   bench_point_rve --packing FILE [--steps N] [--warmup N] [--chunk N] [--dt DT]
+//                   [--grad gxx,gxy,gyx,gyy]     (1/s; default -0.1,2,-0.5,0.1)
+//
+// Instruction counts of the timed steps alone:
+//   valgrind --tool=callgrind --instr-atstart=no bench_point_rve --packing P.h5 --steps 4000 --warmup 2000
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
+#include "coupling/io/prepared_packing_hdf5.hpp"
+#include "dem/rve.hpp"
+
+int main(int argc, char** argv) {
+  using namespace talus::dem;
+  long steps = 20000, warmup = 2000, chunk = 20;
+  double dt = 5.0e-6;
+  double g[4] = {-0.1, 2.0, -0.5, 0.1};
+  std::string packing_file;
+  for (int a = 1; a < argc; ++a) {
+    auto value = [&]() -> const char* {
+      if (a + 1 >= argc) {
+        std::cerr << "bench_point_rve: " << argv[a] << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++a];
+    };
+    if (!std::strcmp(argv[a], "--steps")) steps = std::atol(value());
+    else if (!std::strcmp(argv[a], "--warmup")) warmup = std::atol(value());
+    else if (!std::strcmp(argv[a], "--chunk")) chunk = std::atol(value());
+    else if (!std::strcmp(argv[a], "--dt")) dt = std::atof(value());
+    else if (!std::strcmp(argv[a], "--packing")) packing_file = value();
+    else if (!std::strcmp(argv[a], "--grad")) {
+      if (std::sscanf(value(), "%lf,%lf,%lf,%lf", &g[0], &g[1], &g[2], &g[3]) != 4) {
+        std::cerr << "bench_point_rve: --grad needs gxx,gxy,gyx,gyy\n";
+        return 2;
+      }
+    } else {
+      std::cerr << "usage: bench_point_rve --packing FILE [--steps N] [--warmup N] [--chunk N] [--dt DT] "
+                   "[--grad gxx,gxy,gyx,gyy]\n";
+      return 2;
+    }
+  }
+  if (packing_file.empty() || steps < 1 || warmup < 0 || chunk < 1 || !(dt > 0)) {
+    std::cerr << "bench_point_rve: needs --packing FILE; --steps, --chunk, --dt positive, --warmup not negative\n";
+    return 2;
+  }
+  talus::coupling::PreparedPacking pk;
+  try {
+    pk = talus::coupling::io::read_prepared_packing(packing_file);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_point_rve: " << e.what() << "\n";
+    return 2;
+  }
+  Mat3 G = Mat3::Zero();  // plane strain, as the 2D MPM hands it
+  G(0, 0) = g[0], G(0, 1) = g[1], G(1, 0) = g[2], G(1, 1) = g[3];
+  Rve rve(pk.params, pk.state.particles, pk.state.L);
+  if (dt > rve.critical_time_step()) {
+    std::cerr << "bench_point_rve: dt " << dt << " s exceeds the critical step " << rve.critical_time_step() << " s\n";
+    return 1;
+  }
+  Mat3 stress_sum = Mat3::Zero();
+  auto run = [&](long n, bool timed) {
+    for (long done = 0; done < n;) {
+      const long k = std::min(chunk, n - done);
+      rve.mark_rollback();  // the coupled material's pattern: one mark per MPM step
+      const StressAverage a = rve.advance(G, dt, static_cast<int>(k));
+      if (timed) stress_sum += static_cast<double>(k) * (a.contact + a.reynolds);
+      done += k;
+    }
+  };
+  run(warmup, false);
+  const auto t0 = std::chrono::steady_clock::now();
+  CALLGRIND_START_INSTRUMENTATION;
+  run(steps, true);
+  CALLGRIND_STOP_INSTRUMENTATION;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double n = static_cast<double>(rve.particles().size());
+  std::printf("bench_point_rve: %zu particles, %ld warm-up + %ld timed steps in calls of %ld (dt %g s), "
+              "contacts %zu, rebases %llu\n",
+              rve.particles().size(), warmup, steps, chunk, dt, rve.contact_count(),
+              static_cast<unsigned long long>(rve.rebases()));
+  std::printf("memory_bytes_per_particle %.0f\n", static_cast<double>(rve.memory_bytes()) / n);
+  const Mat3 s = stress_sum / static_cast<double>(steps);
+  std::printf("mean_stress %.17g %.17g %.17g %.17g\n", s(0, 0), s(1, 1), s(2, 2), s(0, 1));
+  std::printf("particle_steps_per_second %.6g\n", n * static_cast<double>(steps) / seconds);
+  return 0;
+}
