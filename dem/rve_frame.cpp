@@ -32,10 +32,16 @@ FrameStep step_frame(const Mat3& grad_v, const FlowExponentials& e, const Mat3& 
   else f.U1 = U;
   f.w1 = axial(f.W1);
   f.Lr = reduced_lattice(f.L, reduction);
-  // Rᵀ e^{−G' dt} = Q_nextᵀ e^{−G dt} Q. Without a turn it is e^{−U' dt}, upper
-  // triangular: its lower zeros exact (Q = I: the product with I is exact).
-  f.C = f.Q.transpose() * (e.backward * Q);
-  if (!turns) f.C(1, 0) = f.C(2, 0) = f.C(2, 1) = 0.0;
+  // C = Rᵀ e^{−G' dt}. A spin alone: e^{−W' dt} = Rᵀ (Rodrigues, orthogonal; Q, a
+  // product of increments, need not be to the last ulp, so it is left out).
+  // Otherwise Q_nextᵀ e^{−G dt} Q (Q from the QR: orthonormal); without a turn that is
+  // e^{−U' dt}, upper triangular: its lower zeros exact (Q = I: the product with I is exact).
+  if (turns && U.isZero(0.0)) {
+    f.C = f.Rt * f.Rt;
+  } else {
+    f.C = f.Q.transpose() * (e.backward * Q);
+    if (!turns) f.C(1, 0) = f.C(2, 0) = f.C(2, 1) = 0.0;
+  }
   return f;
 }
 

@@ -44,15 +44,16 @@ double largest(const Mat3& A) { return A.cwiseAbs().maxCoeff(); }
 }  // namespace
 
 // Round-off: Q, C are O(1) and a few 3x3 products and a QR apart, so a few ulp
-// (measured over these 200 cases: Q 8.3e-16, C 1.1e-15, L 6.5e-16 of its size);
+// (measured over these 200 cases: Q 5.6e-16, C 1.1e-15, L 6.2e-16 of its size);
 // 64 ulp = 1.4e-14 leaves room for another compiler's order of operations.
 TEST(FrameStep, OnceACallExponentialsAgreeWithThePerSubstepOnesToRoundOff) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst_q = 0.0, worst_c = 0.0, worst_l = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
-    Mat3 G;  // a general gradient, lower triangle included (a turning frame), up to 20 1/s
+    Mat3 G;  // a general gradient, lower triangle included (a turning frame), up to 20 1/s; or a spin
     for (int k = 0; k < 9; ++k) G(k / 3, k % 3) = 20.0 * u(rng);
+    if (trial % 4 == 0) G = Mat3(0.5 * (G - G.transpose()));  // a spin alone (U' = 0: the Rodrigues branch)
     Mat3 L = Mat3::Zero();
     for (int a = 0; a < 3; ++a) L(a, a) = 1.0 + 0.5 * u(rng);
     L(0, 1) = 0.3 * u(rng), L(0, 2) = 0.3 * u(rng), L(1, 2) = 0.3 * u(rng);
