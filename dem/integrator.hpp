@@ -36,33 +36,33 @@ struct Drift {
   bool intact() const;
 };
 
-// First half kick by dt/2 (forces, drag), the drift of `f` over dt (x' ← x' +
-// dt (U x' + Rᵀ c'), c' ← C c', ω' ← Rᵀ (ω' + w'_0) − w'_1), then the wrap z, y,
-// x (a wrap keeps c'; `wraps` counts it). `U_flow` is U' of the frame at the
-// step's start (the drag from rest); `x_build` the positions of the last
-// neighbour build (Drift::largest_move).
-Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
-                      const Mat3& U_flow, double dt, const KickOptions& o);
-
 // Σ ½ m |c'|² and the upper six sums Σ (m c'_a) c'_b (the Reynolds stress is
 // −1/V of their symmetric matrix), over the particles' peculiar velocities.
 struct VelocityMoments {
   double kinetic = 0.0;  // J
+  double spin = 0.0;     // Σ I |ω' + w'|² (twice the lab spins' energy, J), summed only for the energy ledger
   double s00 = 0.0, s01 = 0.0, s02 = 0.0, s11 = 0.0, s12 = 0.0, s22 = 0.0;  // kg m²/s²
   Mat3 matrix() const;   // Σ m c' c'ᵀ
 };
 
 // The last step's second half kick, left to the next step's pass (one walk over
 // the particles instead of two, the same arithmetic): `due` set by the caller,
-// `moments` (of the kicked velocities, the six sums `with_reynolds`) filled by
-// the pass. Not with KickOptions::ledger (the ledger reads the spins between the kicks).
+// `moments` (of the kicked velocities, the six sums `with_reynolds`; with the
+// ledger the spins' energy for the frame spin w'_0 of the step, the last step's end frame)
+// filled by the pass.
 struct DeferredKick {
   bool due = false;
   bool with_reynolds = true;
   VelocityMoments moments;
 };
-// kick_drift_wrap after the deferred half kick by dt/2 of `k` (when k.due; the
-// forces of the last step, U_flow for the drag from rest), which it clears.
+// One pass over the particles: the deferred half kick by dt/2 of `k` (when k.due;
+// the forces of the last step; it clears k.due), the first half kick by dt/2
+// (forces, drag), the drift of `f` over dt (x' ← x' + dt (U x' + Rᵀ c'), c' ← C c',
+// ω' ← Rᵀ (ω' + w'_0) − w'_1), then the wrap z, y, x (a wrap keeps c'; `wraps`
+// counts it). `U_flow` is U' of the frame at the step's start (the drag from rest);
+// `x_build` the positions of the last neighbour build (Drift::largest_move). One
+// form, compiled per declared set (turning frame, drag from rest, rotation, ledger,
+// deferred kick): no particle loop tests an option.
 Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
                       const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k);
 
@@ -74,8 +74,9 @@ struct HalfKick {
   VelocityMoments moments;   // of the kicked velocities (velocity_moments, in the same pass)
 };
 // Second half kick by h = dt/2 with the new forces; U' of the new frame for
-// the drag from rest; the moments' six sums `with_reynolds`.
-HalfKick half_kick(Particles& p, const Mat3& U, double h, const KickOptions& o, bool with_reynolds);
+// the drag from rest, `w` its frame spin w' (the ledger's spin energy); the
+// moments' six sums `with_reynolds`.
+HalfKick half_kick(Particles& p, const Mat3& U, const Vec3& w, double h, const KickOptions& o, bool with_reynolds);
 
 // Removes the net fluctuation momentum (contact forces sum to zero, but
 // round-off and damping leave a drift a long periodic run would integrate).

@@ -448,14 +448,16 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   const KickOptions kick = kick_options();
   const FlowExponentials flow = flow_exponentials(grad_v, dt);  // exp(±G dt): grad v is constant over the call
   // A step's second half kick is left to the next step's first pass (one walk over the particles,
-  // the same arithmetic), but for the last step, a drift removal and the ledger; so is its stress.
+  // the same arithmetic), but for the last step and a drift removal; so is its stress.
   DeferredKick deferred;
   deferred.with_reynolds = params_.reynolds_stress;
   Mat3 lf_deferred;
   auto settle = [&] {  // the deferred kick on its own, before anything else may read or turn the state
     if (!deferred.due) return;
     deferred.due = false;
-    sums.moments = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress).moments;
+    const HalfKick k = half_kick(particles_, U_, kept_.frame_spin, 0.5 * dt, kick, params_.reynolds_stress);
+    if (kick.ledger) kept_.energy.damping += k.damping;
+    sums.moments = k.moments;
     accumulate_stress(lf_deferred, sums);
   };
   for (int step = 0; step < n_steps; ++step) {
@@ -476,17 +478,19 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       forces(dt, lf);
     }
     guard_forces(drift, lf, dt);
-    if (!kick.ledger && step + 1 < n_steps && kept_.steps % drift_interval != 0) {
+    if (step + 1 < n_steps && kept_.steps % drift_interval != 0) {
       deferred.due = true, lf_deferred = lf;
       continue;
     }
-    const HalfKick k = half_kick(particles_, U_, 0.5 * dt, kick, params_.reynolds_stress);
+    const HalfKick k = half_kick(particles_, U_, kept_.frame_spin, 0.5 * dt, kick, params_.reynolds_stress);
     if (kick.ledger) kept_.energy.damping += k.damping;
     sums.moments = k.moments;  // the kicked velocities' Reynolds sums and kinetic energy, from the same pass
     if (kept_.steps % drift_interval == 0) {
       const double removed = remove_drift(particles_);
       if (kick.ledger) kept_.energy.damping += removed;
+      const double spin = sums.moments.spin;  // the removal leaves the spins
       sums.moments = velocity_moments(particles_, params_.reynolds_stress);
+      sums.moments.spin = spin;
     }
     accumulate_stress(lf, sums);
   }
@@ -602,7 +606,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   sums.reynolds += sr;
   sums.total.add(sc + sr);
   sums.kinetic_energy = ke;
-  if (params_.energy_ledger) kept_.energy.kinetic = ke + spin_energy(kept_.frame_spin);
+  if (params_.energy_ledger) kept_.energy.kinetic = ke + 0.5 * sums.moments.spin;  // the kick's pass summed the spins
 }
 
 double Rve::porosity() const {
