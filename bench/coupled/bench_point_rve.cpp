@@ -8,6 +8,11 @@
 //
 //   bench_point_rve --packing FILE [--steps N] [--warmup N] [--chunk N] [--dt DT]
 //                   [--grad gxx,gxy,gyx,gyy]     (1/s; default -0.1,2,-0.5,0.1)
+//   bench_point_rve --packing FILE --recompute-forces [--warmup N]
+// --recompute-forces: whether a rollback copy could drop its forces and torques and
+// recompute them from its positions, velocities and springs (Rve::measure, dt = 0):
+// after the warm-up, a copy with recomputed forces is advanced beside the RVE for
+// --steps substeps; prints how far its forces, and then its stresses, are off.
 //
 // Instruction counts of the timed steps alone:
 //   valgrind --tool=callgrind --instr-atstart=no bench_point_rve --packing P.h5 --steps 4000 --warmup 2000
@@ -34,6 +39,7 @@ int main(int argc, char** argv) {
   double dt = 5.0e-6;
   double g[4] = {-0.1, 2.0, -0.5, 0.1};
   std::string packing_file;
+  bool recompute = false;
   for (int a = 1; a < argc; ++a) {
     auto value = [&]() -> const char* {
       if (a + 1 >= argc) {
@@ -47,6 +53,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--chunk")) chunk = std::atol(value());
     else if (!std::strcmp(argv[a], "--dt")) dt = std::atof(value());
     else if (!std::strcmp(argv[a], "--packing")) packing_file = value();
+    else if (!std::strcmp(argv[a], "--recompute-forces")) recompute = true;
     else if (!std::strcmp(argv[a], "--grad")) {
       if (std::sscanf(value(), "%lf,%lf,%lf,%lf", &g[0], &g[1], &g[2], &g[3]) != 4) {
         std::cerr << "bench_point_rve: --grad needs gxx,gxy,gyx,gyy\n";
@@ -87,6 +94,27 @@ int main(int argc, char** argv) {
     }
   };
   run(warmup, false);
+  if (recompute) {
+    Rve copy = Rve::restore(pk.params, rve.state());  // bitwise the RVE (the rollback's restore)
+    copy.measure(G);                                  // forces and torques recomputed from x, v, springs
+    auto largest_off = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+      double off = 0.0, size = 0.0;
+      for (std::size_t i = 0; i < a.size(); ++i) off = std::max(off, (a[i] - b[i]).norm()), size = std::max(size, b[i].norm());
+      return off / size;
+    };
+    std::printf("recomputed forces: largest |f - f_kept| / largest |f_kept| = %.3g, torques %.3g\n",
+                largest_off(copy.particles().force, rve.particles().force),
+                largest_off(copy.particles().torque, rve.particles().torque));
+    for (long done = 0; done < steps; done += chunk) {
+      const int k = static_cast<int>(std::min(chunk, steps - done));
+      const StressAverage a = rve.advance(G, dt, k), b = copy.advance(G, dt, k);
+      const Mat3 sa = a.contact + a.reynolds, sb = b.contact + b.reynolds;
+      if (done == 0 || done + k >= steps)
+        std::printf("after %ld substeps: |sigma_copy - sigma| / |sigma| = %.3g (call mean)\n", done + k,
+                    (sb - sa).norm() / sa.norm());
+    }
+    return 0;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   CALLGRIND_START_INSTRUMENTATION;
   run(steps, true);
