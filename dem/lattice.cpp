@@ -66,12 +66,23 @@ double largest_tilt(const Mat3& Lr) {
 }
 
 void positive_qr(const Mat3& A, Mat3& Q, Mat3& R) {
-  const Eigen::HouseholderQR<Mat3> qr(A);
-  R = qr.matrixQR().triangularView<Eigen::Upper>();
-  Q = qr.householderQ();
-  for (int i = 0; i < 3; ++i)
-    if (R(i, i) < 0) R.row(i) *= -1.0, Q.col(i) *= -1.0;
-  R(1, 0) = R(2, 0) = R(2, 1) = 0.0;
+  // Modified Gram-Schmidt, each column projected twice ("twice is enough": orthonormal
+  // to round-off for any well-posed A), written out: a frame step of a turning RVE
+  // calls it every substep, where Eigen's Householder QR of a 3x3 took ~1500 instructions.
+  R.setZero();
+  Vec3 q[3];
+  for (int j = 0; j < 3; ++j) {
+    Vec3 v = A.col(j);
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < j; ++k) {
+        const double r = dot3(q[k], v);
+        R(k, j) += r;
+        v -= r * q[k];
+      }
+    R(j, j) = v.norm();
+    q[j] = v / R(j, j);
+  }
+  Q.col(0) = q[0], Q.col(1) = q[1], Q.col(2) = q[2];
 }
 
 Mat3 matrix_exponential(const Mat3& A) {

@@ -3,6 +3,7 @@
 // form written out here: exp(±G' dt) of G' = Qᵀ G Q, the QR split of exp(G' dt) L.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include <Eigen/QR>
@@ -32,8 +33,11 @@ Reference per_substep(const Mat3& G, const Mat3& Q, const Mat3& L, double dt) {
   frame_rates(G, Q, U, W);
   const Mat3 Gp = (U + W) * dt;
   Reference r;
-  Mat3 R;
-  positive_qr(matrix_exponential(Gp) * L, R, r.L);
+  const Eigen::HouseholderQR<Mat3> qr(matrix_exponential(Gp) * L);  // Eigen's QR, not positive_qr's
+  Mat3 R = qr.householderQ();
+  r.L = qr.matrixQR().triangularView<Eigen::Upper>();
+  for (int i = 0; i < 3; ++i)
+    if (r.L(i, i) < 0) r.L.row(i) *= -1.0, R.col(i) *= -1.0;
   r.Q = Q * R;
   r.C = R.transpose() * matrix_exponential(-Gp);
   return r;
@@ -42,6 +46,35 @@ Reference per_substep(const Mat3& G, const Mat3& Q, const Mat3& L, double dt) {
 double largest(const Mat3& A) { return A.cwiseAbs().maxCoeff(); }
 
 }  // namespace
+
+// positive_qr (Gram-Schmidt) against Eigen's Householder QR with its signs made positive,
+// over lattices from a cube to a thin sheared box (condition numbers to ~1e3): Q orthonormal
+// and Q R = A to round-off (64 ulp = 1.4e-14, relative to |A|), R upper with a positive diagonal.
+TEST(FrameStep, PositiveQrIsEigensHouseholderQrToRoundOff) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    Mat3 A;
+    for (int k = 0; k < 9; ++k) A(k / 3, k % 3) = u(rng);
+    A.col(2) += std::pow(10.0, 3.0 * (u(rng) + 1.0) / 2.0) * A.col(0);  // up to 1e3 along another column
+    if (A.determinant() < 0) A.col(0) *= -1.0;
+    Mat3 Q, R;
+    positive_qr(A, Q, R);
+    const Eigen::HouseholderQR<Mat3> qr(A);
+    Mat3 Qe = qr.householderQ(), Re = qr.matrixQR().triangularView<Eigen::Upper>();
+    for (int i = 0; i < 3; ++i)
+      if (Re(i, i) < 0) Re.row(i) *= -1.0, Qe.col(i) *= -1.0;
+    const double size = largest(A);
+    EXPECT_LT(largest(Q.transpose() * Q - Mat3::Identity()), 1.4e-14) << trial;
+    EXPECT_LT(largest(Q * R - A), 1.4e-14 * size) << trial;
+    EXPECT_EQ(R(1, 0), 0.0);
+    EXPECT_EQ(R(2, 0), 0.0);
+    EXPECT_EQ(R(2, 1), 0.0);
+    for (int i = 0; i < 3; ++i) EXPECT_GT(R(i, i), 0.0);
+    EXPECT_LT(largest(R - Re), 1.4e-14 * size) << trial;
+    EXPECT_LT(largest(Q - Qe), 1.4e-14 * size / R(2, 2)) << trial;  // Q's last column carries A's condition
+  }
+}
 
 // Round-off: Q, C are O(1) and a few 3x3 products and a QR apart, so a few ulp
 // (measured over these 200 cases: Q 5.6e-16, C 1.1e-15, L 6.2e-16 of its size);
