@@ -102,10 +102,16 @@ Mat3 matrix_exponential(const Mat3& A) {
 
 void exact_frame_step(const Mat3& E, const Mat3& Q, const Mat3& L, double dt, Mat3& U, Mat3& Q_next, Mat3& L_next) {
   positive_qr(E * (Q * L), Q_next, L_next);
-  // U = (L_next − L) L⁻¹: X L = D ⇔ Lᵀ Xᵀ = Dᵀ (forward substitution).
+  // U = (L_next − L) L⁻¹: row by row x L = d (L upper triangular), written out; its
+  // lower triangle is round-off, set to exact zeros.
   const Mat3 D = L_next - L;
-  U = L.transpose().triangularView<Eigen::Lower>().solve(D.transpose()).transpose() / dt;
-  U(1, 0) = U(2, 0) = U(2, 1) = 0.0;  // upper triangular up to round-off: exactly
+  U.setZero();
+  for (int r = 0; r < 3; ++r) {
+    const double x0 = r == 0 ? D(r, 0) / L(0, 0) : 0.0;
+    const double x1 = r <= 1 ? (D(r, 1) - x0 * L(0, 1)) / L(1, 1) : 0.0;
+    const double x2 = (D(r, 2) - x0 * L(0, 2) - x1 * L(1, 2)) / L(2, 2);
+    U(r, 0) = x0 / dt, U(r, 1) = x1 / dt, U(r, 2) = x2 / dt;
+  }
 }
 
 bool find_rebasis(const Mat3& L, double gain, Rebasis& out) {

@@ -192,8 +192,10 @@ void reserve_fitted(std::vector<T>& dst, std::size_t n) {  // dst emptied, with 
 }
 
 // Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
+// Written out: the rollback mark asks it of every listed pair at every call (Eigen's isZero was a loop).
+inline bool nonzero(const Vec3& v) { return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0; }
 bool holds_spring(const PairList& pairs, std::size_t q) {
-  return !pairs.spring[q].isZero(0.0) || (!pairs.rolling.empty() && !pairs.rolling[q].isZero(0.0));
+  return nonzero(pairs.spring[q]) || (!pairs.rolling.empty() && nonzero(pairs.rolling[q]));
 }
 
 template <class T>
@@ -247,14 +249,18 @@ void Rve::save_rollback_springs() {
   reserve_fitted(rollback_loaded_, (rollback_pairs_ + 63) / 64);
   rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
   std::size_t loaded = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q) loaded += holds_spring(pairs_, q) ? 1 : 0;
+  for (std::size_t q = 0; q < rollback_pairs_; ++q)  // the bits first, then the loaded values by them
+    if (holds_spring(pairs_, q)) rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64), ++loaded;
   reserve_fitted(rollback_springs_, loaded);
   reserve_fitted(rollback_rolling_, rolls ? loaded : 0);
+  rollback_springs_.resize(loaded);  // within the fitted capacity: no allocation
+  rollback_rolling_.resize(rolls ? loaded : 0);
+  std::size_t k = 0;
   for (std::size_t q = 0; q < rollback_pairs_; ++q)
-    if (holds_spring(pairs_, q)) {
-      rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64);
-      rollback_springs_.push_back(pairs_.spring[q]);
-      if (rolls) rollback_rolling_.push_back(pairs_.rolling[q]);
+    if (rollback_loaded_[q / 64] >> (q % 64) & 1u) {
+      rollback_springs_[k] = pairs_.spring[q];
+      if (rolls) rollback_rolling_[k] = pairs_.rolling[q];
+      ++k;
     }
 }
 
