@@ -122,8 +122,8 @@ int main(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double n = static_cast<double>(rve.particles().size());
   std::printf("bench_point_rve: %zu particles, %ld warm-up + %ld timed steps in calls of %ld (dt %g s), "
-              "contacts %zu, rebases %llu\n",
-              rve.particles().size(), warmup, steps, chunk, dt, rve.contact_count(),
+              "contacts %zu, listed pairs %zu, rebases %llu\n",
+              rve.particles().size(), warmup, steps, chunk, dt, rve.contact_count(), rve.pair_count(),
               static_cast<unsigned long long>(rve.rebases()));
   std::printf("memory_bytes_per_particle %.0f\n", static_cast<double>(rve.memory_bytes()) / n);
   const Mat3 s = stress_sum / static_cast<double>(steps);
