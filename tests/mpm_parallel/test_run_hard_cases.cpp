@@ -74,11 +74,16 @@ int signalled(const std::vector<std::string>& argv, const fs::path& log, const s
   return -1;
 }
 
+// argv of the shell words `exe_prefix` (launch_words: spaces part words, single quotes
+// group them and are dropped) followed by `rest`.
 std::vector<std::string> words(const std::string& exe_prefix, std::vector<std::string> rest) {
   std::vector<std::string> argv;
   std::string w;
+  bool quoted = false;
   for (char c : exe_prefix + " ") {
-    if (c == ' ') {
+    if (c == '\'') {
+      quoted = !quoted;
+    } else if (c == ' ' && !quoted) {
       if (!w.empty()) argv.push_back(w);
       w.clear();
     } else {
@@ -98,7 +103,8 @@ TEST(RunHardCases, ASignalEndsARunInsideALongRveStepWithTheLastFinishedStep) {
   for (const int ranks : {1, 2}) {
     const fs::path out = fresh_dir("long_step_np" + std::to_string(ranks));
     const fs::path log = out.parent_path() / (out.filename().string() + ".log");
-    const std::string prefix = ranks == 1 ? std::string(TALUS_EXE) : std::string(TALUS_MPIEXEC) + " -n 2 " + TALUS_EXE;
+    // Serial without mpiexec: the exit status is talus's own (130 on SIGINT).
+    const std::string prefix = talus::test::launch_words(TALUS_MPIEXEC, ranks == 1 ? 0 : ranks, TALUS_EXE);
     const int code = signalled(words(prefix, {"run", SMALL_RVE_COLLAPSE, "--out", out.string(), "--set",
                                               std::string("materials.0.rve.packing_file=\"") + RVE_PACKING + "\"",
                                               "--set", "materials.0.rve.dt=1e-9"}),
