@@ -12,6 +12,11 @@
 namespace talus::dem {
 namespace {
 
+// The seed RVE scenes' DEM step (cases/rve/*.toml, talus rve's default loading.dt), s: the
+// step these tests' counts and measured figures were taken at. It is 2.6 % of the critical
+// step of their fcc packings under RveParams{} (1.42e-3 s), so no test here sits near a limit.
+constexpr double kSeedDemStep = 3.688e-5;
+
 TEST(RveState, TooThinBoxThrowsNamingTheAxisAndKeepsTheLastGoodStep) {
   Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
   Rve rve(RveParams{}, pk.particles, pk.lattice);
@@ -110,7 +115,7 @@ void check_restore(Packing pk, const Mat3& G, int before, int after) {
   RveParams prm;
   Rve original(prm, pk.particles, pk.lattice);
   original.set_at_rest_in_lab(G);  // collisions with the sliding images load the springs
-  const double dt = 3.688e-5;
+  const double dt = kSeedDemStep;
   original.advance(G, dt, before);
   for (int k = 0; k < 100 && original.contact_count() == 0; ++k) original.advance(G, dt, 100);
   ASSERT_GT(original.contact_count(), 0u);  // save while springs are loaded
@@ -175,7 +180,7 @@ TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5, G(2, 0) = 0.3;  // with a lower shear, so the frame Q rotates
   rve.set_at_rest_in_lab(G);
-  for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, 3.688e-5, 500);
+  for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, kSeedDemStep, 500);
   const Rve::State good = rve.state();
   ASSERT_FALSE(good.history.empty());
   ASSERT_FALSE(good.Q.isIdentity(1e-6));
@@ -241,7 +246,7 @@ TEST(RveState, LongRotationKeepsTheFrameOrthonormal) {
   Rve rve(RveParams{}, p, Mat3(Vec3(1.0, 1.0, 1.0).asDiagonal()));
   Mat3 G = Mat3::Zero();
   G(0, 1) = -0.4, G(1, 0) = 0.4, G(0, 2) = 0.2, G(2, 0) = -0.2, G(1, 2) = -0.1, G(2, 1) = 0.1;  // rigid rotation
-  for (int k = 0; k < 20; ++k) rve.advance(G, 3.688e-5, 100000);
+  for (int k = 0; k < 20; ++k) rve.advance(G, kSeedDemStep, 100000);
   const Mat3& Q = rve.rotation();
   // Newton-Schulz leaves |QᵀQ − I| at a few ulp: 1e-14 is 50 ulp.
   EXPECT_LT((Q.transpose() * Q - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-14);
@@ -264,25 +269,25 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
   Rve rve(RveParams{}, pk.particles, pk.lattice), plain(RveParams{}, pk.particles, pk.lattice);
   rve.set_at_rest_in_lab(G);
   plain.set_at_rest_in_lab(G);
-  rve.advance(G, 3.688e-5, 4000);
-  plain.advance(G, 3.688e-5, 4000);
+  rve.advance(G, kSeedDemStep, 4000);
+  plain.advance(G, kSeedDemStep, 4000);
   ASSERT_GT(rve.contact_count(), 0u);
   EXPECT_THROW(Rve(rve).rollback(), std::logic_error);  // no mark yet
   rve.mark_rollback();
   const Rve::State marked = rve.state();
-  const StressAverage first = rve.advance(G, 3.688e-5, 700);
-  plain.advance(G, 3.688e-5, 700);
+  const StressAverage first = rve.advance(G, kSeedDemStep, 700);
+  plain.advance(G, kSeedDemStep, 700);
   EXPECT_EQ(rve.memory_bytes(), plain.memory_bytes());  // one copy each: the mark, or advance()'s own
   rve.rollback();
   EXPECT_EQ(rve.state().particles.x, marked.particles.x);
   EXPECT_EQ(rve.state().particles.v, marked.particles.v);
   EXPECT_EQ(rve.steps(), marked.steps);
-  const StressAverage again = rve.advance(G, 3.688e-5, 700);
+  const StressAverage again = rve.advance(G, kSeedDemStep, 700);
   EXPECT_EQ(first.contact, again.contact);
   rve.rollback();  // repeatable
   EXPECT_EQ(rve.steps(), marked.steps);
   // A failing advance (a runaway particle) resets to the mark, two advances later.
-  rve.advance(G, 3.688e-5, 10);
+  rve.advance(G, kSeedDemStep, 10);
   // A fast compression at a coarse dt: an overlap deep enough to make dt unstable.
   EXPECT_THROW(rve.advance(Mat3(-30.0 * Mat3::Identity()), 1e-3, 1000), RveError);
   EXPECT_EQ(rve.steps(), marked.steps);
@@ -300,15 +305,15 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
   Rve rve(RveParams{}, pk.particles, pk.lattice), reference(RveParams{}, pk.particles, pk.lattice);
   rve.set_at_rest_in_lab(G);
   reference.set_at_rest_in_lab(G);
-  rve.advance(G, 3.688e-5, 2000);
-  reference.advance(G, 3.688e-5, 2000);
+  rve.advance(G, kSeedDemStep, 2000);
+  reference.advance(G, kSeedDemStep, 2000);
   const Rve::State start = rve.state();
   std::atomic<int> flag{0};
   Rve::workspace().cancel = &flag;
   flag = 2;  // SIGINT
   bool cancelled = false;
   try {
-    rve.advance(G, 3.688e-5, 1000);
+    rve.advance(G, kSeedDemStep, 1000);
   } catch (const RveError&) {
     ADD_FAILURE() << "a cancellation is no numerical trouble";
   } catch (const RveCancelled&) {
@@ -321,15 +326,15 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
   // With a mark (the coupling's step start) it resets to the mark.
   flag = 0;
   rve.mark_rollback();
-  rve.advance(G, 3.688e-5, 10);
+  rve.advance(G, kSeedDemStep, 10);
   flag = 15;  // SIGTERM
-  EXPECT_THROW(rve.advance(G, 3.688e-5, 10), RveCancelled);
+  EXPECT_THROW(rve.advance(G, kSeedDemStep, 10), RveCancelled);
   EXPECT_EQ(rve.steps(), start.steps);
   flag = 0;
   Rve::workspace().cancel = nullptr;
   rve.rollback();
-  rve.advance(G, 3.688e-5, 500);
-  reference.advance(G, 3.688e-5, 500);
+  rve.advance(G, kSeedDemStep, 500);
+  reference.advance(G, kSeedDemStep, 500);
   expect_bitwise_equal(rve, reference);
 }
 
@@ -360,7 +365,7 @@ TEST(RveState, RestoreContinuesEveryLedgerTermBitwiseWhenTheSpinChanges) {
   Mat3 G1 = Mat3::Zero(), G2 = Mat3::Zero();
   G1(0, 2) = 2.0, G1(2, 0) = 0.5;  // spin (G_xz − G_zx)/2 about y
   G2(0, 2) = 1.0, G2(2, 0) = -1.5, G2(0, 1) = 0.4, G2(1, 0) = -0.4;  // another spin, about y and z
-  const double dt = 3.688e-5;
+  const double dt = kSeedDemStep;
   Rve original(RveParams{}, pk.particles, pk.lattice);
   original.set_at_rest_in_lab(G1);
   original.advance(G1, dt, 4000);
