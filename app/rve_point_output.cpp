@@ -12,6 +12,7 @@
 #include "app/rve_stress_csv.hpp"
 #include "coupling/dem_rve_material.hpp"
 #include "dem/io/rve_vtk.hpp"
+#include "mpm/time_reached.hpp"
 
 namespace talus::app {
 
@@ -27,7 +28,7 @@ namespace {
 
 std::size_t columns(const std::string& line) { return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1; }
 
-// Rows of `csv` with a time <= t (s), each checked; throws naming the file and the row.
+// Rows of `csv` with a time the clock t (s) has reached, each checked; throws naming the file and the row.
 std::size_t rows_up_to(const fs::path& csv, double t) {
   std::ifstream in(csv);
   std::string line;
@@ -55,7 +56,7 @@ std::size_t rows_up_to(const fs::path& csv, double t) {
                                (numbers ? "time not after the row before" : "not " + std::to_string(columns(header)) +
                                                                                 " numbers") + "): '" + line.substr(0, 80) + "'");
     last = time;
-    if (time > t * (1 + 1e-12)) break;  // rows are in time order: the rest is past the checkpoint
+    if (!mpm::time_reached(t, time)) break;  // rows are in time order: the rest is past the checkpoint
     ++rows;
   }
   return rows;
@@ -73,7 +74,7 @@ std::string rve_point_series_disagreement(const fs::path& out, double t) {
       std::size_t outputs = 0;  // rve.pvd entries after the start, up to the checkpoint
       if (fs::exists(dir / "rve.pvd"))
         for (const auto& e : dem::io::RveVtkWriter::read_collection((dir / "rve.pvd").string()))
-          outputs += e.first > 0 && e.first <= t * (1 + 1e-12);
+          outputs += e.first > 0 && mpm::time_reached(t, e.first);
       const std::size_t rows = fs::exists(dir / "stress.csv") ? rows_up_to(dir / "stress.csv", t) : 0;
       if (rows != outputs)
         return "'" + (dir / "stress.csv").string() + "' " +
