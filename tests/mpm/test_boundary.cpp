@@ -77,7 +77,7 @@ TEST(Walls, EdgeAndCornerGhostsAreComposedReflections3D) {
 #include <cmath>
 
 #include "mpm/build_solver.hpp"
-#include "mpm/scene_keys.hpp"
+#include "tests/mpm/scene_fixture.hpp"
 
 namespace {
 // A stiff 0.2 m x 0.1 m elastic block launched along a friction base (mu = 0.3) at v0.
@@ -111,9 +111,8 @@ struct Slide {
   double mass = 0, x0 = 0;
   std::unique_ptr<Solver<2>> s;
   explicit Slide(const std::vector<std::string>& sets) {
-    const auto sc = talus::scene::Scene::parse(scene_schema(), kSlidingBlock, "sliding block", sets);
-    s = build_solver_of<2>(sc);
-    s->hooks.log = [](const std::string&) {};
+    const auto sc = scene_of_text(kSlidingBlock, "sliding block", sets);
+    s = quiet_solver<2>(sc);
     for (double m : s->points().mass) mass += m;
     x0 = centre();
   }
@@ -232,9 +231,8 @@ struct Slide3D {
   double mass = 0;
   std::unique_ptr<Solver<3>> s;
   explicit Slide3D(const std::vector<std::string>& sets) {
-    const auto sc = talus::scene::Scene::parse(scene_schema(), kSlidingBlock3D, "sliding block 3D", sets);
-    s = build_solver_of<3>(sc);
-    s->hooks.log = [](const std::string&) {};
+    const auto sc = scene_of_text(kSlidingBlock3D, "sliding block 3D", sets);
+    s = quiet_solver<3>(sc);
     for (double m : s->points().mass) mass += m;
   }
   Eigen::Vector3d centre() const {

@@ -11,7 +11,7 @@
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
 #include "tests/golden_summary.hpp"
-#include "tests/mpm/load_case.hpp"
+#include "tests/mpm/scene_fixture.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
@@ -35,8 +35,7 @@ TEST(SceneBuild, CollapseColumnCoarse) {
   // Coarse mesh (h = 2 cm) version of cases/collapse/column_dp_2d.toml.
   const scene::Scene sc = load_case("cases/collapse/column_dp_2d.toml",
                                {"grid.spacing=[0.02]", "grid.cells=[50,23]", "time.duration=1.0"});
-  auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string&) {};
+  auto s = quiet_solver<2>(sc);
   const double m0 = total_mass(*s);
   run_serial(*s, 1.0);
   double top = 0;
@@ -61,8 +60,7 @@ TEST(SceneBuild, CollapseColumnCoarse) {
 TEST(SceneBuild, SlopeFailsCoarse) {
   const scene::Scene sc = load_case("cases/slope/slope_dp_2d.toml",
                                {"grid.spacing=[0.05]", "grid.cells=[70,32]", "time.duration=0.6"});
-  auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string&) {};
+  auto s = quiet_solver<2>(sc);
   std::vector<double> x0 = s->points().position;
   run_serial(*s, 0.6);
   double worst = 0;

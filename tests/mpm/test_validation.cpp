@@ -2,11 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
-#include "tests/mpm/load_case.hpp"
+#include "tests/mpm/scene_fixture.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
@@ -26,17 +28,23 @@ double strain_energy(const Solver<D>& s, double E, double nu) {
   }
   return w;
 }
+
+// The elastic column scene `rel` (E = 1e7 Pa, nu = 0.3) run to its duration; it must have come
+// to rest: kinetic energy tiny against the elastic energy.
+template <int D>
+std::unique_ptr<Solver<D>> column_at_rest(const std::string& rel) {
+  const scene::Scene sc = load_case(rel);
+  auto solver = quiet_solver<D>(sc);
+  run_serial(*solver, sc.real("time.duration"));
+  EXPECT_LT(solver->kinetic_energy(), 1e-3 * strain_energy(*solver, 1e7, 0.3));
+  return solver;
+}
 }  // namespace
 
 TEST(Validation, ElasticColumnSelfWeight) {
-  const scene::Scene sc = load_case("cases/validation/elastic_column_2d.toml");
-  auto solver = build_solver_of<2>(sc);
-  solver->hooks.log = [](const std::string&) {};
-  run_serial(*solver, sc.real("time.duration"));
+  const auto solver = column_at_rest<2>("cases/validation/elastic_column_2d.toml");
   const double rho = 1000, g = 9.81, H = 1.0;
   const auto& pts = solver->points();
-  // The column has come to rest: kinetic energy tiny against the elastic energy.
-  EXPECT_LT(solver->kinetic_energy(), 1e-3 * strain_energy(*solver, 1e7, 0.3));
   int checked = 0;
   for (std::size_t p = 0; p < pts.size(); ++p) {
     const double y = pts.x(p)[1];
@@ -53,14 +61,9 @@ TEST(Validation, ElasticColumnSelfWeight) {
 }
 
 TEST(Validation, ElasticColumnSelfWeight3D) {
-  const scene::Scene sc = load_case("cases/validation/elastic_column_3d.toml");
-  auto solver = build_solver_of<3>(sc);
-  solver->hooks.log = [](const std::string&) {};
-  run_serial(*solver, sc.real("time.duration"));
+  const auto solver = column_at_rest<3>("cases/validation/elastic_column_3d.toml");
   const double rho = 1000, g = 9.81, H = 1.0;
   const auto& pts = solver->points();
-  // The column has come to rest: kinetic energy tiny against the elastic energy.
-  EXPECT_LT(solver->kinetic_energy(), 1e-3 * strain_energy(*solver, 1e7, 0.3));
   int checked = 0;
   double worst = 0;
   for (std::size_t p = 0; p < pts.size(); ++p) {
@@ -85,8 +88,7 @@ namespace {
 // Period (from the zero crossings of the momentum) and worst energy error of the bar scene.
 void check_bar(const std::vector<std::string>& sets) {
   const scene::Scene sc = load_case("cases/validation/elastic_bar_1d.toml", sets);
-  auto solver = build_solver_of<2>(sc);
-  solver->hooks.log = [](const std::string&) {};
+  auto solver = quiet_solver<2>(sc);
   const double E = 1e7, rho = 1000, L = 1.0, v0 = 0.01;
   const double A = sc.reals("bodies.0.max")[1] - sc.reals("bodies.0.min")[1];  // m^2 per m
   const double c = std::sqrt(E / rho), T = 4 * L / c;

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "mpm/build_solver.hpp"
-#include "tests/mpm/load_case.hpp"
+#include "tests/mpm/scene_fixture.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
@@ -40,10 +40,7 @@ density = 1000.0
 )";
 
 std::unique_ptr<Solver<2>> box(const std::vector<std::string>& sets, const char* extra = "") {
-  const scene::Scene sc = scene::Scene::parse(scene_schema(), std::string(kBox) + extra, "box.toml", sets);
-  auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string&) {};
-  return s;
+  return quiet_solver<2>(scene_of_text(std::string(kBox) + extra, "box.toml", sets));
 }
 
 double total_volume(const Solver<2>& s) {
@@ -71,8 +68,7 @@ TEST(VolumeGuard, MotionFasterThanTheWavesStopsTheFirstStep) {
   // its volume (0.08 -> 4.8e-5 m^2) without a word; the first step now changes the
   // trailing points' volume by ~39 % and stops, naming the cause.
   const scene::Scene sc = load_case("cases/collapse/column_dp_2d.toml", {"bodies.0.velocity=[1e6, 0.0]"});
-  auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string&) {};
+  auto s = quiet_solver<2>(sc);
   const double v0 = total_volume(*s);
   const std::string m = failure(*s, 1000);
   EXPECT_TRUE(has(m, "material point ") && has(m, " at (")) << m;

@@ -12,7 +12,7 @@
 
 #include "mpm/build_solver.hpp"
 #include "mpm/materials/linear_elastic.hpp"
-#include "tests/mpm/load_case.hpp"
+#include "tests/mpm/scene_fixture.hpp"
 
 using namespace talus;
 using namespace talus::mpm;
@@ -125,8 +125,7 @@ ColumnStress column_stress(const std::string& smoothing, double duration, std::v
   sets.push_back("time.duration=" + std::to_string(duration));
   sets.push_back("mpm.volumetric_smoothing=\"" + smoothing + "\"");
   const scene::Scene sc = load_case("cases/collapse/column_dp_2d.toml", sets);
-  auto s = build_solver_of<2>(sc);
-  s->hooks.log = [](const std::string&) {};
+  auto s = quiet_solver<2>(sc);
   const auto& P = s->points();
   std::map<std::uint64_t, double> y0;
   for (std::size_t p = 0; p < P.size(); ++p) y0[P.id[p]] = P.x(p)[1];
