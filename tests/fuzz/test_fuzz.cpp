@@ -292,6 +292,21 @@ class Campaign {
                  out.stderr_text.substr(out.stderr_text.size() > 600 ? out.stderr_text.size() - 600 : 0) + "\n";
   }
 
+  // Runs count(fallback) cases, case k with the argv `args_of(k, rng, log)` gives (it writes
+  // the case's mutant, drawing from the case's own generator and logging the mutation), and
+  // reports.
+  template <class ArgsOf>
+  void run_cases(std::uint64_t fallback, ArgsOf&& args_of) {
+    const std::uint64_t n = count(fallback);
+    for (std::uint64_t k = 0; k < n; ++k) {
+      Rng rng = rng_for(k);
+      std::string log;
+      const std::vector<std::string> args = args_of(k, rng, log);
+      run_case(k, args, log);
+    }
+    report(n);
+  }
+
   // Prints the tally (seen in the CTest log) and fails with every finding.
   void report(std::uint64_t cases) const {
     std::string t;
@@ -342,32 +357,24 @@ fs::path mutated_checkpoint(const fs::path& ckpt, const fs::path& dir, Rng& rng,
 
 TEST(Fuzz, RveScenes) {
   Campaign c("rve_scenes");
-  const std::uint64_t n = c.count(60);
-  for (std::uint64_t k = 0; k < n; ++k) {
-    Rng rng = c.rng_for(k);
-    std::string log;
+  c.run_cases(60, [&](std::uint64_t k, Rng& rng, std::string& log) {
     const fs::path scene = c.case_dir(k) / "scene.toml";
     const std::string text = mutate_toml(k % 2 ? kRveRandom : kRveFcc, rng, log);
     write_file(scene, text);
     std::vector<std::string> args{"rve", scene.string(), "--out", (c.case_dir(k) / "out").string()};
     // A scene whose duration was cut or deleted runs the default 20 s: valid, but minutes long.
     if (text.find("\nduration = ") == std::string::npos) args.insert(args.end(), {"--set", "loading.duration=0.02"});
-    c.run_case(k, args, log);
-  }
-  c.report(n);
+    return args;
+  });
 }
 
 TEST(Fuzz, RunScenes) {
   Campaign c("run_scenes");
-  const std::uint64_t n = c.count(24);
-  for (std::uint64_t k = 0; k < n; ++k) {
-    Rng rng = c.rng_for(k);
-    std::string log;
+  c.run_cases(24, [&](std::uint64_t k, Rng& rng, std::string& log) {
     const fs::path scene = c.case_dir(k) / "scene.toml";
     write_file(scene, mutate_toml(k % 3 == 2 ? kRun3d : kRun2d, rng, log));
-    c.run_case(k, {"run", scene.string(), "--out", (c.case_dir(k) / "out").string()}, log);
-  }
-  c.report(n);
+    return std::vector<std::string>{"run", scene.string(), "--out", (c.case_dir(k) / "out").string()};
+  });
 }
 
 // Mutated copies of the checkpoint `file` of a short run of `scene_text` (command
@@ -378,15 +385,11 @@ void checkpoint_campaign(Campaign& c, const char* scene_text, const std::string&
   write_file(scene, scene_text);
   const fs::path ckpt = base_checkpoint(c, {command, scene.string()}, file);
   if (::testing::Test::HasFailure()) return;
-  const std::uint64_t n = c.count(default_count);
-  for (std::uint64_t k = 0; k < n; ++k) {
-    Rng rng = c.rng_for(k);
-    std::string log;
+  c.run_cases(default_count, [&](std::uint64_t k, Rng& rng, std::string& log) {
     const fs::path copy = mutated_checkpoint(ckpt, c.case_dir(k), rng, log);
-    c.run_case(k, {command, scene.string(), "--restart", copy.string(), "--out", (c.case_dir(k) / "out").string(),
-                   "--set", extend}, log);
-  }
-  c.report(n);
+    return std::vector<std::string>{command, scene.string(), "--restart", copy.string(),
+                                    "--out", (c.case_dir(k) / "out").string(), "--set", extend};
+  });
 }
 
 // The coupled scene with its packing file, prepared once into the campaign's directory.
@@ -406,15 +409,11 @@ TEST(Fuzz, PackingFiles) {
   if (HasFailure()) return;
   const fs::path scene = c.dir() / "scene.toml";
   write_file(scene, kCoupled);  // without packing_file: each case names its mutant
-  const std::uint64_t n = c.count(12);
-  for (std::uint64_t k = 0; k < n; ++k) {
-    Rng rng = c.rng_for(k);
-    std::string log;
+  c.run_cases(12, [&](std::uint64_t k, Rng& rng, std::string& log) {
     const fs::path copy = mutated_checkpoint(c.dir() / "packing.h5", c.case_dir(k), rng, log);
-    c.run_case(k, {"run", scene.string(), "--out", (c.case_dir(k) / "out").string(), "--set",
-                   "materials.0.rve.packing_file=\"" + copy.string() + "\""}, log);
-  }
-  c.report(n);
+    return std::vector<std::string>{"run", scene.string(), "--out", (c.case_dir(k) / "out").string(), "--set",
+                                    "materials.0.rve.packing_file=\"" + copy.string() + "\""};
+  });
 }
 
 // Issue 12: mutated coupled checkpoints (RVE images inside /packed/bytes, the points, the schedule).
