@@ -18,6 +18,7 @@
 #include "coupling/rve_keys.hpp"
 #include "coupling/rve_preparation.hpp"
 #include "dem/io/rve_hdf5.hpp"
+#include "tests/dem/same_state.hpp"
 #include "tests/scratch_dir.hpp"
 #include "tests/small_packing.hpp"
 
@@ -291,26 +292,7 @@ TEST(PreparedPackingFile, RoundTripIsExact) {
   io::write_prepared_packing(file.string(), p);
   EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
   const PreparedPacking q = io::read_prepared_packing(file.string());
-  const auto &a = p.state, &b = q.state;
-  EXPECT_EQ(a.particles.x, b.particles.x);
-  EXPECT_EQ(a.particles.v, b.particles.v);
-  EXPECT_EQ(a.particles.omega, b.particles.omega);
-  EXPECT_EQ(a.particles.force, b.particles.force);
-  EXPECT_EQ(a.particles.torque, b.particles.torque);
-  EXPECT_EQ(a.particles.radius, b.particles.radius);
-  EXPECT_EQ(a.particles.mass, b.particles.mass);
-  EXPECT_EQ(a.particles.inertia, b.particles.inertia);
-  EXPECT_EQ(a.L, b.L);
-  EXPECT_EQ(a.Q, b.Q);
-  EXPECT_EQ(a.L0, b.L0);
-  EXPECT_EQ(a.L_at_build, b.L_at_build);
-  EXPECT_EQ(a.x_at_build, b.x_at_build);
-  ASSERT_EQ(a.history.size(), b.history.size());
-  for (std::size_t k = 0; k < a.history.size(); ++k) {
-    EXPECT_EQ(a.history[k].i, b.history[k].i);
-    EXPECT_EQ(a.history[k].j, b.history[k].j);
-    EXPECT_EQ(a.history[k].force, b.history[k].force);
-  }
+  talus::test::expect_same_state(p.state, q.state);  // bit for bit, every field
   EXPECT_EQ(p.params.contact.kn, q.params.contact.kn);
   EXPECT_EQ(p.params.contact.friction, q.params.contact.friction);
   EXPECT_EQ(p.params.damping, q.params.damping);

@@ -8,6 +8,7 @@
 
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
+#include "dem/rve_state_fields.hpp"
 
 namespace talus::dem {
 namespace {
@@ -344,15 +345,9 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
 namespace talus::dem {
 namespace {
 
+// Every term of the ledger (its one list, ledger_terms), so a new term is compared too.
 void expect_same_ledger(const EnergyLedger& a, const EnergyLedger& b) {
-  EXPECT_EQ(a.imposed_work, b.imposed_work);
-  EXPECT_EQ(a.kinetic, b.kinetic);
-  EXPECT_EQ(a.stored, b.stored);
-  EXPECT_EQ(a.friction, b.friction);
-  EXPECT_EQ(a.dashpot, b.dashpot);
-  EXPECT_EQ(a.damping, b.damping);
-  EXPECT_EQ(a.kinetic0, b.kinetic0);
-  EXPECT_EQ(a.stored0, b.stored0);
+  for (const LedgerTerm& t : ledger_terms) EXPECT_EQ(a.*t.value, b.*t.value) << t.name;
 }
 
 // Issue 12: a restart is bitwise in the energy ledger too. The state is saved
