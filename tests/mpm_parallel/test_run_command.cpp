@@ -141,22 +141,10 @@ namespace {
 int interrupted(const fs::path& out, int ranks, int signal, std::string& log) {
   const fs::path log_file = out.parent_path() / (out.filename().string() + ".log");
   const std::string cmd = "exec " + talus::test::launch_words(TALUS_MPIEXEC, ranks, TALUS_EXE) +
-                          " run '" SMALL_COLLAPSE "' --out '" + out.string() + "' --set time.duration=1000 > '" +
-                          log_file.string() + "' 2>&1";
-  fs::remove(log_file);  // an earlier run's log would say "step " at once
-  const pid_t pid = fork();
-  if (pid == 0) {
-    setpgid(0, 0);  // its own group: the signal goes to mpiexec and every rank, as Ctrl-C would
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(98);
-  }
-  for (int k = 0; k < 3000 && text_of(log_file).find("step ") == std::string::npos; ++k) usleep(20000);
-  usleep(200000);
-  kill(-pid, signal);
-  int status = 0;
-  waitpid(pid, &status, 0);
+                          " run '" SMALL_COLLAPSE "' --out '" + out.string() + "' --set time.duration=1000";
+  const int code = talus::test::signal_when_logged({"/bin/sh", "-c", cmd}, log_file, "step ", signal, 200000);
   log = text_of(log_file);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return code;
 }
 
 void expect_clean_end(const fs::path& out, const std::string& log, const std::string& signal_name) {
