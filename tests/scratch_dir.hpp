@@ -19,4 +19,20 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   return std::filesystem::temp_directory_path() / (name + "_" + key);
 }
 
+// `scratch_dir(name) / sub` emptied: removed with what it held, its parent made, itself
+// absent (a command's --out: a refused run must not create it).
+inline std::filesystem::path fresh_out(const std::string& name, const std::string& sub) {
+  const std::filesystem::path dir = scratch_dir(name) / sub;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir.parent_path());
+  return dir;
+}
+
+// The same folder, emptied and made.
+inline std::filesystem::path fresh_dir(const std::string& name, const std::string& sub) {
+  const std::filesystem::path dir = fresh_out(name, sub);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 }  // namespace talus::test

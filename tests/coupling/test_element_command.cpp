@@ -34,12 +34,7 @@ std::map<long, std::map<std::string, double>> read_rows(const fs::path& file) {
   return rows;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = talus::test::scratch_dir("talus_test_element") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::fresh_dir("talus_test_element", name); }
 
 void write_rve_scene(const fs::path& file, const std::string& extra = "") {
   std::ofstream(file) << "packing_file = \"out/element_test/packing_sand.h5\"\n" << extra

@@ -35,12 +35,7 @@ const std::string kHeader =
     "t,Lxx,Lyy,Lzz,Lxy,Lxz,Lyz,particles,contacts,sc_xx,sc_yy,sc_zz,sc_xy,sc_xz,sc_yz,sc_yx,sc_zx,sc_zy,"
     "sr_xx,sr_yy,sr_zz,sr_xy,sr_xz,sr_yz,kinetic_energy";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = talus::test::scratch_dir("talus_test_rve_command") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir.parent_path());
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::fresh_out("talus_test_rve_command", name); }
 
 using talus::test::text_of;
 using Result = talus::test::TalusResult;

@@ -24,12 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = talus::test::scratch_dir("talus_test_dem_io") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::fresh_dir("talus_test_dem_io", name); }
 
 Particles three_spheres() {
   Particles p;

@@ -25,12 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = talus::test::scratch_dir("talus_test_run_command") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir.parent_path());
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::fresh_out("talus_test_run_command", name); }
 
 using talus::test::text_of;
 using Result = talus::test::TalusResult;

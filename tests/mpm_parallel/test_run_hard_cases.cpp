@@ -26,12 +26,7 @@ using Result = talus::test::TalusResult;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = talus::test::scratch_dir("talus_test_run_hard_cases") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir.parent_path());
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::fresh_out("talus_test_run_hard_cases", name); }
 
 // The signal tests here wait 0.5 s after the ready line: inside the long step by then.
 int signalled(const std::vector<std::string>& argv, const fs::path& log, const std::string& ready, int signal) {
