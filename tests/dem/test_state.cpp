@@ -147,12 +147,6 @@ TEST(RveState, RestoreContinuesBitwiseUnderComplexLoadingWithRotation) {
   check_restore(random_packing(200, 1.6, 0.19, 0.28, 2650.0, 3), G, 4000, 3000);
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
 TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
   Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
   Rve rve(RveParams{}, pk.particles, pk.lattice);
@@ -165,12 +159,6 @@ TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
   EXPECT_EQ(broken.steps(), before.steps);  // back at the start of the failed advance()
   EXPECT_EQ(broken.particles().x, before.particles.x);
 }
-
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
 
 // restore() checks a state before using it: each corruption is refused with a
 // message naming what is wrong; the intact state and one perturbed by far less
@@ -231,12 +219,6 @@ TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
     }
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
 // A frame turning for 2e6 steps: the product of exact rotation increments
 // drifts from orthonormal by round-off (7e-11 here without the correction,
 // measured), past restore()'s 1e-12; advance() re-orthonormalises Q, so the
@@ -253,12 +235,6 @@ TEST(RveState, LongRotationKeepsTheFrameOrthonormal) {
   EXPECT_LT((Q.transpose() * Q - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-14);
   EXPECT_NO_THROW(Rve::restore(RveParams{}, rve.state()));
 }
-
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
 
 // The coupling's rollback: mark at the start of an MPM step, advance, roll back;
 // the replay is bitwise the first attempt, a failing advance resets to the mark,
@@ -338,12 +314,6 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
   reference.advance(G, kSeedDemStep, 500);
   expect_bitwise_equal(rve, reference);
 }
-
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
 
 // Every term of the ledger (its one list, ledger_terms), so a new term is compared too.
 void expect_same_ledger(const EnergyLedger& a, const EnergyLedger& b) {
