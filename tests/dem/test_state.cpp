@@ -8,9 +8,15 @@
 
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
+#include "dem/rve_state_fields.hpp"
 
 namespace talus::dem {
 namespace {
+
+// The seed RVE scenes' DEM step (cases/rve/*.toml, talus rve's default loading.dt), s: the
+// step these tests' counts and measured figures were taken at. It is 2.6 % of the critical
+// step of their fcc packings under RveParams{} (1.42e-3 s), so no test here sits near a limit.
+constexpr double kSeedDemStep = 3.688e-5;
 
 TEST(RveState, TooThinBoxThrowsNamingTheAxisAndKeepsTheLastGoodStep) {
   Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
@@ -110,7 +116,7 @@ void check_restore(Packing pk, const Mat3& G, int before, int after) {
   RveParams prm;
   Rve original(prm, pk.particles, pk.lattice);
   original.set_at_rest_in_lab(G);  // collisions with the sliding images load the springs
-  const double dt = 3.688e-5;
+  const double dt = kSeedDemStep;
   original.advance(G, dt, before);
   for (int k = 0; k < 100 && original.contact_count() == 0; ++k) original.advance(G, dt, 100);
   ASSERT_GT(original.contact_count(), 0u);  // save while springs are loaded
@@ -141,12 +147,6 @@ TEST(RveState, RestoreContinuesBitwiseUnderComplexLoadingWithRotation) {
   check_restore(random_packing(200, 1.6, 0.19, 0.28, 2650.0, 3), G, 4000, 3000);
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
 TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
   Packing pk = fcc_packing(2, 1.0, 0.2, 2650.0);
   Rve rve(RveParams{}, pk.particles, pk.lattice);
@@ -160,12 +160,6 @@ TEST(RveState, RunawayParticleStopsAndResetsToTheStartOfTheAdvance) {
   EXPECT_EQ(broken.particles().x, before.particles.x);
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
 // restore() checks a state before using it: each corruption is refused with a
 // message naming what is wrong; the intact state and one perturbed by far less
 // than the tolerances are accepted.
@@ -175,7 +169,7 @@ TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
   Mat3 G = Mat3::Zero();
   G(0, 2) = 0.5, G(2, 0) = 0.3;  // with a lower shear, so the frame Q rotates
   rve.set_at_rest_in_lab(G);
-  for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, 3.688e-5, 500);
+  for (int k = 0; k < 400 && rve.state().history.empty(); ++k) rve.advance(G, kSeedDemStep, 500);
   const Rve::State good = rve.state();
   ASSERT_FALSE(good.history.empty());
   ASSERT_FALSE(good.Q.isIdentity(1e-6));
@@ -225,12 +219,6 @@ TEST(RveState, RestoreRefusesACorruptStateNamingWhatIsWrong) {
     }
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
 // A frame turning for 2e6 steps: the product of exact rotation increments
 // drifts from orthonormal by round-off (7e-11 here without the correction,
 // measured), past restore()'s 1e-12; advance() re-orthonormalises Q, so the
@@ -241,18 +229,12 @@ TEST(RveState, LongRotationKeepsTheFrameOrthonormal) {
   Rve rve(RveParams{}, p, Mat3(Vec3(1.0, 1.0, 1.0).asDiagonal()));
   Mat3 G = Mat3::Zero();
   G(0, 1) = -0.4, G(1, 0) = 0.4, G(0, 2) = 0.2, G(2, 0) = -0.2, G(1, 2) = -0.1, G(2, 1) = 0.1;  // rigid rotation
-  for (int k = 0; k < 20; ++k) rve.advance(G, 3.688e-5, 100000);
+  for (int k = 0; k < 20; ++k) rve.advance(G, kSeedDemStep, 100000);
   const Mat3& Q = rve.rotation();
   // Newton-Schulz leaves |QᵀQ − I| at a few ulp: 1e-14 is 50 ulp.
   EXPECT_LT((Q.transpose() * Q - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-14);
   EXPECT_NO_THROW(Rve::restore(RveParams{}, rve.state()));
 }
-
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
 
 // The coupling's rollback: mark at the start of an MPM step, advance, roll back;
 // the replay is bitwise the first attempt, a failing advance resets to the mark,
@@ -264,25 +246,25 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
   Rve rve(RveParams{}, pk.particles, pk.lattice), plain(RveParams{}, pk.particles, pk.lattice);
   rve.set_at_rest_in_lab(G);
   plain.set_at_rest_in_lab(G);
-  rve.advance(G, 3.688e-5, 4000);
-  plain.advance(G, 3.688e-5, 4000);
+  rve.advance(G, kSeedDemStep, 4000);
+  plain.advance(G, kSeedDemStep, 4000);
   ASSERT_GT(rve.contact_count(), 0u);
   EXPECT_THROW(Rve(rve).rollback(), std::logic_error);  // no mark yet
   rve.mark_rollback();
   const Rve::State marked = rve.state();
-  const StressAverage first = rve.advance(G, 3.688e-5, 700);
-  plain.advance(G, 3.688e-5, 700);
+  const StressAverage first = rve.advance(G, kSeedDemStep, 700);
+  plain.advance(G, kSeedDemStep, 700);
   EXPECT_EQ(rve.memory_bytes(), plain.memory_bytes());  // one copy each: the mark, or advance()'s own
   rve.rollback();
   EXPECT_EQ(rve.state().particles.x, marked.particles.x);
   EXPECT_EQ(rve.state().particles.v, marked.particles.v);
   EXPECT_EQ(rve.steps(), marked.steps);
-  const StressAverage again = rve.advance(G, 3.688e-5, 700);
+  const StressAverage again = rve.advance(G, kSeedDemStep, 700);
   EXPECT_EQ(first.contact, again.contact);
   rve.rollback();  // repeatable
   EXPECT_EQ(rve.steps(), marked.steps);
   // A failing advance (a runaway particle) resets to the mark, two advances later.
-  rve.advance(G, 3.688e-5, 10);
+  rve.advance(G, kSeedDemStep, 10);
   // A fast compression at a coarse dt: an overlap deep enough to make dt unstable.
   EXPECT_THROW(rve.advance(Mat3(-30.0 * Mat3::Identity()), 1e-3, 1000), RveError);
   EXPECT_EQ(rve.steps(), marked.steps);
@@ -300,15 +282,15 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
   Rve rve(RveParams{}, pk.particles, pk.lattice), reference(RveParams{}, pk.particles, pk.lattice);
   rve.set_at_rest_in_lab(G);
   reference.set_at_rest_in_lab(G);
-  rve.advance(G, 3.688e-5, 2000);
-  reference.advance(G, 3.688e-5, 2000);
+  rve.advance(G, kSeedDemStep, 2000);
+  reference.advance(G, kSeedDemStep, 2000);
   const Rve::State start = rve.state();
   std::atomic<int> flag{0};
   Rve::workspace().cancel = &flag;
   flag = 2;  // SIGINT
   bool cancelled = false;
   try {
-    rve.advance(G, 3.688e-5, 1000);
+    rve.advance(G, kSeedDemStep, 1000);
   } catch (const RveError&) {
     ADD_FAILURE() << "a cancellation is no numerical trouble";
   } catch (const RveCancelled&) {
@@ -321,33 +303,21 @@ TEST(RveState, ACancelledAdvanceResetsAndThrowsItsOwnError) {
   // With a mark (the coupling's step start) it resets to the mark.
   flag = 0;
   rve.mark_rollback();
-  rve.advance(G, 3.688e-5, 10);
+  rve.advance(G, kSeedDemStep, 10);
   flag = 15;  // SIGTERM
-  EXPECT_THROW(rve.advance(G, 3.688e-5, 10), RveCancelled);
+  EXPECT_THROW(rve.advance(G, kSeedDemStep, 10), RveCancelled);
   EXPECT_EQ(rve.steps(), start.steps);
   flag = 0;
   Rve::workspace().cancel = nullptr;
   rve.rollback();
-  rve.advance(G, 3.688e-5, 500);
-  reference.advance(G, 3.688e-5, 500);
+  rve.advance(G, kSeedDemStep, 500);
+  reference.advance(G, kSeedDemStep, 500);
   expect_bitwise_equal(rve, reference);
 }
 
-}  // namespace
-}  // namespace talus::dem
-
-namespace talus::dem {
-namespace {
-
+// Every term of the ledger (its one list, ledger_terms), so a new term is compared too.
 void expect_same_ledger(const EnergyLedger& a, const EnergyLedger& b) {
-  EXPECT_EQ(a.imposed_work, b.imposed_work);
-  EXPECT_EQ(a.kinetic, b.kinetic);
-  EXPECT_EQ(a.stored, b.stored);
-  EXPECT_EQ(a.friction, b.friction);
-  EXPECT_EQ(a.dashpot, b.dashpot);
-  EXPECT_EQ(a.damping, b.damping);
-  EXPECT_EQ(a.kinetic0, b.kinetic0);
-  EXPECT_EQ(a.stored0, b.stored0);
+  for (const LedgerTerm& t : ledger_terms) EXPECT_EQ(a.*t.value, b.*t.value) << t.name;
 }
 
 // Issue 12: a restart is bitwise in the energy ledger too. The state is saved
@@ -360,7 +330,7 @@ TEST(RveState, RestoreContinuesEveryLedgerTermBitwiseWhenTheSpinChanges) {
   Mat3 G1 = Mat3::Zero(), G2 = Mat3::Zero();
   G1(0, 2) = 2.0, G1(2, 0) = 0.5;  // spin (G_xz − G_zx)/2 about y
   G2(0, 2) = 1.0, G2(2, 0) = -1.5, G2(0, 1) = 0.4, G2(1, 0) = -0.4;  // another spin, about y and z
-  const double dt = 3.688e-5;
+  const double dt = kSeedDemStep;
   Rve original(RveParams{}, pk.particles, pk.lattice);
   original.set_at_rest_in_lab(G1);
   original.advance(G1, dt, 4000);
