@@ -11,6 +11,7 @@
 
 #include "coupling/rve_preparation.hpp"
 #include "coupling/rve_state_bytes.hpp"
+#include "coupling/rve_step_stress.hpp"
 #include "scene/number_text.hpp"
 #include "dem/state_check.hpp"
 #include "scene/number_text.hpp"
@@ -217,17 +218,18 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
     ++s.resets;
     s.rve() = thin_box_reset(*packing_, s.rve());
   }
-  dem::StressAverage a;
+  StepStress step;
   const auto t0 = std::chrono::steady_clock::now();
   const double search0 = s.rve().neighbour_seconds();
   try {
-    a = s.rve().advance(G, dt / scale / n, n);
+    step = advance_step(s.rve(), G, dt / scale / n, n);
   } catch (const dem::RveError& e) {
     throw std::runtime_error(std::string("its RVE stopped: ") + e.what() + not_reset_note(s.rve()));
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.search_seconds += s.rve().neighbour_seconds() - search0;
-  const Mat3 sigma = a.contact + a.reynolds;
+  const dem::StressAverage& a = step.average;
+  const Mat3 sigma = step.end;  // the end of the step, not the substeps' mean (rve_step_stress.hpp)
   if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
     s.reset_due = reset_is_due(s.rve());
     stats_.resets += s.reset_due;  // (counted when due: a rolled-back step may count one twice)
