@@ -204,14 +204,15 @@ int DemRve::substeps(double dt) const {
   return std::max(1, static_cast<int>(n));
 }
 
-mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d&, mpm::StateRef ref) const {
+mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d& stress,
+                             mpm::StateRef ref) const {
   auto& s = static_cast<RvePointState&>(*ref.object);
   const double scale = settings_.time_scale;
   const int n = substeps(dt);
   const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
   if (s.sleep.asleep && stays_asleep(s, grad_v, dt, n)) {
     record_update(s, G);
-    return s.average.contact + s.average.reynolds;  // the stress it fell asleep with
+    return stress;  // the point's: what its RVE handed back when it fell asleep
   }
   if (s.reset_due && !s.rve().has_rollback_mark()) {  // no solver marks steps here (tests, tools)
     s.reset_due = false;

@@ -5,6 +5,7 @@ add_executable(test_coupling
   test_column.cpp
   test_effect_keys.cpp
   test_rve_sleep.cpp
+  test_standing_layer.cpp
 )
 # The test opens packing files with the HDF5 API itself (to corrupt them).
 target_link_libraries(test_coupling PRIVATE talus_coupling talus_coupling_io talus_dem_io talus_hdf5 GTest::gtest_main)

@@ -42,7 +42,7 @@ Mat3 shear(double rate = 5.0) {
 
 }  // namespace
 
-TEST(DemRve, MpmStepIsTheSubstepAverageOfTheRveDrivenDirectly) {
+TEST(DemRve, MpmStepIsTheStepEndOfTheRveDrivenDirectly) {
   const DemRve m = material();
   auto state = m.make_state();
   const int n = m.substeps(kDtMpm);
@@ -53,9 +53,15 @@ TEST(DemRve, MpmStepIsTheSubstepAverageOfTheRveDrivenDirectly) {
   for (int step = 0; step < 150; ++step) {
     state->mark_step_start();  // as the solver's step backup does
     const Mat3 sigma = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*state));
+    // One advance() call of all n substeps: the step's two calls (coupling/rve_step_stress.hpp)
+    // run the same trajectory, and their mean is this one's.
     const dem::StressAverage a = direct.advance(shear(), kDtMpm / n, n);
-    const Mat3 expected = a.contact + a.reynolds;
-    ASSERT_EQ(sigma, expected) << "step " << step;  // bitwise: the same RVE, the same substeps
+    const auto& s = static_cast<const RvePointState&>(*state);
+    ASSERT_EQ(s.rve().particles().x, direct.particles().x) << "step " << step;  // bitwise: the same substeps
+    const Mat3 mean = a.contact + a.reynolds;
+    ASSERT_LE((s.average.contact + s.average.reynolds - mean).norm(), 1e-12 * (1.0 + mean.norm())) << "step " << step;
+    // (What it hands back, the step's end, is checked against the RVE's own in test_standing_layer.cpp.)
+    ASSERT_TRUE(sigma.allFinite());
     with_contacts += a.contacts > 0;
   }
   EXPECT_GT(with_contacts, 50) << "the test should see contacts for a good part of its steps";
@@ -159,16 +165,11 @@ TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   const dem::StressAverage r = spun_rve.measure(W);
   const Mat3 sh = h.contact + h.reynolds, sr = r.contact + r.reynolds;
   EXPECT_LT((sr - R * sh * R.transpose()).norm(), 1e-12 * sh.norm());
-  // The step averages (what update() returns) span the substeps ending at t - dt + k h,
-  // k = 1..n, turned by w (t - dt + (n + 1) h / 2) on average. They agree to the
-  // correlation of the 2e-3 rad turn within a step with the stress's own change over
-  // it (measured 2.8e-5 of |σ|).
-  const int n = m.substeps(kDtMpm);
-  const double a = w * (t - kDtMpm + 0.5 * (n + 1) * kDtMpm / n);
-  Mat3 Ra = Mat3::Identity();
-  Ra(0, 0) = Ra(2, 2) = std::cos(a);
-  Ra(0, 2) = std::sin(a), Ra(2, 0) = -std::sin(a);
-  EXPECT_LT((sigma_spun - Ra * sigma_held * Ra.transpose()).norm(), 1e-4 * sigma_held.norm());
+  // What update() returns is the stress at the end of the step (the substeps' trend), turned
+  // by w t: the held one's rotated by R, to the trend's error on a stress that turns by 2e-3 rad
+  // in a step (second order in the turn) and the correlation of the turn with the stress's own
+  // change over the step (the substeps' mean, turned by the mid-step angle, agreed to 2.8e-5 of |σ|).
+  EXPECT_LT((sigma_spun - R * sigma_held * R.transpose()).norm(), 1e-4 * sigma_held.norm());
 }
 
 TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {

@@ -16,6 +16,7 @@
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
 #include "coupling/rve_state_bytes.hpp"
+#include "coupling/rve_step_stress.hpp"
 #include "scene/scene.hpp"
 #include "seed_packing.hpp"
 
@@ -101,7 +102,7 @@ TEST(RveSleep, AWokenRveContinuesAsTheFrozenOne) {
   const double spent = point(s).particle_steps;
   // Asleep under a loading below the tolerance: the stress it had, its RVE untouched.
   for (int k = 0; k < 4; ++k, ++steps) {
-    const Mat3 sigma = m.update(creep(), kDtMpm, Mat3::Zero(), ref(*s));
+    const Mat3 sigma = m.update(creep(), kDtMpm, held, ref(*s));  // the point's stress, as the solver passes it
     EXPECT_EQ(sigma, held) << "sleeping step " << k;
     EXPECT_TRUE(point(s).sleep.asleep);
   }
@@ -121,9 +122,8 @@ TEST(RveSleep, AWokenRveContinuesAsTheFrozenOne) {
   // A loading change wakes it: from then on, the frozen copy advanced directly, bitwise.
   dem::Rve direct = frozen;
   for (int k = 0; k < 20; ++k, ++steps) {
-    const Mat3 sigma = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s));
-    const dem::StressAverage a = direct.advance(shear(), kDtMpm / n, n);
-    ASSERT_EQ(sigma, a.contact + a.reynolds) << "woken step " << k;
+    const Mat3 sigma = m.update(shear(), kDtMpm, held, ref(*s));
+    ASSERT_EQ(sigma, coupling::advance_step(direct, shear(), kDtMpm / n, n).end) << "woken step " << k;
     EXPECT_FALSE(point(s).sleep.asleep);
   }
   EXPECT_EQ(image(point(s).rve()), image(direct));
@@ -187,7 +187,7 @@ TEST(RveSleep, ARolledBackStepRestoresTheSleep) {
   EXPECT_EQ(point(s).sleep, asleep);
   EXPECT_EQ(image(point(s).rve()), frozen_image);
   s->mark_step_start();
-  EXPECT_EQ(m.update(creep(), kDtMpm, Mat3::Zero(), ref(*s)), held) << "the retried step sleeps on";
+  EXPECT_EQ(m.update(creep(), kDtMpm, held, ref(*s)), held) << "the retried step sleeps on";
   // A step that put an awake point to sleep, rolled back: awake again.
   auto a = m.make_state();
   for (int k = 0; k < 80; ++k) m.update(squeeze(), kDtMpm, Mat3::Zero(), ref(*a));
@@ -203,8 +203,9 @@ TEST(RveSleep, ARolledBackStepRestoresTheSleep) {
 
 TEST(RveSleep, TheStateImageKeepsTheSleep) {
   const DemRve m = sleeping_material();
-  auto s = asleep_point(m);
-  m.update(creep(), kDtMpm, Mat3::Zero(), ref(*s));  // a sleep with some strain summed
+  Mat3 held;
+  auto s = asleep_point(m, &held);
+  m.update(creep(), kDtMpm, held, ref(*s));  // a sleep with some strain summed
   std::vector<std::byte> bytes;
   s->pack(bytes);
   auto b = m.make_state();
@@ -214,8 +215,11 @@ TEST(RveSleep, TheStateImageKeepsTheSleep) {
   EXPECT_EQ(point(b).sleep, point(s).sleep);
   EXPECT_EQ(point(b).run.slept_updates, point(s).run.slept_updates);
   EXPECT_EQ(point(b).run.particle_steps_saved, point(s).run.particle_steps_saved);
-  for (const Mat3& G : {creep(), creep(), shear(), shear()})
-    EXPECT_EQ(m.update(G, kDtMpm, Mat3::Zero(), ref(*s)), m.update(G, kDtMpm, Mat3::Zero(), ref(*b)));
+  Mat3 sigma_s = held, sigma_b = held;  // each point's stress, passed back as the solver does
+  for (const Mat3& G : {creep(), creep(), shear(), shear()}) {
+    sigma_s = m.update(G, kDtMpm, sigma_s, ref(*s)), sigma_b = m.update(G, kDtMpm, sigma_b, ref(*b));
+    EXPECT_EQ(sigma_s, sigma_b);
+  }
   // A sleep record of values no run makes is refused.
   std::vector<std::byte> bad = bytes;
   const double minus = -1.0;
