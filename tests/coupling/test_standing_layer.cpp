@@ -139,5 +139,7 @@ TEST(StandingRveLayer, KineticEnergyDoesNotGrowAfterTheGeostaticStage) {
   }
   std::cout << "standing layer: kinetic energy " << 1e3 * at_release << " mJ/m at the release, largest after it "
             << 1e3 * largest << " mJ/m, at most " << 1e3 * available << " mJ/m available\n";
+  // Measured: largest / available = 0.55 here, 0.32-0.62 over packing seeds 1, 2 and 4, cfl 0.3 and
+  // time_scale 1; 87 with the substeps' mean handed back (the lag's growth).
   EXPECT_LE(largest, available) << "the layer gained energy after the geostatic stage (an unstable coupling)";
 }
