@@ -4,7 +4,6 @@ add_library(talus_coupling
   rve_keys.cpp
   rve_effects.cpp
   rve_sleep.cpp
-  rve_step_stress.cpp
   rve_state_bytes.cpp
   dem_rve_keys.cpp
   dem_rve_material.cpp

@@ -11,7 +11,6 @@
 
 #include "coupling/rve_preparation.hpp"
 #include "coupling/rve_state_bytes.hpp"
-#include "coupling/rve_step_stress.hpp"
 #include "scene/number_text.hpp"
 #include "dem/state_check.hpp"
 #include "scene/number_text.hpp"
@@ -219,18 +218,21 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
     ++s.resets;
     s.rve() = thin_box_reset(*packing_, s.rve());
   }
-  StepStress step;
+  dem::StressAverage a;
   const auto t0 = std::chrono::steady_clock::now();
   const double search0 = s.rve().neighbour_seconds();
   try {
-    step = advance_step(s.rve(), G, dt / scale / n, n);
+    a = s.rve().advance(G, dt / scale / n, n);
   } catch (const dem::RveError& e) {
     throw std::runtime_error(std::string("its RVE stopped: ") + e.what() + not_reset_note(s.rve()));
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.search_seconds += s.rve().neighbour_seconds() - search0;
-  const dem::StressAverage& a = step.average;
-  const Mat3 sigma = step.end;  // the end of the step, not the substeps' mean (rve_step_stress.hpp)
+  // The stress at the end of the step, as a phenomenological material returns it: the substeps'
+  // mean belongs to the step's middle and lagged the strain by dt/2, a negative viscosity -M dt/2
+  // that made undamped RVE-backed bodies oscillate with a growing amplitude
+  // (docs/studies/slope_oscillation.md, which also measures its noise against the mean's).
+  const Mat3 sigma = a.last;
   if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
     s.reset_due = reset_is_due(s.rve());
     stats_.resets += s.reset_due;  // (counted when due: a rolled-back step may count one twice)

@@ -3,8 +3,8 @@
 // (design.md, Coupling conventions). In an MPM step of dt the RVE advances dt/s of
 // its own time under s ∇v (s = time_scale >= 1; s = 1 is the same rate at both
 // scales) in n_sub = ceil(dt / (s Δt_DEM)) equal substeps, and hands back the
-// lab stress Q (σ_c + σ_R) Qᵀ at the end of the step, read off the substeps' trend
-// (their mean lags the strain by half a step: coupling/rve_step_stress.hpp).
+// lab stress Q (σ_c + σ_R) Qᵀ of the last substep: the end of the step (the substeps'
+// mean lags the strain by half a step: docs/studies/slope_oscillation.md).
 #pragma once
 
 #include <memory>

@@ -71,6 +71,7 @@ struct TensorStats {
 struct Rve::StressSums {
   Mat3 contact = Mat3::Zero(), reynolds = Mat3::Zero();
   TensorStats total;            // of σ_c + σ_R, for the scatter
+  Mat3 last = Mat3::Zero();     // σ_c + σ_R of the latest step
   double kinetic_energy = 0.0;  // at the last step, J
   double largest_flow_step = 0.0;
   VelocityMoments moments;      // of the step's final velocities (half_kick), for accumulate_stress
@@ -415,6 +416,7 @@ StressAverage Rve::measure(const Mat3& grad_v) {
   StressAverage out;
   out.contact = kept_.Q * (lf / V) * kept_.Q.transpose();
   out.reynolds = kept_.Q * (reynolds / V) * kept_.Q.transpose();
+  out.last = out.contact + out.reynolds;
   out.kinetic_energy = ke;
   out.contacts = contacts_;
   out.steps = 0;
@@ -492,6 +494,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   out.contact = sums.contact / n_steps;
   out.reynolds = sums.reynolds / n_steps;
   out.scatter = sums.total.deviation();
+  out.last = sums.last;
   out.kinetic_energy = sums.kinetic_energy;
   out.contacts = contacts_;
   out.steps = n_steps;
@@ -600,6 +603,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   sums.contact += sc;
   sums.reynolds += sr;
   sums.total.add(sc + sr);
+  sums.last = sc + sr;
   sums.kinetic_energy = ke;
   if (params_.energy_ledger) kept_.energy.kinetic = ke + spin_energy(kept_.frame_spin);
 }

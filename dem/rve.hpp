@@ -87,6 +87,7 @@ struct StressAverage {
   Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
   Mat3 reynolds = Mat3::Zero();  // σ_R, Pa, lab frame
   Mat3 scatter = Mat3::Zero();   // standard deviation of (σ_c + σ_R) over the substeps, Pa
+  Mat3 last = Mat3::Zero();      // σ_c + σ_R of the last step (the end of the call), Pa, lab frame
   double kinetic_energy = 0.0;   // J, ½ Σ m |c|² (peculiar velocities), at the last step
   std::size_t contacts = 0;      // at the last step
   int steps = 0;

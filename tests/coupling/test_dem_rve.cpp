@@ -42,7 +42,7 @@ Mat3 shear(double rate = 5.0) {
 
 }  // namespace
 
-TEST(DemRve, MpmStepIsTheStepEndOfTheRveDrivenDirectly) {
+TEST(DemRve, MpmStepIsTheLastSubstepOfTheRveDrivenDirectly) {
   const DemRve m = material();
   auto state = m.make_state();
   const int n = m.substeps(kDtMpm);
@@ -53,15 +53,13 @@ TEST(DemRve, MpmStepIsTheStepEndOfTheRveDrivenDirectly) {
   for (int step = 0; step < 150; ++step) {
     state->mark_step_start();  // as the solver's step backup does
     const Mat3 sigma = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*state));
-    // One advance() call of all n substeps: the step's two calls (coupling/rve_step_stress.hpp)
-    // run the same trajectory, and their mean is this one's.
     const dem::StressAverage a = direct.advance(shear(), kDtMpm / n, n);
+    // Bitwise: the same RVE, the same substeps. It hands back the step's end, its last substep's
+    // stress, and keeps the substeps' mean and scatter for its output.
+    ASSERT_EQ(sigma, a.last) << "step " << step;
     const auto& s = static_cast<const RvePointState&>(*state);
-    ASSERT_EQ(s.rve().particles().x, direct.particles().x) << "step " << step;  // bitwise: the same substeps
-    const Mat3 mean = a.contact + a.reynolds;
-    ASSERT_LE((s.average.contact + s.average.reynolds - mean).norm(), 1e-12 * (1.0 + mean.norm())) << "step " << step;
-    // (What it hands back, the step's end, is checked against the RVE's own in test_standing_layer.cpp.)
-    ASSERT_TRUE(sigma.allFinite());
+    ASSERT_EQ(s.average.contact, a.contact) << "step " << step;
+    ASSERT_EQ(s.average.scatter, a.scatter) << "step " << step;
     with_contacts += a.contacts > 0;
   }
   EXPECT_GT(with_contacts, 50) << "the test should see contacts for a good part of its steps";
@@ -165,11 +163,10 @@ TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   const dem::StressAverage r = spun_rve.measure(W);
   const Mat3 sh = h.contact + h.reynolds, sr = r.contact + r.reynolds;
   EXPECT_LT((sr - R * sh * R.transpose()).norm(), 1e-12 * sh.norm());
-  // What update() returns is the stress at the end of the step (the substeps' trend), turned
-  // by w t: the held one's rotated by R, to the trend's error on a stress that turns by 2e-3 rad
-  // in a step (second order in the turn) and the correlation of the turn with the stress's own
-  // change over the step (the substeps' mean, turned by the mid-step angle, agreed to 2.8e-5 of |σ|).
-  EXPECT_LT((sigma_spun - R * sigma_held * R.transpose()).norm(), 1e-4 * sigma_held.norm());
+  // What update() returns is the stress of the step's last substep, turned by w t: the held
+  // one's rotated by R exactly (round-off), as the instantaneous stresses above. (The substeps'
+  // mean, turned by the mid-step angle, agreed to 2.8e-5 of |σ|.)
+  EXPECT_LT((sigma_spun - R * sigma_held * R.transpose()).norm(), 1e-12 * sigma_held.norm());
 }
 
 TEST(DemRve, LowerShearReturnsTheRotatedStressOfTheEquivalentUpperShear) {

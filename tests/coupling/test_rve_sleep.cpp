@@ -16,7 +16,6 @@
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
 #include "coupling/rve_state_bytes.hpp"
-#include "coupling/rve_step_stress.hpp"
 #include "scene/scene.hpp"
 #include "seed_packing.hpp"
 
@@ -123,7 +122,7 @@ TEST(RveSleep, AWokenRveContinuesAsTheFrozenOne) {
   dem::Rve direct = frozen;
   for (int k = 0; k < 20; ++k, ++steps) {
     const Mat3 sigma = m.update(shear(), kDtMpm, held, ref(*s));
-    ASSERT_EQ(sigma, coupling::advance_step(direct, shear(), kDtMpm / n, n).end) << "woken step " << k;
+    ASSERT_EQ(sigma, direct.advance(shear(), kDtMpm / n, n).last) << "woken step " << k;
     EXPECT_FALSE(point(s).sleep.asleep);
   }
   EXPECT_EQ(image(point(s).rve()), image(direct));

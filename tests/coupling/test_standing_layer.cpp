@@ -1,20 +1,17 @@
-// The stress a dem_rve point hands back belongs to the end of its MPM step
-// (coupling/rve_step_stress.hpp), checked three ways: the trend's arithmetic against
-// brute force over the substeps' samples; one RVE's returned stress increment against
-// its own end-of-step stress, measured after the step (the substeps' mean lags it by
-// half a step); and a standing RVE-backed layer whose kinetic energy must not grow
-// once the geostatic damping ends (the lag made it grow x~200 in 0.1 s).
+// The stress a dem_rve point hands back belongs to the end of its MPM step (the last
+// substep's, docs/studies/slope_oscillation.md), checked two ways: one RVE's returned stress
+// increment against its own stress measured after the step (the substeps' mean lags it by
+// half a step); and a standing RVE-backed layer whose kinetic energy must not grow once the
+// geostatic damping ends (the lag made it grow x~200 in 0.1 s).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <random>
 #include <vector>
 
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
-#include "coupling/rve_step_stress.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
 
@@ -33,46 +30,7 @@ const scene::Schema& run_keys() {
   return schema;
 }
 
-// What dem::Rve::advance reports of a run of samples: their mean (all in `contact`) and population scatter.
-dem::StressAverage average_of(const std::vector<Mat3>& samples) {
-  dem::StressAverage a;
-  a.steps = static_cast<int>(samples.size());
-  if (samples.empty()) return a;
-  for (const Mat3& s : samples) a.contact += s / a.steps;
-  Mat3 var = Mat3::Zero();
-  for (const Mat3& s : samples) var += (s - a.contact).cwiseAbs2() / a.steps;
-  a.scatter = var.cwiseSqrt();
-  return a;
-}
-
 }  // namespace
-
-TEST(StepStress, HalvesCombineToTheMeanScatterAndEndOfAllSubsteps) {
-  std::mt19937_64 g(11);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  for (int n : {1, 2, 3, 8, 39}) {
-    // A stress linear in time plus noise, substep k = 1..n: brute force over all n samples.
-    const Mat3 s0 = Mat3::Random() * 1e3, rate = Mat3::Random() * 50.0;
-    std::vector<Mat3> exact, noisy;
-    for (int k = 1; k <= n; ++k) {
-      exact.push_back(s0 + k * rate);
-      Mat3 e;
-      for (int i = 0; i < 9; ++i) e(i) = noise(g);
-      noisy.push_back(exact.back() + 10.0 * e);
-    }
-    const int n1 = n / 2;
-    const auto split = [n1](const std::vector<Mat3>& v) {
-      return coupling::combine_halves(average_of({v.begin(), v.begin() + n1}), average_of({v.begin() + n1, v.end()}));
-    };
-    // Linear in time: the end is the last sample (to round-off of 1e3 Pa sums).
-    EXPECT_LT((split(exact).end - exact.back()).norm(), 1e-9 * exact.back().norm()) << "n = " << n;
-    const coupling::StepStress c = split(noisy);
-    const dem::StressAverage whole = average_of(noisy);
-    EXPECT_EQ(c.average.steps, n);
-    EXPECT_LT((c.average.contact - whole.contact).norm(), 1e-12 * whole.contact.norm()) << "n = " << n;
-    EXPECT_LT((c.average.scatter - whole.scatter).norm(), 1e-9 * (1.0 + whole.scatter.norm())) << "n = " << n;
-  }
-}
 
 TEST(StepStress, ReturnedStressFollowsTheRveToTheEndOfTheStep) {
   coupling::register_dem_rve();
@@ -102,10 +60,10 @@ TEST(StepStress, ReturnedStressFollowsTheRveToTheEndOfTheStep) {
   const double end = (end_of(*loaded, G)(1, 1) - end_of(*rest, Mat3::Zero())(1, 1)) / -1e-5;
   std::cout << "tangent of one step / M: returned " << returned / M << ", the RVE's own at the step's end " << end / M
             << "\n";
-  // The substeps' mean sits half a step back: measured 0.66 M against 1.16 M at the end (a 43 % lag).
-  // The trend's end follows the strain to within the substeps' noise and the curvature of the
-  // RVE's relaxation in the step (measured 3 %); 10 % is a quarter of the lag.
-  EXPECT_NEAR(returned / end, 1.0, 0.10);
+  // The substeps' mean sits half a step back: 0.555 M here against 0.979 M at the end (a 43 % lag).
+  // The last substep's stress is the end's but for its dashpots, which saw the step's half-kick
+  // velocities where measure() sees the kicked ones: measured 1.2e-4 apart; 1 % is 1/40 of the lag.
+  EXPECT_NEAR(returned / end, 1.0, 0.01);
 }
 
 TEST(StandingRveLayer, KineticEnergyDoesNotGrowAfterTheGeostaticStage) {
