@@ -203,14 +203,15 @@ int DemRve::substeps(double dt) const {
   return std::max(1, static_cast<int>(n));
 }
 
-mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d&, mpm::StateRef ref) const {
+mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::Matrix3d& stress,
+                             mpm::StateRef ref) const {
   auto& s = static_cast<RvePointState&>(*ref.object);
   const double scale = settings_.time_scale;
   const int n = substeps(dt);
   const Mat3 G = scale * grad_v;  // same strain increment G dt in dt / s of RVE time
   if (s.sleep.asleep && stays_asleep(s, grad_v, dt, n)) {
     record_update(s, G);
-    return s.average.contact + s.average.reynolds;  // the stress it fell asleep with
+    return stress;  // the point's: what its RVE handed back when it fell asleep
   }
   if (s.reset_due && !s.rve().has_rollback_mark()) {  // no solver marks steps here (tests, tools)
     s.reset_due = false;
@@ -227,7 +228,11 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   }
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.search_seconds += s.rve().neighbour_seconds() - search0;
-  const Mat3 sigma = a.contact + a.reynolds;
+  // The stress at the end of the step, as a phenomenological material returns it: the substeps'
+  // mean belongs to the step's middle and lagged the strain by dt/2, a negative viscosity -M dt/2
+  // that made undamped RVE-backed bodies oscillate with a growing amplitude
+  // (docs/studies/slope_oscillation.md, which also measures its noise against the mean's).
+  const Mat3 sigma = a.last;
   if (settings_.thin_box == DemRveSettings::ThinBox::reset) {
     s.reset_due = reset_is_due(s.rve());
     stats_.resets += s.reset_due;  // (counted when due: a rolled-back step may count one twice)
