@@ -20,6 +20,11 @@ target_link_libraries(talus_dem PUBLIC Eigen3::Eigen PRIVATE talus_text)
 # sqrt without the errno branch (results unchanged, bitwise): -5 % instructions
 # in the force loop (callgrind, bench_rve --packing, docs/benchmarks.md).
 target_compile_options(talus_dem PRIVATE -fno-math-errno)
+# The force loop's law pass is vectorised across contacts: its selects compute both
+# sides (a division or sqrt on a lane whose result is dropped), which GCC if-converts
+# only when FP operations may not trap. Nothing here unmasks FP exceptions, and the
+# results are bitwise those of the scalar loop.
+set_source_files_properties(contact_forces.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 talus_warnings(talus_dem)
 
 # RVE state I/O (HDF5, VTK): the only dem files that see those headers.
