@@ -90,19 +90,6 @@ T* sized(std::vector<T>& v, std::size_t n) {
 inline double* raw(std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
 inline const double* raw(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
 
-// A pair's build image n as an index into the call's shift table (|n_k| <= m_k).
-struct ImageCode {
-  int s1, s2, base;  // strides of n1 and n0; code of n = 0
-  explicit ImageCode(const Image& m)
-      : s1(2 * m[2] + 1), s2((2 * m[1] + 1) * s1), base(m[0] * s2 + m[1] * s1 + m[2]), m_(m) {}
-  std::size_t size() const { return static_cast<std::size_t>((2 * m_[0] + 1) * s2); }
-  int operator()(const PairImage& n) const { return n[0] * s2 + n[1] * s1 + n[2] + base; }
-  const Image& half_widths() const { return m_; }
-
- private:
-  Image m_;
-};
-
 // Lr n of every image code, and every particle's x − Lr wraps: the branch vector of a
 // pair is then xu_j + Lr n − xu_i, with no per-pair wrap arithmetic or conversion.
 void image_tables(const Mat3& Lr, const ImageCode& code, const Particles& p, const std::vector<Image>& wraps,
@@ -111,9 +98,9 @@ void image_tables(const Mat3& Lr, const ImageCode& code, const Particles& p, con
   for (int a = -m[0]; a <= m[0]; ++a)
     for (int b = -m[1]; b <= m[1]; ++b)
       for (int c = -m[2]; c <= m[2]; ++c) {
-        const Vec3 s = image_shift(Lr, Image(a, b, c));
-        double* out = shift + 3 * code({static_cast<std::int8_t>(a), static_cast<std::int8_t>(b),
-                                        static_cast<std::int8_t>(c)});
+        const Image n(a, b, c);
+        const Vec3 s = image_shift(Lr, n);
+        double* out = shift + 3 * code(n);
         out[0] = s[0], out[1] = s[1], out[2] = s[2];
       }
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -133,8 +120,7 @@ inline bool loaded(const double* h) {
 // written out (always written, the cursor advanced by the test: no branch), and
 // the open pairs with a loaded spring listed for release. Returns the contacts.
 template <class L>
-std::size_t find_contacts(const Particles& p, const PairList& pairs, const ImageCode& code,
-                          const double* __restrict xu, const double* __restrict shift, PairScratch& s,
+std::size_t find_contacts(const Particles& p, const PairList& pairs, const double* __restrict xu, const double* __restrict shift, PairScratch& s,
                           std::size_t& released) {
   const std::size_t n = p.size(), np = pairs.size() + 1;
   std::uint32_t* __restrict cq = sized(s.pair, np);
@@ -157,7 +143,7 @@ std::size_t find_contacts(const Particles& p, const PairList& pairs, const Image
     const std::uint32_t end = first[i + 1];
     for (std::uint32_t q = first[i]; q < end; ++q) {
       const std::uint32_t j = pj[q];
-      const double* sh = shift + 3 * code(image[q]);
+      const double* sh = shift + 3 * image[q];
       const double l0 = xu[3 * j] + sh[0] - x0, l1 = xu[3 * j + 1] + sh[1] - x1, l2 = xu[3 * j + 2] + sh[2] - x2;
       const double d2 = l0 * l0 + l1 * l1 + l2 * l2, reach = ri + radius[j];
       // A NaN goes on as a contact, into lf, for the guards.
@@ -400,7 +386,7 @@ template <class L>
   double* xu = sized(scr.xu, 3 * n);
   image_tables(in.Lr, code, p, wraps, shift, xu);
   std::size_t released = 0;
-  const std::size_t contacts = find_contacts<L>(p, pairs, code, xu, shift, scr, released);
+  const std::size_t contacts = find_contacts<L>(p, pairs, xu, shift, scr, released);
   Sums s;
   if constexpr (L::history) release_springs(laws, pairs, scr.released.data(), released, in.dt, s);
   const Mat3& U = in.U;
@@ -445,7 +431,7 @@ Vec3 pair_branch(const Particles& p, const PairList& pairs, const std::vector<Im
                  std::uint32_t i, std::uint32_t q) {
   const std::uint32_t j = pairs.j[q];
   const Vec3 xu_i = p.x[i] - image_shift(Lr, wraps[i]), xu_j = p.x[j] - image_shift(Lr, wraps[j]);
-  return xu_j + image_shift(Lr, to_image(pairs.image[q])) - xu_i;
+  return xu_j + image_shift(Lr, pairs.image_of(q)) - xu_i;
 }
 
 DeepestOverlap deepest_overlap(const Particles& p, const PairList& pairs, const std::vector<Image>& wraps,

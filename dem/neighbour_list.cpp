@@ -50,11 +50,14 @@ void NeighbourSearch::build(const std::vector<Vec3>& x, const std::vector<double
     for (std::size_t k = 0; k < total; ++k) cell_items[cursor[item_cell[k]]++] = static_cast<std::uint32_t>(k);
   }
 
+  // Any image may slide into reach, not only listed pairs: bound over all ghosts (>= 1).
+  out.largest_image = Image::Ones();
+  for (const Image& img : ghosts.image) out.largest_image = out.largest_image.cwiseMax(img.cwiseAbs());
+  const ImageCode code(out.largest_image);
   out.j.clear();
   out.image.clear();
   out.spring.clear();
   out.first.assign(n + 1, 0);
-  out.largest_image.setZero();
   for (std::size_t i = 0; i < n; ++i) {
     out.first[i] = static_cast<std::uint32_t>(out.j.size());
     const Vec3& xi = x[i];
@@ -71,17 +74,12 @@ void NeighbourSearch::build(const std::vector<Vec3>& x, const std::vector<double
             if ((position(k) - xi).squaredNorm() >= reach * reach) continue;
             const Image img = k < n ? Image::Zero() : ghosts.image[k - n];
             out.j.push_back(owner);
-            out.image.push_back({static_cast<std::int8_t>(img[0]), static_cast<std::int8_t>(img[1]),
-                                 static_cast<std::int8_t>(img[2])});
+            out.image.push_back(static_cast<PairImage>(code(img)));
             out.spring.push_back(Vec3::Zero());
-            out.largest_image = out.largest_image.cwiseMax(img.cwiseAbs());
           }
         }
   }
   out.first[n] = static_cast<std::uint32_t>(out.j.size());
-  // Any image may slide into reach, not only listed pairs: bound over all ghosts (>= 1).
-  out.largest_image = out.largest_image.cwiseMax(Image::Ones());
-  for (const Image& img : ghosts.image) out.largest_image = out.largest_image.cwiseMax(img.cwiseAbs());
 }
 
 }  // namespace talus::dem
