@@ -40,6 +40,19 @@ TEST(ContactLaws, RotationOntoTangentPlaneKeepsMagnitude) {
   EXPECT_NEAR(r.norm(), 5.0, 1e-14);
 }
 
+TEST(ContactLaws, ASpringAlongTheNormalOrNoSpringRotatesToZero) {
+  // The branch-free rotation selects 0 where the spring has no tangential part (no NaN from 0/0).
+  const Vec3 n = Vec3(1.0, 2.0, 2.0) / 3.0;
+  EXPECT_EQ(rotate_onto_plane(Vec3::Zero(), n), Vec3::Zero());
+  EXPECT_EQ(rotate_onto_plane(Vec3(0, 0, 0.5), Vec3(0, 0, 1)), Vec3::Zero());
+  // A new contact (no spring) sticking: force = spring = k_t v_t dt exactly.
+  const HistoryTangential law{2e6, 0.3, 0.0};
+  Vec3 spring = Vec3::Zero();
+  const Vec3 f = law.force(spring, Vec3(0, 0, 1), Vec3(0.01, 0, 0), 1000.0, 1e-5);
+  EXPECT_EQ(f, Vec3(2e6 * 1e-5 * 0.01, 0, 0));
+  EXPECT_EQ(spring, f);
+}
+
 TEST(ContactLaws, SlidingSpringIsCappedAtCoulomb) {
   // Constant normal force and tangential slip rate: the spring grows k_t v dt
   // per step until |f_t| = μ f_n, then stays there, along the slip direction.

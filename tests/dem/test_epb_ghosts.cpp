@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dem/epb_ghosts.hpp"
+#include "dem/neighbour_list.hpp"
 
 namespace talus::dem {
 namespace {
@@ -74,6 +75,26 @@ TEST(EpbGhosts, MatchBruteForceForRandomTriclinicLattices) {
     L(0, 2) = f * L(0, 0) + (f > 1 ? 0.123 : 0.0);
     SCOPED_TRACE("Lxz = " + std::to_string(L(0, 2)));
     check_against_brute_force(L, seed++);
+  }
+}
+
+// A pair's image code (fixed at the neighbour build, an index of the force loop's Lr n
+// table): every image within the half widths gets its own index below size() and
+// decodes back to itself.
+TEST(NeighbourList, ImageCodesAreDistinctIndicesThatDecodeBack) {
+  for (const Image& m : {Image(1, 1, 1), Image(1, 2, 3), Image(5, 5, 5)}) {
+    const ImageCode code(m);
+    std::vector<int> seen(code.size(), 0);
+    for (int a = -m[0]; a <= m[0]; ++a)
+      for (int b = -m[1]; b <= m[1]; ++b)
+        for (int c = -m[2]; c <= m[2]; ++c) {
+          const int k = code(Image(a, b, c));
+          ASSERT_GE(k, 0);
+          ASSERT_LT(static_cast<std::size_t>(k), code.size());
+          ++seen[k];
+          EXPECT_EQ(code.image(k), Image(a, b, c));
+        }
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));
   }
 }
 
