@@ -46,7 +46,8 @@ struct Laws {
 };
 
 // Contacts are handled in blocks of this many: a block's gathered inputs and
-// per-contact outputs (LawBlock, 32 kB without the ledger) stay in L1 between its passes.
+// per-contact outputs (LawBlock: 41 kB, of which a law set without the ledger
+// touches 32 kB, each loop a few of them) stay in L1 between its passes.
 constexpr std::size_t kBlock = 128;
 
 // One block of contacts, structure of arrays: what pass 2 gathers (from the
@@ -120,8 +121,8 @@ inline bool loaded(const double* h) {
 // written out (always written, the cursor advanced by the test: no branch), and
 // the open pairs with a loaded spring listed for release. Returns the contacts.
 template <class L>
-std::size_t find_contacts(const Particles& p, const PairList& pairs, const double* __restrict xu, const double* __restrict shift, PairScratch& s,
-                          std::size_t& released) {
+std::size_t find_contacts(const Particles& p, const PairList& pairs, const double* __restrict xu,
+                          const double* __restrict shift, PairScratch& s, std::size_t& released) {
   const std::size_t n = p.size(), np = pairs.size() + 1;
   std::uint32_t* __restrict cq = sized(s.pair, np);
   std::uint32_t* __restrict ci = sized(s.i, np);
