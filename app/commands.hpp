@@ -45,6 +45,7 @@ int run_command(const CommandArgs& args);
 struct StudyArgs {
   std::string study, out, extract;
   bool resume = false;
+  bool plan = false;              // --plan: print the runs and their projected work, run nothing
   std::vector<std::string> only;  // --only: run just these runs (a second lane beside a running study)
 };
 int study_command(const StudyArgs& args);

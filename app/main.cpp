@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   study->add_option("--out", study_args.out, "Output directory (default: out/<study name>; with --extract: RUN_DIR)")
       ->check(non_empty);
   study->add_flag("--resume", study_args.resume, "Continue a study in its directory: finished runs are never rerun");
+  study->add_flag("--plan", study_args.plan, "Print every run's settings and projected work; run and write nothing");
   study->add_option("--only", study_args.only, "Run only these runs of the study (e.g. c003: a second lane beside a "
                                                "running study; a run another talus study is running is skipped)");
   study->add_option("--extract", study_args.extract, "A finished talus run directory: h(x), front and height CSV, PNG")

@@ -4,12 +4,14 @@
 // scripts/study_report.py extracts the quantities and writes study.csv, study.json
 // and the plots. `talus study --extract RUN_DIR`: the quantities of one finished run.
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -28,8 +30,11 @@ namespace fs = std::filesystem;
 namespace talus::app {
 namespace {
 
-volatile std::sig_atomic_t g_signal = 0;
-void on_signal(int sig) { g_signal = sig; }
+volatile std::sig_atomic_t g_signal = 0, g_signals = 0;  // the last signal, how many arrived
+void on_signal(int sig) {
+  g_signal = sig;
+  g_signals = g_signals + 1;
+}
 
 std::string text_of(const fs::path& f) {
   std::ifstream in(f);
@@ -73,7 +78,30 @@ fs::path find_on_path(const std::string& program) {
 struct Outcome {
   int exit_code = -1;  // 128 + signal when a signal ended it
   double wall = 0, cpu = 0, peak_rss_bytes = 0;
+  int adopted = 0;         // orphaned descendants reaped for it (mpirun's ranks after an interruption)
+  double adopted_cpu = 0;  // their CPU seconds (part of cpu)
 };
+
+double cpu_seconds(const rusage& ru) {
+  return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+// The exit status, CPU and peak memory of a reaped child (its reaped descendants' CPU included).
+Outcome outcome_of(int status, const rusage& ru) {
+  Outcome o;
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.cpu = cpu_seconds(ru);
+  o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
+  return o;
+}
+
+// A descendant reparented to the study (a subreaper, below) counts towards the run it came from.
+void adopt(Outcome& o, const rusage& ru) {
+  o.cpu += cpu_seconds(ru);
+  o.adopted_cpu += cpu_seconds(ru);
+  o.peak_rss_bytes = std::max(o.peak_rss_bytes, 1024.0 * double(ru.ru_maxrss));
+  ++o.adopted;
+}
 
 // One child process: argv, stdout and stderr to `log`, in its own process group (the
 // study forwards a signal once; a Ctrl-C to the terminal reaches only the study).
@@ -102,11 +130,8 @@ Outcome run_to_end(const std::vector<std::string>& argv, const fs::path& log) {
   bool forwarded = false;
   while (wait4(pid, &status, 0, &ru) < 0)
     if (errno == EINTR && g_signal && !forwarded) kill(pid, g_signal), forwarded = true;
-  Outcome o;
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  Outcome o = outcome_of(status, ru);
   o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
   return o;
 }
 
@@ -161,9 +186,12 @@ std::vector<std::string> run_argv(const StudyPlan& plan, const StudyRun& run, co
 void append_cost(const fs::path& dir, const Outcome& o) {
   const fs::path f = dir / "study_cost.csv";
   const bool fresh = !fs::exists(f);
+  const bool adopted_columns = fresh || text_of(f).find("adopted_processes") != std::string::npos;  // not an older talus's
   std::ofstream out(f, std::ios::app);
-  if (fresh) out << "attempt_end,exit,wall_seconds,cpu_seconds,peak_rss_bytes\n";
-  out << std::time(nullptr) << "," << o.exit_code << "," << o.wall << "," << o.cpu << "," << o.peak_rss_bytes << "\n";
+  if (fresh) out << "attempt_end,exit,wall_seconds,cpu_seconds,peak_rss_bytes,adopted_processes,adopted_cpu_seconds\n";
+  out << std::time(nullptr) << "," << o.exit_code << "," << o.wall << "," << o.cpu << "," << o.peak_rss_bytes;
+  if (adopted_columns) out << "," << o.adopted << "," << o.adopted_cpu;
+  out << "\n";
 }
 
 std::string command_line(const std::vector<std::string>& argv) {
@@ -235,6 +263,41 @@ pid_t running_elsewhere(const fs::path& dir) {
   return kill(pid_t(pid), 0) == 0 || errno == EPERM ? pid_t(pid) : 0;
 }
 
+// What a plan's weights count (the ETA's unit).
+std::string work_unit(const StudyPlan& plan) {
+  if (plan.command == "rve") return "RVE particle-steps";
+  return "(relative work for the ETA: simulated s x RVE-backed points x spheres per RVE / (time_scale x DEM step "
+         "estimate); without RVEs, points / grid spacing)";
+}
+
+// --plan: every run's settings and projected work, its share of the study; nothing runs or is written.
+void print_plan(const StudyPlan& plan) {
+  double total = 0;
+  for (const auto& r : plan.runs) total += r.weight;
+  std::cout << "talus study: " << plan.file << ": " << plan.runs.size() << " runs, projected " << total << " "
+            << work_unit(plan) << "\n";
+  for (const auto& r : plan.runs) {
+    std::cout << "  " << r.name << (r.reference ? " (reference)" : "") << "  " << r.weight << "  "
+              << std::llround(100.0 * r.weight / total) << " %  ";
+    for (std::size_t k = 0; k < plan.keys.size(); ++k) std::cout << (k ? ", " : "") << plan.keys[k] << "=" << r.values[k].toml;
+    std::cout << "\n";
+  }
+}
+
+// Reaps every remaining child (the study runs none other now): descendants of the run that
+// just ended, reparented to the study. mpirun interrupted exits without reaping its ranks, which
+// then finish their checkpoints as orphans; their CPU is the attempt's. A second signal stops
+// the wait (they are left to finish alone).
+void collect_orphans(Outcome& orphans) {
+  const int signals_at_start = g_signals;
+  for (;;) {
+    int status = 0;
+    rusage ru{};
+    if (wait4(-1, &status, 0, &ru) > 0) adopt(orphans, ru);
+    else if (errno != EINTR || g_signals != signals_at_start) return;
+  }
+}
+
 int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, const std::vector<std::string>& only) {
   std::vector<std::size_t> todo;
   double total = 0, done_weight = 0;
@@ -252,11 +315,12 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, con
   std::cerr << "talus study: " << plan.runs.size() << " runs (" << already << " already done, never rerun"
             << (todo.size() + already < plan.runs.size() ? "; " + std::to_string(todo.size()) + " to run here" : "") << "), "
             << "projected " << total
-            << (plan.command == "rve" ? " particle-steps\n" : " (relative work for the ETA: simulated s x spheres per RVE / time_scale)\n");
+            << " " << work_unit(plan) << "\n";
   const std::size_t slots = plan.command == "rve" ? std::size_t(plan.ranks) : 1;
   const auto t0 = std::chrono::steady_clock::now();
   const double weight_at_start = done_weight;
   std::map<pid_t, Running> running;
+  Outcome orphans;  // reaped descendants of the running configuration, not yet booked
   std::size_t next = 0, finished_count = already;
   int stop = 0;
   while (next < todo.size() || !running.empty()) {
@@ -287,17 +351,22 @@ int run_all(const StudyPlan& plan, const fs::path& out, const fs::path& exe, con
       continue;
     }
     const auto it = running.find(pid);
-    if (it == running.end()) continue;
+    if (it == running.end()) {  // an orphaned descendant: one run at a time under mpirun, so it is that run's
+      adopt(orphans, ru);
+      continue;
+    }
     const StudyRun& r = plan.runs[it->second.run];
     const fs::path dir = out / study_run_dir(r);
-    Outcome o;
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
-    o.cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-    o.peak_rss_bytes = 1024.0 * double(ru.ru_maxrss);
+    Outcome o = outcome_of(status, ru);
+    const auto started = it->second.start;
+    running.erase(it);
+    if (running.empty()) collect_orphans(orphans);  // its ranks may outlive an interrupted mpirun
+    o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    o.cpu += orphans.cpu, o.adopted = orphans.adopted, o.adopted_cpu = orphans.adopted_cpu;
+    o.peak_rss_bytes = std::max(o.peak_rss_bytes, orphans.peak_rss_bytes);
+    orphans = {};
     append_cost(dir, o);
     fs::remove(dir / "study_running");
-    running.erase(it);
     if (o.exit_code == 0 || o.exit_code == 3) {
       ++finished_count;
       done_weight += r.weight;
@@ -357,6 +426,10 @@ int study_command(const StudyArgs& args) {
   for (const auto& name : args.only)
     if (std::none_of(plan.runs.begin(), plan.runs.end(), [&](const StudyRun& r) { return r.name == name; }))
       throw InputError("--only " + name + ": no such run in " + args.study + " (runs are c000, c001, ...; c003_r1 for a repeat)");
+  if (args.plan) {
+    print_plan(plan);
+    return 0;
+  }
   const std::string plan_json = study_plan_json(plan);
   const fs::path plan_file = abs_out / "study_plan.json";
   if (fs::exists(plan_file)) {
@@ -385,6 +458,9 @@ int study_command(const StudyArgs& args) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // Descendants orphaned by their parent (mpirun interrupted leaves its ranks) are reparented to the
+  // study, which reaps them and books their CPU to the run (study_cost.csv adopted_processes).
+  prctl(PR_SET_CHILD_SUBREAPER, 1);
   const fs::path exe = self_executable();
   if (!plan.prepare.empty()) {
     fs::create_directories(abs_out / "packings");

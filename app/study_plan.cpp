@@ -5,13 +5,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "app/commands.hpp"
+#include "mpm/build_solver.hpp"
 #include "scene/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -174,6 +177,42 @@ bool is_run_time_rve_key(const std::string& rest) {
   return false;
 }
 
+// RVE spheres of material `m` ("materials.M.rve." prefix `k`) and its DEM step as a multiple of
+// sqrt(m_min / kn) (the lightest sphere's contact period, constants and the dashpot dropped): the
+// scene's rve.dt when given, else dt_fraction of that period. A ratio between configurations only.
+double rve_spheres(const scene::Scene& s, const std::string& k) {
+  return s.string(k + "packing.type") == "fcc" ? 4.0 * std::pow(double(s.integer(k + "packing.cells")), 3)
+                                               : double(s.integer(k + "packing.count"));
+}
+double rve_step(const scene::Scene& s, const std::string& k) {
+  if (s.real(k + "dt") > 0) return s.real(k + "dt");
+  const double d = s.string(k + "packing.type") == "fcc" ? s.real(k + "packing.diameter") : s.real(k + "packing.diameter_min");
+  const double mass = s.real(k + "material.density") * std::numbers::pi * d * d * d / 6.0;
+  return s.real(k + "dt_fraction") * std::sqrt(mass / s.real(k + "contact.kn"));
+}
+
+// Relative work of a talus run configuration, the ETA's weight: simulated time x, per dem_rve
+// material, points x spheres per RVE / (time_scale x DEM step) (RVE particle-steps up to a
+// constant); a scene without RVE-backed points: points / the smallest grid spacing (point-steps
+// at a CFL step). Cells, points per cell, spheres, time scale, stiffness and step all count.
+double run_work(const scene::Scene& s) {
+  const std::map<std::string, std::size_t> points = mpm::check_scene_before_materials(s);
+  double rve = 0, mpm_points = 0;
+  for (std::size_t m = 0; m < s.count("materials"); ++m) {
+    const std::string at = "materials." + std::to_string(m) + ".";
+    const double n = double(points.at(s.string(at + "name")));
+    if (s.string(at + "type") != "dem_rve") {
+      mpm_points += n;
+      continue;
+    }
+    const std::string k = at + "rve.";
+    rve += n * rve_spheres(s, k) / (s.real(k + "time_scale") * rve_step(s, k));
+  }
+  double h = std::numeric_limits<double>::infinity();
+  for (double x : s.reals("grid.spacing")) h = std::min(h, x);
+  return s.real("time.duration") * (rve > 0 ? rve : mpm_points / h);
+}
+
 // Loads one configuration's scenes (base and, when present, the preparation) so that a
 // bad key or value stops the study before anything runs; returns its projected cost.
 double check_configuration(const StudyPlan& plan, const StudyRun& run) {
@@ -189,18 +228,10 @@ double check_configuration(const StudyPlan& plan, const StudyRun& run) {
         particles = double(p.integer("materials.0.rve.packing.count"));
     }
     if (plan.command == "rve") {
-      if (s.string("packing_file").empty())
-        particles = s.string("packing.type") == "fcc" ? 4.0 * std::pow(double(s.integer("packing.cells")), 3)
-                                                     : double(s.integer("packing.count"));
+      if (s.string("packing_file").empty()) particles = rve_spheres(s, "");
       return particles * s.real("loading.duration") / s.real("loading.dt");
     }
-    double weight = s.real("time.duration");
-    for (std::size_t m = 0; m < s.count("materials"); ++m) {
-      const std::string k = "materials." + std::to_string(m) + ".rve.";
-      if (s.has(k + "packing.count"))
-        weight *= double(s.integer(k + "packing.count")) / s.real(k + "time_scale");
-    }
-    return weight;
+    return run_work(s);
   } catch (const scene::SceneError& e) {
     throw InputError(plan.file + ": configuration " + run.name + " (its --set: " +
                      [&] {
@@ -476,7 +507,8 @@ namespace {
 
 // The plan's lines that say what runs, without trailing commas. Not compared: the study file's own
 // name (a copied study resumes from a copied study file) and what is extracted from the runs
-// (quantities and their settings: scripts/study_report.py reads them anew each time).
+// (quantities and their settings: scripts/study_report.py reads them anew each time), nor the
+// runs' projected weights.
 std::vector<std::string> lines_of(const std::string& text) {
   static const char* const kExtraction[] = {"study_file", "quantities", "window", "blocks", "collapse",
                                             "deposit_thickness", "profile_reference"};
@@ -486,7 +518,11 @@ std::vector<std::string> lines_of(const std::string& text) {
     const bool skip = std::any_of(std::begin(kExtraction), std::end(kExtraction), [&](const char* key) {
       return l.rfind("  \"" + std::string(key) + "\": ", 0) == 0;
     });
-    if (!skip) out.push_back(l.size() && l.back() == ',' ? l.substr(0, l.size() - 1) : l);
+    if (skip) continue;
+    if (l.size() && l.back() == ',') l.pop_back();
+    // A run's weight is the ETA's projection, not what runs: a talus that projects otherwise resumes.
+    if (const std::size_t w = l.find(", \"weight\": "); w != std::string::npos) l.erase(w, l.find('}', w) - w);
+    out.push_back(l);
   }
   return out;
 }

@@ -1,16 +1,20 @@
 // Runs the talus executable from a test through the shell and captures how it
-// ended and what it printed: the one helper of the end-to-end tests (the fuzz
-// tests use tests/fuzz/subprocess.hpp instead: argv without a shell, a time
-// limit and a process-group kill for hangs).
+// ended and what it printed, or starts it and signals it once it is ready: the
+// helpers of the end-to-end tests (the fuzz tests use tests/fuzz/subprocess.hpp
+// instead: argv without a shell, a time limit and a process-group kill for hangs).
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace talus::test {
 
@@ -41,6 +45,37 @@ inline TalusResult run_talus(const std::string& exe, const std::string& args, co
 // line, e.g. TALUS_MPIEXEC), or `exe` alone for ranks = 0.
 inline std::string launch_words(const std::string& mpiexec, int ranks, const std::string& exe) {
   return (ranks > 0 ? mpiexec + " -n " + std::to_string(ranks) + " " : std::string()) + "'" + exe + "'";
+}
+
+// Starts `argv` (stderr and stdout into `log`) in its own process group, waits until
+// `watch` (default: the log) shows `ready`, sends `signal` to the group and returns the exit
+// status (-1: killed after 120 s, i.e. the signal did not end it).
+inline int signalled(const std::vector<std::string>& argv, const std::filesystem::path& log, const std::string& ready,
+                     int signal, const std::filesystem::path& watch = {}) {
+  std::filesystem::remove(log);  // a previous run's log would show `ready` before the child truncates it
+  const std::filesystem::path shows = watch.empty() ? log : watch;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr || dup2(fileno(stderr), fileno(stdout)) < 0) _exit(99);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    _exit(98);
+  }
+  setpgid(pid, pid);
+  for (int k = 0; k < 6000 && text_of(shows).find(ready) == std::string::npos; ++k) usleep(20000);
+  usleep(500000);  // inside the long step by now
+  kill(-pid, signal);
+  int status = 0;
+  for (int k = 0; k < 1200; ++k) {  // 120 s
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    usleep(100000);
+  }
+  kill(-pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
 }
 
 }  // namespace talus::test

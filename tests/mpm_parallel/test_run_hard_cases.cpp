@@ -21,6 +21,7 @@
 #include "tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
+using talus::test::signalled;
 using talus::test::text_of;
 using Result = talus::test::TalusResult;
 
@@ -44,35 +45,6 @@ Result run_cli(const std::string& args) {
 const std::string kRveRun = std::string("run '") + SMALL_RVE_COLLAPSE + "' --set 'materials.0.rve.packing_file=\"" +
                             RVE_PACKING + "\"'";
 
-
-// Starts `argv` (stderr and stdout into `log`) in its own process group, waits until the
-// log shows `ready`, sends `signal` to the group and returns the exit status (-1: killed
-// after 120 s, i.e. the signal did not end it).
-int signalled(const std::vector<std::string>& argv, const fs::path& log, const std::string& ready, int signal) {
-  fs::remove(log);  // a previous run's log would show `ready` before the child truncates it
-  const pid_t pid = fork();
-  if (pid == 0) {
-    setpgid(0, 0);
-    if (std::freopen(log.c_str(), "w", stderr) == nullptr || dup2(fileno(stderr), fileno(stdout)) < 0) _exit(99);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(98);
-  }
-  setpgid(pid, pid);
-  for (int k = 0; k < 6000 && text_of(log).find(ready) == std::string::npos; ++k) usleep(20000);
-  usleep(500000);  // inside the long step by now
-  kill(-pid, signal);
-  int status = 0;
-  for (int k = 0; k < 1200; ++k) {  // 120 s
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    usleep(100000);
-  }
-  kill(-pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
 
 std::vector<std::string> words(const std::string& exe_prefix, std::vector<std::string> rest) {
   std::vector<std::string> argv;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -408,5 +409,103 @@ TEST(StudyReport, WithDrawsAnotherStudyAgainstThisStudysReference) {
                              kWork / "with_bad.log");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("usage"), std::string::npos) << bad.output;
+}
+}  // namespace
+
+namespace {
+// --plan: each run's projected work (the ETA's weight), one line per run; nothing is written.
+std::map<std::string, double> planned_work(const std::string& name, const std::string& text) {
+  const fs::path study = write(name + ".toml", text);
+  fs::remove_all(kWork / name);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / name).string() + "' --plan",
+                           kWork / (name + ".log"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(kWork / name)) << "--plan writes nothing";
+  std::map<std::string, double> work;
+  std::stringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    std::stringstream words(line);  // "  c003 (reference)  1.2e+08  9 %  key=value, ..."
+    std::string run, weight;
+    if (line.rfind("  c", 0) != 0 || !(words >> run >> weight)) continue;
+    if (weight == "(reference)") words >> weight;
+    work[run] = std::stod(weight);
+  }
+  return work;
+}
+
+// The weights of a run study follow what a run costs: RVE particle-steps go as RVE-backed points
+// x spheres per RVE / time_scale / DEM step, the step as dt_fraction / sqrt(kn) (the contact's
+// period); points as the cells across squared. Without RVEs, point-steps at a CFL step: points /
+// spacing. (Only the plan is made: no packing is prepared, nothing runs.)
+TEST(StudyPlan, RunWeightsFollowPointsSpheresTimeScaleAndStep) {
+  const auto rve = planned_work(
+      "plan_rve", "command = \"run\"\nbase = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d.toml\"\n"
+                  "collapse = [0.1, 0.2]\nquantities = [\"runout\"]\ncombine = \"zip\"\n"
+                  "[[sweep]]\nkey = \"materials.0.rve.time_scale\"\nvalues = [2.0, 4.0, 2.0, 2.0, 2.0, 2.0]\n"
+                  "[[sweep]]\nkey = \"materials.0.rve.packing.count\"\nvalues = [100, 100, 200, 100, 100, 100]\n"
+                  "[[sweep]]\nkey = \"grid.spacing\"\nvalues = [[0.0125], [0.0125], [0.0125], [0.00625], [0.0125], [0.0125]]\n"
+                  "[[sweep]]\nkey = \"grid.cells\"\nvalues = [[40, 20], [40, 20], [40, 20], [80, 40], [40, 20], [40, 20]]\n"
+                  "[[sweep]]\nkey = \"materials.0.rve.contact.kn\"\nvalues = [1e3, 1e3, 1e3, 1e3, 1e4, 1e3]\n"
+                  "[[sweep]]\nkey = \"materials.0.rve.dt_fraction\"\nvalues = [0.3, 0.3, 0.3, 0.3, 0.3, 0.15]\n"
+                  "[reference]\n\"materials.0.rve.time_scale\" = 2.0\n\"materials.0.rve.packing.count\" = 100\n"
+                  "\"grid.spacing\" = [0.0125]\n\"grid.cells\" = [40, 20]\n\"materials.0.rve.contact.kn\" = 1e3\n"
+                  "\"materials.0.rve.dt_fraction\" = 0.3\n");
+  ASSERT_EQ(rve.size(), 6u);
+  const double base = rve.at("c000");
+  const auto ratio = [&](const std::map<std::string, double>& w, const std::string& run, double expected) {
+    EXPECT_NEAR(w.at(run) / base, expected, 2e-5 * expected) << run;  // --plan prints 6 significant digits
+  };
+  ratio(rve, "c001", 0.5);              // time_scale 4 against 2
+  ratio(rve, "c002", 2.0);              // 200 spheres
+  ratio(rve, "c003", 4.0);              // 16 cells across: 4x the points
+  ratio(rve, "c004", std::sqrt(10.0));  // kn x 10: sqrt(10) more DEM steps
+  ratio(rve, "c005", 2.0);              // half the step
+  const auto dp = planned_work(
+      "plan_dp", "command = \"run\"\nbase = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
+                 "collapse = [0.1, 0.2]\nquantities = [\"runout\"]\ncombine = \"zip\"\n"
+                 "[[sweep]]\nkey = \"grid.spacing\"\nvalues = [[0.0125], [0.00625]]\n"
+                 "[[sweep]]\nkey = \"grid.cells\"\nvalues = [[80, 20], [160, 40]]\n"
+                 "[reference]\n\"grid.spacing\" = [0.00625]\n\"grid.cells\" = [160, 40]\n");
+  ASSERT_EQ(dp.size(), 2u);
+  EXPECT_NEAR(dp.at("c001") / dp.at("c000"), 8.0, 8.0 * 2e-5);  // 4x the points, half the step
+}
+
+// An interrupted run under mpirun: mpirun exits without reaping its ranks, which finish their
+// checkpoint as orphans; the study (their subreaper) reaps them and books their CPU to the
+// attempt. Checked against the ranks' own clocks (parallel.rank_cpu: each rank's CPU in its
+// steps, a part of its process's CPU). The Drucker-Prager column on 32 cells (minutes), stopped
+// at its first progress line: a few seconds.
+TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
+  const std::string name = "orphans";
+  fs::remove_all(kWork / name);
+  const fs::path study = write(name + ".toml", "command = \"run\"\nbase = \"" TALUS_SOURCE_DIR
+                                               "/cases/collapse/column_2d_dp.toml\"\n"
+                                               "set = [\"output.checkpoint_every=0.05\", \"parallel.rank_cpu=true\"]\n"
+                                               "collapse = [0.1, 0.2]\nquantities = [\"runout\"]\nranks = 2\n"
+                                               "combine = \"zip\"\n"
+                                               "[[sweep]]\nkey = \"grid.spacing\"\nvalues = [[0.003125]]\n"
+                                               "[[sweep]]\nkey = \"grid.cells\"\nvalues = [[320, 80]]\n"
+                                               "[reference]\n\"grid.spacing\" = [0.003125]\n\"grid.cells\" = [320, 80]\n");
+  const fs::path run = kWork / name / "runs" / "c000";
+  setenv("OMPI_MCA_odls_base_sigkill_timeout", "1", 1);  // mpirun signals its ranks after 1 s, not the study's 10
+  const int code = talus::test::signalled({TALUS_EXE, "study", study.string(), "--out", (kWork / name).string()},
+                                          kWork / (name + ".log"), "ETA", SIGINT, run / "log.txt");
+  const std::string log = text_of(kWork / (name + ".log"));
+  ASSERT_EQ(code, 130) << log;
+  ASSERT_NE(text_of(run / "summary.json").find("\"status\": \"interrupted\""), std::string::npos) << text_of(run / "log.txt");
+  std::vector<std::string> header;
+  const auto attempts = read_csv(run / "study_cost.csv", &header);
+  ASSERT_EQ(attempts.size(), 1u);
+  EXPECT_EQ(attempts[0].at("adopted_processes"), "2");  // the two ranks
+  const std::string summary = text_of(run / "summary.json");
+  const std::size_t at = summary.find("\"rank_compute_cpu_seconds\": [");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const std::size_t open = summary.find('[', at);
+  std::stringstream list(summary.substr(open + 1, summary.find(']', open) - open - 1));
+  double ranks_cpu = 0;
+  for (std::string v; std::getline(list, v, ',');) ranks_cpu += std::stod(v);
+  EXPECT_GT(ranks_cpu, 0.0);
+  EXPECT_GE(std::stod(attempts[0].at("adopted_cpu_seconds")), ranks_cpu);
+  EXPECT_GE(std::stod(attempts[0].at("cpu_seconds")), std::stod(attempts[0].at("adopted_cpu_seconds")));
 }
 }  // namespace
