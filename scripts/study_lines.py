@@ -73,6 +73,7 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     rows, cols = len(a["lines"]), len(quantities)
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
     for i, (key, ids) in enumerate(a["lines"]):
@@ -91,6 +92,8 @@ def main():
             ax.axhline(r, ls="--", color="gray", lw=0.8)
             ax.axhspan(r - rb, r + rb, color="gray", alpha=0.15, lw=0)
             ax.set_xscale("log")
+            ax.set_xticks(sorted(set(x)), [f"{v:.3g}" for v in sorted(set(x))])  # the swept values, no minor labels
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xlabel(key.split(".")[-1], fontsize=8)
             ax.set_ylabel(f"{q} [{summary['quantities'][q]['unit']}]", fontsize=8)
             ax.tick_params(labelsize=7)
