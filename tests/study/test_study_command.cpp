@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -107,6 +108,20 @@ void check_plots() {
   }
   const std::string png = text_of(kWork / "size" / "study_pressure.png");
   EXPECT_EQ(png.substr(1, 3), "PNG");
+  // scripts/study_lines.py: the size line's plot and the Markdown table, its values those of study.csv.
+  const auto lines = run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_lines.py' '" +
+                                                       (kWork / "size").string() + "' '" + (kWork / "size" / "lines.png").string() +
+                                                       "' --line packing.cells=c000,c001 --quantities mu,pressure",
+                               kWork / "size_lines.log");
+  ASSERT_EQ(lines.exit_code, 0) << lines.output;
+  EXPECT_EQ(text_of(kWork / "size" / "lines.png").substr(1, 3), "PNG");
+  std::vector<std::string> header;
+  const auto rows = read_csv(kWork / "size" / "study.csv", &header);
+  char mu[32];
+  std::snprintf(mu, sizeof mu, "| %.4g ± ", std::stod(rows.at(0).at("mu")));  // c000: one run, its block error bar
+  EXPECT_NE(lines.output.find("| c000 | 2 | "), std::string::npos) << lines.output;
+  EXPECT_NE(lines.output.find(mu), std::string::npos) << mu << "\n" << lines.output;
+  EXPECT_NE(lines.output.find("| c001 (reference) | 4 | "), std::string::npos) << lines.output;
 }
 
 void check_resume() {
