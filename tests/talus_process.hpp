@@ -48,12 +48,14 @@ inline std::string launch_words(const std::string& mpiexec, int ranks, const std
 }
 
 // Starts `argv` (execvp; stdout and stderr into `log`) in its own process group, waits
-// until the log shows `ready` (at most 120 s), lets it run `settle_us` more, sends
+// until `watch` (default: the log) shows `ready` (at most 120 s), lets it run `settle_us` more, sends
 // `signal` to the group (as Ctrl-C reaches mpiexec and every rank) and returns the exit
 // status: -1 if a signal ended it, or if it still ran 120 s later (then it is killed).
 inline int signal_when_logged(const std::vector<std::string>& argv, const std::filesystem::path& log,
-                              const std::string& ready, int signal, useconds_t settle_us) {
+                              const std::string& ready, int signal, useconds_t settle_us,
+                              const std::filesystem::path& watch = {}) {
   std::filesystem::remove(log);  // a previous run's log would show `ready` before the child truncates it
+  const std::filesystem::path shows = watch.empty() ? log : watch;
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
@@ -65,7 +67,7 @@ inline int signal_when_logged(const std::vector<std::string>& argv, const std::f
     _exit(98);
   }
   setpgid(pid, pid);
-  for (int k = 0; k < 6000 && text_of(log).find(ready) == std::string::npos; ++k) usleep(20000);
+  for (int k = 0; k < 6000 && text_of(shows).find(ready) == std::string::npos; ++k) usleep(20000);
   usleep(settle_us);
   kill(-pid, signal);
   int status = 0;
