@@ -14,28 +14,15 @@
 #include "coupling/dem_rve_material.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/coupling/coupled_scene_schema.hpp"
 #include "tests/golden_summary.hpp"
 
 using namespace talus;
 
-namespace {
-
-const scene::Schema& run_keys() {
-  static const scene::Schema schema = [] {
-    scene::Schema s("test");
-    mpm::add_scene_keys(s);
-    coupling::add_dem_rve_keys(s);
-    return s;
-  }();
-  return schema;
-}
-
-}  // namespace
-
 TEST(ColumnCollapse, DefaultColumnStandsBeforeRelease) {
   coupling::register_dem_rve();
   const scene::Scene scene =
-      scene::Scene::load(run_keys(), std::string(TALUS_SOURCE_DIR) + "/cases/collapse/column_2d.toml");
+      scene::Scene::load(talus::test::coupled_scene_schema(), std::string(TALUS_SOURCE_DIR) + "/cases/collapse/column_2d.toml");
   auto solver = mpm::build_solver_of<2>(scene);
   const double release = scene.real("geostatic.duration");
   mpm::run_serial(*solver, release);

@@ -14,28 +14,15 @@
 #include "coupling/dem_rve_material.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/scene_keys.hpp"
+#include "tests/coupling/coupled_scene_schema.hpp"
 
 using namespace talus;
 using dem::Mat3;
 
-namespace {
-
-const scene::Schema& run_keys() {
-  static const scene::Schema schema = [] {
-    scene::Schema s("test");
-    mpm::add_scene_keys(s);
-    coupling::add_dem_rve_keys(s);
-    return s;
-  }();
-  return schema;
-}
-
-}  // namespace
-
 TEST(StepStress, ReturnedStressFollowsTheRveToTheEndOfTheStep) {
   coupling::register_dem_rve();
   const scene::Scene scene =
-      scene::Scene::load(run_keys(), std::string(TALUS_SOURCE_DIR) + "/tests/coupling/standing_layer.toml");
+      scene::Scene::load(talus::test::coupled_scene_schema(), std::string(TALUS_SOURCE_DIR) + "/tests/coupling/standing_layer.toml");
   const auto material = mpm::make_material(scene, "materials.0");
   const auto& m = static_cast<const coupling::DemRve&>(*material);
   const double M = m.packing().constrained_modulus;
@@ -69,7 +56,7 @@ TEST(StepStress, ReturnedStressFollowsTheRveToTheEndOfTheStep) {
 TEST(StandingRveLayer, KineticEnergyDoesNotGrowAfterTheGeostaticStage) {
   coupling::register_dem_rve();
   const scene::Scene scene =
-      scene::Scene::load(run_keys(), std::string(TALUS_SOURCE_DIR) + "/tests/coupling/standing_layer.toml");
+      scene::Scene::load(talus::test::coupled_scene_schema(), std::string(TALUS_SOURCE_DIR) + "/tests/coupling/standing_layer.toml");
   auto solver = mpm::build_solver_of<2>(scene);
   const double release = scene.real("geostatic.duration"), end = scene.real("time.duration");
   mpm::run_serial(*solver, release);
