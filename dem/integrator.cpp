@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace talus::dem {
 
@@ -85,11 +86,22 @@ bool turning(const FrameStep& f) {
 // r = M a in Eigen's order of operations for a 3x3 times a Vec3 (rows 0 and 1
 // left to right, its 2-wide packet; row 2 as a0 + (a1 + a2), its scalar redux):
 // bitwise Eigen's M * a, checked on 2e6 random cases.
-inline void eigen_times(const Mat3& M, double a0, double a1, double a2, double& r0, double& r1, double& r2) {
+template <class M3>
+inline void eigen_times(const M3& M, double a0, double a1, double a2, double& r0, double& r1, double& r2) {
   r0 = M(0, 0) * a0 + M(0, 1) * a1 + M(0, 2) * a2;
   r1 = M(1, 0) * a0 + M(1, 1) * a1 + M(1, 2) * a2;
   r2 = M(2, 0) * a0 + (M(2, 1) * a1 + M(2, 2) * a2);
 }
+
+// A 3x3 as nine scalars (column-major, Mat3's order): a loop GCC vectorises reads its
+// entries as loop-invariant scalars, where an Eigen matrix's are loads from memory.
+struct Mat3s {
+  double m[9];
+  explicit Mat3s(const Mat3& a) {
+    for (int k = 0; k < 9; ++k) m[k] = a.data()[k];
+  }
+  double operator()(int r, int c) const { return m[r + 3 * c]; }
+};
 
 // Component by component (GCC keeps them in registers, where Eigen's 2+1 packet
 // splitting of a Vec3 shuffles them), in Eigen's order of operations.
@@ -98,8 +110,8 @@ struct Vec3s {
 };
 
 // Global damping force (N): c_d c', or c_d (c' + U' x') from rest (U' of the step's start frame).
-template <bool FromRest>
-inline Vec3s drag(double cd, const Mat3& U, const Vec3s& c, const Vec3s& x) {
+template <bool FromRest, class M3>
+inline Vec3s drag(double cd, const M3& U, const Vec3s& c, const Vec3s& x) {
   if constexpr (FromRest) {
     double u0, u1, u2;
     eigen_times(U, x.a0, x.a1, x.a2, u0, u1, u2);
@@ -109,18 +121,39 @@ inline Vec3s drag(double cd, const Mat3& U, const Vec3s& c, const Vec3s& x) {
   }
 }
 
-// One half kick of c' by s = h/m: c' += s (f − drag); the drag's work (with the ledger) into `damping`.
-template <class P>
-inline void kick(const Vec3& fi, double s, double h, double cd, const Mat3& U_flow, const Vec3s& x, Vec3s& c,
-                 double& damping) {
+// Per-particle terms of the kick-drift loop that the wrap loop sums in particle order, so
+// that every sum keeps the order of one running loop (bitwise the fused form's).
+struct PassScratch {
+  std::vector<double> kicked;  // 3 a particle: c' after the deferred kick (its moments)
+  std::vector<double> speed2;  // |c'|² after the first half kick
+  std::vector<double> drag2, drag1, imposed, spin;  // the ledger's terms (P::ledger only)
+};
+
+PassScratch& pass_scratch() {  // of the calling thread; grows to the largest RVE, then no allocation
+  thread_local PassScratch s;
+  return s;
+}
+
+inline double* sized(std::vector<double>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
+inline double* raw(std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
+inline const double* raw(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
+
+// One half kick of c' by s = h/m: c' += s (f − drag); returns the drag's work (P::ledger, else 0).
+template <class P, class M3>
+inline double kick(const double* fi, double s, double h, double cd, const M3& U_flow, const Vec3s& x, Vec3s& c) {
   const Vec3s d = drag<P::from_rest>(cd, U_flow, c, x), b = c;
   c = {b.a0 + s * (fi[0] - d.a0), b.a1 + s * (fi[1] - d.a1), b.a2 + s * (fi[2] - d.a2)};
   if constexpr (P::ledger)  // the kick's exact share of Δ ½ m |c|²
-    damping += h * (d.a0 * (0.5 * (b.a0 + c.a0)) + d.a1 * (0.5 * (b.a1 + c.a1)) + d.a2 * (0.5 * (b.a2 + c.a2)));
+    return h * (d.a0 * (0.5 * (b.a0 + c.a0)) + d.a1 * (0.5 * (b.a1 + c.a1)) + d.a2 * (0.5 * (b.a2 + c.a2)));
+  return 0.0;
 }
 
 // ω' += r T (r = h/I).
-inline void spin_kick(const Vec3& t, double r, Vec3s& o) { o = {o.a0 + r * t[0], o.a1 + r * t[1], o.a2 + r * t[2]}; }
+inline void spin_kick(const double* t, double r, Vec3s& o) { o = {o.a0 + r * t[0], o.a1 + r * t[1], o.a2 + r * t[2]}; }
 
 // I |ω' + w'|²: the ledger's share of a particle in the spins' energy (×2; spin_energy's order).
 inline double spin_moment(double inertia, const Vec3s& o, const Vec3& w) {
@@ -128,50 +161,122 @@ inline double spin_moment(double inertia, const Vec3s& o, const Vec3& w) {
   return inertia * (s0 * s0 + s1 * s1 + s2 * s2);
 }
 
-// The one kick-drift-wrap pass: the deferred half kick (P::kick2, its moments into
-// `kicked`), the first half kick, the drift of `f` (x' += dt (U x' + Rᵀ c'), c' ← C c',
-// ω' ← Rᵀ (ω' + w'_0) − w'_1; without a turn Rᵀ = I, w' = 0, C upper), the wrap, the
-// Verlet displacement, the high-rate check and the ledger's works, in one walk over
-// the particles: each is loaded and stored once.
+// What the kick-drift loop reads besides the particles: loop invariants, as scalars.
+struct DriftMaps {
+  Mat3s Rt, C, U_flow;      // Rᵀ, C of the frame step; U' of its start (drag from rest)
+  double w00, w01, w02, w10, w11, w12;  // w'_0, w'_1
+  double u00, u01, u02, u11, u12, u22;  // the lattice rate U of the step
+  double c00, c01, c02, c11, c12, c22;  // C's upper triangle (without a turn C is upper)
+  Vec3 w0;                  // w'_0 (the ledger's spins)
+  double dt, h, cd;         // s, dt/2, N s/m
+};
+
+// The kick-drift kernel over n particles. Its arrays are parameters: GCC honours
+// __restrict only there, and without it would not vectorise for the many aliasing checks.
 template <class P>
-Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build,
-                           const FrameStep& f, const Mat3& U_flow_in, double dt, double cd, VelocityMoments& kicked) {
-  const Mat3 Rt = f.Rt, C = f.C, U_flow = U_flow_in;  // locals: the particle stores may alias f
-  const Vec3 w0 = f.w0, w1 = f.w1;
-  const double h = 0.5 * dt;
+void kick_drift_kernel(std::size_t n, const DriftMaps& m, double* __restrict x, double* __restrict v,
+                       double* __restrict omega, const double* __restrict force, const double* __restrict torque,
+                       const double* __restrict mass, const double* __restrict inertia, double* __restrict kicked,
+                       double* __restrict speed2, double* __restrict drag2, double* __restrict drag1,
+                       double* __restrict imposed, double* __restrict spin) {
+  const Mat3s Rt = m.Rt, C = m.C, U_flow = m.U_flow;
+  const double w00 = m.w00, w01 = m.w01, w02 = m.w02, w10 = m.w10, w11 = m.w11, w12 = m.w12;
+  const double u00 = m.u00, u01 = m.u01, u02 = m.u02, u11 = m.u11, u12 = m.u12, u22 = m.u22;
+  const double c00 = m.c00, c01 = m.c01, c02 = m.c02, c11 = m.c11, c12 = m.c12, c22 = m.c22;
+  const double dt = m.dt, h = m.h, cd = m.cd;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* fi = force + 3 * i;
+    Vec3s xs{x[3 * i], x[3 * i + 1], x[3 * i + 2]}, c{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    const double si = h / mass[i];
+    if constexpr (P::kick2) {
+      const double d2 = kick<P>(fi, si, h, cd, U_flow, xs, c);
+      if constexpr (P::ledger) drag2[i] = d2;
+      kicked[3 * i] = c.a0, kicked[3 * i + 1] = c.a1, kicked[3 * i + 2] = c.a2;
+    }
+    const double d1 = kick<P>(fi, si, h, cd, U_flow, xs, c);
+    if constexpr (P::ledger) drag1[i] = d1;
+    const double u2 = c.a0 * c.a0 + c.a1 * c.a1 + c.a2 * c.a2;  // this drift moves i by dt c relative to the flow
+    speed2[i] = u2;
+    Vec3s r = c;  // Rᵀ c' (c' without a turn)
+    if constexpr (P::turning) eigen_times(Rt, c.a0, c.a1, c.a2, r.a0, r.a1, r.a2);
+    const double f0 = u00 * xs.a0 + u01 * xs.a1 + u02 * xs.a2 + r.a0, f1 = u11 * xs.a1 + u12 * xs.a2 + r.a1,
+                 f2 = u22 * xs.a2 + r.a2;
+    double x0 = xs.a0 + dt * f0, x1 = xs.a1 + dt * f1, x2 = xs.a2 + dt * f2;
+    x[3 * i] = x0, x[3 * i + 1] = x1, x[3 * i + 2] = x2;  // unwrapped: the sum pass wraps
+    double n0, n1, n2;
+    if constexpr (P::turning) eigen_times(C, c.a0, c.a1, c.a2, n0, n1, n2);
+    else n0 = c00 * c.a0 + c01 * c.a1 + c02 * c.a2, n1 = c11 * c.a1 + c12 * c.a2, n2 = c22 * c.a2;
+    if constexpr (P::ledger) imposed[i] = 0.5 * mass[i] * ((n0 * n0 + n1 * n1 + n2 * n2) - u2);
+    v[3 * i] = n0, v[3 * i + 1] = n1, v[3 * i + 2] = n2;
+    if constexpr (P::rotation || P::turning || (P::kick2 && P::ledger)) {
+      double* oi = omega + 3 * i;
+      Vec3s o{oi[0], oi[1], oi[2]};
+      if constexpr (P::rotation) {
+        const double* t = torque + 3 * i;
+        const double ri = h / inertia[i];
+        if constexpr (P::kick2) spin_kick(t, ri, o);
+        if constexpr (P::kick2 && P::ledger) spin[i] = spin_moment(inertia[i], o, m.w0);
+        spin_kick(t, ri, o);
+      } else if constexpr (P::kick2 && P::ledger) {  // spins fixed: their energy still counts
+        spin[i] = spin_moment(inertia[i], o, m.w0);
+      }
+      if constexpr (P::turning) {  // relative to the frame: the lab spin is kept through the drift
+        double q0, q1, q2;
+        eigen_times(Rt, o.a0 + w00, o.a1 + w01, o.a2 + w02, q0, q1, q2);
+        o = {q0 - w10, q1 - w11, q2 - w12};
+      }
+      if constexpr (P::rotation || P::turning) oi[0] = o.a0, oi[1] = o.a1, oi[2] = o.a2;
+    }
+  }
+}
+
+// The kick-drift loop: the deferred half kick (P::kick2), the first half kick, the drift of
+// `f` (x' += dt (U x' + Rᵀ c'), c' ← C c', ω' ← Rᵀ (ω' + w'_0) − w'_1; without a turn Rᵀ = I,
+// w' = 0, C upper), positions left unwrapped. Each particle on its own, every sum left to the
+// wrap loop (per-particle terms in `s`), so GCC vectorises it across particles.
+template <class P>
+void kick_drift_loop(Particles& p, const FrameStep& f, const Mat3& U_flow, double dt, double cd, PassScratch& s) {
+  const DriftMaps m{Mat3s(f.Rt), Mat3s(f.C), Mat3s(U_flow),
+                    f.w0[0], f.w0[1], f.w0[2], f.w1[0], f.w1[1], f.w1[2],
+                    f.U(0, 0), f.U(0, 1), f.U(0, 2), f.U(1, 1), f.U(1, 2), f.U(2, 2),
+                    f.C(0, 0), f.C(0, 1), f.C(0, 2), f.C(1, 1), f.C(1, 2), f.C(2, 2),
+                    f.w0, dt, 0.5 * dt, cd};
+  const std::size_t n = p.size();
+  kick_drift_kernel<P>(n, m, raw(p.x), raw(p.v), raw(p.omega), raw(p.force), raw(p.torque), p.mass.data(),
+                       p.inertia.data(), P::kick2 ? sized(s.kicked, 3 * n) : nullptr, sized(s.speed2, n),
+                       P::ledger ? sized(s.drag2, n) : nullptr, P::ledger ? sized(s.drag1, n) : nullptr,
+                       P::ledger ? sized(s.imposed, n) : nullptr, P::ledger ? sized(s.spin, n) : nullptr);
+}
+
+// The wrap loop, in particle order: the wrap z, y, x (Lr upper triangular: column a moves
+// components 0..a; a wrap keeps c'), the Verlet displacement, and every sum of the step (the
+// deferred kick's moments, the fastest particle, the NaN check, the ledger's works), each in
+// the order one fused loop summed it: bitwise the fused pass's results.
+template <class P>
+Drift wrap_loop(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
+                double dt, const PassScratch& s, VelocityMoments& kicked) {
   Drift d;
   VelocityMoments moments;  // a local: the particle stores may alias `kicked`
   double largest2 = 0.0, fastest2 = 0.0, damping = 0.0, imposed = 0.0, check = 0.0;
-  const double u00 = f.U(0, 0), u01 = f.U(0, 1), u02 = f.U(0, 2), u11 = f.U(1, 1), u12 = f.U(1, 2), u22 = f.U(2, 2);
-  const double c00 = f.C(0, 0), c01 = f.C(0, 1), c02 = f.C(0, 2), c11 = f.C(1, 1), c12 = f.C(1, 2), c22 = f.C(2, 2);
   const double l00 = f.Lr(0, 0), l01 = f.Lr(0, 1), l02 = f.Lr(0, 2), l11 = f.Lr(1, 1), l12 = f.Lr(1, 2),
                l22 = f.Lr(2, 2);
   const double half[3] = {0.5 * l00, 0.5 * l11, 0.5 * l22};
   const std::size_t n = p.size();
+  double* __restrict x = raw(p.x);
+  const double* __restrict v = raw(p.v);
+  const double* __restrict mass = p.mass.data();
+  const double* __restrict kc = s.kicked.data();
+  const double* __restrict speed2 = s.speed2.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& xi = p.x[i];
-    const Vec3& vi = p.v[i];
-    const Vec3& fi = p.force[i];
-    Vec3s x{xi[0], xi[1], xi[2]}, c{vi[0], vi[1], vi[2]};
-    const double s = h / p.mass[i];
     if constexpr (P::kick2) {
-      kick<P>(fi, s, h, cd, U_flow, x, c, damping);
-      add_moments<P::reynolds>(moments, p.mass[i], c.a0, c.a1, c.a2);
+      if constexpr (P::ledger) damping += s.drag2[i];
+      add_moments<P::reynolds>(moments, mass[i], kc[3 * i], kc[3 * i + 1], kc[3 * i + 2]);
     }
-    kick<P>(fi, s, h, cd, U_flow, x, c, damping);
-    const double u2 = c.a0 * c.a0 + c.a1 * c.a1 + c.a2 * c.a2;  // this drift moves i by dt c relative to the flow
-    if (u2 > fastest2) fastest2 = u2, d.fastest = i;
-    Vec3s r = c;  // Rᵀ c' (c' without a turn)
-    if constexpr (P::turning) eigen_times(Rt, c.a0, c.a1, c.a2, r.a0, r.a1, r.a2);
-    const double f0 = u00 * x.a0 + u01 * x.a1 + u02 * x.a2 + r.a0, f1 = u11 * x.a1 + u12 * x.a2 + r.a1,
-                 f2 = u22 * x.a2 + r.a2;
-    double x0 = x.a0 + dt * f0, x1 = x.a1 + dt * f1, x2 = x.a2 + dt * f2;
-    double n0, n1, n2;
-    if constexpr (P::turning) eigen_times(C, c.a0, c.a1, c.a2, n0, n1, n2);
-    else n0 = c00 * c.a0 + c01 * c.a1 + c02 * c.a2, n1 = c11 * c.a1 + c12 * c.a2, n2 = c22 * c.a2;
-    if constexpr (P::ledger) imposed += 0.5 * p.mass[i] * ((n0 * n0 + n1 * n1 + n2 * n2) - u2);
-    // Wrap z, y, x (Lr upper triangular: column a moves components 0..a).
-    Image w = wraps[i];
+    if constexpr (P::ledger) damping += s.drag1[i];
+    if (speed2[i] > fastest2) fastest2 = speed2[i], d.fastest = i;
+    if constexpr (P::ledger) imposed += s.imposed[i];
+    double x0 = x[3 * i], x1 = x[3 * i + 1], x2 = x[3 * i + 2];
+    const Image w = wraps[i];
     int w0i = w[0], w1i = w[1], w2i = w[2];
     for (int guard = 0; x2 >= half[2]; ++guard) {
       if (guard == 4) { d.lost = true; break; }
@@ -197,35 +302,14 @@ Drift kick_drift_wrap_pass(P, Particles& p, std::vector<Image>& wraps, const std
       if (guard == 4) { d.lost = true; break; }
       x0 += l00, ++w0i;
     }
-    w = Image(w0i, w1i, w2i);
     const Vec3& xb = x_build[i];
-    const double m0 = x0 - (l00 * w[0] + l01 * w[1] + l02 * w[2]) - xb[0],
-                 m1 = x1 - (l11 * w[1] + l12 * w[2]) - xb[1], m2 = x2 - l22 * w[2] - xb[2];
+    const double m0 = x0 - (l00 * w0i + l01 * w1i + l02 * w2i) - xb[0], m1 = x1 - (l11 * w1i + l12 * w2i) - xb[1],
+                 m2 = x2 - l22 * w2i - xb[2];
     largest2 = std::max(largest2, m0 * m0 + m1 * m1 + m2 * m2);
-    check += (x0 + x1 + x2) + (n0 + n1 + n2);
-    p.x[i] = Vec3(x0, x1, x2), p.v[i] = Vec3(n0, n1, n2), wraps[i] = w;
-    if constexpr (P::rotation || P::turning) {  // last: its stores may alias anything read above
-      Vec3& oi = p.omega[i];
-      Vec3s o{oi[0], oi[1], oi[2]};
-      if constexpr (P::rotation) {
-        const Vec3& t = p.torque[i];
-        const double ri = h / p.inertia[i];
-        if constexpr (P::kick2) spin_kick(t, ri, o);
-        if constexpr (P::kick2 && P::ledger) moments.spin += spin_moment(p.inertia[i], o, w0);
-        spin_kick(t, ri, o);
-      } else if constexpr (P::kick2 && P::ledger) {
-        moments.spin += spin_moment(p.inertia[i], o, w0);
-      }
-      if constexpr (P::turning) {  // relative to the frame: the lab spin is kept through the drift
-        double q0, q1, q2;
-        eigen_times(Rt, o.a0 + w0[0], o.a1 + w0[1], o.a2 + w0[2], q0, q1, q2);
-        o = {q0 - w1[0], q1 - w1[1], q2 - w1[2]};
-      }
-      oi = Vec3(o.a0, o.a1, o.a2);
-    } else if constexpr (P::kick2 && P::ledger) {  // spins fixed: their energy still counts
-      const Vec3& oi = p.omega[i];
-      moments.spin += spin_moment(p.inertia[i], Vec3s{oi[0], oi[1], oi[2]}, w0);
-    }
+    check += (x0 + x1 + x2) + (v[3 * i] + v[3 * i + 1] + v[3 * i + 2]);
+    x[3 * i] = x0, x[3 * i + 1] = x1, x[3 * i + 2] = x2;
+    wraps[i] = Image(w0i, w1i, w2i);
+    if constexpr (P::kick2 && P::ledger) moments.spin += s.spin[i];
   }
   kicked = moments;
   d.check = check;
@@ -244,20 +328,20 @@ HalfKick half_kick_pass(P, Particles& p, const Mat3& U_in, const Vec3& w_in, dou
   HalfKick k;
   double damping = 0.0;
   VelocityMoments moments;
-  const Mat3 U = U_in;  // locals, as in kick_drift_wrap_pass
+  const Mat3 U = U_in;  // locals, as in kick_drift_loop
   const Vec3 w = w_in;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& xi = p.x[i];
     Vec3& vi = p.v[i];
     Vec3s c{vi[0], vi[1], vi[2]};
-    kick<P>(p.force[i], h / p.mass[i], h, cd, U, Vec3s{xi[0], xi[1], xi[2]}, c, damping);
+    damping += kick<P>(p.force[i].data(), h / p.mass[i], h, cd, U, Vec3s{xi[0], xi[1], xi[2]}, c);
     add_moments<P::reynolds>(moments, p.mass[i], c.a0, c.a1, c.a2);
     vi = Vec3(c.a0, c.a1, c.a2);
     if constexpr (P::rotation || P::ledger) {
       Vec3& oi = p.omega[i];
       Vec3s o{oi[0], oi[1], oi[2]};
-      if constexpr (P::rotation) spin_kick(p.torque[i], h / p.inertia[i], o), oi = Vec3(o.a0, o.a1, o.a2);
+      if constexpr (P::rotation) spin_kick(p.torque[i].data(), h / p.inertia[i], o), oi = Vec3(o.a0, o.a1, o.a2);
       if constexpr (P::ledger) moments.spin += spin_moment(p.inertia[i], o, w);
     }
   }
@@ -275,7 +359,10 @@ Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector
   k.moments = VelocityMoments();
   VelocityMoments& m = k.moments;
   return dispatch<true>(turning(f), o.from_rest, o.rotation, o.ledger, kick2, kick2 && k.with_reynolds, [&](auto pass) {
-    return kick_drift_wrap_pass(pass, p, wraps, x_build, f, U_flow, dt, o.damping, m);
+    using P = decltype(pass);
+    PassScratch& s = pass_scratch();
+    kick_drift_loop<P>(p, f, U_flow, dt, o.damping, s);
+    return wrap_loop<P>(p, wraps, x_build, f, dt, s, m);
   });
 }
 
