@@ -14,13 +14,16 @@
 // after the warm-up, a copy with recomputed forces is advanced beside the RVE for
 // --steps substeps; prints how far its forces, and then its stresses, are off.
 //
+// It also prints the heap allocations of the timed steps (a counting operator new).
 // Instruction counts of the timed steps alone:
 //   valgrind --tool=callgrind --instr-atstart=no bench_point_rve --packing P.h5 --steps 4000 --warmup 2000
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <new>
 #include <string>
 
 #if __has_include(<valgrind/callgrind.h>)
@@ -30,8 +33,20 @@
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
 
+#include "bench/bench_args.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "dem/rve.hpp"
+
+// Every heap allocation of the program, counted (the timed steps should make none: issue 11
+// §2, no allocation per call). Replacing the global operator new is the counting allocator.
+static std::atomic<long> allocations{0};
+void* operator new(std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 int main(int argc, char** argv) {
   using namespace talus::dem;
@@ -41,13 +56,7 @@ int main(int argc, char** argv) {
   std::string packing_file;
   bool recompute = false;
   for (int a = 1; a < argc; ++a) {
-    auto value = [&]() -> const char* {
-      if (a + 1 >= argc) {
-        std::cerr << "bench_point_rve: " << argv[a] << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++a];
-    };
+    auto value = [&] { return talus::bench::option_value(argc, argv, a, "bench_point_rve"); };
     if (!std::strcmp(argv[a], "--steps")) steps = std::atol(value());
     else if (!std::strcmp(argv[a], "--warmup")) warmup = std::atol(value());
     else if (!std::strcmp(argv[a], "--chunk")) chunk = std::atol(value());
@@ -115,17 +124,20 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
+  const long allocated_before = allocations.load();
   const auto t0 = std::chrono::steady_clock::now();
   CALLGRIND_START_INSTRUMENTATION;
   run(steps, true);
   CALLGRIND_STOP_INSTRUMENTATION;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long allocated = allocations.load() - allocated_before;
   const double n = static_cast<double>(rve.particles().size());
   std::printf("bench_point_rve: %zu particles, %ld warm-up + %ld timed steps in calls of %ld (dt %g s), "
               "contacts %zu, listed pairs %zu, rebases %llu\n",
               rve.particles().size(), warmup, steps, chunk, dt, rve.contact_count(), rve.pair_count(),
               static_cast<unsigned long long>(rve.rebases()));
   std::printf("memory_bytes_per_particle %.0f\n", static_cast<double>(rve.memory_bytes()) / n);
+  std::printf("allocations_in_timed_steps %ld (%ld calls)\n", allocated, (steps + chunk - 1) / chunk);
   const Mat3 s = stress_sum / static_cast<double>(steps);
   std::printf("mean_stress %.17g %.17g %.17g %.17g\n", s(0, 0), s(1, 1), s(2, 2), s(0, 1));
   std::printf("particle_steps_per_second %.6g\n", n * static_cast<double>(steps) / seconds);

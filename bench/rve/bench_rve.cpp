@@ -39,6 +39,7 @@
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
 
+#include "bench/bench_args.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
@@ -124,13 +125,7 @@ int main(int argc, char** argv) {
   std::string lammps_data, packing_file;
   bool effects = false;  // --effects: the cost of each contact effect over a bare RVE (below)
   for (int a = 1; a < argc; ++a) {
-    auto value = [&]() -> const char* {
-      if (a + 1 >= argc) {
-        std::cerr << "bench_rve: " << argv[a] << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++a];
-    };
+    auto value = [&] { return talus::bench::option_value(argc, argv, a, "bench_rve"); };
     if (!std::strcmp(argv[a], "--steps")) steps = std::atol(value());
     else if (!std::strcmp(argv[a], "--warmup")) warmup = std::atol(value());
     else if (!std::strcmp(argv[a], "--chunk")) chunk = std::atol(value());
