@@ -146,8 +146,9 @@ std::string project_rve_work(const scene::Scene& sc, const mpm::Solver<D>& solve
         scene::number_text(mpm_steps, 4) + " MPM steps x " + scene::number_text(substeps, 4) +
             " DEM substeps of " + scene::number_text(st.dt_dem) + " s" +
             (st.time_scale > 1 ? " at time_scale " + scene::number_text(st.time_scale) : std::string()));
-    // The cost model of DemRve::cost: (45 + 20 Z) ns per particle-step, Z the coordination.
-    const double seconds = mpm_steps * substeps * points * particles * (45.0 + 20.0 * rve->packing().coordination) * 1e-9;
+    // The cost model of DemRve::cost, Z the coordination.
+    const double seconds =
+        mpm_steps * substeps * points * particles * coupling::DemRve::particle_step_ns(rve->packing().coordination) * 1e-9;
     text += "\n  material '" + materials[m]->name() + "': " + scene::number_text(points) + " RVE points x " +
             scene::number_text(particles) + " spheres, " + scene::number_text(substeps, 4) +
             " DEM substeps per MPM step: " + work + ", about " + duration_text(seconds) + " of CPU time";

@@ -319,8 +319,8 @@ std::string DemRve::trouble_cause(const mpm::StateRef& ref) const {
 double DemRve::cost(const mpm::StateRef& ref) const {
   if (!ref.object) return 1.0;
   const auto& s = static_cast<const RvePointState&>(*ref.object);
-  // Measured cost model (issue 7): (45 + 20 Z) ns per particle-step; a phenomenological point ~100 ns.
-  const double per_step = static_cast<double>(s.rve().particles().size()) * (45.0 + 20.0 * s.rve().coordination());
+  // particle_step_ns: the measured (51 + 9 Z) ns; a phenomenological point ~100 ns.
+  const double per_step = static_cast<double>(s.rve().particles().size()) * particle_step_ns(s.rve().coordination());
   return std::max(1.0, std::max(1, s.substeps) * per_step / 100.0);
 }
 

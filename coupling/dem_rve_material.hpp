@@ -130,6 +130,9 @@ class DemRve final : public mpm::Material {
   static constexpr double kResetVolumeLoss = 0.01;
   // Substeps of one MPM step of dt (s).
   int substeps(double dt) const;
+  // CPU time of one RVE particle-step at coordination Z, ns: the measured cost model
+  // (51 + 9 Z, docs/benchmarks.md section `substep`) that cost() and the run's projection use.
+  static double particle_step_ns(double coordination) { return 51.0 + 9.0 * coordination; }
   // Of this rank's points since the material was built (the material table is per rank).
   const RveStatistics& statistics() const { return stats_; }
 
