@@ -352,6 +352,13 @@ HalfKick half_kick_pass(P, Particles& p, const Mat3& U_in, const Vec3& w_in, dou
 
 }  // namespace
 
+std::size_t kick_scratch_bytes() {
+  const PassScratch& s = pass_scratch();
+  std::size_t b = 0;
+  for (const auto* v : {&s.kicked, &s.speed2, &s.drag2, &s.drag1, &s.imposed, &s.spin}) b += v->capacity() * sizeof(double);
+  return b;
+}
+
 Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
                       const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k) {
   const bool kick2 = k.due;

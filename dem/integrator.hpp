@@ -66,6 +66,10 @@ struct DeferredKick {
 Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector<Vec3>& x_build, const FrameStep& f,
                       const Mat3& U_flow, double dt, const KickOptions& o, DeferredKick& k);
 
+// Heap bytes of the calling thread's scratch of kick_drift_wrap (per-particle terms, sized to
+// the largest RVE it advanced; RveWorkspace::memory_bytes counts it).
+std::size_t kick_scratch_bytes();
+
 // The moments of p.v; the six sums only `with_reynolds` (else 0).
 VelocityMoments velocity_moments(const Particles& p, bool with_reynolds);
 

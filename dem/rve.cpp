@@ -303,7 +303,8 @@ RveWorkspace& Rve::workspace() {
 
 std::size_t RveWorkspace::memory_bytes() const {
   return bytes(search.ghosts.owner) + bytes(search.ghosts.image) + bytes(search.ghosts.x) +
-         bytes(search.cell_start) + bytes(search.cell_items) + bytes(search.item_cell) + pair_bytes(pairs);
+         bytes(search.cell_start) + bytes(search.cell_items) + bytes(search.item_cell) + pair_bytes(pairs) +
+         kick_scratch_bytes();
 }
 
 Mat3 Rve::deformation_gradient() const {
