@@ -1,5 +1,7 @@
 #include "dem/integrator.hpp"
 
+#include "dem/raw_arrays.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -133,14 +135,6 @@ PassScratch& pass_scratch() {  // of the calling thread; grows to the largest RV
   thread_local PassScratch s;
   return s;
 }
-
-inline double* sized(std::vector<double>& v, std::size_t n) {
-  if (v.size() < n) v.resize(n);
-  return v.data();
-}
-
-inline double* raw(std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
-inline const double* raw(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
 
 // One half kick of c' by s = h/m: c' += s (f − drag); returns the drag's work (P::ledger, else 0).
 template <class P, class M3>
