@@ -9,6 +9,7 @@ add_library(talus_dem
   contact/contact_laws.cpp
   contact/contact_model.cpp
   contact_forces.cpp
+  isa_dispatch.cpp
   integrator.cpp
   rve.cpp
   rve_guards.cpp
@@ -24,7 +25,10 @@ target_compile_options(talus_dem PRIVATE -fno-math-errno)
 # sides (a division or sqrt on a lane whose result is dropped), which GCC if-converts
 # only when FP operations may not trap. Nothing here unmasks FP exceptions, and the
 # results are bitwise those of the scalar loop.
-set_source_files_properties(contact_forces.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# Its vector kernels are compiled per ISA level (isa_dispatch.hpp) and must give the
+# same bits on each: no FMA contraction (GCC contracts by default in C++; AVX-512 has
+# FMA; without this flag ContactForcesIsa.Avx512GivesTheBaselineBits fails).
+set_source_files_properties(contact_forces.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 talus_warnings(talus_dem)
 
 # RVE state I/O (HDF5, VTK): the only dem files that see those headers.

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "dem/isa_dispatch.hpp"
 #include "dem/lattice.hpp"
 
 namespace talus::dem {
@@ -397,7 +398,9 @@ template <class L>
   for (std::size_t c0 = 0; c0 < contacts; c0 += kBlock) {
     const std::size_t nb = std::min(kBlock, contacts - c0);
     gather_block<L>(p, pairs, scr, c0, nb, b);
-    law_block(laws, f, scr.l[0].data() + c0, scr.l[1].data() + c0, scr.l[2].data() + c0, scr.l[3].data() + c0, nb, b);
+    const double *lx = scr.l[0].data() + c0, *ly = scr.l[1].data() + c0, *lz = scr.l[2].data() + c0;
+    const double* ld2 = scr.l[3].data() + c0;
+    isa::dispatch([&] { law_block(laws, f, lx, ly, lz, ld2, nb, b); });  // the vector loops at the CPU's width
     store_block(laws, p, pairs, scr, c0, nb, in.dt, b, s);
     scatter_block<L>(p, scr, c0, nb, b, lf, s);
   }

@@ -40,6 +40,7 @@
 #endif
 
 #include "coupling/io/prepared_packing_hdf5.hpp"
+#include "dem/isa_dispatch.hpp"
 #include "dem/packing.hpp"
 #include "dem/rve.hpp"
 
@@ -224,6 +225,7 @@ int main(int argc, char** argv) {
               mp.particles / n, mp.build / n, mp.pairs / n, rve.pair_count(), mp.springs / n, mp.rollback_particles / n,
               mp.rollback_build / n, mp.rollback_springs / n);
   std::printf("bench_rve: %.3f s for %ld steps: %.4g particle-steps/s\n", seconds, steps, speed);
+  std::printf("isa %s\n", isa::name(isa::active()));  // the force loop's vector level (TALUS_ISA caps it)
   // Mean stress over the timed steps (Pa, tension positive): xx yy zz xy xz yz, to set beside LAMMPS.
   const Mat3 sc = contact_sum / static_cast<double>(steps), sr = reynolds_sum / static_cast<double>(steps);
   std::printf("mean_contact_stress %.5g %.5g %.5g %.5g %.5g %.5g\n", sc(0, 0), sc(1, 1), sc(2, 2), sc(0, 1), sc(0, 2),

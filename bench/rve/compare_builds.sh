@@ -18,6 +18,6 @@ last="${!#}"
 for case in "CELLS=6" "CELLS=7" "PACKING=$work/column.h5"; do
   for build in "$@"; do
     echo "#### ${case/$work\//} $build"
-    env "$case" "$here/compare_lammps.sh" "$build" 2>&1 | grep -E "contact :|ratio|talus :|LAMMPS:|contacts"
+    env "$case" "$here/compare_lammps.sh" "$build" 2>&1 | grep -E "contact :|ratio|talus :|LAMMPS:|contacts|^isa"
   done
 done
