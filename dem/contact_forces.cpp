@@ -388,22 +388,23 @@ template <class L>
   double* xu = sized(scr.xu, 3 * n);
   image_tables(in.Lr, code, p, wraps, shift, xu);
   std::size_t released = 0;
-  const std::size_t contacts = find_contacts<L>(p, pairs, xu, shift, scr, released);
+  const std::size_t contacts = isa::dispatch([&] { return find_contacts<L>(p, pairs, xu, shift, scr, released); });
   Sums s;
   if constexpr (L::history) release_springs(laws, pairs, scr.released.data(), released, in.dt, s);
   const Mat3& U = in.U;
   const PairFrame f{U(0, 0), U(0, 1), U(0, 2), U(1, 1), U(1, 2), U(2, 2), in.w, in.dt, in.overlap_limit};
   double lf[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   LawBlock& b = scr.block;
-  for (std::size_t c0 = 0; c0 < contacts; c0 += kBlock) {
-    const std::size_t nb = std::min(kBlock, contacts - c0);
-    gather_block<L>(p, pairs, scr, c0, nb, b);
-    const double *lx = scr.l[0].data() + c0, *ly = scr.l[1].data() + c0, *lz = scr.l[2].data() + c0;
-    const double* ld2 = scr.l[3].data() + c0;
-    isa::dispatch([&] { law_block(laws, f, lx, ly, lz, ld2, nb, b); });  // the vector loops at the CPU's width
-    store_block(laws, p, pairs, scr, c0, nb, in.dt, b, s);
-    scatter_block<L>(p, scr, c0, nb, b, lf, s);
-  }
+  isa::dispatch([&] {  // the passes at the CPU's vector width
+    for (std::size_t c0 = 0; c0 < contacts; c0 += kBlock) {
+      const std::size_t nb = std::min(kBlock, contacts - c0);
+      gather_block<L>(p, pairs, scr, c0, nb, b);
+      const double *lx = scr.l[0].data() + c0, *ly = scr.l[1].data() + c0, *lz = scr.l[2].data() + c0;
+      law_block(laws, f, lx, ly, lz, scr.l[3].data() + c0, nb, b);
+      store_block(laws, p, pairs, scr, c0, nb, in.dt, b, s);
+      scatter_block<L>(p, scr, c0, nb, b, lf, s);
+    }
+  });
   for (int k = 0; k < 9; ++k) s.lf[k] += lf[k];
   ContactResult r;
   r.lf = Eigen::Map<const Mat3>(s.lf);
