@@ -7,6 +7,7 @@
 
 #include "dem/isa_dispatch.hpp"
 #include "dem/lattice.hpp"
+#include "dem/scratch_arrays.hpp"
 
 namespace talus::dem {
 namespace {
@@ -83,14 +84,6 @@ PairScratch& scratch() {
   thread_local PairScratch s;
   return s;
 }
-template <class T>
-T* sized(std::vector<T>& v, std::size_t n) {
-  if (v.size() < n) v.resize(n);
-  return v.data();
-}
-// The doubles of a Vec3 array, for the loops below (Vec3 is three packed doubles).
-inline double* raw(std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
-inline const double* raw(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
 
 // Lr n of every image code, and every particle's x − Lr wraps: the branch vector of a
 // pair is then xu_j + Lr n − xu_i, with no per-pair wrap arithmetic or conversion.
