@@ -1,5 +1,6 @@
 #include "dem/isa_dispatch.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -23,8 +24,10 @@ Level initial_level() {
   if (env == nullptr || *env == '\0') return best;
   for (const Level l : kLevels)
     if (std::string(env) == name(l)) return l < best ? l : best;
-  throw std::invalid_argument(std::string("TALUS_ISA=") + env +
-                              ": unknown vector level (use baseline, avx2 or avx512)");
+  // Thrown from inside a force call it would be reported as that call's failure: say so here.
+  std::fprintf(stderr, "talus: TALUS_ISA=%s is not a vector level (baseline, avx2 or avx512): using %s\n", env,
+               name(best));
+  return best;
 }
 
 Level& level() {
@@ -44,7 +47,7 @@ const char* name(Level l) {
 }
 
 bool supported(Level l) {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(TALUS_ISA_BASELINE_ONLY)
   __builtin_cpu_init();  // idempotent; needed if a static initialiser asks first
   switch (l) {
     case Level::baseline: return true;

@@ -14,16 +14,18 @@ namespace talus::dem::isa {
 enum class Level { baseline, avx2, avx512 };  // x86-64 (SSE2); + AVX2; + AVX-512 F/CD/BW/DQ/VL (x86-64-v4)
 
 const char* name(Level level);  // "baseline" | "avx2" | "avx512"
-bool supported(Level level);    // this CPU and its OS run the level
+// This build has the level (TALUS_ISA_BASELINE_ONLY, the sanitized build, has only the
+// baseline) and this CPU and its OS run it.
+bool supported(Level level);
 // The level dispatch() runs: chosen once, the highest supported, capped by the
 // environment variable TALUS_ISA (baseline | avx2 | avx512: a level above the CPU's
-// is capped to it; another value throws std::invalid_argument naming the variable).
+// is capped to it; another value is named in a warning on stderr and ignored).
 Level active();
 // Runs dispatch() at `level` from now on (tests; throws std::invalid_argument if the
 // CPU lacks it). Returns the level that was active.
 Level set_active(Level level);
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(TALUS_ISA_BASELINE_ONLY)
 template <class F>
 [[gnu::flatten]] inline decltype(auto) run_baseline(F& f) {
   return f();

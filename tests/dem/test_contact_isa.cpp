@@ -67,7 +67,7 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 
 // Runs every law set at `level` and at the baseline on copies of one state; compares the bits.
 void expect_level_gives_baseline_bits(isa::Level level) {
-  if (!isa::supported(level)) GTEST_SKIP() << "this CPU does not run " << isa::name(level) << ": not compared";
+  if (!isa::supported(level)) GTEST_SKIP() << "this build or CPU does not run " << isa::name(level) << ": not compared";
   const ContactState s0 = contact_state();
   int law_sets = 0;
   for (const char* normal : {"hertz", "linear"})
