@@ -7,7 +7,7 @@
 
 #include "dem/isa_dispatch.hpp"
 #include "dem/lattice.hpp"
-#include "dem/scratch_arrays.hpp"
+#include "dem/raw_arrays.hpp"
 
 namespace talus::dem {
 namespace {
