@@ -24,10 +24,11 @@ void warn_inertial_number(double p95, double largest, double p95_phys, double la
     std::cerr << "talus run: warning: materials.*.rve.time_scale moves the RVEs into another regime: their "
               << "95th-percentile inertial number is " << g(p95) << " (largest " << g(largest)
               << "), past 1e-2, while the flow's own (without time_scale) is " << g(p95_phys)
-              << "; lower materials.*.rve.time_scale towards 1 (measured on the default column, README \"Study 2\": "
-                 "time_scale 2 left the run-out (L_inf - L0)/L0 at time_scale 1's 2.62, time_scale 4 shortened it by "
-                 "one point spacing to 2.50 (-5 %), while the RVEs' I p95 went 0.10, 0.16, 0.25; "
-                 "cases/studies/column_shortcuts_affordable.toml)\n";
+              << "; lower materials.*.rve.time_scale towards 1 (measured on the default column with the fixed "
+                 "coupling, README \"Study 2 with the fixed coupling\": time_scale 2 left the run-out (L_inf - L0)/L0 "
+                 "at time_scale 1's 2.62, time_scale 4 shortened it by one point spacing to 2.50 (-5 %; with 200 "
+                 "spheres 2.50, 2.38, 2.38), while the RVEs' I p95 went 0.10, 0.16, 0.25; "
+                 "cases/studies/column_reference.toml)\n";
 }
 }  // namespace
 
