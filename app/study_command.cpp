@@ -438,7 +438,7 @@ int study_command(const StudyArgs& args) {
                                       "kept), or choose another --out");
     const StoredPlan stored = compare_stored_plan(text_of(plan_file), plan);
     if (stored.kind == StoredPlan::changed)
-      throw InputError(out.string() + "/study_plan.json: the study file " + args.study +
+      throw InputError(stored.key + out.string() + "/study_plan.json: the study file " + args.study +
                        " has changed since this study started (its configurations differ; appending zipped rows is "
                        "the one change --resume takes):\n  " + stored.difference + "\nchoose another --out");
     if (!stored.legacy_root.empty())

@@ -79,7 +79,9 @@ std::vector<SweepValue> sweep_values(const Reader& r, const toml::table& t, cons
   } else if (t.contains("from") || t.contains("to") || t.contains("count")) {
     const auto from = t["from"].value<double>(), to = t["to"].value<double>();
     const auto count = t["count"].value<int64_t>();
-    if (!from || !to || !count) r.fail(&t, where, "a geometric range needs from, to (numbers) and count (integer)");
+    for (const char* k : {"from", "to"})
+      if (!t[k].is_number()) r.fail(t.get(k) ? t.get(k) : &t, where + "." + k, "must be a number (a geometric range from, to, count)");
+    if (!count) r.fail(t.get("count") ? t.get("count") : &t, where + ".count", "must be an integer (a geometric range from, to, count)");
     if (*count < 1) r.fail(t.get("count"), where + ".count", "is " + std::to_string(*count) + ": empty sweep");
     if (!(*from > 0) || !(*to > 0)) r.fail(&t, where, "a geometric range needs from > 0 and to > 0");
     const bool integers = t["from"].is_integer() && t["to"].is_integer();
@@ -213,6 +215,15 @@ double run_work(const scene::Scene& s) {
   return s.real("time.duration") * (rve > 0 ? rve : mpm_points / h);
 }
 
+// The line of each "KEY=value" entry of the list `list` (set, prepare_set), its key prefixed.
+void record_set_lines(const toml::table& root, const char* list, const std::string& prefix,
+                      std::map<std::string, long>& lines) {
+  if (const auto* a = root[list].as_array())
+    for (const auto& e : *a)
+      if (const auto v = e.value<std::string>())
+        lines[prefix + v->substr(0, v->find('='))] = long(e.source().begin.line);  // a later entry wins, as its --set
+}
+
 // Loads one configuration's scenes (base and, when present, the preparation) so that a
 // bad key or value stops the study before anything runs; returns its projected cost.
 double check_configuration(const StudyPlan& plan, const StudyRun& run) {
@@ -233,7 +244,8 @@ double check_configuration(const StudyPlan& plan, const StudyRun& run) {
     }
     return run_work(s);
   } catch (const scene::SceneError& e) {
-    throw InputError(plan.file + ": configuration " + run.name + " (its --set: " +
+    const std::string at = study_key_location(plan, e.what());
+    throw InputError((at.empty() ? plan.file + ": " : at) + "configuration " + run.name + " (its --set: " +
                      [&] {
                        std::string t;
                        for (const auto& x : run.sets) t += (t.empty() ? "" : ", ") + x;
@@ -270,6 +282,17 @@ const std::vector<std::string>& study_quantity_names() {
     return v;
   }();
   return all;
+}
+
+std::string study_key_location(const StudyPlan& plan, const std::string& message) {
+  std::size_t best = std::string::npos;
+  std::string at;
+  for (const auto& [key, line] : plan.key_lines) {
+    const std::string bare = is_prepare_key(key) ? key.substr(8) : key;  // the preparation's scene names it bare
+    const std::size_t pos = message.find("'" + bare + "'");
+    if (pos < best) best = pos, at = plan.file + ":" + std::to_string(line) + ": " + key + ": ";
+  }
+  return at;
 }
 
 std::string study_run_dir(const StudyRun& run) { return "runs/" + run.name; }
@@ -362,6 +385,8 @@ StudyPlan read_study_plan(const std::string& file) {
   plan.deposit_thickness = root["deposit_thickness"].value_or(0.0);
   plan.profile_reference = root["profile_reference"].value_or(std::string());
   const std::vector<std::string> fixed = string_list(r, root, "set"), prepare_fixed = string_list(r, root, "prepare_set");
+  record_set_lines(root, "set", "", plan.key_lines);
+  record_set_lines(root, "prepare_set", "prepare.", plan.key_lines);
   if (!prepare_fixed.empty() && plan.prepare.empty())
     r.fail(root.get("prepare_set"), "prepare_set", "needs prepare = \"SCENE\"");
 
@@ -380,6 +405,7 @@ StudyPlan read_study_plan(const std::string& file) {
       if (is_prepare_key(*key) && plan.prepare.empty())
         r.fail(&e, "sweep.key", *key + ": a prepare.* key needs prepare = \"SCENE\"");
       plan.keys.push_back(*key);
+      plan.key_lines[*key] = long(t.get("key")->source().begin.line);  // a sweep overrides a `set` of its key
       values.push_back(sweep_values(r, t, *key));
       sweep_nodes.push_back(&e);
     }
@@ -387,7 +413,8 @@ StudyPlan read_study_plan(const std::string& file) {
   if (plan.combine == "zip")
     for (std::size_t k = 1; k < values.size(); ++k)
       if (values[k].size() != values[0].size())
-        r.fail(sweep_nodes[k], "sweep (key " + plan.keys[k] + ")",
+        r.fail(sweep_nodes[k]->as_table()->get("values") ? sweep_nodes[k]->as_table()->get("values") : sweep_nodes[k],
+               "sweep (key " + plan.keys[k] + ")",
                "has " + std::to_string(values[k].size()) + " values, " + plan.keys[0] + " has " +
                    std::to_string(values[0].size()) + ": zipped sweeps need equal lengths");
 
@@ -537,6 +564,21 @@ std::string legacy_root_of(const std::string& stored) {
   return dir.parent_path().filename() == "runs" ? dir.parent_path().parent_path().string() : "";
 }
 
+// "FILE:LINE: KEY: " of the first --set of the run on the plan line `now` that the stored line
+// lacks (a changed value of a set or swept key), "" when the lines differ otherwise.
+std::string changed_set_location(const StudyPlan& plan, const std::string& stored, const std::string& now) {
+  for (const StudyRun& run : plan.runs) {
+    if (now.find("{\"name\": " + json_string(run.name) + ",") == std::string::npos) continue;
+    for (const auto& set : run.sets) {
+      if (stored.find(json_string(set)) != std::string::npos) continue;
+      const std::string key = set.substr(0, set.find('='));
+      const auto line = plan.key_lines.find(key);
+      return plan.file + (line == plan.key_lines.end() ? "" : ":" + std::to_string(line->second)) + ": " + key + ": ";
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 // Same header and the stored runs a prefix of the plan's: the study file only appended
@@ -559,6 +601,7 @@ StoredPlan compare_stored_plan(const std::string& stored, const StudyPlan& plan)
   r.kind = StoredPlan::changed;
   r.difference = "stored: " + (i < old.size() ? old[i] : std::string("(end)")) +
                  "\n  now:    " + (i < now.size() ? now[i] : std::string("(end)"));
+  if (i < old.size() && i < now.size()) r.key = changed_set_location(plan, old[i], now[i]);
   return r;
 }
 

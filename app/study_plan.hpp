@@ -4,6 +4,7 @@
 // expanded into the list of runs.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,13 @@ struct StudyPlan {
   std::string packing_key;              // the key its prepared packing is passed as ("" = none)
   std::vector<std::vector<std::string>> packing_sets;  // distinct prepare --set lists, one per packing
   std::vector<StudyRun> runs;
+  // The study file's line of each key its runs --set (a `set` entry, a [[sweep]]; "prepare.KEY"
+  // for a preparation key), so an error found in a configuration names where the user wrote it.
+  std::map<std::string, long> key_lines;
 };
+
+// "FILE:LINE: KEY: " for the first key of `plan.key_lines` that `message` quotes ('KEY'), "" if none.
+std::string study_key_location(const StudyPlan& plan, const std::string& message);
 
 // The quantity names talus study knows (scripts/study_quantities.py extracts them).
 const std::vector<std::string>& study_quantity_names();
@@ -76,6 +83,7 @@ struct StoredPlan {
   std::string legacy_root;  // the absolute directory an older talus's plan names ("" = a relative plan)
   std::size_t appended_runs = 0;
   std::string difference;   // changed: the first line that differs, stored against now
+  std::string key;          // changed: "FILE:LINE: KEY: " of the --set that differs ("" = another line)
 };
 StoredPlan compare_stored_plan(const std::string& stored, const StudyPlan& plan);
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -139,6 +140,12 @@ void check_resume() {
   EXPECT_NE(fresh.output.find("--resume"), std::string::npos) << fresh.output;
 }
 
+// The 1-based line of `text` that holds `needle` (0: none).
+long line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  return at == std::string::npos ? 0 : 1 + long(std::count(text.begin(), text.begin() + long(at), '\n'));
+}
+
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
@@ -209,6 +216,10 @@ void check_copy_legacy_and_append() {
   EXPECT_EQ(changed.exit_code, 2) << changed.output;
   EXPECT_NE(changed.output.find("has changed"), std::string::npos) << changed.output;
   EXPECT_NE(changed.output.find("stored:"), std::string::npos) << changed.output;
+  const fs::path changed_file = kWork / "size_changed.toml";
+  const std::string where = changed_file.string() + ":" + std::to_string(line_of(text_of(changed_file), "key = \"packing.box\"")) +
+                            ": packing.box: ";
+  EXPECT_NE(changed.output.find(where), std::string::npos) << where << "\n" << changed.output;
 }
 
 // One run of the study (each ctest test is its own process: one test, so it runs once).
@@ -240,15 +251,18 @@ TEST(SizeStudy, TableTrendPlotsAndResume) {
   }
 }
 
-// A bad study file exits 2 before anything runs, naming the key.
-void expect_refused(const std::string& name, const std::string& text, const std::string& key) {
+// A bad study file exits 2 before anything runs, naming the key (and, with `line`, "FILE:LINE: KEY").
+void expect_refused(const std::string& name, const std::string& text, const std::string& key, long line = 0) {
   const fs::path study = write(name + ".toml", text);
   fs::remove_all(kWork / name);
   const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / name).string() + "'",
                            kWork / (name + ".log"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(kWork / name / "runs")) << "nothing may run";
+  if (line > 0) {
+    EXPECT_NE(r.output.find(study.string() + ":" + std::to_string(line) + ": " + key), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(kWork / name)) << "nothing may be written, not even the study directory";
 }
 
 TEST(StudyFile, UnknownKeyIsRefusedByName) {
@@ -256,6 +270,29 @@ TEST(StudyFile, UnknownKeyIsRefusedByName) {
   std::string bad = size_study();
   bad.replace(bad.find("output.vtk=false"), 16, "output.vtkk=false");
   expect_refused("unknown_scene_key", bad, "output.vtkk");
+}
+
+// A swept or `set` key the scene refuses names the study file's line where it was written.
+TEST(StudyFile, ASceneKeyTheBaseRefusesNamesItsLineInTheStudyFile) {
+  std::string swept = replaced(size_study(), "key = \"packing.cells\"", "key = \"packing.cellz\"");
+  swept = replaced(swept, "\"packing.cells\" = 4", "\"packing.cellz\" = 4");
+  expect_refused("unknown_swept_key", swept, "packing.cellz", line_of(swept, "key = \"packing.cellz\""));
+  // contact.rolling_friction belongs to rolling = elastic_plastic, which the base does not declare.
+  const std::string effect = replaced(size_study(), "\"packing.jitter=0.0005\",", "\"packing.jitter=0.0005\",\n  \"contact.rolling_friction=0.1\",");
+  expect_refused("undeclared_effect", effect, "contact.rolling_friction", line_of(effect, "contact.rolling_friction=0.1"));
+  const std::string type = replaced(size_study(), "values = [0.5714285714285714, 1.1428571428571428]",
+                                    "values = [\"narrow\", 1.1428571428571428]");
+  expect_refused("non_numeric_value", type, "packing.box", line_of(type, "key = \"packing.box\""));
+}
+
+TEST(StudyFile, ZippedSweepsOfUnequalLengthAreRefusedByName) {
+  const std::string bad = replaced(size_study(), "values = [2, 4]", "values = [2, 4, 6]");
+  expect_refused("unequal_zip", bad, "sweep (key packing.box)", line_of(bad, "values = [0.5714285714285714"));
+}
+
+TEST(StudyFile, ANonNumericRangeIsRefusedByName) {
+  const std::string bad = replaced(size_study(), "values = [2, 4]", "from = \"two\"\nto = 4\ncount = 2");
+  expect_refused("non_numeric_range", bad, "sweep (key packing.cells).from", line_of(bad, "from = \"two\""));
 }
 
 TEST(StudyFile, EmptySweepIsRefusedByName) {
