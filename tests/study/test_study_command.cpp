@@ -561,3 +561,66 @@ TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
   EXPECT_GE(std::stod(attempts[0].at("cpu_seconds")), std::stod(attempts[0].at("adopted_cpu_seconds")));
 }
 }  // namespace
+
+namespace {
+// A geometric range from, to, count: x_i = from (to/from)^(i/(count-1)), integers when both ends are
+// (rounded, repeats dropped). Read from --plan's lines ("  c000 (reference)  W  P %  key=value, ...").
+TEST(StudyPlan, AGeometricRangeExpandsToItsValues) {
+  const fs::path study = write("range.toml", "command = \"rve\"\n"
+                                             "base = \"" TALUS_SOURCE_DIR "/cases/rve/simple_shear_1372.toml\"\n"
+                                             "quantities = [\"pressure\"]\ncombine = \"zip\"\n"
+                                             "[[sweep]]\nkey = \"packing.cells\"\nfrom = 2\nto = 8\ncount = 3\n"
+                                             "[[sweep]]\nkey = \"loading.duration\"\nfrom = 0.1\nto = 0.4\ncount = 3\n"
+                                             "[reference]\n\"packing.cells\" = 8\n\"loading.duration\" = 0.4\n");
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --plan", kWork / "range.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* row : {"packing.cells=2, loading.duration=0.1\n", "packing.cells=4, loading.duration=0.2\n",
+                          "packing.cells=8, loading.duration=0.4\n"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << r.output;
+  EXPECT_NE(r.output.find("c002 (reference)"), std::string::npos) << r.output;
+}
+
+// Repeats: each gets seed first_seed + r in seed_key (here the FCC jitter's), so the repeats are
+// distinct lattices, and study.json's error bar is the standard error of the repeats: for two,
+// std(ddof = 1) / sqrt(2) = |a - b| / 2, computed here from study.csv's own rows.
+TEST(StudyRepeats, TheSeedReachesTheJitterAndTheErrorBarIsTheRepeatsStandardError) {
+  const std::string text = "command = \"rve\"\n"
+                           "base = \"" TALUS_SOURCE_DIR "/cases/rve/simple_shear_1372.toml\"\n"
+                           "set = [\"loading.duration=0.2\", \"output.every=0.01\", \"output.vtk=false\", \"packing.jitter=0.0005\",\n"
+                           "       \"loading.velocity_gradient=[[0,0,2.0],[0,0,0],[0,0,0]]\", \"packing.box=0.5714285714285714\"]\n"
+                           "quantities = [\"pressure\"]\nrepeats = 2\nseed_key = \"packing.jitter_seed\"\n"
+                           "[[sweep]]\nkey = \"packing.cells\"\nvalues = [2]\n[reference]\n\"packing.cells\" = 2\n";
+  const fs::path study = write("repeats.toml", text), out = kWork / "repeats";
+  fs::remove_all(out);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + out.string() + "'", kWork / "repeats.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(text_of(out / "runs" / "c000_r1" / "study_command.txt").find("packing.jitter_seed=2"), std::string::npos);
+  std::vector<std::string> header;
+  const auto rows = read_csv(out / "study.csv", &header);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("run") + "/" + rows[0].at("seed"), "c000_r0/1");
+  EXPECT_EQ(rows[1].at("run") + "/" + rows[1].at("seed"), "c000_r1/2");
+  const double a = std::stod(rows[0].at("pressure")), b = std::stod(rows[1].at("pressure"));
+  EXPECT_NE(a, b) << "two seeds, two lattices";
+  const std::string json = text_of(out / "study.json");
+  const std::size_t p = json.find("\"pressure\": {", json.find("\"configurations\""));
+  ASSERT_NE(p, std::string::npos) << json;
+  const auto number_after = [&](const std::string& key) { return std::stod(json.substr(json.find(key, p) + key.size())); };
+  EXPECT_NEAR(number_after("\"value\": "), 0.5 * (a + b), 1e-12 * std::abs(a));
+  EXPECT_NEAR(number_after("\"error_bar\": "), 0.5 * std::abs(a - b), 1e-9 * std::abs(a));
+}
+
+// talus study starts its runs itself (under mpirun -np ranks for a run study): under mpirun it refuses.
+TEST(StudyFile, UnderMpirunTheStudyIsRefused) {
+  const fs::path study = write("under_mpirun.toml", size_study());
+  fs::remove_all(kWork / "under_mpirun");
+  setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / "under_mpirun").string() + "'",
+                           kWork / "under_mpirun.log");
+  unsetenv("OMPI_COMM_WORLD_SIZE");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("without mpirun"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ranks = N"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(kWork / "under_mpirun"));
+}
+}  // namespace
