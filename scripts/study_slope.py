@@ -125,7 +125,7 @@ def main():
     a2.set_ylabel("fastest point at the end (m/s)")
     a2.set_yscale("log")
     a0.legend(fontsize=7)
-    fig.suptitle("slope 0.25 m high on a 5 cm foundation, 2 cm grid, at t = 0.5 s (released at 0.1 s); "
+    fig.suptitle("slope 0.25 m high on a 5 cm foundation (grid as labelled), at t = 0.5 s (released at 0.1 s); "
                  "dotted: the packing's friction angles", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

@@ -624,3 +624,23 @@ TEST(StudyFile, UnderMpirunTheStudyIsRefused) {
   EXPECT_FALSE(fs::exists(kWork / "under_mpirun"));
 }
 }  // namespace
+
+namespace {
+// study_report.pareto (the front the plots draw and label in bold) against its definition checked by
+// brute force: a point is on the front when no other point is both cheaper and closer (200 random
+// points, distinct values, so "both" has no ties).
+TEST(StudyReport, TheParetoFrontIsThePointsNoOtherBeatsInCostAndError) {
+  const std::string script =
+      "import random, sys; sys.path.insert(0, '" TALUS_SOURCE_DIR "/scripts'); import study_report as r\n"
+      "random.seed(7); bad = 0\n"
+      "for trial in range(50):\n"
+      "    pts = [(random.lognormvariate(0, 2), random.lognormvariate(0, 2)) for _ in range(random.randint(1, 200))]\n"
+      "    brute = {i for i, (c, e) in enumerate(pts) if not any(c2 < c and e2 < e for c2, e2 in pts)}\n"
+      "    front = r.pareto(pts)\n"
+      "    bad += set(front) != brute or [pts[i][0] for i in front] != sorted(pts[i][0] for i in front)\n"
+      "print('mismatches', bad)\n";
+  const auto p = run_talus("/usr/bin/python3", "'" + write("pareto_check.py", script).string() + "'", kWork / "pareto_check.log");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("mismatches 0"), std::string::npos) << p.output;
+}
+}  // namespace
