@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -139,6 +140,12 @@ void check_resume() {
   EXPECT_NE(fresh.output.find("--resume"), std::string::npos) << fresh.output;
 }
 
+// The 1-based line of `text` that holds `needle` (0: none).
+long line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  return at == std::string::npos ? 0 : 1 + long(std::count(text.begin(), text.begin() + long(at), '\n'));
+}
+
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
@@ -209,6 +216,10 @@ void check_copy_legacy_and_append() {
   EXPECT_EQ(changed.exit_code, 2) << changed.output;
   EXPECT_NE(changed.output.find("has changed"), std::string::npos) << changed.output;
   EXPECT_NE(changed.output.find("stored:"), std::string::npos) << changed.output;
+  const fs::path changed_file = kWork / "size_changed.toml";
+  const std::string where = changed_file.string() + ":" + std::to_string(line_of(text_of(changed_file), "key = \"packing.box\"")) +
+                            ": packing.box: ";
+  EXPECT_NE(changed.output.find(where), std::string::npos) << where << "\n" << changed.output;
 }
 
 // One run of the study (each ctest test is its own process: one test, so it runs once).
@@ -240,15 +251,18 @@ TEST(SizeStudy, TableTrendPlotsAndResume) {
   }
 }
 
-// A bad study file exits 2 before anything runs, naming the key.
-void expect_refused(const std::string& name, const std::string& text, const std::string& key) {
+// A bad study file exits 2 before anything runs, naming the key (and, with `line`, "FILE:LINE: KEY").
+void expect_refused(const std::string& name, const std::string& text, const std::string& key, long line = 0) {
   const fs::path study = write(name + ".toml", text);
   fs::remove_all(kWork / name);
   const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / name).string() + "'",
                            kWork / (name + ".log"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(kWork / name / "runs")) << "nothing may run";
+  if (line > 0) {
+    EXPECT_NE(r.output.find(study.string() + ":" + std::to_string(line) + ": " + key), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(kWork / name)) << "nothing may be written, not even the study directory";
 }
 
 TEST(StudyFile, UnknownKeyIsRefusedByName) {
@@ -256,6 +270,29 @@ TEST(StudyFile, UnknownKeyIsRefusedByName) {
   std::string bad = size_study();
   bad.replace(bad.find("output.vtk=false"), 16, "output.vtkk=false");
   expect_refused("unknown_scene_key", bad, "output.vtkk");
+}
+
+// A swept or `set` key the scene refuses names the study file's line where it was written.
+TEST(StudyFile, ASceneKeyTheBaseRefusesNamesItsLineInTheStudyFile) {
+  std::string swept = replaced(size_study(), "key = \"packing.cells\"", "key = \"packing.cellz\"");
+  swept = replaced(swept, "\"packing.cells\" = 4", "\"packing.cellz\" = 4");
+  expect_refused("unknown_swept_key", swept, "packing.cellz", line_of(swept, "key = \"packing.cellz\""));
+  // contact.rolling_friction belongs to rolling = elastic_plastic, which the base does not declare.
+  const std::string effect = replaced(size_study(), "\"packing.jitter=0.0005\",", "\"packing.jitter=0.0005\",\n  \"contact.rolling_friction=0.1\",");
+  expect_refused("undeclared_effect", effect, "contact.rolling_friction", line_of(effect, "contact.rolling_friction=0.1"));
+  const std::string type = replaced(size_study(), "values = [0.5714285714285714, 1.1428571428571428]",
+                                    "values = [\"narrow\", 1.1428571428571428]");
+  expect_refused("non_numeric_value", type, "packing.box", line_of(type, "key = \"packing.box\""));
+}
+
+TEST(StudyFile, ZippedSweepsOfUnequalLengthAreRefusedByName) {
+  const std::string bad = replaced(size_study(), "values = [2, 4]", "values = [2, 4, 6]");
+  expect_refused("unequal_zip", bad, "sweep (key packing.box)", line_of(bad, "values = [0.5714285714285714"));
+}
+
+TEST(StudyFile, ANonNumericRangeIsRefusedByName) {
+  const std::string bad = replaced(size_study(), "values = [2, 4]", "from = \"two\"\nto = 4\ncount = 2");
+  expect_refused("non_numeric_range", bad, "sweep (key packing.cells).from", line_of(bad, "from = \"two\""));
 }
 
 TEST(StudyFile, EmptySweepIsRefusedByName) {
@@ -522,5 +559,88 @@ TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
   EXPECT_GT(ranks_cpu, 0.0);
   EXPECT_GE(std::stod(attempts[0].at("adopted_cpu_seconds")), ranks_cpu);
   EXPECT_GE(std::stod(attempts[0].at("cpu_seconds")), std::stod(attempts[0].at("adopted_cpu_seconds")));
+}
+}  // namespace
+
+namespace {
+// A geometric range from, to, count: x_i = from (to/from)^(i/(count-1)), integers when both ends are
+// (rounded, repeats dropped). Read from --plan's lines ("  c000 (reference)  W  P %  key=value, ...").
+TEST(StudyPlan, AGeometricRangeExpandsToItsValues) {
+  const fs::path study = write("range.toml", "command = \"rve\"\n"
+                                             "base = \"" TALUS_SOURCE_DIR "/cases/rve/simple_shear_1372.toml\"\n"
+                                             "quantities = [\"pressure\"]\ncombine = \"zip\"\n"
+                                             "[[sweep]]\nkey = \"packing.cells\"\nfrom = 2\nto = 8\ncount = 3\n"
+                                             "[[sweep]]\nkey = \"loading.duration\"\nfrom = 0.1\nto = 0.4\ncount = 3\n"
+                                             "[reference]\n\"packing.cells\" = 8\n\"loading.duration\" = 0.4\n");
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --plan", kWork / "range.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* row : {"packing.cells=2, loading.duration=0.1\n", "packing.cells=4, loading.duration=0.2\n",
+                          "packing.cells=8, loading.duration=0.4\n"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << r.output;
+  EXPECT_NE(r.output.find("c002 (reference)"), std::string::npos) << r.output;
+}
+
+// Repeats: each gets seed first_seed + r in seed_key (here the FCC jitter's), so the repeats are
+// distinct lattices, and study.json's error bar is the standard error of the repeats: for two,
+// std(ddof = 1) / sqrt(2) = |a - b| / 2, computed here from study.csv's own rows.
+TEST(StudyRepeats, TheSeedReachesTheJitterAndTheErrorBarIsTheRepeatsStandardError) {
+  const std::string text = "command = \"rve\"\n"
+                           "base = \"" TALUS_SOURCE_DIR "/cases/rve/simple_shear_1372.toml\"\n"
+                           "set = [\"loading.duration=0.2\", \"output.every=0.01\", \"output.vtk=false\", \"packing.jitter=0.0005\",\n"
+                           "       \"loading.velocity_gradient=[[0,0,2.0],[0,0,0],[0,0,0]]\", \"packing.box=0.5714285714285714\"]\n"
+                           "quantities = [\"pressure\"]\nrepeats = 2\nseed_key = \"packing.jitter_seed\"\n"
+                           "[[sweep]]\nkey = \"packing.cells\"\nvalues = [2]\n[reference]\n\"packing.cells\" = 2\n";
+  const fs::path study = write("repeats.toml", text), out = kWork / "repeats";
+  fs::remove_all(out);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + out.string() + "'", kWork / "repeats.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(text_of(out / "runs" / "c000_r1" / "study_command.txt").find("packing.jitter_seed=2"), std::string::npos);
+  std::vector<std::string> header;
+  const auto rows = read_csv(out / "study.csv", &header);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("run") + "/" + rows[0].at("seed"), "c000_r0/1");
+  EXPECT_EQ(rows[1].at("run") + "/" + rows[1].at("seed"), "c000_r1/2");
+  const double a = std::stod(rows[0].at("pressure")), b = std::stod(rows[1].at("pressure"));
+  EXPECT_NE(a, b) << "two seeds, two lattices";
+  const std::string json = text_of(out / "study.json");
+  const std::size_t p = json.find("\"pressure\": {", json.find("\"configurations\""));
+  ASSERT_NE(p, std::string::npos) << json;
+  const auto number_after = [&](const std::string& key) { return std::stod(json.substr(json.find(key, p) + key.size())); };
+  EXPECT_NEAR(number_after("\"value\": "), 0.5 * (a + b), 1e-12 * std::abs(a));
+  EXPECT_NEAR(number_after("\"error_bar\": "), 0.5 * std::abs(a - b), 1e-9 * std::abs(a));
+}
+
+// talus study starts its runs itself (under mpirun -np ranks for a run study): under mpirun it refuses.
+TEST(StudyFile, UnderMpirunTheStudyIsRefused) {
+  const fs::path study = write("under_mpirun.toml", size_study());
+  fs::remove_all(kWork / "under_mpirun");
+  setenv("OMPI_COMM_WORLD_SIZE", "2", 1);
+  const auto r = run_talus(TALUS_EXE, "study '" + study.string() + "' --out '" + (kWork / "under_mpirun").string() + "'",
+                           kWork / "under_mpirun.log");
+  unsetenv("OMPI_COMM_WORLD_SIZE");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("without mpirun"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ranks = N"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(kWork / "under_mpirun"));
+}
+}  // namespace
+
+namespace {
+// study_report.pareto (the front the plots draw and label in bold) against its definition checked by
+// brute force: a point is on the front when no other point is both cheaper and closer (200 random
+// points, distinct values, so "both" has no ties).
+TEST(StudyReport, TheParetoFrontIsThePointsNoOtherBeatsInCostAndError) {
+  const std::string script =
+      "import random, sys; sys.path.insert(0, '" TALUS_SOURCE_DIR "/scripts'); import study_report as r\n"
+      "random.seed(7); bad = 0\n"
+      "for trial in range(50):\n"
+      "    pts = [(random.lognormvariate(0, 2), random.lognormvariate(0, 2)) for _ in range(random.randint(1, 200))]\n"
+      "    brute = {i for i, (c, e) in enumerate(pts) if not any(c2 < c and e2 < e for c2, e2 in pts)}\n"
+      "    front = r.pareto(pts)\n"
+      "    bad += set(front) != brute or [pts[i][0] for i in front] != sorted(pts[i][0] for i in front)\n"
+      "print('mismatches', bad)\n";
+  const auto p = run_talus("/usr/bin/python3", "'" + write("pareto_check.py", script).string() + "'", kWork / "pareto_check.log");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("mismatches 0"), std::string::npos) << p.output;
 }
 }  // namespace
