@@ -1,5 +1,6 @@
 #include "dem/integrator.hpp"
 
+#include "dem/isa_dispatch.hpp"
 #include "dem/raw_arrays.hpp"
 
 #include <algorithm>
@@ -236,10 +237,16 @@ void kick_drift_loop(Particles& p, const FrameStep& f, const Mat3& U_flow, doubl
                     f.C(0, 0), f.C(0, 1), f.C(0, 2), f.C(1, 1), f.C(1, 2), f.C(2, 2),
                     f.w0, dt, 0.5 * dt, cd};
   const std::size_t n = p.size();
-  kick_drift_kernel<P>(n, m, raw(p.x), raw(p.v), raw(p.omega), raw(p.force), raw(p.torque), p.mass.data(),
-                       p.inertia.data(), P::kick2 ? sized(s.kicked, 3 * n) : nullptr, sized(s.speed2, n),
-                       P::ledger ? sized(s.drag2, n) : nullptr, P::ledger ? sized(s.drag1, n) : nullptr,
-                       P::ledger ? sized(s.imposed, n) : nullptr, P::ledger ? sized(s.spin, n) : nullptr);
+  double* const kicked = P::kick2 ? sized(s.kicked, 3 * n) : nullptr;  // grown outside the level copies
+  double* const speed2 = sized(s.speed2, n);
+  double* const drag2 = P::ledger ? sized(s.drag2, n) : nullptr;
+  double* const drag1 = P::ledger ? sized(s.drag1, n) : nullptr;
+  double* const imposed = P::ledger ? sized(s.imposed, n) : nullptr;
+  double* const spin = P::ledger ? sized(s.spin, n) : nullptr;
+  isa::dispatch([&] {  // at the CPU's vector width: bitwise the same on every level (-ffp-contract=off)
+    kick_drift_kernel<P>(n, m, raw(p.x), raw(p.v), raw(p.omega), raw(p.force), raw(p.torque), p.mass.data(),
+                         p.inertia.data(), kicked, speed2, drag2, drag1, imposed, spin);
+  });
 }
 
 // The wrap loop, in particle order: the wrap z, y, x (Lr upper triangular: column a moves

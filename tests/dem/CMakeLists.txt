@@ -3,6 +3,7 @@ add_executable(test_dem
   test_packing_jitter.cpp
   test_contact_laws.cpp
   test_contact_isa.cpp
+  test_integrator_isa.cpp
   test_rolling_resistance.cpp
   test_rolling_pair.cpp
   test_epb_ghosts.cpp
