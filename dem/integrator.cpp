@@ -370,7 +370,9 @@ Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector
     using P = decltype(pass);
     PassScratch& s = pass_scratch();
     kick_drift_loop<P>(p, f, U_flow, dt, o.damping, s);
-    return wrap_loop<P>(p, wraps, x_build, f, dt, s, m);
+    // The wrap loop reads only the ledger, deferred kick and Reynolds flags: 6 copies a level, not 48.
+    using Sums = Pass<false, false, false, P::ledger, P::kick2, P::reynolds>;
+    return isa::dispatch([&] { return wrap_loop<Sums>(p, wraps, x_build, f, dt, s, m); });
   });
 }
 
