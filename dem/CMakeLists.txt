@@ -29,7 +29,8 @@ target_compile_options(talus_dem PRIVATE -fno-math-errno)
 # same bits on each: no FMA contraction (GCC contracts by default in C++; AVX-512 has
 # FMA; without this flag ContactForcesIsa.Avx512GivesTheBaselineBits fails).
 set_source_files_properties(contact_forces.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
-# The integrator's kick-drift kernel is dispatched the same way (no selects in it: contraction off alone).
+# The integrator's kick-drift kernel and wrap loop are dispatched the same way (no selects to
+# if-convert in them: contraction off alone; IntegratorIsa fails at AVX-512 without it).
 set_source_files_properties(integrator.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The sanitized build compiles the vector levels' copies out (isa_dispatch.hpp: baseline
 # only): under -O1 + ASan the three copies of contact_forces.cpp took ages to compile, and
