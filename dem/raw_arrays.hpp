@@ -1,6 +1,5 @@
 // Raw views of the particle and scratch arrays for the hot loops that GCC vectorises over
-// plain doubles (the integrator's kick-drift kernel; the force loop keeps its own copy until
-// it includes this header).
+// plain doubles (the integrator's kick-drift kernel and the force loop's passes).
 #pragma once
 
 #include <cstddef>
