@@ -12,6 +12,7 @@ add_executable(talus
   rve_point_output.cpp
   rve_stress_csv.cpp
   rve_summary.cpp
+  inertial_number_warning.cpp
   interrupt.cpp
   continue_command.cpp
   json_text.cpp

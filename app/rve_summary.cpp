@@ -3,34 +3,11 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/inertial_number_warning.hpp"
 #include "app/json_text.hpp"
 #include "coupling/dem_rve_material.hpp"
-#include "scene/number_text.hpp"
 
 namespace talus::app {
-
-namespace {
-// design.md "Time scaling": tell the flow's own inertia (I_phys) from the regime change the
-// time scale makes (I_RVE = s I_phys past 1e-2 where I_phys is below it).
-void warn_inertial_number(double p95, double largest, double p95_phys, double largest_phys) {
-  constexpr double kQuasiStatic = coupling::kQuasiStaticInertialNumber;
-  auto g = [](double v) { return scene::number_text(v, 3); };
-  if (p95_phys > kQuasiStatic)
-    std::cerr << "talus run: warning: the flow itself is inertial: the 95th-percentile physical inertial number "
-              << "(without time_scale) is " << g(p95_phys) << " (largest " << g(largest_phys)
-              << "), past 1e-2, so the RVEs are not quasi-static whatever the time scale (RVE I " << g(p95)
-              << ")\n";
-  else if (p95 > kQuasiStatic)
-    std::cerr << "talus run: warning: materials.*.rve.time_scale moves the RVEs into another regime: their "
-              << "95th-percentile inertial number is " << g(p95) << " (largest " << g(largest)
-              << "), past 1e-2, while the flow's own (without time_scale) is " << g(p95_phys)
-              << "; lower materials.*.rve.time_scale towards 1 (measured on the default column with the fixed "
-                 "coupling, README \"Study 2 with the fixed coupling\": time_scale 2 left the run-out (L_inf - L0)/L0 "
-                 "at time_scale 1's 2.62, time_scale 4 shortened it by one point spacing to 2.50 (-5 %; with 200 "
-                 "spheres 2.50, 2.38, 2.38), while the RVEs' I p95 went 0.10, 0.16, 0.25; "
-                 "cases/studies/column_reference.toml)\n";
-}
-}  // namespace
 
 template <int D>
 std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::MaterialPoints<D>& points,
@@ -102,7 +79,7 @@ std::string rve_summary_json(const mpm::MaterialTable& materials, const mpm::Mat
     << "  \"inertial_number_note\": \"I = gamma_dot d sqrt(rho_s / p): inertial_number_* is the RVEs' I_RVE (time_scale included), "
        "inertial_number_physical_* the flow's own I_phys = I_RVE / time_scale; over every point update with p above 1 % of the preparation pressure (below: rve_updates_without_pressure, a granular gas); p95 is the upper edge of its 0.1-decade bin\",\n"
     << "  \"rve_memory_bytes_per_point\": " << num(total[5] > 0 ? total[4] / total[5] : 0) << ",\n";
-  warn_inertial_number(p95, largest, p95_phys, largest_phys);
+  std::cerr << inertial_number_warning(p95, largest, p95_phys, largest_phys);
   return j.str();
 }
 

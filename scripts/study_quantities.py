@@ -24,7 +24,8 @@ Collapse (talus run: the final checkpoint's points, the .pvtu outputs for the hi
   time_to_rest    s   first output time after which the points' kinetic energy sum m v^2 / 2 stays
                       below 1 % of its peak (NaN: not at rest by the end of the run)
   front_travel    m   the front (as in runout) at the last output minus the front at the first: how
-                      far a slope's toe moved (0 within a point spacing: it stands)
+                      far a slope's toe moved (0 within a point spacing: it stands); a threshold on a
+                      row of the first output's points is read half a spacing above it (between_rows)
   speed_end       m/s the largest point speed at the last output (a standing body is at rest)
   displacement_max m  the largest distance one material point moved from the first output to the
                       last (a standing slope only settles: mm; a failing one slides: cm)
@@ -153,6 +154,27 @@ def front_of(xc, h, cell, thickness):
     return (xc[thick[-1]] + 0.5 * cell) if len(thick) else math.nan
 
 
+def between_rows(y_first, cell, thickness):
+    """The deposit threshold moved off the points' rows: h(x) of a column is its top point's height
+    plus half a spacing, so on a point lattice it takes the rows' values exactly, and a threshold on
+    one of them (the 1 cm slope's foundation top, 5 cm) puts the front wherever a point of that row
+    jiggles by a micron. A threshold within a quarter spacing of a row of the first output's points
+    is raised by half a spacing, between that row and the next ("thicker than that row")."""
+    if thickness <= 0:
+        return thickness
+    rows = np.unique(np.round((np.asarray(y_first) + 0.5 * cell) / cell, 6))
+    k = thickness / cell
+    on_row = rows[np.abs(rows - k) < 0.25]
+    return (on_row[0] + 0.5) * cell if len(on_row) else thickness
+
+
+def front_travel(x_first, x_last, cell, thickness):
+    """How far the front (read as for runout, at a threshold off the point rows) moved between two outputs."""
+    t = between_rows(x_first[:, 1], cell, thickness)
+    fronts = [front_of(*deposit_profile(x, cell), cell, t) for x in (x_first, x_last)]
+    return fronts[1] - fronts[0]
+
+
 def read_vtu_points(path):
     """Points and point fields of a talus .vtu piece (raw appended binary, no compression)."""
     data = open(path, "rb").read()
@@ -242,8 +264,7 @@ def collapse_quantity(name, run_dir, L0, thickness, reference_profile):
         return time_to_rest(history(run_dir)), None
     if name == "front_travel":
         steps = history(run_dir)
-        fronts = [front_of(*deposit_profile(x, cell), cell, thickness) for x in (steps[0][1], steps[-1][1])]
-        return fronts[1] - fronts[0], None
+        return front_travel(steps[0][1], steps[-1][1], cell, thickness), None
     if name == "displacement_max":
         return displacement_max(history(run_dir, with_ids=True)), None
     if name == "speed_end":

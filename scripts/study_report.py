@@ -64,11 +64,14 @@ def label(plan, values, reference):
 
 
 def pareto(points):
-    """Indices of (cost, error) points no other point beats in both (ties kept), by cost."""
+    """Indices of the (cost, error) points no other point dominates (as cheap and as close, and
+    strictly better in one), by cost: a point that ties another in both cost and error stays on
+    the front with it; one that only ties in cost (or error) and is worse in the other does not."""
     order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
     front, best = [], math.inf
     for i in order:
-        if points[i][1] < best:
+        tie = front and tuple(points[i]) == tuple(points[front[-1]])
+        if points[i][1] < best or tie:
             front.append(i)
             best = points[i][1]
     return front

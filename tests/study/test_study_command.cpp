@@ -644,3 +644,56 @@ TEST(StudyReport, TheParetoFrontIsThePointsNoOtherBeatsInCostAndError) {
   EXPECT_NE(p.output.find("mismatches 0"), std::string::npos) << p.output;
 }
 }  // namespace
+
+namespace {
+// The same front where points tie (costs and errors drawn from a few values, so many points share a
+// cost, an error or both), against brute-force dominance: j dominates i when it is as cheap and as
+// close and strictly better in one; a point that ties another in both stays on the front with it.
+TEST(StudyReport, TheParetoFrontKeepsPointsThatTieInCostAndError) {
+  const std::string script =
+      "import random, sys; sys.path.insert(0, '" TALUS_SOURCE_DIR "/scripts'); import study_report as r\n"
+      "random.seed(11); bad = 0; ties = 0\n"
+      "for trial in range(200):\n"
+      "    pts = [(float(random.randint(1, 4)), float(random.randint(1, 4))) for _ in range(random.randint(1, 12))]\n"
+      "    dom = lambda j, i: pts[j][0] <= pts[i][0] and pts[j][1] <= pts[i][1] and pts[j] != pts[i]\n"
+      "    brute = {i for i in range(len(pts)) if not any(dom(j, i) for j in range(len(pts)))}\n"
+      "    ties += any(pts[i] == pts[j] for i in brute for j in brute if i < j)\n"
+      "    front = r.pareto(pts)\n"
+      "    bad += sorted(front) != sorted(brute) or [pts[i][0] for i in front] != sorted(pts[i][0] for i in front)\n"
+      "print('mismatches', bad, 'trials with tied front points', ties)\n";
+  const auto p = run_talus("/usr/bin/python3", "'" + write("pareto_ties.py", script).string() + "'", kWork / "pareto_ties.log");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("mismatches 0 "), std::string::npos) << p.output;
+  EXPECT_EQ(p.output.find("tied front points 0\n"), std::string::npos) << "the draw must hold ties: " << p.output;
+}
+}  // namespace
+
+namespace {
+// front_travel on a point lattice built here: a 1 cm foundation (rows at y = 0.005 .. 0.045, so its top
+// row reads h = 0.05, the threshold) under a body to x = 0.70. Jiggled by 1e-7 m (a slope that stands)
+// the toe travels 0; with its toe's points 2 spacings further right, 0.02 m. Before the threshold was
+// moved off the rows, the jiggle alone put the front at the wall or back (the 1 cm slope's no-reading).
+TEST(StudyQuantities, TheToesTravelIsReadBetweenPointRows) {
+  const std::string script =
+      "import sys; sys.path.insert(0, '" TALUS_SOURCE_DIR "/scripts'); import study_quantities as q\n"
+      "import numpy as np\n"
+      "cell = 0.01; rng = np.random.default_rng(5)\n"
+      "pts = [(x, y) for x in np.arange(0.005, 1.0, cell) for y in np.arange(0.005, 0.05, cell)]\n"
+      "pts += [(x, y) for x in np.arange(0.005, 0.70, cell) for y in np.arange(0.055, 0.1, cell)]\n"
+      "first = np.array(pts)\n"
+      "bad = 0\n"
+      "for trial in range(20):\n"
+      "    still = first + rng.uniform(-1e-7, 1e-7, first.shape)\n"
+      "    slid = still.copy(); toe = slid[:, 1] > 0.05; slid[toe & (slid[:, 0] > 0.65), 0] += 2 * cell\n"
+      "    for x0 in (first, first + rng.uniform(-1e-7, 1e-7, first.shape)):\n"
+      "        bad += abs(q.front_travel(x0, still, cell, 0.05)) > 1e-9\n"
+      "        bad += abs(q.front_travel(x0, slid, cell, 0.05) - 2 * cell) > 1e-9\n"
+      "print('threshold', q.between_rows(first[:, 1], cell, 0.05), 'off rows', q.between_rows(first[:, 1], cell, 0.0555))\n"
+      "print('wrong readings', bad)\n";
+  const auto p = run_talus("/usr/bin/python3", "'" + write("front_travel_rows.py", script).string() + "'", kWork / "front_travel_rows.log");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("threshold 0.055"), std::string::npos) << p.output;
+  EXPECT_NE(p.output.find("off rows 0.0555"), std::string::npos) << p.output;
+  EXPECT_NE(p.output.find("wrong readings 0\n"), std::string::npos) << p.output;
+}
+}  // namespace
