@@ -157,18 +157,18 @@ void fold_ghosts(const Walls<D>& walls, const Grid<D>& grid, std::span<double> m
       if (w.kind != Wall::Kind::slip && w.kind != Wall::Kind::fixed) continue;
       const bool upper = face % 2 == 1;
       const int wall = upper ? grid.cells()[d] : 0;
-      for (std::size_t n = 0; n < grid.num_nodes(); ++n) {
-        const auto ijk = grid.logical(n);
-        const int depth = upper ? ijk[d] - wall : wall - ijk[d];
-        if (depth <= 0) continue;
-        auto mirror = ijk;
-        mirror[d] = upper ? wall - depth : wall + depth;
-        const std::size_t m = grid.node(mirror);
-        if (!mass.empty()) mass[m] += mass[n];
-        for (int e = 0; e < D; ++e) {
-          const bool reflect = e == d || w.kind == Wall::Kind::fixed;
-          vec[D * m + std::size_t(e)] += reflect ? -vec[D * n + std::size_t(e)] : vec[D * n + std::size_t(e)];
-        }
+      // Only the ghost layers behind the wall (each adds to a distinct mirror: order-free).
+      for (int depth = 1; depth <= Grid<D>::kGhost; ++depth) {
+        const int ghost = upper ? wall + depth : wall - depth, mirror_index = upper ? wall - depth : wall + depth;
+        const std::ptrdiff_t to_mirror = std::ptrdiff_t(grid.node_stride(d)) * (mirror_index - ghost);
+        grid.for_each_in_layer(d, ghost, [&](std::size_t n) {
+          const std::size_t m = std::size_t(std::ptrdiff_t(n) + to_mirror);
+          if (!mass.empty()) mass[m] += mass[n];
+          for (int e = 0; e < D; ++e) {
+            const bool reflect = e == d || w.kind == Wall::Kind::fixed;
+            vec[D * m + std::size_t(e)] += reflect ? -vec[D * n + std::size_t(e)] : vec[D * n + std::size_t(e)];
+          }
+        });
       }
     }
   }

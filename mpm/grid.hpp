@@ -39,6 +39,21 @@ class Grid {
   std::size_t node(const Index& logical) const;
   Index logical(std::size_t node) const;
   Vec node_position(std::size_t node) const;
+  // Node number step of a unit step of the logical index along d.
+  std::size_t node_stride(int d) const {
+    std::size_t stride = 1;
+    for (int e = 0; e < d; ++e) stride *= std::size_t(nodes_[e]);
+    return stride;
+  }
+  // Calls f(node) for every node whose logical index along `d` is `i`, ascending: a layer
+  // of nodes (a wall's ghosts) at the cost of its own nodes, not of the grid's.
+  template <class F>
+  void for_each_in_layer(int d, int i, F&& f) const {
+    const std::size_t stride = node_stride(d);
+    const std::size_t slab = stride * std::size_t(nodes_[d]), offset = stride * std::size_t(i + kGhost);
+    for (std::size_t outer = 0; outer < num_nodes_; outer += slab)
+      for (std::size_t a = 0; a < stride; ++a) f(outer + offset + a);
+  }
 
   // P2G results, one contiguous block [mass (N) | momentum (D*N) | force (D*N)] so a
   // single in-place sum across ranks reduces all of them (Solver::Hooks::sum_grid).
