@@ -222,7 +222,9 @@ mpm::Matrix3d DemRve::update(const mpm::Matrix3d& grad_v, double dt, const mpm::
   const auto t0 = std::chrono::steady_clock::now();
   const double search0 = s.rve().neighbour_seconds();
   try {
-    a = s.rve().advance(G, dt / scale / n, n);
+    // The means of the substeps only where they are read: an output, the run's end, the sleep test.
+    const bool means = step_end_read_ || settings_.sleep;
+    a = s.rve().advance(G, dt / scale / n, n, means ? dem::SubstepStress::mean : dem::SubstepStress::last);
   } catch (const dem::RveError& e) {
     throw std::runtime_error(std::string("its RVE stopped: ") + e.what() + not_reset_note(s.rve()));
   }

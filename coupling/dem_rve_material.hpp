@@ -110,6 +110,10 @@ class DemRve final : public mpm::Material {
   void output_values(const mpm::StateRef& state, std::span<double> out) const override;
   std::optional<mpm::Matrix3d> initial_stress(const mpm::StateRef& state) const override;
   std::optional<double> bulk_density() const override { return packing_->bulk_density(); }
+  // An unread step's RVEs sum the stress of their last substep only (dem::SubstepStress::last):
+  // the point gets StressAverage::last either way; the substeps' means (stress_scatter, an
+  // rve_points row, the sleep test) are summed on read steps and always with sleep on.
+  void set_step_end_read(bool read) const override { step_end_read_ = read; }
   // time_scale when it has moved this RVE out of the quasi-static regime the flow itself is in.
   std::string trouble_cause(const mpm::StateRef& state) const override;
   // The RVE image of a restarted point against the point: its mass ρ_s (1 − n0) V0, V/V0
@@ -164,6 +168,7 @@ class DemRve final : public mpm::Material {
   // Counted by update(), which is const to the solver; one writer per rank (not
   // yet threaded: a threaded point loop needs one per thread).
   mutable RveStatistics stats_;
+  mutable bool step_end_read_ = true;  // set_step_end_read: the coming step's end is read
 };
 
 // Adds "dem_rve" to mpm's material factory (mpm/ never sees dem/). Idempotent.

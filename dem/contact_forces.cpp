@@ -330,8 +330,8 @@ void store_block(const L& laws, Particles& p, PairList& pairs, const PairScratch
 }
 
 // Pass 3: a block's forces and torques onto their particles (in contact order,
-// as a running sum would add them), Σ l fᵀ, the deepest overlap and the ledger's sums.
-template <class L>
+// as a running sum would add them), Σ l fᵀ (`Stress`), the deepest overlap and the ledger's sums.
+template <class L, bool Stress>
 void scatter_block(Particles& p, const PairScratch& scr, std::size_t c0, std::size_t nb, const LawBlock& b,
                    double* __restrict lf, Sums& s) {
   double* __restrict force = raw(p.force);
@@ -351,9 +351,11 @@ void scatter_block(Particles& p, const PairScratch& scr, std::size_t c0, std::si
       Ti[0] += ri * t0, Ti[1] += ri * t1, Ti[2] += ri * t2;
       Tj[0] += rj * t0, Tj[1] += rj * t1, Tj[2] += rj * t2;
     }
-    const double l[3] = {lx[k], ly[k], lz[k]}, o[3] = {f0, f1, f2};
-    for (int col = 0; col < 3; ++col)
-      for (int r = 0; r < 3; ++r) lf[3 * col + r] += l[r] * o[col];
+    if constexpr (Stress) {
+      const double l[3] = {lx[k], ly[k], lz[k]}, o[3] = {f0, f1, f2};
+      for (int col = 0; col < 3; ++col)
+        for (int r = 0; r < 3; ++r) lf[3 * col + r] += l[r] * o[col];
+    }
     deepest = std::max(deepest, b.delta[k]);
     excess = std::max(excess, b.excess[k]);
     if constexpr (L::ledger) {  // the terms in the order the laws book them
@@ -395,7 +397,8 @@ template <class L>
       const double *lx = scr.l[0].data() + c0, *ly = scr.l[1].data() + c0, *lz = scr.l[2].data() + c0;
       law_block(laws, f, lx, ly, lz, scr.l[3].data() + c0, nb, b);
       store_block(laws, p, pairs, scr, c0, nb, in.dt, b, s);
-      scatter_block<L>(p, scr, c0, nb, b, lf, s);
+      if (in.stress) scatter_block<L, true>(p, scr, c0, nb, b, lf, s);  // a choice per call, not per pair
+      else scatter_block<L, false>(p, scr, c0, nb, b, lf, s);
     }
   });
   for (int k = 0; k < 9; ++k) s.lf[k] += lf[k];

@@ -22,6 +22,7 @@ struct ContactInputs {
   double dt; // s; 0: springs act but are not incremented (a measurement)
   double overlap_limit;  // fraction of the smaller radius the overlap guard allows
   bool ledger;           // book the energy ledger's contact terms (a diagnostic)
+  bool stress = true;    // sum Σ l fᵀ (ContactResult::lf; else left 0: a substep whose stress nobody reads)
 };
 
 struct ContactResult {

@@ -372,6 +372,10 @@ Drift kick_drift_wrap(Particles& p, std::vector<Image>& wraps, const std::vector
     kick_drift_loop<P>(p, f, U_flow, dt, o.damping, s);
     // The wrap loop reads only the ledger, deferred kick and Reynolds flags: 6 copies a level, not 48.
     using Sums = Pass<false, false, false, P::ledger, P::kick2, P::reynolds>;
+    // Moments nobody reads: without the ledger (whose drag work the kick2 sums carry) the
+    // kick2-free copy, which sums none of them.
+    using Unread = Pass<false, false, false, P::ledger, P::kick2 && P::ledger, P::reynolds && P::ledger>;
+    if (!k.with_moments) return isa::dispatch([&] { return wrap_loop<Unread>(p, wraps, x_build, f, dt, s, m); });
     return isa::dispatch([&] { return wrap_loop<Sums>(p, wraps, x_build, f, dt, s, m); });
   });
 }

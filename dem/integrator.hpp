@@ -53,6 +53,7 @@ struct VelocityMoments {
 struct DeferredKick {
   bool due = false;
   bool with_reynolds = true;
+  bool with_moments = true;  // false: nobody reads this call's deferred moments (left 0 without the ledger)
   VelocityMoments moments;
 };
 // One pass over the particles: the deferred half kick by dt/2 of `k` (when k.due;

@@ -70,6 +70,7 @@ struct TensorStats {
 
 struct Rve::StressSums {
   Mat3 contact = Mat3::Zero(), reynolds = Mat3::Zero();
+  int added = 0;                // substeps summed (SubstepStress::last: the last one alone)
   TensorStats total;            // of σ_c + σ_R, for the scatter
   Mat3 last = Mat3::Zero();     // σ_c + σ_R of the latest step
   double kinetic_energy = 0.0;  // at the last step, J
@@ -372,8 +373,8 @@ bool Rve::wants_rebuild(double largest_displacement) const {
   return 2.0 * largest_displacement + shift > skin_;
 }
 
-void Rve::forces(double dt, Mat3& branch_force_sum) {
-  const ContactInputs in{U_, kept_.frame_spin, Lr_, dt, overlap_limit, params_.energy_ledger};
+void Rve::forces(double dt, Mat3& branch_force_sum, bool stress) {
+  const ContactInputs in{U_, kept_.frame_spin, Lr_, dt, overlap_limit, params_.energy_ledger, stress};
   const ContactResult r = contact_forces(model_, in, particles_, pairs_, wraps_);
   branch_force_sum = r.lf;
   contacts_ = r.contacts;
@@ -440,7 +441,7 @@ void Rve::cancelled() {
   throw RveCancelled();
 }
 
-StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
+StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps, SubstepStress which) {
   require(grad_v.allFinite(), "advance: non-finite velocity gradient");
   require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
   require(n_steps >= 0, "advance: n_steps must be >= 0");
@@ -458,8 +459,12 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   const FlowExponentials flow = flow_exponentials(grad_v, dt);  // exp(±G dt): grad v is constant over the call
   // A step's second half kick is left to the next step's first pass (one walk over the particles,
   // the same arithmetic), but for the last step and a drift removal; so is its stress.
+  // SubstepStress::last: only the call's last step sums its stress, and a deferred kick is
+  // never of the last step (nor is the kick a call settles early), so none of them sums.
+  const bool every = which == SubstepStress::mean;
   DeferredKick deferred;
   deferred.with_reynolds = params_.reynolds_stress;
+  deferred.with_moments = every;
   Mat3 lf_deferred;
   auto settle = [&] {  // the deferred kick on its own, before anything else may read or turn the state
     if (!deferred.due) return;
@@ -467,7 +472,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     const HalfKick k = half_kick(particles_, U_, kept_.frame_spin, 0.5 * dt, kick, params_.reynolds_stress);
     if (kick.ledger) kept_.energy.damping += k.damping;
     sums.moments = k.moments;
-    accumulate_stress(lf_deferred, sums);
+    if (every) accumulate_stress(lf_deferred, sums);
   };
   for (int step = 0; step < n_steps; ++step) {
     if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
@@ -476,15 +481,16 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     if (!box_fits(frame.L)) settle(), check_box(frame.L);  // throws before anything of this step changed
     const bool kicked = deferred.due;
     const Drift drift = kick_drift_wrap(particles_, wraps_, kept_.x_at_build, frame, U_, dt, kick, deferred);
-    if (kicked) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
+    if (kicked && every) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
     if (kick.ledger) kept_.energy.damping += drift.damping, kept_.energy.imposed_work += drift.imposed;
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
     commit_frame(grad_v, frame, dt);
     Mat3 lf = Mat3::Zero();
+    const bool summed = every || step + 1 == n_steps;  // this step's stress is read
     if (drift.intact()) {
       if (wants_rebuild(drift.largest_move)) rebuild();
-      forces(dt, lf);
+      forces(dt, lf, summed);
     }
     guard_forces(drift, lf, dt);
     if (step + 1 < n_steps && kept_.steps % drift_interval != 0) {
@@ -498,13 +504,13 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       const double removed = remove_drift(particles_);
       if (kick.ledger) kept_.energy.damping += removed;
       const double spin = sums.moments.spin;  // the removal leaves the spins
-      sums.moments = velocity_moments(particles_, params_.reynolds_stress);
+      if (summed) sums.moments = velocity_moments(particles_, params_.reynolds_stress);
       sums.moments.spin = spin;
     }
-    accumulate_stress(lf, sums);
+    if (summed) accumulate_stress(lf, sums);
   }
-  out.contact = sums.contact / n_steps;
-  out.reynolds = sums.reynolds / n_steps;
+  out.contact = sums.contact / sums.added;  // (added = n_steps with SubstepStress::mean)
+  out.reynolds = sums.reynolds / sums.added;
   out.scatter = sums.total.deviation();
   out.last = sums.last;
   out.kinetic_energy = sums.kinetic_energy;
@@ -614,6 +620,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   const Mat3 sr = kept_.Q * (reynolds / V) * kept_.Q.transpose();
   sums.contact += sc;
   sums.reynolds += sr;
+  ++sums.added;
   sums.total.add(sc + sr);
   sums.last = sc + sr;
   sums.kinetic_energy = ke;

@@ -82,7 +82,14 @@ struct EnergyLedger {
   }
 };
 
-// Stress and counters averaged over the DEM steps of one advance() call.
+// Which substeps of an advance() call sum their stress (Σ l fᵀ, the velocity moments):
+// `mean` every substep (StressAverage's means and scatter over the call, what `talus rve`
+// and any output of the means read), `last` only the call's last one (the coupled point
+// hands back `last`; the means then hold the last substep's values and the scatter 0).
+enum class SubstepStress { mean, last };
+
+// Stress and counters averaged over the DEM steps of one advance() call
+// (over its last step alone with SubstepStress::last).
 struct StressAverage {
   Mat3 contact = Mat3::Zero();   // σ_c, Pa, tension positive, lab frame (Q σ Qᵀ)
   Mat3 reynolds = Mat3::Zero();  // σ_R, Pa, lab frame
@@ -130,7 +137,10 @@ class Rve {
   // Drift of each step (kick, drift, kick; second order): x' ← (I + U dt) x' +
   // dt Rᵀ c' and c' ← Rᵀ e^{−G' dt} c' (R the frame increment of the step),
   // the lab flow of ẋ = c + G x, ċ = −G c for constant G: exact in c, O(dt³) in x.
-  StressAverage advance(const Mat3& grad_v, double dt, int n_steps);
+  // `sums`: which substeps sum their stress (SubstepStress; `last` leaves StressAverage::last
+  // bitwise the same and saves the sums of the other substeps). A non-finite force of a
+  // substep that does not sum is caught by the next substep's state check instead.
+  StressAverage advance(const Mat3& grad_v, double dt, int n_steps, SubstepStress sums = SubstepStress::mean);
 
   // One rollback copy (design.md: an RVE plus at most one copy). mark_rollback()
   // saves the state now (the coupling: at the start of an MPM step);
@@ -340,7 +350,8 @@ class Rve {
   // Puts each spring on its pair of pairs_; returns false if a pair is missing.
   bool install_springs(const std::vector<TangentialHistory>& springs, const std::vector<Vec3>& rolling);
   void adopt_pairs(PairList& built);  // pairs_ = built (its springs set from pairs_ by pair)
-  void forces(double dt, Mat3& branch_force_sum);  // contact_forces() on this RVE, its results booked
+  // contact_forces() on this RVE, its results booked; Σ l fᵀ only with `stress` (else left 0).
+  void forces(double dt, Mat3& branch_force_sum, bool stress = true);
 };
 
 class RveError : public std::runtime_error {

@@ -113,6 +113,11 @@ class Material {
   virtual std::vector<OutputField> output_fields() const { return {}; }
   // Writes the values of output_fields() for one point into `out` (sum of components doubles, in order).
   virtual void output_values(const StateRef& /*state*/, std::span<double> /*out*/) const {}
+  // Called by Solver::step before each step's updates: whether anything reads the points'
+  // states at the step's end besides the next step (an output or the run's end lands there;
+  // true unless the solver steps on the run's schedule). A material may then skip what only
+  // such a reader needs (an RVE its substeps' stress means); the stress it returns is the same.
+  virtual void set_step_end_read(bool /*read*/) const {}
 
   // User-given name from the scene ([[materials]] name = ...).
   const std::string& name() const { return name_; }

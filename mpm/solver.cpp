@@ -96,6 +96,17 @@ double Solver<D>::landing_dt(double dt) const {
 }
 
 template <int D>
+bool Solver<D>::step_end_read(double dt) const {
+  if (!settings_.land_on_schedule) return true;  // a caller on its own schedule may read any step
+  // The run's outputs fall on multiples of output_every (landing_dt ends a step there) and on its end.
+  const double end = time_ + dt;  // the clock after the step, as the run reads it
+  if (time_reached(end, settings_.duration)) return true;
+  if (!(settings_.output_every > 0)) return false;
+  const double next_output = static_cast<double>(next_index_after(time_, settings_.output_every)) * settings_.output_every;
+  return time_reached(end, next_output);
+}
+
+template <int D>
 void Solver<D>::step() {
   double dt = stable_dt();
   if (hooks.min_over_ranks) dt = hooks.min_over_ranks(dt);
@@ -123,6 +134,8 @@ void Solver<D>::step() {
     else std::cout << m.str() << std::endl;
     dt_logged_ = true;
   }
+  const bool read = step_end_read(dt);
+  for (const auto& m : materials_) m->set_step_end_read(read);
   try {
     scheme_->advance(*this, dt);
   } catch (...) {

@@ -98,6 +98,9 @@ class Solver {
   double stable_dt() const;
   // `dt` shortened to land on the next output time and the duration (settings().land_on_schedule).
   double landing_dt(double dt) const;
+  // Whether the step of `dt` from now ends where the run reads the points (an output time, the
+  // duration); always true without settings().land_on_schedule (Material::set_step_end_read).
+  bool step_end_read(double dt) const;
 
   double time() const { return time_; }           // s
   std::uint64_t steps() const { return steps_; }

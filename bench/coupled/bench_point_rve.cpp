@@ -8,6 +8,8 @@
 //
 //   bench_point_rve --packing FILE [--steps N] [--warmup N] [--chunk N] [--dt DT]
 //                   [--grad gxx,gxy,gyx,gyy]     (1/s; default -0.1,2,-0.5,0.1)
+//                   [--stress mean|last]         (which substeps sum their stress, dem::SubstepStress:
+//                                                 `last` is a coupled step no output reads; default mean)
 //   bench_point_rve --packing FILE --recompute-forces [--warmup N]
 // --recompute-forces: whether a rollback copy could drop its forces and torques and
 // recompute them from its positions, velocities and springs (Rve::measure, dt = 0):
@@ -55,6 +57,7 @@ int main(int argc, char** argv) {
   double g[4] = {-0.1, 2.0, -0.5, 0.1};
   std::string packing_file;
   bool recompute = false;
+  SubstepStress sums = SubstepStress::mean;
   for (int a = 1; a < argc; ++a) {
     auto value = [&] { return talus::bench::option_value(argc, argv, a, "bench_point_rve"); };
     if (!std::strcmp(argv[a], "--steps")) steps = std::atol(value());
@@ -63,6 +66,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--dt")) dt = std::atof(value());
     else if (!std::strcmp(argv[a], "--packing")) packing_file = value();
     else if (!std::strcmp(argv[a], "--recompute-forces")) recompute = true;
+    else if (!std::strcmp(argv[a], "--stress")) {
+      const std::string which = value();
+      if (which != "mean" && which != "last") {
+        std::cerr << "bench_point_rve: --stress is mean or last\n";
+        return 2;
+      }
+      sums = which == "last" ? SubstepStress::last : SubstepStress::mean;
+    }
     else if (!std::strcmp(argv[a], "--grad")) {
       if (std::sscanf(value(), "%lf,%lf,%lf,%lf", &g[0], &g[1], &g[2], &g[3]) != 4) {
         std::cerr << "bench_point_rve: --grad needs gxx,gxy,gyx,gyy\n";
@@ -70,7 +81,7 @@ int main(int argc, char** argv) {
       }
     } else {
       std::cerr << "usage: bench_point_rve --packing FILE [--steps N] [--warmup N] [--chunk N] [--dt DT] "
-                   "[--grad gxx,gxy,gyx,gyy]\n";
+                   "[--grad gxx,gxy,gyx,gyy] [--stress mean|last]\n";
       return 2;
     }
   }
@@ -92,13 +103,14 @@ int main(int argc, char** argv) {
     std::cerr << "bench_point_rve: dt " << dt << " s exceeds the critical step " << rve.critical_time_step() << " s\n";
     return 1;
   }
-  Mat3 stress_sum = Mat3::Zero();
+  Mat3 stress_sum = Mat3::Zero(), last_sum = Mat3::Zero();  // k x each call's mean; each call's last
   auto run = [&](long n, bool timed) {
     for (long done = 0; done < n;) {
       const long k = std::min(chunk, n - done);
       rve.mark_rollback();  // the coupled material's pattern: one mark per MPM step
-      const StressAverage a = rve.advance(G, dt, static_cast<int>(k));
+      const StressAverage a = rve.advance(G, dt, static_cast<int>(k), sums);
       if (timed) stress_sum += static_cast<double>(k) * (a.contact + a.reynolds);
+      if (timed) last_sum += a.last;
       done += k;
     }
   };
@@ -140,6 +152,8 @@ int main(int argc, char** argv) {
   std::printf("allocations_in_timed_steps %ld (%ld calls)\n", allocated, (steps + chunk - 1) / chunk);
   const Mat3 s = stress_sum / static_cast<double>(steps);
   std::printf("mean_stress %.17g %.17g %.17g %.17g\n", s(0, 0), s(1, 1), s(2, 2), s(0, 1));
+  const Mat3 l = last_sum / static_cast<double>((steps + chunk - 1) / chunk);  // what the coupled point gets
+  std::printf("mean_last_stress %.17g %.17g %.17g %.17g\n", l(0, 0), l(1, 1), l(2, 2), l(0, 1));
   std::printf("particle_steps_per_second %.6g\n", n * static_cast<double>(steps) / seconds);
   return 0;
 }

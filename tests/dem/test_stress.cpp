@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "dem/packing.hpp"
 #include "dem/rve.hpp"
+#include "same_state.hpp"
 
 namespace talus::dem {
 namespace {
@@ -64,6 +66,40 @@ TEST(Stress, ReynoldsStressOfPrescribedFluctuations) {
   EXPECT_LT((s.reynolds - expected).cwiseAbs().maxCoeff(), 1e-12 * m);  // round-off
   EXPECT_NEAR(s.kinetic_energy, m * (a * a + b * b), 1e-12 * m);
   EXPECT_EQ(s.contacts, 0u);
+}
+
+// SubstepStress::last sums only a call's last substep: the RVE must run bitwise as with the
+// means (the stress handed back, every field of the state), and its StressAverage must be
+// that last substep's split, which a copy advanced n - 1 substeps and then one (whose mean
+// over one substep is that substep) gives independently. A sheared, compressed FCC packing
+// with friction and dashpots under a lab grad v with a lower-triangle part (a turning frame),
+// 5 calls of 37 substeps: drift removals (every 100 steps) fall inside calls.
+TEST(Stress, LastSubstepSumsLeaveTheRunBitwiseAndGiveTheLastSubstep) {
+  RveParams prm;
+  prm.contact.kn = 2e7, prm.contact.kt = 2e6, prm.contact.friction = 0.3, prm.contact.normal_damping = 5.0;
+  Packing pk = fcc_packing(3, 0.9, 0.2, 2650.0, 0.003, 7);
+  for (auto& r : pk.particles.radius) r *= 1.08;  // neighbours 0.212 apart: in contact (mass, inertia kept)
+  Mat3 G = Mat3::Zero();
+  G(0, 0) = -0.2, G(0, 1) = 2.0, G(1, 0) = -0.5, G(1, 1) = 0.1;
+  const double dt = 2e-5;
+  const int n = 37;
+  Rve mean(prm, pk.particles, pk.lattice), last = mean, split = mean;
+  for (int call = 0; call < 5; ++call) {
+    const StressAverage a = mean.advance(G, dt, n);
+    const StressAverage b = last.advance(G, dt, n, SubstepStress::last);
+    split.advance(G, dt, n - 1, SubstepStress::last);
+    const StressAverage c = split.advance(G, dt, 1);
+    EXPECT_TRUE(test::same_bits(a.last, b.last)) << "call " << call;
+    EXPECT_TRUE(test::same_bits(b.last, c.last)) << "call " << call;
+    EXPECT_TRUE(test::same_bits(b.contact, c.contact)) << "call " << call;
+    EXPECT_TRUE(test::same_bits(b.reynolds, c.reynolds)) << "call " << call;
+    EXPECT_EQ(b.scatter, Mat3::Zero());  // one substep has no spread
+    EXPECT_EQ(b.steps, n);
+    EXPECT_GT(a.contacts, 0u);
+    EXPECT_GT(a.scatter.norm(), 0.0);  // the means did vary over the call: the two modes differ
+    EXPECT_FALSE(test::same_bits(a.contact, b.contact));
+  }
+  test::expect_same_state(mean.state(), last.state());
 }
 
 }  // namespace
