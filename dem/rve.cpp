@@ -6,7 +6,9 @@
 #include "dem/state_check.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -70,6 +72,7 @@ struct TensorStats {
 
 struct Rve::StressSums {
   Mat3 contact = Mat3::Zero(), reynolds = Mat3::Zero();
+  int added = 0;                // substeps summed (SubstepStress::last: the last one alone)
   TensorStats total;            // of σ_c + σ_R, for the scatter
   Mat3 last = Mat3::Zero();     // σ_c + σ_R of the latest step
   double kinetic_energy = 0.0;  // at the last step, J
@@ -195,6 +198,18 @@ void reserve_fitted(std::vector<T>& dst, std::size_t n) {  // dst emptied, with 
 // Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
 // Written out: the rollback mark asks it of every listed pair at every call (Eigen's isZero was a loop).
 inline bool nonzero(const Vec3& v) { return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0; }
+// nonzero(v) as 0 or 1 without a branch: its bits less the signs (±0 is nothing, NaN something).
+inline std::uint64_t held_bit(const Vec3& v) {
+  std::uint64_t a, b, c;
+  std::memcpy(&a, v.data(), 8), std::memcpy(&b, v.data() + 1, 8), std::memcpy(&c, v.data() + 2, 8);
+  return ((a | b | c) << 1) != 0;
+}
+// dst = src as raw bytes when the sizes agree (a Vec3 array's assignment copies element by element).
+template <class T>
+void copy_values(std::vector<T>& dst, const std::vector<T>& src) {
+  if (dst.size() != src.size()) dst = src;
+  else if (!src.empty()) std::memcpy(static_cast<void*>(dst.data()), src.data(), src.size() * sizeof(T));
+}
 bool holds_spring(const PairList& pairs, std::size_t q) {
   return nonzero(pairs.spring[q]) || (!pairs.rolling.empty() && nonzero(pairs.rolling[q]));
 }
@@ -245,23 +260,35 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
 }
 
 void Rve::save_rollback_springs() {
+  // The mark of every MPM step (most of the coupled grid phase's instructions were here): the
+  // bits in one branch-free pass, then the loaded values by their set bits, in list order.
   const bool rolls = !pairs_.rolling.empty();
   rollback_pairs_ = pairs_.size();
-  reserve_fitted(rollback_loaded_, (rollback_pairs_ + 63) / 64);
-  rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
+  const std::size_t words = (rollback_pairs_ + 63) / 64;
+  reserve_fitted(rollback_loaded_, words);
+  rollback_loaded_.resize(words);
   std::size_t loaded = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q)  // the bits first, then the loaded values by them
-    if (holds_spring(pairs_, q)) rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64), ++loaded;
+  for (std::size_t w = 0; w < words; ++w) {
+    const std::size_t q0 = 64 * w, end = std::min(rollback_pairs_, q0 + 64);
+    std::uint64_t bits = 0;
+    for (std::size_t q = q0; q < end; ++q) {
+      std::uint64_t held = held_bit(pairs_.spring[q]);
+      if (rolls) held |= held_bit(pairs_.rolling[q]);
+      bits |= held << (q - q0);
+    }
+    rollback_loaded_[w] = bits;
+    loaded += static_cast<std::size_t>(std::popcount(bits));
+  }
   reserve_fitted(rollback_springs_, loaded);
   reserve_fitted(rollback_rolling_, rolls ? loaded : 0);
   rollback_springs_.resize(loaded);  // within the fitted capacity: no allocation
   rollback_rolling_.resize(rolls ? loaded : 0);
   std::size_t k = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q)
-    if (rollback_loaded_[q / 64] >> (q % 64) & 1u) {
+  for (std::size_t w = 0; w < words; ++w)
+    for (std::uint64_t bits = rollback_loaded_[w]; bits != 0; bits &= bits - 1, ++k) {
+      const std::size_t q = 64 * w + static_cast<std::size_t>(std::countr_zero(bits));
       rollback_springs_[k] = pairs_.spring[q];
       if (rolls) rollback_rolling_[k] = pairs_.rolling[q];
-      ++k;
     }
 }
 
@@ -372,8 +399,8 @@ bool Rve::wants_rebuild(double largest_displacement) const {
   return 2.0 * largest_displacement + shift > skin_;
 }
 
-void Rve::forces(double dt, Mat3& branch_force_sum) {
-  const ContactInputs in{U_, kept_.frame_spin, Lr_, dt, overlap_limit, params_.energy_ledger};
+void Rve::forces(double dt, Mat3& branch_force_sum, bool stress) {
+  const ContactInputs in{U_, kept_.frame_spin, Lr_, dt, overlap_limit, params_.energy_ledger, stress};
   const ContactResult r = contact_forces(model_, in, particles_, pairs_, wraps_);
   branch_force_sum = r.lf;
   contacts_ = r.contacts;
@@ -440,7 +467,7 @@ void Rve::cancelled() {
   throw RveCancelled();
 }
 
-StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
+StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps, SubstepStress which) {
   require(grad_v.allFinite(), "advance: non-finite velocity gradient");
   require(dt > 0 && std::isfinite(dt), "advance: dt must be positive");
   require(n_steps >= 0, "advance: n_steps must be >= 0");
@@ -458,8 +485,12 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
   const FlowExponentials flow = flow_exponentials(grad_v, dt);  // exp(±G dt): grad v is constant over the call
   // A step's second half kick is left to the next step's first pass (one walk over the particles,
   // the same arithmetic), but for the last step and a drift removal; so is its stress.
+  // SubstepStress::last: only the call's last step sums its stress, and a deferred kick is
+  // never of the last step (nor is the kick a call settles early), so none of them sums.
+  const bool every = which == SubstepStress::mean;
   DeferredKick deferred;
   deferred.with_reynolds = params_.reynolds_stress;
+  deferred.with_moments = every;
   Mat3 lf_deferred;
   auto settle = [&] {  // the deferred kick on its own, before anything else may read or turn the state
     if (!deferred.due) return;
@@ -467,7 +498,7 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     const HalfKick k = half_kick(particles_, U_, kept_.frame_spin, 0.5 * dt, kick, params_.reynolds_stress);
     if (kick.ledger) kept_.energy.damping += k.damping;
     sums.moments = k.moments;
-    accumulate_stress(lf_deferred, sums);
+    if (every) accumulate_stress(lf_deferred, sums);
   };
   for (int step = 0; step < n_steps; ++step) {
     if (cancel && cancel->load(std::memory_order_relaxed)) cancelled();
@@ -476,15 +507,16 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
     if (!box_fits(frame.L)) settle(), check_box(frame.L);  // throws before anything of this step changed
     const bool kicked = deferred.due;
     const Drift drift = kick_drift_wrap(particles_, wraps_, kept_.x_at_build, frame, U_, dt, kick, deferred);
-    if (kicked) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
+    if (kicked && every) sums.moments = deferred.moments, accumulate_stress(lf_deferred, sums);  // of the last step
     if (kick.ledger) kept_.energy.damping += drift.damping, kept_.energy.imposed_work += drift.imposed;
     guard_flow_step(drift, dt);
     sums.largest_flow_step = std::max(sums.largest_flow_step, drift.flow_step);
     commit_frame(grad_v, frame, dt);
     Mat3 lf = Mat3::Zero();
+    const bool summed = every || step + 1 == n_steps;  // this step's stress is read
     if (drift.intact()) {
       if (wants_rebuild(drift.largest_move)) rebuild();
-      forces(dt, lf);
+      forces(dt, lf, summed);
     }
     guard_forces(drift, lf, dt);
     if (step + 1 < n_steps && kept_.steps % drift_interval != 0) {
@@ -498,13 +530,13 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps) {
       const double removed = remove_drift(particles_);
       if (kick.ledger) kept_.energy.damping += removed;
       const double spin = sums.moments.spin;  // the removal leaves the spins
-      sums.moments = velocity_moments(particles_, params_.reynolds_stress);
+      if (summed) sums.moments = velocity_moments(particles_, params_.reynolds_stress);
       sums.moments.spin = spin;
     }
-    accumulate_stress(lf, sums);
+    if (summed) accumulate_stress(lf, sums);
   }
-  out.contact = sums.contact / n_steps;
-  out.reynolds = sums.reynolds / n_steps;
+  out.contact = sums.contact / sums.added;  // (added = n_steps with SubstepStress::mean)
+  out.reynolds = sums.reynolds / sums.added;
   out.scatter = sums.total.deviation();
   out.last = sums.last;
   out.kinetic_energy = sums.kinetic_energy;
@@ -614,6 +646,7 @@ void Rve::accumulate_stress(const Mat3& lf, StressSums& sums) {
   const Mat3 sr = kept_.Q * (reynolds / V) * kept_.Q.transpose();
   sums.contact += sc;
   sums.reynolds += sr;
+  ++sums.added;
   sums.total.add(sc + sr);
   sums.last = sc + sr;
   sums.kinetic_energy = ke;
@@ -662,7 +695,7 @@ void Rve::save_rollback() {
   // Everything of save_state() but the constant fields (radius, mass, inertia).
   State& s = rollback_;
   for_each_field(particle_fields, [&](const auto& field) {
-    if (!field.info.constant) field.get(s.particles) = field.get(particles_);
+    if (!field.info.constant) copy_values(field.get(s.particles), field.get(particles_));
   });
   static_cast<LatticeAndCounters&>(s) = kept_;
   save_rollback_springs();  // by pair-list place, not as s.history (which stays empty)
