@@ -282,15 +282,48 @@ void Solver<D>::grid_update(double dt) {
   auto v = grid_.velocity();
   auto vn = grid_.velocity_new();
   const double alpha = geostatic() ? settings_.geostatic_damping : settings_.damping;
-  for (std::uint32_t n : grid_.active()) {
+  for (std::uint32_t n : grid_.active())
     for (int d = 0; d < D; ++d) {
       const std::size_t k = D * n + std::size_t(d);
-      double f = force[k];
-      // Local (Cundall) damping: a force opposing the node's motion, alpha times the unbalanced force.
-      if (alpha > 0 && v[k] != 0) f -= alpha * std::abs(f) * (v[k] > 0 ? 1.0 : -1.0);
-      vn[k] = v[k] + dt * f / mass[n];
+      vn[k] = v[k] + dt * force[k] / mass[n];
+    }
+  constrain(vn);
+  if (alpha > 0) damp_locally(alpha, dt);
+}
+
+// Local (Cundall) damping, a force opposing each node's motion of alpha times its unbalanced
+// force as the points see it: the step's constrained increment gathered to the points and
+// spread back (the MUSL re-map of it). With one point per cell a static column's raw nodal
+// forces keep a checkerboard no point feels (a point moves with the mean of its nodes); alpha
+// times it was a dry friction that held a stiff column 13-15 % above its overburden.
+template <int D>
+void Solver<D>::damp_locally(double alpha, double dt) {
+  auto mass = grid_.mass();
+  auto force = grid_.force();
+  auto v = grid_.velocity();
+  auto vn = grid_.velocity_new();
+  auto seen = grid_.momentum();  // scratch: momentum is not read again in the step (MUSL re-maps it)
+  std::fill(seen.begin(), seen.end(), 0.0);
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const Stencil& s = stencils_[p];
+    Vec dv = Vec::Zero();
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      for (int d = 0; d < D; ++d) dv[d] += s.w[std::size_t(a)] * (vn[D * n + std::size_t(d)] - v[D * n + std::size_t(d)]);
+    }
+    for (int a = 0; a < s.count; ++a) {
+      const std::size_t n = s.node[std::size_t(a)];
+      for (int d = 0; d < D; ++d) seen[D * n + std::size_t(d)] += s.w[std::size_t(a)] * points_.mass[p] * dv[d];
     }
   }
+  if (hooks.sum_grid) hooks.sum_grid(seen);
+  if (settings_.fold_ghosts) fold_ghosts<D>(walls_, grid_, {}, seen);
+  for (std::uint32_t n : grid_.active())
+    for (int d = 0; d < D; ++d) {
+      const std::size_t k = D * n + std::size_t(d);
+      const double damping = v[k] == 0 ? 0.0 : alpha * std::abs(seen[k]) * (v[k] > 0 ? 1.0 : -1.0);
+      vn[k] = v[k] + (dt * force[k] - damping) / mass[n];  // the walls once, on the damped velocity
+    }
   constrain(vn);
 }
 

@@ -168,6 +168,8 @@ class Solver {
   // Conserves sum_p m_p tr(G_p) exactly (partition of unity) and leaves an affine
   // velocity field's rate unchanged.
   void smooth_volumetric_rate();
+  // grid_update's local damping (coefficient alpha) on the unbalanced force the points see.
+  void damp_locally(double alpha, double dt);
   // Walls, and the gate while the geostatic stage lasts, on node velocities (D per node).
   void constrain(std::span<double> v) const;
   bool geostatic() const { return !time_reached(time_, settings_.release_time); }
