@@ -62,7 +62,8 @@ void add_scene_keys(scene::Schema& s) {
          .help = "gravity, one value per dimension (absent: [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
          .type_key = "mpm.motion", .for_types = momentum, .switch_key = "effects.gravity", .switched_on = {"true"}});
   s.add({.path = "mpm.damping", .kind = Kind::real,
-         .help = "local (Cundall) damping coefficient for quasi-static phases, 0 = off", .default_value = "0.0",
+         .help = "local (Cundall) damping coefficient for quasi-static phases: a force against each node's motion, "
+                 "this fraction of the unbalanced force the points see; 0 = off", .default_value = "0.0",
          .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "mpm.volumetric_smoothing", .kind = Kind::string,
          .help = "volumetric rate a point's material sees: its own (none) or the mass-weighted nodal average of "
@@ -85,7 +86,7 @@ void add_scene_keys(scene::Schema& s) {
          .help = "position of a frictionless vertical gate during the stage (material on the low-x side; "
                  "absent = no gate)", .type_key = "mpm.motion", .for_types = momentum});
   s.add({.path = "geostatic.damping", .kind = Kind::real,
-         .help = "local (Cundall) damping coefficient during the stage", .default_value = "0.0", .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
+         .help = "local (Cundall) damping coefficient during the stage (as mpm.damping)", .default_value = "0.0", .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
   // boundary conditions, one table per face; the z faces exist in 3D only
   for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) {
     const std::string f = face;
