@@ -77,6 +77,7 @@ void RvePointState::pack(std::vector<std::byte>& out) const {
 void RvePointState::unpack(std::span<const std::byte>& in) {
   dem::Rve::State s = unpack_rve_state(in);
   check_against_packing(s);
+  s.particles.share_constants(packing_->state.particles);  // equal (just checked): held once per packing
   try {
     rve_ = dem::Rve::restore(packing_->params, s);
   } catch (const std::invalid_argument& e) {

@@ -16,4 +16,9 @@ void Particles::add(const Vec3& position, double r, double density) {
   inertia.push_back(0.4 * m * r * r);
 }
 
+bool Particles::share_constants(const Particles& other) {
+  const bool r = radius.share_if_equal(other.radius), m = mass.share_if_equal(other.mass);
+  return inertia.share_if_equal(other.inertia) && r && m;
+}
+
 }  // namespace talus::dem

@@ -44,9 +44,12 @@ std::size_t bytes(const std::vector<T>& v) {
   return v.capacity() * sizeof(T);
 }
 
-std::size_t particle_bytes(const Particles& p) {
-  return bytes(p.x) + bytes(p.v) + bytes(p.omega) + bytes(p.force) + bytes(p.torque) + bytes(p.radius) +
-         bytes(p.mass) + bytes(p.inertia);
+std::size_t particle_bytes(const Particles& p) {  // the moving fields (the constants: constant_bytes)
+  return bytes(p.x) + bytes(p.v) + bytes(p.omega) + bytes(p.force) + bytes(p.torque);
+}
+
+std::size_t constant_bytes(const Particles& p) {  // this copy's share of the packing's constants
+  return p.radius.bytes_share() + p.mass.bytes_share() + p.inertia.bytes_share();
 }
 
 std::size_t pair_bytes(const PairList& p) {
@@ -179,16 +182,24 @@ void Rve::rebuild() {
 
 namespace {
 
-// dst = src at about src's size: growth leaves 1/8 headroom and a list that
-// shrank to under half its capacity is re-allocated, so a copy held by each
-// of thousands of RVEs carries no 2x push_back slack; rare reallocations.
+// dst emptied with room for exactly n: no capacity slack is kept per RVE (thousands per rank).
+// Called where the size changes, a neighbour rebuild (the live list) and a rollback mark (the
+// copy's springs), so a reallocation is at most one an array at those, never within a substep.
 template <class T>
-void reserve_fitted(std::vector<T>& dst, std::size_t n) {  // dst emptied, with room for n at that rule
-  if (dst.capacity() < n || dst.capacity() > 2 * n + 256) {
+void reserve_exact(std::vector<T>& dst, std::size_t n) {
+  if (dst.capacity() != n) {
     std::vector<T> fresh;
-    fresh.reserve(n + n / 8);
+    fresh.reserve(n);
     dst.swap(fresh);
   }
+  dst.clear();
+}
+
+// The copy's spring store: grown to exactly n when it must grow; `refit` (the first mark after a
+// neighbour rebuild) also gives back what a shrinking contact count left unused.
+template <class T>
+void reserve_copy(std::vector<T>& dst, std::size_t n, bool refit) {
+  if (refit || dst.capacity() < n) reserve_exact(dst, n);
   dst.clear();
 }
 
@@ -201,7 +212,7 @@ bool holds_spring(const PairList& pairs, std::size_t q) {
 
 template <class T>
 void assign_fitted(std::vector<T>& dst, const std::vector<T>& src) {
-  reserve_fitted(dst, src.size());
+  reserve_exact(dst, src.size());
   dst.assign(src.begin(), src.end());
 }
 
@@ -232,7 +243,7 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
   const bool rolls = !pairs_.rolling.empty();
   std::size_t loaded = 0;
   for (std::uint32_t q = 0; q < pairs_.size(); ++q) loaded += holds_spring(pairs_, q) ? 1 : 0;
-  reserve_fitted(out, loaded);  // no 2x slack kept
+  reserve_exact(out, loaded);
   rolling.clear();
   if (rolls) rolling.reserve(out.capacity());
   if (pairs_.first.empty()) return;
@@ -244,17 +255,17 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
       }
 }
 
-void Rve::save_rollback_springs() {
+void Rve::save_rollback_springs(bool refit) {
   const bool rolls = !pairs_.rolling.empty();
   rollback_pairs_ = pairs_.size();
-  reserve_fitted(rollback_loaded_, (rollback_pairs_ + 63) / 64);
+  reserve_copy(rollback_loaded_, (rollback_pairs_ + 63) / 64, refit);
   rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
   std::size_t loaded = 0;
   for (std::size_t q = 0; q < rollback_pairs_; ++q)  // the bits first, then the loaded values by them
     if (holds_spring(pairs_, q)) rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64), ++loaded;
-  reserve_fitted(rollback_springs_, loaded);
-  reserve_fitted(rollback_rolling_, rolls ? loaded : 0);
-  rollback_springs_.resize(loaded);  // within the fitted capacity: no allocation
+  reserve_copy(rollback_springs_, loaded, refit);
+  reserve_copy(rollback_rolling_, rolls ? loaded : 0, refit);
+  rollback_springs_.resize(loaded);  // within the reserved capacity: no allocation
   rollback_rolling_.resize(rolls ? loaded : 0);
   std::size_t k = 0;
   for (std::size_t q = 0; q < rollback_pairs_; ++q)
@@ -631,6 +642,9 @@ double Rve::coordination() const {
 Rve::MemoryParts Rve::memory_parts() const {
   MemoryParts m;
   m.particles = particle_bytes(particles_);
+  m.constants = constant_bytes(particles_);
+  m.constants_whole = particles_.radius.capacity_bytes() + particles_.mass.capacity_bytes() +
+                      particles_.inertia.capacity_bytes();
   m.build = bytes(kept_.x_at_build) + bytes(wraps_);
   m.pairs = bytes(pairs_.j) + bytes(pairs_.image) + bytes(pairs_.first);
   m.springs = bytes(pairs_.spring) + bytes(pairs_.rolling);
@@ -644,8 +658,8 @@ Rve::MemoryParts Rve::memory_parts() const {
 
 std::size_t Rve::memory_bytes() const {
   const MemoryParts m = memory_parts();
-  return m.particles + m.build + m.pairs + m.springs + m.rollback_particles + m.rollback_build + m.rollback_springs +
-         m.other;
+  return m.particles + m.constants + m.build + m.pairs + m.springs + m.rollback_particles + m.rollback_build +
+         m.rollback_springs + m.other;
 }
 
 void Rve::save_state(State& s) const {
@@ -664,8 +678,9 @@ void Rve::save_rollback() {
   for_each_field(particle_fields, [&](const auto& field) {
     if (!field.info.constant) field.get(s.particles) = field.get(particles_);
   });
+  const bool rebuilt = s.neighbour_builds != kept_.neighbour_builds;  // since the last mark
   static_cast<LatticeAndCounters&>(s) = kept_;
-  save_rollback_springs();  // by pair-list place, not as s.history (which stays empty)
+  save_rollback_springs(rebuilt);  // by pair-list place, not as s.history (which stays empty)
 }
 
 void Rve::reset_to_rollback() {

@@ -220,6 +220,9 @@ class Rve {
   struct MemoryParts {
     std::size_t particles = 0, build = 0, pairs = 0, springs = 0, rollback_particles = 0, rollback_build = 0,
                 rollback_springs = 0, other = 0;
+    // Radius, mass, inertia: shared by the RVEs of one packing, so this RVE's share
+    // (constants_whole / holders) is what memory_bytes() counts.
+    std::size_t constants = 0, constants_whole = 0;
   };
   MemoryParts memory_parts() const;
   // The workspace of the calling thread, shared by every Rve it advances.
@@ -332,7 +335,8 @@ class Rve {
   void save_state(State& s) const;
   void save_lattice_and_counters(State& s) const;  // all of State but the particles
   void save_rollback();      // the moving part of the state into rollback_ (no allocation once warm)
-  void save_rollback_springs();     // pairs_' loaded springs into rollback_loaded_, rollback_springs_ (rolling_)
+  // pairs_' loaded springs into rollback_loaded_, rollback_springs_ (rolling_); `refit`: stores fitted exactly.
+  void save_rollback_springs(bool refit);
   void install_rollback_springs();  // and back, onto the pair list restore() rebuilt
   void reset_to_rollback();  // the RVE as rollback_ holds it; keeps the copy and the mark
   // Loaded springs of pairs_ (and their rolling springs when rolling resistance is on).

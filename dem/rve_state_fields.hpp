@@ -7,6 +7,8 @@
 #pragma once
 
 #include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include "dem/rve.hpp"
 
@@ -130,9 +132,24 @@ void for_each_field(const Table& table, F&& f) {
 
 // f(info, member) for every field of a state (particle fields first), with
 // the member of `s` (const or not).
+// A packing's shared constants (SharedArray) are handed over as their values: a reader fills
+// a vector that then becomes the state's own array.
 template <class State, class F>
 void for_each_state_field(State& s, F&& f) {
-  for_each_field(particle_fields, [&](const auto& field) { f(field.info, field.get(s.particles)); });
+  for_each_field(particle_fields, [&](const auto& field) {
+    auto& member = field.get(s.particles);
+    if constexpr (requires { member.values(); }) {
+      if constexpr (std::is_const_v<std::remove_reference_t<decltype(member)>>) {
+        f(field.info, member.values());
+      } else {
+        auto values = member.values();
+        f(field.info, values);
+        member = std::move(values);
+      }
+    } else {
+      f(field.info, member);
+    }
+  });
   for_each_field(state_fields, [&](const auto& field) { f(field.info, field.get(s)); });
 }
 

@@ -215,10 +215,15 @@ int main(int argc, char** argv) {
   std::printf("memory_bytes_per_rve %zu\n", rve.memory_bytes());  // machine-readable
   std::printf("memory_bytes_per_particle %.0f\n", static_cast<double>(rve.memory_bytes()) / n);
   const Rve::MemoryParts mp = rve.memory_parts();
-  std::printf("bench_rve: bytes per particle: particles %.0f, build positions and wraps %.0f, pair list %.0f "
-              "(%zu pairs), springs %.0f; rollback copy: particles %.0f, build positions %.0f, springs %.0f\n",
-              mp.particles / n, mp.build / n, mp.pairs / n, rve.pair_count(), mp.springs / n, mp.rollback_particles / n,
-              mp.rollback_build / n, mp.rollback_springs / n);
+  std::printf("bench_rve: bytes per particle: particles %.0f (x, v, omega, f, tau) + radius, mass, inertia %.0f "
+              "(%.0f shared by the RVEs of the packing), build positions and wraps %.0f, pair list %.0f (%zu pairs), "
+              "springs %.0f (%zu contacts); rollback copy: particles %.0f, build positions %.0f, springs %.0f\n",
+              mp.particles / n, mp.constants / n, mp.constants_whole / n, mp.build / n, mp.pairs / n, rve.pair_count(),
+              mp.springs / n, rve.contact_count(), mp.rollback_particles / n, mp.rollback_build / n,
+              mp.rollback_springs / n);
+  // The coupled case: the constants' share vanishes among the points of a packing (128 in the default column).
+  std::printf("memory_bytes_per_particle_without_constants %.0f\n",
+              static_cast<double>(rve.memory_bytes() - mp.constants) / n);
   std::printf("bench_rve: %.3f s for %ld steps: %.4g particle-steps/s\n", seconds, steps, speed);
   std::printf("isa %s\n", isa::name(isa::active()));  // the force loop's vector level (TALUS_ISA caps it)
   // Mean stress over the timed steps (Pa, tension positive): xx yy zz xy xz yz, to set beside LAMMPS.

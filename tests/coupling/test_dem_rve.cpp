@@ -102,6 +102,10 @@ TEST(DemRve, StateImageRestoresBitwise) {
   std::span<const std::byte> in(bytes);
   b->unpack(in);
   EXPECT_TRUE(in.empty());
+  // The image holds its own radius, mass and inertia; read back, the RVE shares its packing's again.
+  const auto& rb = static_cast<const RvePointState&>(*b).rve();
+  EXPECT_EQ(rb.particles().radius.data(), m.packing().state.particles.radius.data());
+  EXPECT_EQ(rb.particles().inertia.data(), m.packing().state.particles.inertia.data());
   for (int step = 0; step < 40; ++step) {
     const Mat3 sa = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*a));
     const Mat3 sb = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*b));

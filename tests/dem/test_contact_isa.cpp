@@ -38,7 +38,7 @@ ContactState contact_state() {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.radius[i] *= 1.10 + 0.03 * u(rng);  // neighbours 0.212 apart: overlaps up to ~10 % of a radius
+    s.p.radius.edit()[i] *= 1.10 + 0.03 * u(rng);  // neighbours 0.212 apart: overlaps up to ~10 % of a radius
     s.p.v[i] = Vec3(u(rng), u(rng), u(rng));
     s.p.omega[i] = 10.0 * Vec3(u(rng), u(rng), u(rng));
   }

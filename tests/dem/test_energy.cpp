@@ -41,7 +41,7 @@ double kinetic(const Rve& rve) {
 // contact forces of the starting configuration.
 double worst_energy_error(double dt) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;  // ~140 contacts, δ up to ~1 cm
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;  // ~140 contacts, δ up to ~1 cm
   std::mt19937_64 rng(7);
   std::normal_distribution<double> speed(0.0, 1.0);
   Vec3 momentum = Vec3::Zero();

@@ -21,7 +21,7 @@ struct Balance {
 // shear (the frame turns), for `seconds` at `dt`.
 Balance run(double dt, double seconds) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;  // start in contact: ~140 contacts
   RveParams prm;  // Hertz, k_t = 2e6, μ = 0.3, global damping 20 N s/m (mean flow)
   prm.energy_ledger = true;
   prm.contact.normal_damping = 30.0;
@@ -64,7 +64,7 @@ TEST(EnergyBalance, ImposedWorkEqualsStoredPlusDissipatedOverALongRun) {
 // balance must close as tightly as under a constant gradient.
 TEST(EnergyBalance, ClosesWhenTheVelocityGradientAndItsSpinChangeEveryCall) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;
   RveParams prm;
   prm.energy_ledger = true;
   prm.contact.normal_damping = 30.0;

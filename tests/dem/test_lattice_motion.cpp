@@ -16,7 +16,7 @@ namespace {
 // A small packing compressed more along z than x, y (anisotropic stress), linear springs.
 Rve compressed_rve() {
   Packing pk = fcc_packing(3, 1.0, 0.235, 2650.0);  // d a bit less than a/√2 = 0.2357
-  for (auto& r : pk.particles.radius) r = 0.12;       // now overlapping: contacts everywhere
+  for (auto& r : pk.particles.radius.edit()) r = 0.12;       // now overlapping: contacts everywhere
   for (auto& x : pk.particles.x) x.z() *= 0.97;
   pk.lattice(2, 2) = 0.97;
   RveParams prm;
@@ -124,7 +124,7 @@ void expect_lower_shear_mirrors_upper(const RveParams& prm, double tolerance) {
   const int cells = 3;
   const double spacing = 1.0 / cells / std::sqrt(2.0);  // FCC nearest-neighbour distance in a 1 m box
   Packing pk = fcc_packing(cells, 1.0, 0.99 * spacing, 2650.0);
-  for (auto& r : pk.particles.radius) r = 0.505 * spacing;  // δ = 1 % of d: 12 contacts per sphere
+  for (auto& r : pk.particles.radius.edit()) r = 0.505 * spacing;  // δ = 1 % of d: 12 contacts per sphere
   Rve upper(prm, pk.particles, pk.lattice), lower(prm, pk.particles, pk.lattice);
   const double rate = 0.5, dt = 2e-5;
   Mat3 Gu = Mat3::Zero(), Gl = Mat3::Zero();
@@ -184,7 +184,7 @@ TEST(LatticeMotion, LowerTriangleShearIsTheMirrorImageOfUpperShear) {
 // spring lost at a rebuild would show at once (springs ~ μ f_n).
 TEST(LatticeMotion, ResultsDoNotDependOnTheVerletSkin) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;  // start in contact: ~140 contacts
   Mat3 G = Mat3::Zero();
   G(0, 2) = 2.0, G(1, 0) = 0.7, G(2, 2) = -0.2;
   RveParams thin, thick;

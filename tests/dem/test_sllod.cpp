@@ -106,7 +106,7 @@ TEST(Sllod, FreeParticleFollowsTheMeanFlowForAnyVelocityGradientHistory) {
 // shear), from rest in the lab.
 TEST(Sllod, RotatedCopyUnderTheRotatedHistoryGivesTheRotatedStressEveryStep) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;  // start in contact: ~140 contacts
   const Mat3 R = Eigen::AngleAxisd(0.9, Vec3(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
   RveParams prm;
   prm.contact.normal_damping = 30.0;

@@ -358,7 +358,7 @@ TEST(Stability, DenseFcc1372AtTheLargestAcceptedStepStaysStable) {
 // dashpots, so the force is a function of the positions).
 TEST(Stability, PolydisperseRatioThreeForcesEqualBruteForceOverTheImages) {
   Packing pk = random_packing(160, 1.6, 0.1, 0.3, rho, 11);
-  for (auto& r : pk.particles.radius) r *= 1.08;  // start in contact
+  for (auto& r : pk.particles.radius.edit()) r *= 1.08;  // start in contact
   std::mt19937_64 rng(12);
   std::normal_distribution<double> g(0.0, 0.5);
   for (auto& v : pk.particles.v) v = Vec3(g(rng), g(rng), g(rng));  // m/s: fast small spheres
@@ -396,7 +396,7 @@ TEST(Stability, PolydisperseRatioThreeForcesEqualBruteForceOverTheImages) {
 // (kinetic + stored) may only fall from the stored energy of the overlaps.
 TEST(Stability, InitialOverlapsArePushedApartWithoutEnergyGain) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, rho, 5);
-  for (auto& r : pk.particles.radius) r *= 1.15;  // solid fraction 0.52: below jamming, can relax
+  for (auto& r : pk.particles.radius.edit()) r *= 1.15;  // solid fraction 0.52: below jamming, can relax
   double deepest = 0.0;
   const Particles& q = pk.particles;
   for (std::size_t i = 0; i < q.size(); ++i)

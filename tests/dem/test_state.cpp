@@ -75,7 +75,7 @@ void expect_same_springs(const Rve& a, const Rve& b) {
 // A dense frictional packing under shear, a lower-triangle part (turning frame) and compression.
 Rve sheared_dense_rve(Mat3& G) {
   Packing pk = random_packing(200, 1.6, 0.19, 0.28, 2650.0, 5);
-  for (auto& r : pk.particles.radius) r *= 1.1;  // start in contact: ~140 contacts
+  for (auto& r : pk.particles.radius.edit()) r *= 1.1;  // start in contact: ~140 contacts
   G = Mat3::Zero();
   G(0, 2) = 2.0, G(1, 0) = 0.7, G(2, 2) = -0.2;
   return Rve(RveParams{}, pk.particles, pk.lattice);
@@ -269,6 +269,61 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
   EXPECT_THROW(rve.advance(Mat3(-30.0 * Mat3::Identity()), 1e-3, 1000), RveError);
   EXPECT_EQ(rve.steps(), marked.steps);
   EXPECT_EQ(rve.state().particles.x, marked.particles.x);
+}
+
+// Radius, mass and inertia are the packing's: the RVEs made from one packing hold one array of
+// each (a copy shares it; memory_bytes() counts each holder's share), through advance, rollback,
+// state() and restore(); a copy that writes one gets its own, and the others keep theirs. An RVE
+// with arrays of its own advances bitwise like one that shares them.
+TEST(RveState, RvesOfOnePackingShareTheirRadiusMassAndInertia) {
+  Packing pk = fcc_packing(3, 1.0, 0.2, 2650.0);
+  const std::size_t n = pk.particles.size();
+  // Exactly sized, as a prepared packing reads them from its file (add()'s push_back leaves room).
+  pk.particles.radius = std::vector<double>(pk.particles.radius.values());
+  pk.particles.mass = std::vector<double>(pk.particles.mass.values());
+  pk.particles.inertia = std::vector<double>(pk.particles.inertia.values());
+  Mat3 G = Mat3::Zero();
+  G(0, 2) = 2.0, G(2, 0) = 0.5;
+  Rve a(RveParams{}, pk.particles, pk.lattice), b(RveParams{}, pk.particles, pk.lattice);
+  Particles own = pk.particles;  // the same values in arrays of its own
+  own.radius = std::vector<double>(pk.particles.radius.values());
+  own.mass = std::vector<double>(pk.particles.mass.values());
+  own.inertia = std::vector<double>(pk.particles.inertia.values());
+  Rve c(RveParams{}, own, pk.lattice);
+  own = Particles{};  // c the only holder of its arrays
+  EXPECT_EQ(a.particles().radius.data(), pk.particles.radius.data());
+  EXPECT_EQ(b.particles().inertia.data(), pk.particles.inertia.data());
+  EXPECT_NE(c.particles().mass.data(), pk.particles.mass.data());
+  // Three doubles a particle, held by pk, a and b: a third each; c holds its own whole.
+  EXPECT_EQ(a.memory_parts().constants_whole, 3 * n * sizeof(double));
+  EXPECT_EQ(a.memory_parts().constants, n * sizeof(double));
+  EXPECT_EQ(c.memory_parts().constants, 3 * n * sizeof(double));
+  for (Rve* r : {&a, &c}) {
+    r->set_at_rest_in_lab(G);
+    r->advance(G, kSeedDemStep, 2000);
+    r->mark_rollback();
+    r->advance(G, kSeedDemStep, 300);
+    r->rollback();
+    r->advance(G, kSeedDemStep, 300);
+  }
+  ASSERT_GT(a.contact_count(), 0u);
+  expect_bitwise_equal(a, c);
+  expect_same_springs(a, c);
+  EXPECT_EQ(a.particles().radius.data(), pk.particles.radius.data());  // still shared after the rollback
+  const Rve restored = Rve::restore(RveParams{}, a.state());
+  EXPECT_EQ(restored.particles().mass.data(), pk.particles.mass.data());
+  // Writing one copy leaves the packing and the other RVEs as they were.
+  Particles edited = pk.particles;
+  edited.radius.edit()[0] *= 2.0;
+  EXPECT_EQ(pk.particles.radius[0], b.particles().radius[0]);
+  EXPECT_EQ(edited.radius[0], 2.0 * pk.particles.radius[0]);
+  EXPECT_EQ(edited.mass.data(), pk.particles.mass.data());  // only the written array was copied
+  // Equal values are adopted (an RVE read back from its image takes its packing's arrays).
+  Particles read = c.particles();
+  EXPECT_TRUE(read.share_constants(pk.particles));
+  EXPECT_EQ(read.inertia.data(), pk.particles.inertia.data());
+  EXPECT_FALSE(edited.share_constants(pk.particles));  // the radius differs: kept
+  EXPECT_NE(edited.radius.data(), pk.particles.radius.data());
 }
 
 // A caller's cancellation flag (RveWorkspace::cancel, set by talus's signal handler) is

@@ -600,7 +600,7 @@ TEST(RveRestart, ACheckpointCutEditedOrWithAHugeScheduleIsRefused) {
     auto& s = c.rve.state;
     for (auto* v : {&s.particles.x, &s.particles.v, &s.particles.omega, &s.particles.force, &s.particles.torque, &s.x_at_build})
       v->resize(10);
-    for (auto* v : {&s.particles.radius, &s.particles.mass, &s.particles.inertia}) v->resize(10);
+    for (auto* v : {&s.particles.radius, &s.particles.mass, &s.particles.inertia}) v->edit().resize(10);
     std::erase_if(s.history, [](const auto& h) { return h.j >= 10; });
   });
   expect_restart_refused(run, "--restart '" + cut.string() + "'", {"holds 10 particles", "makes 32"});
