@@ -6,7 +6,9 @@
 #include "dem/state_check.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -206,6 +208,20 @@ void reserve_copy(std::vector<T>& dst, std::size_t n, bool refit) {
 // Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
 // Written out: the rollback mark asks it of every listed pair at every call (Eigen's isZero was a loop).
 inline bool nonzero(const Vec3& v) { return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0; }
+// nonzero(v) as 0 or 1 without a branch: its bits less the signs (±0 is nothing, NaN something).
+inline std::uint64_t held_bit(const Vec3& v) {
+  std::uint64_t a, b, c;
+  std::memcpy(&a, v.data(), 8), std::memcpy(&b, v.data() + 1, 8), std::memcpy(&c, v.data() + 2, 8);
+  return ((a | b | c) << 1) != 0;
+}
+// dst = src as raw bytes when the sizes agree (a Vec3 array's assignment copies element by element).
+template <class T>
+void copy_values(std::vector<T>& dst, const std::vector<T>& src) {
+  if (dst.size() != src.size()) dst = src;
+  else if (!src.empty()) std::memcpy(static_cast<void*>(dst.data()), src.data(), src.size() * sizeof(T));
+}
+template <class T>
+void copy_values(SharedArray<T>& dst, const SharedArray<T>& src) { dst = src; }  // a packing's constants: shared
 bool holds_spring(const PairList& pairs, std::size_t q) {
   return nonzero(pairs.spring[q]) || (!pairs.rolling.empty() && nonzero(pairs.rolling[q]));
 }
@@ -256,23 +272,35 @@ void Rve::collect_springs(std::vector<TangentialHistory>& out, std::vector<Vec3>
 }
 
 void Rve::save_rollback_springs(bool refit) {
+  // The mark of every MPM step (most of the coupled grid phase's instructions were here): the
+  // bits in one branch-free pass, then the loaded values by their set bits, in list order.
   const bool rolls = !pairs_.rolling.empty();
   rollback_pairs_ = pairs_.size();
-  reserve_copy(rollback_loaded_, (rollback_pairs_ + 63) / 64, refit);
-  rollback_loaded_.resize((rollback_pairs_ + 63) / 64, 0);
+  const std::size_t words = (rollback_pairs_ + 63) / 64;
+  reserve_copy(rollback_loaded_, words, refit);
+  rollback_loaded_.resize(words);
   std::size_t loaded = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q)  // the bits first, then the loaded values by them
-    if (holds_spring(pairs_, q)) rollback_loaded_[q / 64] |= std::uint64_t{1} << (q % 64), ++loaded;
+  for (std::size_t w = 0; w < words; ++w) {
+    const std::size_t q0 = 64 * w, end = std::min(rollback_pairs_, q0 + 64);
+    std::uint64_t bits = 0;
+    for (std::size_t q = q0; q < end; ++q) {
+      std::uint64_t held = held_bit(pairs_.spring[q]);
+      if (rolls) held |= held_bit(pairs_.rolling[q]);
+      bits |= held << (q - q0);
+    }
+    rollback_loaded_[w] = bits;
+    loaded += static_cast<std::size_t>(std::popcount(bits));
+  }
   reserve_copy(rollback_springs_, loaded, refit);
   reserve_copy(rollback_rolling_, rolls ? loaded : 0, refit);
   rollback_springs_.resize(loaded);  // within the reserved capacity: no allocation
   rollback_rolling_.resize(rolls ? loaded : 0);
   std::size_t k = 0;
-  for (std::size_t q = 0; q < rollback_pairs_; ++q)
-    if (rollback_loaded_[q / 64] >> (q % 64) & 1u) {
+  for (std::size_t w = 0; w < words; ++w)
+    for (std::uint64_t bits = rollback_loaded_[w]; bits != 0; bits &= bits - 1, ++k) {
+      const std::size_t q = 64 * w + static_cast<std::size_t>(std::countr_zero(bits));
       rollback_springs_[k] = pairs_.spring[q];
       if (rolls) rollback_rolling_[k] = pairs_.rolling[q];
-      ++k;
     }
 }
 
@@ -676,7 +704,7 @@ void Rve::save_rollback() {
   // Everything of save_state() but the constant fields (radius, mass, inertia).
   State& s = rollback_;
   for_each_field(particle_fields, [&](const auto& field) {
-    if (!field.info.constant) field.get(s.particles) = field.get(particles_);
+    if (!field.info.constant) copy_values(field.get(s.particles), field.get(particles_));
   });
   const bool rebuilt = s.neighbour_builds != kept_.neighbour_builds;  // since the last mark
   static_cast<LatticeAndCounters&>(s) = kept_;
