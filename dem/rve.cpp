@@ -197,11 +197,17 @@ void reserve_exact(std::vector<T>& dst, std::size_t n) {
   dst.clear();
 }
 
-// The copy's spring store: grown to exactly n when it must grow; `refit` (the first mark after a
-// neighbour rebuild) also gives back what a shrinking contact count left unused.
+// The copy's spring store: contacts form between rebuilds, so it keeps room for n/16 more (one
+// sixteenth of a spring's bytes) and is refit to that at the first mark after a neighbour rebuild
+// (`refit`); a mark reallocates only when more contacts formed since than that room holds.
 template <class T>
 void reserve_copy(std::vector<T>& dst, std::size_t n, bool refit) {
-  if (refit || dst.capacity() < n) reserve_exact(dst, n);
+  const std::size_t room = n + n / 16;
+  if (dst.capacity() < n || (refit && dst.capacity() != room)) {
+    std::vector<T> fresh;
+    fresh.reserve(room);
+    dst.swap(fresh);
+  }
   dst.clear();
 }
 
