@@ -47,7 +47,8 @@ class SharedArray {
   const std::vector<T>& values() const { return owner_ ? *owner_ : empty_values(); }
   operator const std::vector<T>&() const { return values(); }
 
-  // The values to change, this copy's own (copied first while another copy shares them).
+  // The values to change, this copy's own (copied first while another copy shares them). Hold the
+  // reference only while no copy is made: a copy taken meanwhile would share the writes.
   std::vector<T>& edit() {
     if (!owner_) owner_ = std::make_shared<std::vector<T>>();
     else if (owner_.use_count() > 1) owner_ = std::make_shared<std::vector<T>>(*owner_);
