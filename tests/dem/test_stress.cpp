@@ -78,7 +78,7 @@ TEST(Stress, LastSubstepSumsLeaveTheRunBitwiseAndGiveTheLastSubstep) {
   RveParams prm;
   prm.contact.kn = 2e7, prm.contact.kt = 2e6, prm.contact.friction = 0.3, prm.contact.normal_damping = 5.0;
   Packing pk = fcc_packing(3, 0.9, 0.2, 2650.0, 0.003, 7);
-  for (auto& r : pk.particles.radius) r *= 1.08;  // neighbours 0.212 apart: in contact (mass, inertia kept)
+  for (auto& r : pk.particles.radius.edit()) r *= 1.08;  // neighbours 0.212 apart: in contact (mass, inertia kept)
   Mat3 G = Mat3::Zero();
   G(0, 0) = -0.2, G(0, 1) = 2.0, G(1, 0) = -0.5, G(1, 1) = 0.1;
   const double dt = 2e-5;
