@@ -644,3 +644,78 @@ TEST(StudyReport, TheParetoFrontIsThePointsNoOtherBeatsInCostAndError) {
   EXPECT_NE(p.output.find("mismatches 0"), std::string::npos) << p.output;
 }
 }  // namespace
+
+namespace {
+// scripts/study_merge.py: a study whose first rows ran in a directory since lost (only its
+// study.csv/.json kept) and whose appended row (with a swept key added at the base's value) ran
+// alone in a new directory merges into the table the whole study gives in one directory.
+std::string merge_study(const std::string& angles, const std::string& extra, const std::string& extra_reference) {
+  return "command = \"run\"\nbase = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
+         "set = [\"time.duration=0.1\"]\ncombine = \"zip\"\ncollapse = [0.1, 0.2]\n"
+         "quantities = [\"runout\", \"height_max\", \"profile_l2\"]\n"
+         "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [" + angles + "]\n" + extra +
+         "[reference]\n\"materials.0.friction_angle\" = 22.0\n" + extra_reference;
+}
+
+TEST(StudyMerge, RowsRunLaterMergeIntoTheKeptTablesAsOneStudyWouldGive) {
+  const std::string cohesion = "[[sweep]]\nkey = \"materials.0.cohesion\"\nvalues = [0.0, 0.0, 0.0]\n";
+  const fs::path old_file = write("merge_old.toml", merge_study("22.0, 26.0", "", ""));
+  const fs::path new_file = write("merge_new.toml", merge_study("22.0, 26.0, 30.0", cohesion, "\"materials.0.cohesion\" = 0.0\n"));
+  for (const auto& [dir, file, only] : {std::tuple{"merge_old", old_file, ""}, std::tuple{"merge_new", new_file, " --only c002"},
+                                        std::tuple{"merge_full", new_file, ""}}) {
+    fs::remove_all(kWork / dir);
+    const auto r = run_talus(TALUS_EXE, "study '" + file.string() + "' --out '" + (kWork / dir).string() + "'" + only,
+                             kWork / (std::string(dir) + ".log"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  for (const char* ext : {".csv", ".json"})  // the tables kept, the run directory lost
+    fs::copy_file(kWork / "merge_old" / (std::string("study") + ext), kWork / (std::string("merge_kept") + ext),
+                  fs::copy_options::overwrite_existing);
+  fs::remove_all(kWork / "merge_old");
+  auto merge = [&](const std::string& extra) {
+    return run_talus("/usr/bin/python3", "'" TALUS_SOURCE_DIR "/scripts/study_merge.py' '" + (kWork / "merge_kept").string() +
+                                             "' '" + (kWork / "merge_new").string() + "' --out '" +
+                                             (kWork / "merged").string() + "'" + extra,
+                     kWork / "merge.log");
+  };
+  std::vector<std::string> header, full_header;
+  const auto full = read_csv(kWork / "merge_full" / "study.csv", &full_header);
+  {
+    SCOPED_TRACE("without the reference's run directory the added row has no profile_l2");
+    const auto r = merge("");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto rows = read_csv(kWork / "merged.csv", &header);
+    ASSERT_EQ(rows.size(), 3u);
+    EXPECT_EQ(rows[2].at("profile_l2"), "nan");
+    EXPECT_EQ(std::stod(rows[2].at("runout")), std::stod(full[2].at("runout")));
+  }
+  const auto r = merge(" --profile-reference '" + (kWork / "merge_full" / "runs" / "c000").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rows = read_csv(kWork / "merged.csv", &header);
+  EXPECT_EQ(header, full_header);
+  ASSERT_EQ(rows.size(), full.size());
+  // The Drucker-Prager runs are deterministic: every value and error agrees to round-off.
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (const auto& col : full_header) {
+      if (col.find("seconds") != std::string::npos || col.find("memory") != std::string::npos) continue;
+      const std::string a = rows[i].at(col), b = full[i].at(col);
+      char* end = nullptr;
+      const double x = std::strtod(b.c_str(), &end);
+      if (b.empty() || *end != '\0' || std::isnan(x))
+        EXPECT_EQ(a, b) << "row " << i << " " << col;
+      else
+        EXPECT_NEAR(std::stod(a), x, 1e-12 * (1 + std::abs(x))) << "row " << i << " " << col;
+    }
+  for (const char* f : {"merged.json", "merged_runout.png", "merged_profile_l2.png"})
+    EXPECT_GT(fs::file_size(kWork / f), 1000u) << f;
+  // A kept row whose swept value the new plan contradicts (rows renumbered) is refused.
+  const fs::path plan = kWork / "merge_new" / "study_plan.json";
+  std::string text = text_of(plan);
+  ASSERT_NE(text.find("\"22.0\""), std::string::npos) << text;
+  text.replace(text.find("\"22.0\""), 6, "\"24.0\"");
+  std::ofstream(plan) << text;
+  const auto bad = merge("");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("friction_angle"), std::string::npos) << bad.output;
+}
+}  // namespace
