@@ -119,9 +119,6 @@ def main():
     ref_value = {n: old["quantities"][n]["reference_value"] for n in quantities}
     ref_values = next((r["values"] for r in plan["runs"] if r["reference"]), plan["runs"][0]["values"])
 
-    def error(name, v):
-        return abs(v - ref_value[name]) if name != "profile_l2" else v
-
     profile = reference_profile(opts, plans)
     if profile is None and "profile_l2" in quantities:
         print("study_merge: no reference run directory: the new rows' profile_l2 is NaN", file=sys.stderr)
@@ -153,15 +150,9 @@ def main():
             entries.append(dict(old_entry[r["configuration"]], values=filled))
             continue
         q, c = results[r["name"]]
-        row = [r["name"], r["configuration"], r["repeat"], r["seed"], int(r["reference"])] + r["values"]
-        for name in quantities:
-            v, e = q[name]
-            err = error(name, v)
-            rel = err / abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else err
-            row += [v, "" if e is None else e, err, rel]
-        rows.append(row + [c.get(k, "") for k in cost_cols])
+        rows.append(sr.csv_row(r, q, c, quantities, ref_value, cost_cols))
         # one run per configuration here (repeats of a merged study are not supported)
-        entries += sr.per_configuration(dict(plan, runs=[r]), [(q, c)], quantities, error, ref_value)[0]
+        entries += sr.per_configuration(dict(plan, runs=[r]), [(q, c)], quantities, lambda name, v: sr.error_vs_reference(name, v, ref_value), ref_value)[0]
     with open(opts["out"] + ".csv", "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(header)

@@ -212,6 +212,23 @@ def overlay(other_dir, quantities, error, ref_value, reference_profile):
     return name, entries, per_q
 
 
+
+def error_vs_reference(name, v, ref_value):
+    """The error of a value against the reference's (profile_l2 is itself that distance)."""
+    return abs(v - ref_value[name]) if name != "profile_l2" else v
+
+
+def csv_row(r, q, c, quantities, ref_value, cost_cols):
+    """One study.csv row: the run, its swept values, each quantity with its error bar, its error
+    against the reference (absolute; profile_l2 is itself that distance) and relative, the costs."""
+    row = [r["name"], r["configuration"], r["repeat"], r["seed"], int(r["reference"])] + r["values"]
+    for name in quantities:
+        v, e = q[name]
+        err = error_vs_reference(name, v, ref_value)
+        rel = err / abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else err
+        row += [v, "" if e is None else e, err, rel]
+    return row + [c.get(k, "") for k in cost_cols]
+
 def main():
     args = sys.argv[1:]
     if not args or args[0].startswith("--") or len(args) % 2 == 0 or any(a != "--with" for a in args[1::2]):
@@ -232,7 +249,7 @@ def main():
         ref_value["profile_l2"] = 0.0  # the quantity is itself the distance to the reference
 
     def error(name, v):
-        return abs(v - ref_value[name]) if name != "profile_l2" else v
+        return error_vs_reference(name, v, ref_value)
 
     cost_cols = ["wall_seconds", "cpu_seconds", "particle_steps", "peak_memory_bytes", "exit"]
     header = ["run", "configuration", "repeat", "seed", "reference"] + plan["keys"]
@@ -241,14 +258,7 @@ def main():
     header += cost_cols
     rows = []
     for r, (q, c) in zip(runs, results):
-        row = [r["name"], r["configuration"], r["repeat"], r["seed"], int(r["reference"])] + r["values"]
-        for name in quantities:
-            v, e = q[name]
-            err = error(name, v)
-            rel = err / abs(ref_value[name]) if name != "profile_l2" and ref_value[name] else err
-            row += [v, "" if e is None else e, err, rel]
-        row += [c.get(k, "") for k in cost_cols]
-        rows.append(row)
+        rows.append(csv_row(r, q, c, quantities, ref_value, cost_cols))
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(header)
