@@ -25,6 +25,7 @@
 #include "app/run_driver.hpp"
 #include "coupling/dem_rve_keys.hpp"
 #include "coupling/dem_rve_material.hpp"
+#include "coupling/io/prepared_packing_hdf5.hpp"
 #include "coupling/preparation_keys.hpp"
 #include "mpm/build_solver.hpp"
 #include "mpm/io/checkpoint.hpp"
@@ -237,6 +238,17 @@ std::vector<std::string> packing_overrides(const scene::Scene& scene, const std:
   }
   int rank = 0, code = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  // A cached default file that an earlier version of the scene made (other RVE keys) is
+  // prepared again, as a missing one; a file the scene names is the user's: checked, never replaced.
+  if (rank == 0 && !missing)
+    for (const coupling::RveMaterial& m : coupling::rve_materials(scene, stem)) {
+      if (!scene.string(m.prefix + "packing_file").empty()) continue;
+      if (const std::string why = coupling::io::packing_misfit(scene, m.prefix, m.packing_file); !why.empty()) {
+        std::cerr << "talus run: the cached packing " << m.packing_file << " does not fit this scene: " << why
+                  << "\ntalus run: preparing it again\n";
+        missing = true;
+      }
+    }
   if (missing && rank == 0) {
     std::cerr << "talus run: preparing the RVE packing (kept for later runs of this scene)\n";
     code = prepare_scene(scene, stem, "");

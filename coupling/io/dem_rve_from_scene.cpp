@@ -15,22 +15,25 @@ namespace talus::coupling {
 
 namespace {
 
+// The packing file read and checked against the scene: a SceneError names the key otherwise.
+PreparedPacking checked_packing(const scene::Scene& sc, const std::string& prefix, const std::string& file) {
+  PreparedPacking p;
+  try {
+    p = io::read_prepared_packing(file);
+  } catch (const std::exception& e) {
+    sc.fail(prefix + "packing_file", e.what());
+  }
+  check_packing_matches(p, sc, prefix, file);
+  // The keys it records agree; so must the parameters it holds (an edited /rve/params).
+  if (const std::string d = rve_params_difference(p.params, read_rve_params(sc, prefix), prefix, "the packing file");
+      !d.empty())
+    sc.fail(prefix + "packing_file", "'" + file + "': " + d + " (the file was edited or is corrupt)");
+  return p;
+}
+
 std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const std::string& prefix) {
   const std::string file = sc.string(prefix + "packing_file");
-  if (!file.empty()) {
-    PreparedPacking p;
-    try {
-      p = io::read_prepared_packing(file);
-    } catch (const std::exception& e) {
-      sc.fail(prefix + "packing_file", e.what());
-    }
-    check_packing_matches(p, sc, prefix, file);
-    // The keys it records agree; so must the parameters it holds (an edited /rve/params).
-    if (const std::string d = rve_params_difference(p.params, read_rve_params(sc, prefix), prefix, "the packing file");
-        !d.empty())
-      sc.fail(prefix + "packing_file", "'" + file + "': " + d + " (the file was edited or is corrupt)");
-    return std::make_shared<const PreparedPacking>(std::move(p));
-  }
+  if (!file.empty()) return std::make_shared<const PreparedPacking>(checked_packing(sc, prefix, file));
   // No file (`talus run` always names one: it prepares and caches it first): prepare in memory.
   try {
     PreparedPacking p = prepare_packing(read_packing(sc, prefix), read_rve_params(sc, prefix),
@@ -43,6 +46,15 @@ std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const 
 }
 
 }  // namespace
+
+std::string io::packing_misfit(const scene::Scene& sc, const std::string& prefix, const std::string& path) {
+  try {
+    checked_packing(sc, prefix, path);
+    return "";
+  } catch (const scene::SceneError& e) {
+    return e.what();
+  }
+}
 
 std::unique_ptr<mpm::Material> DemRve::from_scene(const scene::Scene& sc, const std::string& path) {
   const std::string prefix = path + ".rve.";

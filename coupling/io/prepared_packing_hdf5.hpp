@@ -12,6 +12,10 @@
 
 #include "coupling/prepared_packing.hpp"
 
+namespace talus::scene {
+class Scene;
+}
+
 namespace talus::coupling::io {
 
 // A missing, corrupt, truncated or inconsistent packing file; what() names the
@@ -26,5 +30,9 @@ void write_prepared_packing(const std::string& path, const PreparedPacking& pack
 // Reads and validates everything (the RVE state restores, the measured values
 // are physical, the key record parses).
 PreparedPacking read_prepared_packing(const std::string& path);
+// Why the dem_rve material at `prefix` would refuse the packing file `path` (it does not read,
+// or its keys or parameters are not the scene's), "" when it fits: a cache talus run keeps for
+// a scene is prepared again when an earlier version of the scene made it.
+std::string packing_misfit(const scene::Scene& scene, const std::string& prefix, const std::string& path);
 
 }  // namespace talus::coupling::io

@@ -354,3 +354,32 @@ TEST(RunHardCases, AnEditedPackingModulusIsRefusedOnEveryRankCount) {
     EXPECT_FALSE(fs::exists(out)) << ranks << " ranks";
   }
 }
+
+// The packing talus run caches for a scene (out/<scene>/packing_<material>.h5, no packing_file
+// named) is prepared again when an earlier version of the scene made it: here the cache holds
+// the 100-sphere packing and the scene now asks for 90. The run says why and goes on (exit 0),
+// and the next run reads the new file as it is (no second preparation). A file the scene names
+// is still refused (ACacheRefusalNamesTheSceneLineAndTheFile).
+TEST(RunHardCases, AStaleCachedPackingIsPreparedAgain) {
+  const fs::path dir = fresh_dir("stale_cache"), scene = dir / "column.toml", cache = dir / "out/column/packing_sand.h5";
+  fs::create_directories(cache.parent_path());
+  fs::copy_file(RVE_PACKING, cache);
+  std::string text = text_of(SMALL_RVE_COLLAPSE);
+  text.replace(text.find("count = 100"), 11, "count = 90");
+  std::ofstream(scene) << text;
+  auto run = [&](const std::string& out) {
+    const std::string command = "cd '" + dir.string() + "' && '" + std::string(TALUS_EXE) +
+                                "' run column.toml --set time.duration=0.002 --out " + out;
+    return talus::test::run_talus("sh", "-c \"" + command + "\"", dir / (out + ".log"));
+  };
+  const Result first = run("run1");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("the cached packing out/column/packing_sand.h5 does not fit this scene"), std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("key 'materials.0.rve.packing.count': is 90 but the packing file"), std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("preparing it again"), std::string::npos) << first.output;
+  const Result second = run("run2");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_EQ(second.output.find("preparing"), std::string::npos) << second.output;
+}
