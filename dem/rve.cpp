@@ -212,15 +212,14 @@ void reserve_copy(std::vector<T>& dst, std::size_t n, bool refit) {
   dst.clear();
 }
 
-// Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
-// Written out: the rollback mark asks it of every listed pair at every call (Eigen's isZero was a loop).
-inline bool nonzero(const Vec3& v) { return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0; }
-// nonzero(v) as 0 or 1 without a branch: its bits less the signs (±0 is nothing, NaN something).
+// Whether a spring holds anything, as 0 or 1 without a branch (the rollback mark asks it of every
+// listed pair at every call): its bits less the signs, so ±0 is nothing and NaN something.
 inline std::uint64_t held_bit(const Vec3& v) {
   std::uint64_t a, b, c;
   std::memcpy(&a, v.data(), 8), std::memcpy(&b, v.data() + 1, 8), std::memcpy(&c, v.data() + 2, 8);
   return ((a | b | c) << 1) != 0;
 }
+inline bool nonzero(const Vec3& v) { return held_bit(v) != 0; }
 // dst = src as raw bytes when the sizes agree (a Vec3 array's assignment copies element by element).
 template <class T>
 void copy_values(std::vector<T>& dst, const std::vector<T>& src) {
@@ -229,6 +228,7 @@ void copy_values(std::vector<T>& dst, const std::vector<T>& src) {
 }
 template <class T>
 void copy_values(SharedArray<T>& dst, const SharedArray<T>& src) { dst = src; }  // a packing's constants: shared
+// Whether pair q holds a spring to keep: its tangential history or, with rolling resistance, its rolling one.
 bool holds_spring(const PairList& pairs, std::size_t q) {
   return nonzero(pairs.spring[q]) || (!pairs.rolling.empty() && nonzero(pairs.rolling[q]));
 }
