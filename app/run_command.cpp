@@ -90,10 +90,8 @@ void check_restart_compatible(const scene::Scene& now, const mpm::io::Checkpoint
   } catch (const scene::SceneError& e) {
     throw InputError("restart file " + file + " holds a scene this talus cannot read:\n" + e.what());
   }
-  // The output schedule against the writer's output.* (they may change on a restart).
-  if (const std::string d = mpm::io::schedule_disagreement(header, stored->real("output.every"),
-                                                           stored->real("output.checkpoint_every"));
-      !d.empty())
+  // The file numbers against the clock (the intervals may change on a restart).
+  if (const std::string d = mpm::io::numbering_disagreement(header); !d.empty())
     throw InputError("restart file " + file + ": " + d + " (the file was edited or is corrupt)");
   const auto differences = now.differences(*stored, kFreeOnRestart);
   if (differences.empty()) return;

@@ -19,6 +19,7 @@
 #include "app/duration_text.hpp"
 #include "app/interrupt.hpp"
 #include "app/json_text.hpp"
+#include "app/output_series.hpp"
 #include "dem/rve.hpp"
 #include "mpm/io/vtk_output.hpp"
 #include "mpm/parallel/cost_partition.hpp"
@@ -95,7 +96,7 @@ class Run {
   mpm::io::VtkMpiSession vtk_;
   mpm::io::PvdSeries points_pvd_, grid_pvd_;
   RvePointOutput<D> rve_output_;
-  std::uint64_t next_output_ = 0, next_checkpoint_ = 1;
+  OutputSeries outputs_{0, 0.0, 0.0}, checkpoints_{1, 0.0, 0.0};  // set by schedule_from_start()
   std::uint64_t start_steps_ = 0, rebalances_ = 0, migrated_ = 0;
   double start_time_ = 0, first_dt_ = 0;
   Clock::time_point wall_start_, last_progress_;
@@ -172,8 +173,6 @@ void Run<D>::start() {
   if (setup_.restart) {
     const auto& r = *setup_.restart;
     solver_.restore_clock(r.header.time, r.header.steps);
-    next_output_ = r.header.next_output;
-    next_checkpoint_ = r.header.next_checkpoint;
     points_pvd_.load_existing(r.header.time);
     grid_pvd_.load_existing(r.header.time);
     if (!r.same_ranks) {  // points arrive grouped by the writer's ranks: re-balance now
@@ -227,11 +226,11 @@ void Run<D>::write_output() {
     fields.push_back({declared[k].name, declared[k].components, declared_values[k]});
   }
   std::ostringstream stem;
-  stem << "points_" << std::setw(5) << std::setfill('0') << next_output_;
+  stem << "points_" << std::setw(5) << std::setfill('0') << outputs_.number();
   mpm::io::write_points_pvtu(setup_.out / (stem.str() + ".pvtu"), pos, fields, int_fields);
   const double t = solver_.time();
   std::ostringstream gstem;
-  gstem << "grid_" << std::setw(5) << std::setfill('0') << next_output_;
+  gstem << "grid_" << std::setw(5) << std::setfill('0') << outputs_.number();
   if (rank_ == 0) {
     // The grid is replicated and already summed, so rank 0 holds all of it.
     const auto& grid = solver_.grid();
@@ -261,8 +260,7 @@ void Run<D>::write_output() {
   MPI_Barrier(MPI_COMM_WORLD);
   if (setup_.record_outputs) setup_.record_outputs();
   last_output_time_ = t;
-  const double every = solver_.settings().output_every;
-  next_output_ = every > 0 ? std::max(next_output_ + 1, mpm::next_index_after(t, every)) : next_output_ + 1;
+  outputs_.written(t);
 }
 
 template <int D>
@@ -278,8 +276,8 @@ void Run<D>::write_checkpoint(const fs::path& file, const std::string& reason) {
   h.time = solver_.time();
   h.steps = solver_.steps();
   h.dt = solver_.dt();
-  h.next_output = next_output_;
-  h.next_checkpoint = next_checkpoint_;
+  h.next_output = outputs_.number();
+  h.next_checkpoint = checkpoints_.number();
   h.reason = reason;
   h.scene = setup_.scene_toml;
   mpm::io::CheckpointView view{pts.id, pts.mass, pts.volume, pts.position, pts.velocity, pts.stress};
@@ -449,13 +447,13 @@ void Run<D>::announce() {
 template <int D>
 void Run<D>::schedule_from_start() {
   const auto& settings = solver_.settings();
+  // A restart numbers its files on from the checkpoint's and writes them at its own (maybe
+  // changed) intervals after the checkpoint time, as a fresh run at those intervals would.
+  const mpm::io::CheckpointHeader* h = setup_.restart ? &setup_.restart->header : nullptr;
+  outputs_ = OutputSeries(h ? h->next_output : 0, solver_.time(), settings.output_every);
+  checkpoints_ = OutputSeries(h ? h->next_checkpoint : 1, solver_.time(), settings.checkpoint_every);
   // output.every = 0 still writes the first and the last state.
-  if (!setup_.restart) write_output();
-  // A restart may change output.every / checkpoint_every: never schedule into the past.
-  if (setup_.restart && settings.output_every > 0)
-    next_output_ = std::max(next_output_, mpm::next_index_after(solver_.time(), settings.output_every));
-  if (setup_.restart && settings.checkpoint_every > 0)
-    next_checkpoint_ = std::max(next_checkpoint_, mpm::next_index_after(solver_.time(), settings.checkpoint_every));
+  if (!h) write_output();
 }
 
 template <int D>
@@ -493,16 +491,12 @@ bool Run<D>::step_everywhere(std::string& trouble) {
 
 template <int D>
 void Run<D>::outputs_due() {
-  const auto& settings = solver_.settings();
-  const double t = solver_.time(), duration = settings.duration;
-  if (settings.output_every > 0 && mpm::time_reached(t, static_cast<double>(next_output_) * settings.output_every))
-    write_output();
-  if (settings.checkpoint_every > 0 &&
-      mpm::time_reached(t, static_cast<double>(next_checkpoint_) * settings.checkpoint_every) &&
-      !mpm::time_reached(t, duration)) {
+  const double t = solver_.time();
+  if (outputs_.due(t)) write_output();
+  if (checkpoints_.due(t) && !mpm::time_reached(t, solver_.settings().duration)) {
     std::ostringstream name;
-    name << "checkpoint_" << std::setw(5) << std::setfill('0') << next_checkpoint_ << ".h5";
-    next_checkpoint_ = std::max(next_checkpoint_ + 1, mpm::next_index_after(t, settings.checkpoint_every));
+    name << "checkpoint_" << std::setw(5) << std::setfill('0') << checkpoints_.number() << ".h5";
+    checkpoints_.written(t);  // before writing: the checkpoint stores the next number
     write_checkpoint(setup_.out / name.str(), "interval");
   }
 }

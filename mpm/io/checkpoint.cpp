@@ -222,28 +222,20 @@ void check_openable(const fs::path& file) {
 
 }  // namespace
 
-std::string schedule_disagreement(const CheckpointHeader& h, double output_every, double checkpoint_every) {
-  // Outputs: one at the start and at most one per step after it. Interval checkpoints: at most one
-  // per step, never at the start. Each index is one past the last time written, so at time t it
-  // is at least floor(t / every) + 1 (the final checkpoint, not written at the end: floor(t / every)).
-  // Slack 1e-9 of an interval: the run's own comparisons allow 1e-12.
-  const auto due = [&](double every) { return static_cast<double>(std::floor(h.time / every * (1 - 1e-9))); };
+std::string numbering_disagreement(const CheckpointHeader& h) {
+  // Outputs: output 0 at the start, then at most one per step; interval checkpoints: numbered
+  // from 1, at most one per step. Their times are not stored: a restart may change the intervals
+  // (app/output_series.hpp), so the numbers bound the steps, not the clock.
   const double steps = static_cast<double>(h.steps);
-  const auto count_text = [](double v) { return text::number_text(v, 15); };  // counts past 2^64 too (a corrupt clock)
+  if (h.next_output < 1)
+    return "attribute next_output = 0 is behind the schedule: a run writes its output 0 at the start";
+  if (h.next_checkpoint < 1) return "attribute next_checkpoint = 0: interval checkpoints are numbered from 1";
   if (static_cast<double>(h.next_output) > steps + 1)
     return "attribute next_output = " + std::to_string(h.next_output) + " counts more outputs than the " +
            std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
   if (static_cast<double>(h.next_checkpoint) > steps + 1)
     return "attribute next_checkpoint = " + std::to_string(h.next_checkpoint) + " counts more checkpoints than the " +
            std::to_string(h.steps) + " steps of the run can have written (at most steps + 1)";
-  if (output_every > 0 && static_cast<double>(h.next_output) < due(output_every) + 1)
-    return "attribute next_output = " + std::to_string(h.next_output) + " is behind the schedule: at t = " +
-           text::number_text(h.time, 6) + " s with output.every = " + text::number_text(output_every, 6) +
-           " s the run had written " + count_text(due(output_every) + 1) + " outputs";
-  if (checkpoint_every > 0 && static_cast<double>(h.next_checkpoint) < due(checkpoint_every))
-    return "attribute next_checkpoint = " + std::to_string(h.next_checkpoint) + " is behind the schedule: at t = " +
-           text::number_text(h.time, 6) + " s with output.checkpoint_every = " + text::number_text(checkpoint_every, 6) +
-           " s the run was past checkpoint " + count_text(due(checkpoint_every));
   return "";
 }
 

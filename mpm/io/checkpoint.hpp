@@ -32,8 +32,8 @@ struct CheckpointHeader {
   double time = 0;               // s
   std::uint64_t steps = 0;
   double dt = 0;                 // s, last step
-  std::uint64_t next_output = 0;      // index of the next ParaView output
-  std::uint64_t next_checkpoint = 0;  // index of the next interval checkpoint
+  std::uint64_t next_output = 0;      // number of the next ParaView output (points_NNNNN)
+  std::uint64_t next_checkpoint = 0;  // number of the next interval checkpoint (checkpoint_NNNNN.h5)
   int ranks = 0;                 // ranks that wrote the file
   std::uint64_t points = 0;      // all ranks
   std::string reason;            // "interval", "final", "trouble: ..."
@@ -77,11 +77,10 @@ struct RestartImages {
   bool same_ranks = false;
 };
 
-// The output schedule of `header` against the writing run's output.every and
-// output.checkpoint_every (s, 0 = off; from the stored scene): the next output and
-// checkpoint indices a run at header.time could hold. Empty when it agrees, else
+// The file numbers of `header` against its clock: next_output >= 1 (output 0 is the start),
+// next_checkpoint >= 1, neither past steps + 1 (at most one a step). Empty when they fit, else
 // what does not (naming the attribute).
-std::string schedule_disagreement(const CheckpointHeader& header, double output_every, double checkpoint_every);
+std::string numbering_disagreement(const CheckpointHeader& header);
 
 // Collective on `comm`. Throws CheckpointError naming the file and the problem
 // (missing, not HDF5, not a talus checkpoint, wrong version, inconsistent sizes).

@@ -174,6 +174,8 @@ void PvdSeries::load_existing(double up_to) {
 }
 
 void PvdSeries::add(double time, const std::string& file) {
+  // A file written again (a restart from an earlier checkpoint reuses its numbers) holds the new time only.
+  std::erase_if(entries_, [&](const auto& e) { return e.second == file; });
   entries_.emplace_back(time, file);
   write();
 }

@@ -70,7 +70,8 @@ class PvdSeries {
   // Re-reads the entries of an existing file (a restarted run) and keeps those
   // with time <= `up_to` (s); a missing file gives an empty series.
   void load_existing(double up_to);
-  // Adds `file` (relative to the .pvd's directory) at `time` (s) and rewrites.
+  // Adds `file` (relative to the .pvd's directory) at `time` (s), in place of an entry
+  // naming the same file, and rewrites: each file is listed once.
   void add(double time, const std::string& file);
   std::size_t size() const { return entries_.size(); }
 

@@ -365,6 +365,48 @@ TEST(RveRestart, NewTimeStepKeepsOutputsOnRoundTimes) {
   EXPECT_LT(csv.rows.back().at("t") - csv.rows[8].at("t"), 0.1 + 3.688e-5);
 }
 
+// output.every and output.checkpoint_every may change on a restart: from the checkpoint on, the
+// rows and ParaView outputs are those a fresh run at the new interval writes after that time (the
+// same steps: the same rows, bitwise), the .vtu files numbered on, each listed once in rve.pvd.
+TEST(RveRestart, AChangedOutputIntervalWritesWhatAFreshRunAtThatIntervalWrites) {
+  const fs::path dir = fresh_dir("restart_every"), fresh = fresh_dir("restart_every_fresh");
+  const std::string shear = "rve '" + scene("simple_shear_864.toml") + "' --set packing.cells=2 --set packing.box=0.6";
+  const std::string finer = " --set output.every=0.05 --set output.checkpoint_every=0.15 --set loading.duration=0.8";
+  ASSERT_EQ(run_talus(shear + " --out '" + dir.string() + "' --set output.every=0.1 --set loading.duration=0.4").exit_code, 0);
+  const Result r = run_talus(shear + finer + " --restart '" + (dir / "checkpoint.h5").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(run_talus(shear + finer + " --out '" + fresh.string() + "'").exit_code, 0);
+  const Csv rows = read_csv(dir / "stress.csv"), expected = read_csv(fresh / "stress.csv");
+  ASSERT_EQ(rows.rows.size(), 4u + 8u);  // 0.1 .. 0.4, then 0.45 .. 0.8
+  // The checkpoint lies within half a step of 0.4 s: the rows after it are those past 0.425 s.
+  const auto rows_after = [](const fs::path& csv, double t0) {
+    std::istringstream in(text_of(csv));
+    std::vector<std::string> out;
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line))
+      if (std::stod(line.substr(0, line.find(','))) > t0) out.push_back(line);
+    return out;
+  };
+  EXPECT_EQ(rows_after(dir / "stress.csv", 0.425), rows_after(fresh / "stress.csv", 0.425));
+  EXPECT_EQ(expected.rows.size(), 16u);
+  const std::regex entry(R"re(timestep="([^"]+)"[^>]*file="([^"]+)")re");
+  const std::string pvd = text_of(dir / "rve.pvd"), fresh_pvd = text_of(fresh / "rve.pvd");
+  std::vector<std::string> times, fresh_times;
+  std::size_t k = 0;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it, ++k) {
+    times.push_back((*it)[1].str());
+    char name[32];
+    std::snprintf(name, sizeof name, "rve_%06zu.vtu", k);
+    EXPECT_EQ((*it)[2].str(), name);
+  }
+  for (auto it = std::sregex_iterator(fresh_pvd.begin(), fresh_pvd.end(), entry); it != std::sregex_iterator(); ++it)
+    if (std::stod((*it)[1].str()) > 0.425) fresh_times.push_back((*it)[1].str());
+  ASSERT_EQ(times.size(), 5u + fresh_times.size()) << pvd;
+  EXPECT_EQ(std::vector<std::string>(times.begin() + 5, times.end()), fresh_times);
+  EXPECT_EQ(check_particles_inside_box(dir, 32), 13);
+}
+
 namespace {
 
 // A finished small run whose checkpoint the bad-restart tests try to continue.

@@ -14,8 +14,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/hdf5_attribute.hpp"
 #include "tests/talus_process.hpp"
@@ -127,6 +131,76 @@ TEST(RunRestart, ACheckpointWithAnImpossibleClockIsRefused) {
               std::string::npos)
         << r.output;
     EXPECT_FALSE(fs::exists(elsewhere)) << "bad input must write nothing";
+  }
+}
+
+namespace {
+// The (time, file) entries of a .pvd, in order.
+std::vector<std::pair<double, std::string>> pvd_entries(const fs::path& pvd) {
+  const std::string text = text_of(pvd);
+  const std::regex entry(R"re(timestep="([^"]+)"[^>]*file="([^"]+)")re");
+  std::vector<std::pair<double, std::string>> out;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it)
+    out.emplace_back(std::stod((*it)[1].str()), (*it)[2].str());
+  return out;
+}
+
+// The interval checkpoints checkpoint_NNNNN.h5 of `dir` by number, with their time attribute.
+std::map<int, double> interval_checkpoints(const fs::path& dir) {
+  std::map<int, double> out;
+  const std::regex name(R"(checkpoint_(\d{5})\.h5)");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string n = e.path().filename().string();
+    if (std::regex_match(n, m, name)) out[std::stoi(m[1].str())] = talus::test::hdf5_attribute(e.path(), "time");
+  }
+  return out;
+}
+}  // namespace
+
+// A restart may change output.every and output.checkpoint_every (docs/studies/slope_1cm_growth.md,
+// run A2, wrote only its end): from the restart time on it writes the outputs and checkpoints a
+// fresh run at the new intervals writes after that time, numbered after the last file written,
+// each listed once in scene.pvd and grid.pvd. The yardstick is a fresh run at the new intervals.
+TEST(RunRestart, AChangedIntervalWritesWhatAFreshRunAtThatIntervalWritesAfterTheRestart) {
+  const fs::path fresh = fresh_dir("interval_fresh");
+  const std::string longer = " --set time.duration=0.15";
+  for (const std::string every : {"0.02", "0.005"}) {  // coarser, finer than the 0.01 of the run restarted
+    const std::string intervals = " --set output.every=" + every + " --set output.checkpoint_every=" + every;
+    const fs::path dir = fresh_dir("interval_" + every);
+    ASSERT_EQ(run("--out '" + dir.string() + "' --set output.every=0.01 --set time.duration=0.1").exit_code, 0);
+    const auto before = pvd_entries(dir / "scene.pvd");
+    ASSERT_EQ(before.size(), 11u);
+    ASSERT_EQ(interval_checkpoints(dir).size(), 1u);  // checkpoint_00001.h5 at 0.05 s
+    const Result restarted =
+        run("--out '" + dir.string() + "' --restart '" + (dir / "checkpoint_00001.h5").string() + "'" + intervals + longer);
+    ASSERT_EQ(restarted.exit_code, 0) << restarted.output;
+    fs::remove_all(fresh);
+    ASSERT_EQ(run("--out '" + fresh.string() + "'" + intervals + longer).exit_code, 0);
+    // Outputs: the restarted run's up to 0.05 s, then the fresh run's after it. The clock lands on
+    // k every to its round-off (landing_dt, mpm/time_reached.hpp), so times agree to 1e-12 s.
+    std::vector<double> expected;
+    for (std::size_t k = 0; k <= 5; ++k) expected.push_back(before[k].first);
+    for (const auto& [t, file] : pvd_entries(fresh / "scene.pvd"))
+      if (t > 0.05 + 1e-9) expected.push_back(t);
+    for (const char* pvd : {"scene.pvd", "grid.pvd"}) {
+      const auto after = pvd_entries(dir / pvd);
+      ASSERT_EQ(after.size(), expected.size()) << every << " " << pvd << "\n" << text_of(dir / pvd);
+      for (std::size_t k = 0; k < after.size(); ++k) {
+        EXPECT_NEAR(after[k].first, expected[k], 1e-12) << every << " " << pvd << " entry " << k;
+        char stem[32];
+        std::snprintf(stem, sizeof stem, "_%05zu.", k);  // numbered one after the other: each listed once
+        EXPECT_NE(after[k].second.find(stem), std::string::npos) << after[k].second;
+        EXPECT_TRUE(fs::exists(dir / after[k].second)) << after[k].second;
+      }
+    }
+    // Interval checkpoints: 00001 at 0.05 s, then the fresh run's after 0.05 s numbered from 2.
+    std::map<int, double> expected_checkpoints{{1, 0.05}};
+    for (const auto& [k, t] : interval_checkpoints(fresh))
+      if (t > 0.05 + 1e-9) expected_checkpoints[static_cast<int>(expected_checkpoints.size()) + 1] = t;
+    const auto checkpoints = interval_checkpoints(dir);
+    ASSERT_EQ(checkpoints.size(), expected_checkpoints.size()) << every;
+    for (const auto& [k, t] : expected_checkpoints) EXPECT_NEAR(checkpoints.at(k), t, 1e-12) << every << " " << k;
   }
 }
 
