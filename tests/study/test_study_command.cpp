@@ -2,6 +2,9 @@
 // dense FCC seed packing at the same solid fraction), its table, plots, resume, and the
 // study-file errors that must exit 2 naming the key.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -522,11 +525,51 @@ TEST(StudyPlan, RunWeightsFollowPointsSpheresTimeScaleAndStep) {
   EXPECT_NEAR(dp.at("c001") / dp.at("c000"), 8.0, 8.0 * 2e-5);  // 4x the points, half the step
 }
 
+// The processes whose parent is `parent` (named `name`, when given), from /proc.
+std::vector<pid_t> children_of(pid_t parent, const std::string& name = "") {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = text_of(e.path() / "stat");  // "pid (comm) state ppid ..."
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 1));
+    char state = 0;
+    long ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent && (name.empty() || stat.substr(open + 1, close - open - 1) == name)) out.push_back(std::stoi(pid));
+  }
+  return out;
+}
+
+// Is the main thread of `pid` blocked in sleep(3)? (/proc/PID/syscall: the number of the call it waits in.)
+bool in_sleep(pid_t pid) {
+  std::istringstream call(text_of(fs::path("/proc") / std::to_string(pid) / "syscall"));
+  long number = -1;
+  return (call >> number) && (number == SYS_clock_nanosleep || number == SYS_nanosleep);
+}
+
+// Polls `done` every 10 ms while `alive` holds, for at most 120 s; returns `done`'s last value.
+template <class Done, class Alive>
+bool wait_until(Done done, Alive alive) {
+  for (int k = 0; k < 12000 && alive(); ++k) {
+    if (done()) return true;
+    usleep(10000);
+  }
+  return done();
+}
+
 // An interrupted run under mpirun: mpirun exits without reaping its ranks, which finish their
 // checkpoint as orphans; the study (their subreaper) reaps them and books their CPU to the
 // attempt. Checked against the ranks' own clocks (parallel.rank_cpu: each rank's CPU in its
 // steps, a part of its process's CPU). The Drucker-Prager column on 32 cells (minutes), stopped
 // at its first progress line: a few seconds.
+// On SIGINT Open MPI's mpirun sleeps odls_base_sigkill_timeout, SIGTERMs its ranks, sleeps as long
+// again, SIGKILLs them and exits. The test used to let it: on a loaded machine the ranks' last step,
+// checkpoint and summary.json did not always fit into the 1 s between SIGTERM and SIGKILL (the flake).
+// Now the test holds mpirun (SIGSTOP) once it sleeps in that sequence, SIGTERMs the ranks as mpirun
+// does, and lets mpirun go on when summary.json is written: no step depends on how fast anything runs.
 TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
   const std::string name = "orphans";
   fs::remove_all(kWork / name);
@@ -538,13 +581,49 @@ TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
                                                "[[sweep]]\nkey = \"grid.spacing\"\nvalues = [[0.003125]]\n"
                                                "[[sweep]]\nkey = \"grid.cells\"\nvalues = [[320, 80]]\n"
                                                "[reference]\n\"grid.spacing\" = [0.003125]\n\"grid.cells\" = [320, 80]\n");
-  const fs::path run = kWork / name / "runs" / "c000";
-  setenv("OMPI_MCA_odls_base_sigkill_timeout", "1", 1);  // mpirun signals its ranks after 1 s, not the study's 10
-  const int code = talus::test::signal_when_logged({TALUS_EXE, "study", study.string(), "--out", (kWork / name).string()},
-                                                  kWork / (name + ".log"), "ETA", SIGINT, 500000, run / "log.txt");
-  const std::string log = text_of(kWork / (name + ".log"));
-  ASSERT_EQ(code, 130) << log;
-  ASSERT_NE(text_of(run / "summary.json").find("\"status\": \"interrupted\""), std::string::npos) << text_of(run / "log.txt");
+  const fs::path run = kWork / name / "runs" / "c000", log = kWork / (name + ".log");
+  setenv("OMPI_MCA_odls_base_sigkill_timeout", "1", 1);  // mpirun's sleeps: 1 s each, not the study's 10
+  fs::remove(log);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr || dup2(fileno(stderr), fileno(stdout)) < 0) _exit(99);
+    execl(TALUS_EXE, TALUS_EXE, "study", study.c_str(), "--out", (kWork / name).c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  setpgid(pid, pid);
+  const auto alive = [](pid_t p) { return [p] { return kill(p, 0) == 0; }; };
+  const auto finish = [&] {  // the study's exit status; -1 if a signal ended it or it ran 120 s more
+    int status = 0;
+    if (!wait_until([&] { return waitpid(pid, &status, WNOHANG) == pid; }, [] { return true; })) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const bool started = wait_until([&] { return text_of(run / "log.txt").find("ETA") != std::string::npos; }, alive(pid));
+  const std::vector<pid_t> mpirun = children_of(pid, "mpirun");
+  const std::vector<pid_t> ranks = mpirun.size() == 1 ? children_of(mpirun[0], "talus") : std::vector<pid_t>{};
+  if (!started || ranks.size() != 2u) kill(-pid, SIGKILL);
+  ASSERT_TRUE(started) << text_of(log);
+  ASSERT_EQ(ranks.size(), 2u) << "mpirun: " << mpirun.size() << "\n" << text_of(log);
+  kill(-pid, SIGINT);  // Ctrl-C: reaches the study alone (mpirun has its own group), which forwards it to mpirun
+  const bool forwarded =
+      wait_until([&] { return text_of(log).find("talus study: interrupted") != std::string::npos; }, alive(pid));
+  // In its sleep when seen there twice 50 ms apart (its event loop waits in poll, not sleep).
+  const auto asleep = [&] { return in_sleep(mpirun[0]) && usleep(50000) == 0 && in_sleep(mpirun[0]); };
+  const bool held = forwarded && wait_until(asleep, alive(mpirun[0])) && kill(mpirun[0], SIGSTOP) == 0;
+  for (pid_t r : ranks) kill(r, SIGTERM);
+  const bool written = wait_until(
+      [&] { return text_of(run / "summary.json").find("\"status\": \"interrupted\"") != std::string::npos; },
+      [&] { return alive(ranks[0])() || alive(ranks[1])(); });
+  kill(mpirun[0], SIGCONT);  // it sleeps what is left, SIGKILLs its ranks (done or in MPI_Finalize), exits
+  const int code = finish();
+  ASSERT_TRUE(held) << "mpirun ended before its sleeps were seen\n" << text_of(log);
+  ASSERT_TRUE(written) << text_of(run / "log.txt");
+  ASSERT_EQ(code, 130) << text_of(log);
   std::vector<std::string> header;
   const auto attempts = read_csv(run / "study_cost.csv", &header);
   ASSERT_EQ(attempts.size(), 1u);
