@@ -115,10 +115,10 @@ TEST(SceneBuild, BoxAndPolygonPointCounts) {
 
 TEST(SceneBuild, DruckerPragerTwinOfTheDefaultColumnHasItsPointsAndMass) {
   // cases/collapse/column_2d_dp.toml: the default column's 0.1 x 0.2 m body, one point per
-  // 1.25 cm cell (8 x 16 = 128, as the coupled scene), at the packing's bulk density 1598 kg/m^3.
+  // 1.25 cm cell (8 x 16 = 128, as the coupled scene), at the packing's bulk density 1590 kg/m^3.
   auto s = build_solver_of<2>(load_case("cases/collapse/column_2d_dp.toml"));
   ASSERT_EQ(s->points().size(), 128u);
   double mass = 0.0;
   for (std::size_t p = 0; p < s->points().size(); ++p) mass += s->points().mass[p];
-  EXPECT_NEAR(mass, 1598.0 * 0.1 * 0.2, 1e-9);  // kg per metre of depth
+  EXPECT_NEAR(mass, 1590.0 * 0.1 * 0.2, 1e-9);  // kg per metre of depth
 }

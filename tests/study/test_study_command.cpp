@@ -30,6 +30,11 @@ namespace {
 
 const fs::path kWork = TEST_WORK_DIR;
 
+// The study tests that run many Drucker-Prager columns run them ten times softer than
+// column_2d_dp.toml (the former soft packing's twin): the CFL step is 3x longer, and what they
+// test is the study's bookkeeping, not the column.
+const std::string kSoftColumn = "materials.0.youngs_modulus=4.24e5";
+
 // The 1372 seed packing's density (box 2 m for 7 cells) at 2 and 4 cells; 0.6 s of
 // dv_x/dz = 2 1/s (strain 1.2, stressed from the first contact), the window its second half.
 std::string size_study(const std::string& extra = "") {
@@ -385,7 +390,7 @@ namespace {
 fs::path dp_study(const std::string& name, double other_angle, double reference_angle) {
   return write(name + ".toml", "command = \"run\"\n"
                                "base = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
-                               "set = [\"time.duration=0.3\"]\n"
+                               "set = [\"time.duration=0.3\", \"" + kSoftColumn + "\"]\n"
                                "collapse = [0.1, 0.2]\nquantities = [\"runout\", \"profile_l2\", \"front_travel\", "
                                "\"displacement_max\"]\n"
                                "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [22.0, " +
@@ -783,7 +788,7 @@ namespace {
 // alone in a new directory merges into the table the whole study gives in one directory.
 std::string merge_study(const std::string& angles, const std::string& extra, const std::string& extra_reference) {
   return "command = \"run\"\nbase = \"" TALUS_SOURCE_DIR "/cases/collapse/column_2d_dp.toml\"\n"
-         "set = [\"time.duration=0.1\"]\ncombine = \"zip\"\ncollapse = [0.1, 0.2]\n"
+         "set = [\"time.duration=0.1\", \"" + kSoftColumn + "\"]\ncombine = \"zip\"\ncollapse = [0.1, 0.2]\n"
          "quantities = [\"runout\", \"height_max\", \"profile_l2\"]\n"
          "[[sweep]]\nkey = \"materials.0.friction_angle\"\nvalues = [" + angles + "]\n" + extra +
          "[reference]\n\"materials.0.friction_angle\" = 22.0\n" + extra_reference;
