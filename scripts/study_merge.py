@@ -51,7 +51,7 @@ def same_value(a, b):
 
 
 def check_old_rows(old_rows, plan):
-    """Every old row's swept values equal the plan's row of the same name; returns {name: plan run}."""
+    """Every old row's swept values equal the plan's row of the same name (exits naming the first that does not)."""
     by_name = {r["name"]: r for r in plan["runs"]}
     for row in old_rows:
         run = by_name.get(row["run"])
@@ -61,7 +61,6 @@ def check_old_rows(old_rows, plan):
             if k in row and not same_value(row[k], v):
                 raise SystemExit(f"study_merge: old row {row['run']}: {k} = {row[k]} in the old table, "
                                  f"{v} in the new plan (rows renumbered?)")
-    return by_name
 
 
 def reference_profile(opts, plans):
@@ -114,7 +113,7 @@ def main():
     plan = plans[0]
     if any(p["keys"] != plan["keys"] or p["study_file"] != plan["study_file"] for p in plans[1:]):
         raise SystemExit("study_merge: the new directories are not of one study file with one set of keys")
-    by_name = check_old_rows(old_rows, plan)
+    check_old_rows(old_rows, plan)
     quantities = list(old["quantities"])
     ref_value = {n: old["quantities"][n]["reference_value"] for n in quantities}
     ref_values = next((r["values"] for r in plan["runs"] if r["reference"]), plan["runs"][0]["values"])
