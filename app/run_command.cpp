@@ -192,8 +192,8 @@ void restore_points(mpm::Solver<D>& solver, const RunSetup& setup) {
 void read_restart(const scene::Scene& scene, const std::string& file, mpm::AnySolver& solver, RunSetup& setup) {
   try {
     setup.restart = mpm::io::read_checkpoint(MPI_COMM_WORLD, file);
-  } catch (const mpm::io::CheckpointError& e) {
-    throw InputError(e.what());
+  } catch (const mpm::io::CheckpointError& e) {  // what() names the file
+    throw InputError(std::string("--restart: ") + e.what());
   }
   setup.restart_file = file;
   const auto& h = setup.restart->header;
@@ -377,7 +377,7 @@ class Validation {
     // Continuing its own directory: the per-point series there must be the run's (issue 12).
     if (!clear_out)
       if (const std::string d = rve_point_series_disagreement(setup.out, setup.restart->header.time); !d.empty())
-        throw InputError("restart into " + setup.out.string() + ": " + d +
+        throw InputError("--restart " + args_.restart + " into " + setup.out.string() + ": " + d +
                          "; continue into a new directory with --out");
   }
   void rve_points() {

@@ -147,7 +147,8 @@ void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own
     std::istringstream in(read_text(file));
     std::string line, last_kept_t;
     if (!std::getline(in, line) || line != kRveStressHeader)
-      throw InputError("'" + file.string() + "' does not start with the stress.csv header of talus rve");
+      throw InputError("'" + file.string() + "' does not start with the stress.csv header of talus rve, so it does not "
+                       "belong to the run of --restart '" + restart + "'; continue into a new directory with --out");
     cont.csv_kept = line + "\n";
     while (std::getline(in, line)) {
       if (in.eof()) break;  // no newline: a row cut short by a kill, necessarily after the checkpoint
@@ -156,7 +157,8 @@ void read_earlier_output(const fs::path& dir, const Rve& rve, bool vtk, bool own
       try {
         value = std::stod(t);
       } catch (const std::exception&) {
-        throw InputError("'" + file.string() + "' has a row without a time: '" + line + "'");
+        throw InputError("'" + file.string() + "' has a row without a time: '" + line + "' (continuing --restart '" +
+                         restart + "')");
       }
       if (value > t_ckpt_row) break;  // rows are in time order
       cont.csv_kept += line + "\n";
