@@ -142,6 +142,12 @@ TEST(GridVtrAndPvd, ReadBackAndRestartKeepsEarlierEntries) {
   io::PvdSeries again(dir / "scene.pvd");
   again.load_existing(0.5);  // restart at t = 0.5: later outputs will be rewritten
   EXPECT_EQ(again.size(), 2u);
+  // A file written again (a restart from an earlier checkpoint reuses its numbers) is listed once, at its new time.
+  again.add(0.75, "b.pvtu");
+  const std::string text = text_of(dir / "scene.pvd");
+  EXPECT_EQ(again.size(), 2u);
+  EXPECT_EQ(text.find("b.pvtu"), text.rfind("b.pvtu")) << text;
+  EXPECT_NE(text.find("timestep=\"0.75\""), std::string::npos) << text;
 }
 
 TEST(Checkpoint, RoundTripsEachRanksBytesAndReadableFields) {
