@@ -548,12 +548,15 @@ std::vector<pid_t> children_of(pid_t parent, const std::string& name = "") {
   return out;
 }
 
-// Is the main thread of `pid` blocked in sleep(3)? (/proc/PID/syscall: the number of the call it waits in.)
-bool in_sleep(pid_t pid) {
+// The system call the main thread of `pid` is blocked in (/proc/PID/syscall), -1 when it runs or
+// the file cannot be read.
+long blocked_in(pid_t pid) {
   std::istringstream call(text_of(fs::path("/proc") / std::to_string(pid) / "syscall"));
   long number = -1;
-  return (call >> number) && (number == SYS_clock_nanosleep || number == SYS_nanosleep);
+  return call >> number ? number : -1;
 }
+// Is it blocked in sleep(3)?
+bool in_sleep(pid_t pid) { return blocked_in(pid) == SYS_clock_nanosleep || blocked_in(pid) == SYS_nanosleep; }
 
 // Polls `done` every 10 ms while `alive` holds, for at most 120 s; returns `done`'s last value.
 template <class Done, class Alive>
@@ -611,22 +614,32 @@ TEST(StudyCost, AnInterruptedRunUnderMpirunBooksItsRanksCpu) {
   const bool started = wait_until([&] { return text_of(run / "log.txt").find("ETA") != std::string::npos; }, alive(pid));
   const std::vector<pid_t> mpirun = children_of(pid, "mpirun");
   const std::vector<pid_t> ranks = mpirun.size() == 1 ? children_of(mpirun[0], "talus") : std::vector<pid_t>{};
-  if (!started || ranks.size() != 2u) kill(-pid, SIGKILL);
+  const auto kill_all = [&] {  // on a failure: the study, mpirun (its own process group) and the ranks
+    for (pid_t p : mpirun) kill(-p, SIGKILL), kill(p, SIGKILL);
+    for (pid_t p : ranks) kill(p, SIGKILL);
+    kill(-pid, SIGKILL);
+  };
+  if (!started || ranks.size() != 2u) kill_all();
   ASSERT_TRUE(started) << text_of(log);
   ASSERT_EQ(ranks.size(), 2u) << "mpirun: " << mpirun.size() << "\n" << text_of(log);
+  // mpirun waits in its event loop: /proc/PID/syscall shows it (the test needs it to see the sleep below).
+  const bool readable = wait_until([&] { return blocked_in(mpirun[0]) >= 0; }, alive(mpirun[0]));
+  if (!readable) kill_all();
+  ASSERT_TRUE(readable) << "/proc/" << mpirun[0] << "/syscall does not say what mpirun waits in";
   kill(-pid, SIGINT);  // Ctrl-C: reaches the study alone (mpirun has its own group), which forwards it to mpirun
   const bool forwarded =
       wait_until([&] { return text_of(log).find("talus study: interrupted") != std::string::npos; }, alive(pid));
   // In its sleep when seen there twice 50 ms apart (its event loop waits in poll, not sleep).
   const auto asleep = [&] { return in_sleep(mpirun[0]) && usleep(50000) == 0 && in_sleep(mpirun[0]); };
   const bool held = forwarded && wait_until(asleep, alive(mpirun[0])) && kill(mpirun[0], SIGSTOP) == 0;
+  if (!held) kill_all();
   for (pid_t r : ranks) kill(r, SIGTERM);
   const bool written = wait_until(
       [&] { return text_of(run / "summary.json").find("\"status\": \"interrupted\"") != std::string::npos; },
       [&] { return alive(ranks[0])() || alive(ranks[1])(); });
   kill(mpirun[0], SIGCONT);  // it sleeps what is left, SIGKILLs its ranks (done or in MPI_Finalize), exits
   const int code = finish();
-  ASSERT_TRUE(held) << "mpirun ended before its sleeps were seen\n" << text_of(log);
+  ASSERT_TRUE(held) << "the study did not forward the SIGINT, or mpirun ended before its sleep was seen\n" << text_of(log);
   ASSERT_TRUE(written) << text_of(run / "log.txt");
   ASSERT_EQ(code, 130) << text_of(log);
   std::vector<std::string> header;
