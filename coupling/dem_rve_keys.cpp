@@ -51,8 +51,9 @@ void add_dem_rve_keys(scene::Schema& s) {
        .switched_on = on});
   add({.path = "sleep_strain", .kind = Kind::real,
        .help = "the most strain a sleep skips: a point wakes (and steps) once the sum of norm(grad v) dt over its "
-               "sleeping steps would pass this (the stress it misses: about the packing's modulus x this)",
-       .default_value = "1.0e-5", .min = 0.0, .max = 1e-2, .min_exclusive = true, .switch_key = "sleep",
+               "sleeping steps would pass this (the stress it misses: about the packing's modulus x this; the stiff "
+               "default column's M = 5.7e6 Pa makes 1e-6 about 0.6 % of p0)",
+       .default_value = "1.0e-6", .min = 0.0, .max = 1e-2, .min_exclusive = true, .switch_key = "sleep",
        .switched_on = on});
   add({.path = "sleep_unbalanced_force", .kind = Kind::real,
        .help = "equilibrium to fall asleep: mean net force on the RVE's particles over the mean contact normal "

@@ -27,7 +27,7 @@ namespace talus::coupling {
 
 struct SleepTolerances {
   double strain_increment = 1e-7;  // the largest ‖∇v‖ Δt of the step a point falls asleep in
-  double strain = 1e-5;            // the most Σ ‖∇v‖ Δt a sleep skips
+  double strain = 1e-6;            // the most Σ ‖∇v‖ Δt a sleep skips
   double unbalanced_force = 1e-3;  // mean |f_i| / mean contact normal force
   double kinetic_energy = 1e-6;    // K / (p V)
 };

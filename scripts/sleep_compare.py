@@ -69,8 +69,9 @@ def compare_output(base, sleep, k, thickness):
     ib, is_ = np.argsort(b["id"]), np.argsort(s["id"])
     sb, ss = b["stress"][ib], s["stress"][is_]
     pb, ps = -(sb[:, 0] + sb[:, 4] + sb[:, 8]) / 3, -(ss[:, 0] + ss[:, 4] + ss[:, 8]) / 3
+    held = pb > 0  # a point without pressure (a granular gas) has no relative change
     print(f"stress field (points matched by id): Frobenius change {np.linalg.norm(ss - sb) / np.linalg.norm(sb):.3%} of the"
-          f" base's, median point |dp| / p {np.median(np.abs(ps - pb) / np.abs(pb)):.3%}")
+          f" base's, median point |dp| / p {np.median(np.abs(ps - pb)[held] / pb[held]):.3%}")
     if "rve_slept_updates" in s:
         print(f"slept point-updates so far: {np.sum(s['rve_slept_updates']):.0f}, asleep now: {np.sum(s['rve_asleep']):.0f}"
               f" of {len(s['rve_asleep'])} points")

@@ -244,8 +244,15 @@ TEST(RveSleep, ItsKeysNeedTheSwitch) {
   }
   const scene::Scene on = scene::Scene::parse(schema, "[[materials]]\ntype = \"dem_rve\"\n[materials.rve]\nsleep = true\n",
                                               "scene.toml");
+  // sleep_strain 1e-6: about 0.6 % of p0 per sleep on the stiff default's M (README "Quiescent RVEs").
   EXPECT_EQ(on.real("materials.0.rve.sleep_strain_increment"), 1e-7);
-  EXPECT_EQ(on.real("materials.0.rve.sleep_strain"), 1e-5);
+  EXPECT_EQ(on.real("materials.0.rve.sleep_strain"), 1e-6);
   EXPECT_EQ(on.real("materials.0.rve.sleep_unbalanced_force"), 1e-3);
   EXPECT_EQ(on.real("materials.0.rve.sleep_kinetic_energy"), 1e-6);
+  // The tolerances' struct (direct construction: tests, tools) keeps the keys' defaults.
+  const coupling::SleepTolerances tol;
+  EXPECT_EQ(tol.strain_increment, on.real("materials.0.rve.sleep_strain_increment"));
+  EXPECT_EQ(tol.strain, on.real("materials.0.rve.sleep_strain"));
+  EXPECT_EQ(tol.unbalanced_force, on.real("materials.0.rve.sleep_unbalanced_force"));
+  EXPECT_EQ(tol.kinetic_energy, on.real("materials.0.rve.sleep_kinetic_energy"));
 }
