@@ -364,6 +364,7 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   require(gain >= 1.0, "rebase: gain must be >= 1");
   Rebasis nb;
   if (!find_rebasis(kept_.L, gain, nb)) return false;
+  take_due_copy();
   // L B = R L_new: R turns new-frame components into old-frame ones. The
   // state is frame components of lab vectors (c', Qᵀω, forces, springs):
   // rotated, and a wrap into the new box keeps c.
@@ -399,6 +400,7 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
 
 void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
   require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
+  take_due_copy();
   const Mat3 Gp = kept_.Q.transpose() * grad_v * kept_.Q;
   Mat3 U, W;
   frame_rates(grad_v, kept_.Q, U, W);
@@ -451,6 +453,7 @@ std::size_t Rve::contact_count() const { return contacts_; }
 
 StressAverage Rve::measure(const Mat3& grad_v) {
   require(grad_v.allFinite(), "measure: non-finite velocity gradient");
+  take_due_copy();  // it sets the frame rates, the forces and may rebuild the list
   set_frame_rates(grad_v);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
@@ -496,7 +499,9 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps, SubstepSt
                    number(critical_safety) + " for the stiffer modes of a dense packing)");
   StressAverage out;
   if (n_steps == 0) return out;
-  if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
+  // Marked: the mark is the rollback (one copy only), taken here if this is the first change since.
+  if (marked_) take_due_copy();
+  else save_rollback();
   start_forces(grad_v);
   StressSums sums;
   const std::atomic<int>* cancel = workspace().cancel;
@@ -725,6 +730,7 @@ void Rve::save_rollback() {
 }
 
 void Rve::reset_to_rollback() {
+  if (copy_due_) return;  // nothing changed since the mark: the live state is it
   State s = std::move(rollback_);
   for_each_field(particle_fields, [&](const auto& field) {
     if (field.info.constant) field.get(s.particles) = field.get(particles_);
@@ -747,8 +753,15 @@ void Rve::reset_to_rollback() {
 }
 
 void Rve::mark_rollback() {
-  save_rollback();
+  // Lazily (the header): the grid phase then walks no RVE state, and advance() reads it once.
   marked_ = true;
+  copy_due_ = true;
+}
+
+void Rve::take_due_copy() {
+  if (!copy_due_) return;
+  save_rollback();
+  copy_due_ = false;
 }
 
 void Rve::rollback() {

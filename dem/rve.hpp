@@ -143,12 +143,19 @@ class Rve {
   StressAverage advance(const Mat3& grad_v, double dt, int n_steps, SubstepStress sums = SubstepStress::mean);
 
   // One rollback copy (design.md: an RVE plus at most one copy). mark_rollback()
-  // saves the state now (the coupling: at the start of an MPM step);
-  // rollback() restores it (a failed MPM step), and may be repeated. While a
-  // mark is set advance() keeps no copy of its own: a failing advance() then
-  // resets the RVE to the mark (the same as the start of that advance() when
-  // the mark was taken just before it). Without a mark, advance() saves its
-  // start. rollback() without a mark throws std::logic_error.
+  // marks the state now (the coupling: at the start of an MPM step);
+  // rollback() restores it (a failed MPM step), and may be repeated. The copy
+  // itself is taken lazily, by the first call that changes the RVE after the
+  // mark (advance(), measure(), rebase(), set_at_rest_in_lab()): until then the
+  // live state is the mark, so an RVE that does not change (a sleeping point, a
+  // step failing before its update) copies nothing and rolls back to itself, and
+  // one that advances copies its state as that advance() starts, when the same
+  // data comes into cache for its first substep. While a mark is set advance()
+  // keeps no copy of its own: a failing advance() then resets the RVE to the
+  // mark (the same as the start of that advance() when the mark was taken just
+  // before it); a second advance() after one mark takes no second copy. Without
+  // a mark, advance() saves its start. rollback() without a mark throws
+  // std::logic_error.
   void mark_rollback();
   void rollback();
   bool has_rollback_mark() const { return marked_; }
@@ -314,6 +321,8 @@ class Rve {
   std::vector<Vec3> rollback_springs_, rollback_rolling_;
   std::size_t rollback_pairs_ = 0;   // listed pairs at the mark
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
+  bool copy_due_ = false;            // marked, the copy not yet taken: the live state is the mark
+  void take_due_copy();              // before the first change after a lazy mark: save_rollback()
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 
   // Phases of advance() (rve.cpp; the frame step itself: step_frame, rve_frame.hpp), in the order a step runs them.
