@@ -129,6 +129,58 @@ TEST(DemRve, RolledBackStepReplaysBitwise) {
   EXPECT_EQ(first, again);
 }
 
+namespace {
+// What a rollback restores: the RVE's state image and the point's counters that roll back with it
+// (particle_steps, substeps and the inertial number of the last update stay: spent work, output).
+std::vector<std::byte> image(const mpm::MaterialState& state) {
+  const auto& s = static_cast<const RvePointState&>(state);
+  std::vector<std::byte> b;
+  coupling::pack_rve_state(s.rve().state(), b);
+  auto add = [&b](const auto& v) {
+    const auto* p = reinterpret_cast<const std::byte*>(&v);
+    b.insert(b.end(), p, p + sizeof v);
+  };
+  add(s.run.updates), add(s.run.histogram), add(s.average.contact), add(s.average.scatter), add(s.pressure);
+  add(s.resets), add(s.reset_due), add(s.sleep.asleep);
+  return b;
+}
+}  // namespace
+
+// The mark is lazy (dem::Rve::mark_rollback: the copy is taken by the RVE's first advance after
+// it). A step that fails with some points updated once, one updated twice and one not at all
+// (the failure came before it) rolls every point back to its byte image at the mark, and each
+// then replays bitwise like a copy made at the mark that never marked or rolled back (its
+// stress, and the byte images above).
+TEST(DemRve, ALazyMarkRollsBackPointsThatAdvancedTwiceOnceOrNot) {
+  const DemRve m = material();
+  auto warm = m.make_state();
+  for (int step = 0; step < 150; ++step) m.update(shear(), kDtMpm, Mat3::Zero(), ref(*warm));
+  ASSERT_GT(static_cast<const RvePointState&>(*warm).rve().contact_count(), 0u);
+  std::unique_ptr<mpm::MaterialState> twice = warm->clone(), once = warm->clone(), idle = warm->clone();
+  const std::vector<std::byte> at_mark = image(*warm);
+  const std::unique_ptr<mpm::MaterialState> reference = warm->clone();  // never marked
+  for (auto* s : {twice.get(), once.get(), idle.get()}) s->mark_step_start();
+  m.update(shear(), kDtMpm, Mat3::Zero(), ref(*twice));
+  m.update(shear(2.0), kDtMpm, Mat3::Zero(), ref(*twice));  // a second update of the step: marked once
+  m.update(shear(), kDtMpm, Mat3::Zero(), ref(*once));
+  ASSERT_NE(image(*twice), at_mark);
+  for (auto* s : {twice.get(), once.get(), idle.get()}) {
+    s->roll_back_step();
+    EXPECT_EQ(image(*s), at_mark);
+    s->roll_back_step();  // repeatable
+    EXPECT_EQ(image(*s), at_mark);
+  }
+  // The replay, with the next step's mark as the solver takes it, against the unmarked copy.
+  for (int step = 0; step < 3; ++step) {
+    const Mat3 expected = m.update(shear(), kDtMpm, Mat3::Zero(), ref(*reference));
+    for (auto* s : {twice.get(), once.get(), idle.get()}) {
+      s->mark_step_start();
+      ASSERT_EQ(m.update(shear(), kDtMpm, Mat3::Zero(), ref(*s)), expected) << "step " << step;
+      ASSERT_EQ(image(*s), image(*reference)) << "step " << step;
+    }
+  }
+}
+
 TEST(DemRve, RigidSpinLeavesTheRveUndeformedAndRotatesItsStress) {
   // A dense FCC packing squeezed along z (contacts, anisotropic stress), then the
   // same state twice: held (grad v = 0) and spun about y. Objectivity: the spun

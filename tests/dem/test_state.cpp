@@ -271,6 +271,47 @@ TEST(RveState, MarkAndRollbackReplayBitwiseWithOneCopy) {
   EXPECT_EQ(rve.state().particles.x, marked.particles.x);
 }
 
+// The mark is lazy (the copy is taken by the first call that changes the RVE): every such call
+// takes it first, so a rollback after measure() (frame rates, forces, a rebuild) or
+// set_at_rest_in_lab() (velocities) gives the marked state back, field by field as state()
+// lists it, and a rollback with no change since the mark leaves the RVE as it is.
+TEST(RveState, EveryChangeAfterALazyMarkRollsBackToIt) {
+  Mat3 G;
+  Rve rve = sheared_dense_rve(G);
+  rve.advance(G, 2e-5, 50);
+  auto expect_state = [](const Rve& r, const Rve::State& s) {
+    const Rve::State now = r.state();
+    EXPECT_EQ(now.particles.x, s.particles.x);
+    EXPECT_EQ(now.particles.v, s.particles.v);
+    EXPECT_EQ(now.particles.omega, s.particles.omega);
+    EXPECT_EQ(now.particles.force, s.particles.force);
+    EXPECT_EQ(now.particles.torque, s.particles.torque);
+    EXPECT_EQ(now.x_at_build, s.x_at_build);
+    EXPECT_EQ(now.frame_spin, s.frame_spin);
+    EXPECT_EQ(now.L, s.L);
+    EXPECT_EQ(now.steps, s.steps);
+    ASSERT_EQ(now.history.size(), s.history.size());
+    for (std::size_t k = 0; k < s.history.size(); ++k) EXPECT_EQ(now.history[k].force, s.history[k].force) << k;
+  };
+  rve.mark_rollback();
+  const Rve::State marked = rve.state();
+  rve.rollback();  // nothing changed: nothing to restore
+  expect_state(rve, marked);
+  rve.measure(Mat3(3.0 * G));  // another rate: other frame rates, dashpot forces
+  EXPECT_NE(rve.state().particles.force, marked.particles.force);
+  rve.rollback();
+  expect_state(rve, marked);
+  rve.set_at_rest_in_lab(G);
+  EXPECT_NE(rve.state().particles.v, marked.particles.v);
+  rve.rollback();
+  expect_state(rve, marked);
+  Rve twin = rve;  // a copy carries the mark: both replay like the RVE that never rolled back
+  rve.rollback();
+  const StressAverage a = rve.advance(G, 2e-5, 50), b = twin.advance(G, 2e-5, 50);
+  EXPECT_EQ(a.last, b.last);
+  expect_bitwise_equal(rve, twin);
+}
+
 // Radius, mass and inertia are the packing's: the RVEs made from one packing hold one array of
 // each (a copy shares it; memory_bytes() counts each holder's share), through advance, rollback,
 // state() and restore(); a copy that writes one gets its own, and the others keep theirs. An RVE
