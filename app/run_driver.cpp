@@ -364,7 +364,8 @@ std::string Run<D>::effects_json() const {
 }
 
 // "phase_seconds": the mean over ranks of each rank's wall seconds per phase (collective).
-// rve_stepping is the time inside Rve::advance (neighbour_search is part of it); grid is
+// rve_stepping is the time inside Rve::advance (neighbour_search is part of it, and so is the
+// RVE's rollback copy since the mark became lazy: docs/benchmarks.md `markfree`); grid is
 // the rest of the MPM step outside its communication; communication adds re-balancing and
 // splits into grid_allreduce (the grid sums themselves) and waiting (at the collective
 // points, mostly for the rank with the dearest RVEs, plus re-balancing); rve_stepping_max is the
@@ -391,7 +392,8 @@ std::string Run<D>::phase_seconds_json() {
     << ", \"communication\": " << sum[3] / size_ << ", \"output\": " << sum[4] / size_
     << ", \"grid_allreduce\": " << sum[5] / size_ << ", \"waiting\": " << sum[6] / size_
     << ", \"rve_stepping_max\": " << rve_max << "},\n"
-    << "  \"phase_note\": \"mean over ranks of wall seconds; rve_stepping includes neighbour_search; grid is the "
+    << "  \"phase_note\": \"mean over ranks of wall seconds; rve_stepping includes neighbour_search and each RVE's "
+       "rollback copy, which its first Rve::advance of an MPM step takes (the step's mark is lazy); grid is the "
        "MPM step outside the RVEs and communication; communication includes re-balancing and is grid_allreduce (the "
        "grid sums) plus waiting (for the slowest rank, at the collective points, and re-balancing); output includes "
        "checkpoints; "

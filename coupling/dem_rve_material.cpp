@@ -195,6 +195,7 @@ DemRve::DemRve(std::shared_ptr<const PreparedPacking> packing, const DemRveSetti
     throw std::invalid_argument("dem_rve: time_scale must be >= 1");
   if (!(packing_->constrained_modulus > 0)) throw std::invalid_argument("dem_rve: the packing has no measured modulus");
   mean_diameter_ = packing_->mean_diameter();
+  hertz_ = dem::contact::hertz_normal(dem::contact::contact_model(packing_->params.contact));
 }
 
 int DemRve::substeps(double dt) const {
@@ -261,10 +262,11 @@ void DemRve::record_update(RvePointState& s, const Mat3& G) const {
                       : s.pressure > 0.01 * packing_->pressure
                           ? rate * mean_diameter_ * std::sqrt(packing_->solid_density / s.pressure)
                           : std::numeric_limits<double>::quiet_NaN();
+  const RveStatistics::Binned binned = RveStatistics::binned(s.inertial_number, settings_.time_scale);  // once for both
   ++stats_.updates;
-  stats_.add_inertial_number(s.inertial_number, settings_.time_scale);
+  stats_.add(binned);
   ++s.run.updates;
-  s.run.add_inertial_number(s.inertial_number, settings_.time_scale);
+  s.run.add(binned);
 }
 
 bool DemRve::stays_asleep(RvePointState& s, const mpm::Matrix3d& grad_v, double dt, int substeps) const {
@@ -299,8 +301,7 @@ void DemRve::judge_sleep(RvePointState& s, const mpm::Matrix3d& grad_v, double d
 
 double DemRve::wave_speed(double density, const mpm::StateRef& ref) const {
   double M = packing_->constrained_modulus;
-  const bool hertz = dem::contact::hertz_normal(dem::contact::contact_model(packing_->params.contact));
-  if (ref.object && hertz && packing_->pressure > 0) {
+  if (ref.object && hertz_ && packing_->pressure > 0) {
     const double p = static_cast<const RvePointState&>(*ref.object).pressure;
     if (p > packing_->pressure) M *= std::cbrt(p / packing_->pressure);
   }

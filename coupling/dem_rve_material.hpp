@@ -164,6 +164,8 @@ class DemRve final : public mpm::Material {
   std::shared_ptr<const PreparedPacking> packing_;
   DemRveSettings settings_;
   double mean_diameter_ = 0.0;
+  // The packing's normal law is Hertz (wave_speed, every point every step: not by its name each time).
+  bool hertz_ = false;
 
   // Counted by update(), which is const to the solver; one writer per rank (not
   // yet threaded: a threaded point loop needs one per thread).

@@ -34,15 +34,25 @@ struct RveStatistics {
   Histogram physical_histogram{};  // of I_phys
 
   // I_RVE of one update (NaN: no pressure to define it) and the time scale that multiplied it.
-  void add_inertial_number(double I, double time_scale = 1.0) {
-    if (!std::isfinite(I)) {
+  void add_inertial_number(double I, double time_scale = 1.0) { add(binned(I, time_scale)); }
+  // The same in two steps, so that one update's bins (two log10) serve several statistics.
+  struct Binned {
+    double I = 0.0, physical = 0.0;
+    std::size_t bin = 0, physical_bin = 0;
+  };
+  static Binned binned(double I, double time_scale) {
+    if (!std::isfinite(I)) return {I, I, 0, 0};
+    return {I, I / time_scale, bin(I), bin(I / time_scale)};
+  }
+  void add(const Binned& b) {
+    if (!std::isfinite(b.I)) {
       ++without_pressure;
       return;
     }
-    largest_inertial_number = std::max(largest_inertial_number, I);
-    largest_physical = std::max(largest_physical, I / time_scale);
-    histogram[bin(I)] += 1.0;
-    physical_histogram[bin(I / time_scale)] += 1.0;
+    largest_inertial_number = std::max(largest_inertial_number, b.I);
+    largest_physical = std::max(largest_physical, b.physical);
+    histogram[b.bin] += 1.0;
+    physical_histogram[b.physical_bin] += 1.0;
   }
   static std::size_t bin(double I) {
     const int b = I > kLowest ? static_cast<int>(std::floor(10.0 * std::log10(I / kLowest))) : 0;

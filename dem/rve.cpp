@@ -173,6 +173,7 @@ void Rve::rebuild() {
   kept_.L_at_build = kept_.L;
   Lr_build_ = Lr_;
   kept_.x_at_build = particles_.x;
+  build_in_copy_ = false;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
   RveWorkspace& ws = workspace();
   const auto t0 = std::chrono::steady_clock::now();
@@ -725,7 +726,14 @@ void Rve::save_rollback() {
     if (!field.info.constant) copy_values(field.get(s.particles), field.get(particles_));
   });
   const bool rebuilt = s.neighbour_builds != kept_.neighbour_builds;  // since the last mark
+  // The build positions as raw bytes, and only when a rebuild changed them since the last copy
+  // (a vector assignment copies element by element); the other fields as one struct.
+  std::vector<Vec3> live = std::move(kept_.x_at_build), copy = std::move(s.x_at_build);
   static_cast<LatticeAndCounters&>(s) = kept_;
+  kept_.x_at_build = std::move(live);
+  if (!build_in_copy_) copy_values(copy, kept_.x_at_build);
+  s.x_at_build = std::move(copy);
+  build_in_copy_ = true;
   save_rollback_springs(rebuilt);  // by pair-list place, not as s.history (which stays empty)
 }
 
@@ -749,6 +757,7 @@ void Rve::reset_to_rollback() {
     if (field.info.constant) std::remove_reference_t<decltype(field.get(s.particles))>().swap(field.get(s.particles));
   });
   rollback_ = std::move(s);
+  build_in_copy_ = true;  // the live build positions are the copy's
   marked_ = marked;
 }
 

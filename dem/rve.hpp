@@ -322,6 +322,7 @@ class Rve {
   std::size_t rollback_pairs_ = 0;   // listed pairs at the mark
   bool marked_ = false;              // rollback_ is the caller's mark (mark_rollback())
   bool copy_due_ = false;            // marked, the copy not yet taken: the live state is the mark
+  bool build_in_copy_ = false;       // rollback_.x_at_build is kept_.x_at_build (no rebuild since the copy)
   void take_due_copy();              // before the first change after a lazy mark: save_rollback()
   double kinetic_energy() const;     // ½ Σ m |c|² + ½ Σ I |ω|², J
 

@@ -41,7 +41,8 @@ void Solver<D>::stencil(std::size_t p, Stencil& s) const {
   const int n = shape_->support();
   std::array<int, D> first{};
   double w1[D][kMaxSupport], dw1[D][kMaxSupport];
-  const double side = std::pow(points_.volume0[p], 1.0 / D);
+  if (!(s.volume0 == points_.volume0[p])) s.volume0 = points_.volume0[p], s.side = std::pow(s.volume0, 1.0 / D);
+  const double side = s.side;
   const auto x = points_.x(p);
   for (int d = 0; d < D; ++d) {
     const double h = grid_.spacing()[d];

@@ -163,6 +163,9 @@ class Solver {
     std::array<std::uint32_t, kMax> node{};
     std::array<double, kMax> w{};
     std::array<Vec, kMax> grad{};  // dN/dx, 1/m
+    // The uGIMP side volume0^(1/D) of the volume0 it was taken of (a pow per point per step
+    // otherwise); NaN: none yet. Compared, not trusted, as points migrate between slots.
+    double volume0 = std::numeric_limits<double>::quiet_NaN(), side = 0.0;
   };
   void stencil(std::size_t p, Stencil& s) const;
   // VolumetricSmoothing::nodal: each point's grad_v gets the volumetric part of the
