@@ -173,6 +173,7 @@ void Rve::rebuild() {
   kept_.L_at_build = kept_.L;
   Lr_build_ = Lr_;
   kept_.x_at_build = particles_.x;
+  build_in_copy_ = false;
   std::fill(wraps_.begin(), wraps_.end(), Image::Zero());
   RveWorkspace& ws = workspace();
   const auto t0 = std::chrono::steady_clock::now();
@@ -364,6 +365,7 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
   require(gain >= 1.0, "rebase: gain must be >= 1");
   Rebasis nb;
   if (!find_rebasis(kept_.L, gain, nb)) return false;
+  take_due_copy();
   // L B = R L_new: R turns new-frame components into old-frame ones. The
   // state is frame components of lab vectors (c', Qᵀω, forces, springs):
   // rotated, and a wrap into the new box keeps c.
@@ -399,6 +401,7 @@ bool Rve::rebase(const Mat3& grad_v, double gain) {
 
 void Rve::set_at_rest_in_lab(const Mat3& grad_v) {
   require(grad_v.allFinite(), "set_at_rest_in_lab: non-finite velocity gradient");
+  take_due_copy();
   const Mat3 Gp = kept_.Q.transpose() * grad_v * kept_.Q;
   Mat3 U, W;
   frame_rates(grad_v, kept_.Q, U, W);
@@ -451,6 +454,7 @@ std::size_t Rve::contact_count() const { return contacts_; }
 
 StressAverage Rve::measure(const Mat3& grad_v) {
   require(grad_v.allFinite(), "measure: non-finite velocity gradient");
+  take_due_copy();  // it sets the frame rates, the forces and may rebuild the list
   set_frame_rates(grad_v);
   double largest = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
@@ -496,7 +500,9 @@ StressAverage Rve::advance(const Mat3& grad_v, double dt, int n_steps, SubstepSt
                    number(critical_safety) + " for the stiffer modes of a dense packing)");
   StressAverage out;
   if (n_steps == 0) return out;
-  if (!marked_) save_rollback();  // marked: the caller's copy is the rollback (one copy only)
+  // Marked: the mark is the rollback (one copy only), taken here if this is the first change since.
+  if (marked_) take_due_copy();
+  else save_rollback();
   start_forces(grad_v);
   StressSums sums;
   const std::atomic<int>* cancel = workspace().cancel;
@@ -720,11 +726,19 @@ void Rve::save_rollback() {
     if (!field.info.constant) copy_values(field.get(s.particles), field.get(particles_));
   });
   const bool rebuilt = s.neighbour_builds != kept_.neighbour_builds;  // since the last mark
+  // The build positions as raw bytes, and only when a rebuild changed them since the last copy
+  // (a vector assignment copies element by element); the other fields as one struct.
+  std::vector<Vec3> live = std::move(kept_.x_at_build), copy = std::move(s.x_at_build);
   static_cast<LatticeAndCounters&>(s) = kept_;
+  kept_.x_at_build = std::move(live);
+  if (!build_in_copy_) copy_values(copy, kept_.x_at_build);
+  s.x_at_build = std::move(copy);
+  build_in_copy_ = true;
   save_rollback_springs(rebuilt);  // by pair-list place, not as s.history (which stays empty)
 }
 
 void Rve::reset_to_rollback() {
+  if (copy_due_) return;  // nothing changed since the mark: the live state is it
   State s = std::move(rollback_);
   for_each_field(particle_fields, [&](const auto& field) {
     if (field.info.constant) field.get(s.particles) = field.get(particles_);
@@ -743,12 +757,20 @@ void Rve::reset_to_rollback() {
     if (field.info.constant) std::remove_reference_t<decltype(field.get(s.particles))>().swap(field.get(s.particles));
   });
   rollback_ = std::move(s);
+  build_in_copy_ = true;  // the live build positions are the copy's
   marked_ = marked;
 }
 
 void Rve::mark_rollback() {
-  save_rollback();
+  // Lazily (the header): the grid phase then walks no RVE state, and advance() reads it once.
   marked_ = true;
+  copy_due_ = true;
+}
+
+void Rve::take_due_copy() {
+  if (!copy_due_) return;
+  save_rollback();
+  copy_due_ = false;
 }
 
 void Rve::rollback() {
