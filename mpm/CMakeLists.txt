@@ -13,6 +13,7 @@ add_library(talus_mpm
   materials/linear_elastic.cpp
   materials/drucker_prager.cpp
   solver.cpp
+  grid_mode_guard.cpp
   point_generation.cpp
   scene_keys.cpp
   build_solver.cpp

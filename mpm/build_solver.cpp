@@ -249,6 +249,7 @@ SolverSettings settings_of(const scene::Scene& sc, const Grid<D>& grid) {
   st.with_gravity = false;  // prescribed motion: no force acts (the momentum balance reads effects.gravity)
   if (sc.string("mpm.motion") == "prescribed") return st;
   st.flip = sc.real("mpm.flip");
+  st.grid_mode_guard = sc.real("mpm.grid_mode_guard");
   st.damping = sc.real("mpm.damping");
   st.release_time = sc.real("geostatic.duration");
   st.geostatic_damping = sc.real("geostatic.damping");

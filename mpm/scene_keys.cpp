@@ -53,6 +53,13 @@ void add_scene_keys(scene::Schema& s) {
   s.add({.path = "mpm.flip", .kind = Kind::real,
          .help = "FLIP fraction of the point velocity update (1 = FLIP, 0 = PIC)", .default_value = "0.99",
          .min = 0, .max = 1, .type_key = "mpm.motion", .for_types = momentum});
+  s.add({.path = "mpm.grid_mode_guard", .kind = Kind::real,
+         .help = "the run stops (numerical trouble, exit 3, with a checkpoint) when the points' kinetic energy that "
+                 "the grid does not carry (FLIP's grid-scale mode, damped only by the PIC share 1 - mpm.flip per "
+                 "step) grows through 4 windows of 100 steps after the geostatic stage, by this factor in all, while "
+                 "it is over half the points' kinetic energy: a step too long for the material on this grid "
+                 "(docs/studies/slope_1cm_growth.md); 0 = off",
+         .default_value = "4.0", .min = 0, .type_key = "mpm.motion", .for_types = momentum});
   // Effects (design.md "Effects a scene declares"): gravity here; wall friction is declared per face by
   // boundary.<face>.type = "friction", volumetric smoothing by mpm.volumetric_smoothing = "nodal".
   s.add({.path = "effects.gravity", .kind = Kind::boolean,

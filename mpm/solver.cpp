@@ -23,7 +23,8 @@ Solver<D>::Solver(Grid<D> grid, MaterialPoints<D> points, MaterialTable material
       shape_(std::move(shape)),
       scheme_(std::move(scheme)),
       walls_(walls),
-      settings_(settings) {
+      settings_(settings),
+      guard_(settings.grid_mode_guard) {
   if (!shape_ || !scheme_) throw std::invalid_argument("Solver needs a shape function and a scheme");
   if (shape_->support() > kMaxSupport) throw std::invalid_argument("shape function support too wide");
   for (std::size_t p = 0; p < points_.size(); ++p)
@@ -138,6 +139,7 @@ void Solver<D>::step() {
   for (const auto& m : materials_) m->set_step_end_read(read);
   try {
     scheme_->advance(*this, dt);
+    check_grid_mode();
   } catch (...) {
     // The phases update the points one by one: undo the part of the step already done.
     restore_backup();
@@ -145,6 +147,19 @@ void Solver<D>::step() {
   }
   time_ += dt;
   ++steps_;
+}
+
+template <int D>
+void Solver<D>::check_grid_mode() {
+  if (!guard_.window_full()) return;
+  // The force array is scratch once the step is done (the next particles_to_grid clears it):
+  // it carries the two sums through the grid's reduction.
+  auto sums = grid_.force().first(2);
+  sums[0] = guard_.hidden_sum();
+  sums[1] = guard_.kinetic_sum();
+  if (hooks.sum_grid) hooks.sum_grid(sums);
+  const std::string why = guard_.close_window(sums[0], sums[1], time_ + dt_);
+  if (!why.empty()) throw std::runtime_error(why);
 }
 
 template <int D>
@@ -359,6 +374,10 @@ template <int D>
 void Solver<D>::grid_to_particles(double dt, double flip) {
   const auto v = grid_.velocity();
   const auto vn = grid_.velocity_new();
+  // The grid-mode guard watches the released material only (the geostatic stage starts from rest).
+  const bool watch = guard_.on() && !geostatic();
+  if (!watch) guard_.reset();
+  double hidden = 0.0, kinetic = 0.0;
   for (std::size_t p = 0; p < points_.size(); ++p) {
     const Stencil& s = stencils_[p];
     Vec v_pic = Vec::Zero(), dv = Vec::Zero();
@@ -372,11 +391,16 @@ void Solver<D>::grid_to_particles(double dt, double flip) {
     }
     auto vp = points_.v(p);
     vp = flip * (vp + dv) + (1.0 - flip) * v_pic;
+    if (watch) {
+      hidden += 0.5 * points_.mass[p] * (vp - v_pic).squaredNorm();
+      kinetic += 0.5 * points_.mass[p] * vp.squaredNorm();
+    }
     auto x = points_.x(p);
     const Vec x_old = x;
     x += dt * v_pic;
     if (!grid_.contains(x)) throw std::runtime_error(left_grid_failure(p, x, x_old));
   }
+  if (watch) guard_.add(hidden, kinetic);
 }
 
 template <int D>

@@ -19,6 +19,7 @@
 
 #include "mpm/boundary.hpp"
 #include "mpm/grid.hpp"
+#include "mpm/grid_mode_guard.hpp"
 #include "mpm/material.hpp"
 #include "mpm/material_points.hpp"
 #include "mpm/scheme.hpp"
@@ -53,6 +54,9 @@ struct SolverSettings {
   double volume_change_limit = 0.1;
   double min_volume_ratio = 0.1;
   VolumetricSmoothing volumetric_smoothing = VolumetricSmoothing::none;
+  // The grid-scale mode guard (grid_mode_guard.hpp): the growth factor over its windows that stops
+  // the run; 0 = off.
+  double grid_mode_guard = 4.0;
   // Read by the run loop, and by step() only with land_on_schedule:
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output
@@ -186,6 +190,9 @@ class Solver {
   std::string left_grid_failure(std::size_t p, const Vec& x_new, const Vec& x_old) const;
   // " it moves at |v| m/s, N times the material's P-wave speed c m/s" when |v| > c, else "".
   std::string faster_than_waves(std::size_t p) const;
+  // Closes the grid-mode guard's window when it is full (a collective: every rank steps alike);
+  // throws std::runtime_error when the mode grows.
+  void check_grid_mode();
   std::vector<Stencil> stencils_;  // grows with the point count, never shrinks
 
   // The per-point fields a step changes (all others are fixed per point), copied at the
@@ -214,6 +221,7 @@ class Solver {
   double time_ = 0, dt_ = 0;
   std::uint64_t steps_ = 0;
   bool dt_logged_ = false;
+  GridModeGuard guard_;
 };
 
 extern template class Solver<2>;

@@ -15,6 +15,7 @@ add_executable(test_mpm
   test_volume_guard.cpp
   test_volumetric_smoothing.cpp
   test_step_schedule.cpp
+  test_grid_mode_guard.cpp
 )
 target_link_libraries(test_mpm PRIVATE talus_mpm GTest::gtest_main)
 target_compile_definitions(test_mpm PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
