@@ -5,7 +5,7 @@
 // per step grows a mode that the grid, and the CFL step, never see: the RVE-backed slope on the
 // 1 cm grid at cfl 0.4 (docs/studies/slope_1cm_growth.md). Watched over windows of steps, after
 // the geostatic stage; the run stops (numerical trouble) when it has grown in each of the last
-// kWindows windows, by `growth` in all, while being the larger part of the points' kinetic energy.
+// kWindows windows, by `growth` in all, while being a quarter or more of the points' kinetic energy.
 #pragma once
 
 #include <array>
@@ -16,15 +16,17 @@ namespace talus::mpm {
 
 class GridModeGuard {
  public:
-  // 100 steps: the PIC share alone damps an unfed mode by 0.99^200 = 0.13 over a window, so
-  // standing noise does not grow through four of them; 4 windows against a growth factor of 4:
-  // the 1 cm slope grew x1.4 per 100 steps (x5 per 400), the 2 cm one stood within +-30 %.
+  // 100 steps: the PIC share alone damps an unfed mode by 0.99^200 = 0.13 over a window, so a
+  // standing mode's noise does not rise through four of them (the 2 cm slope's windows at cfl 0.4:
+  // 1.81, 1.66, 1.57, 1.58 mJ/m); the 1 cm slope at cfl 0.4 rose x1.14-1.27 per window.
   static constexpr int kWindowSteps = 100;
   static constexpr int kWindows = 4;
-  // A mode the grid carries is a wave or a flow, the CFL step's business, not this guard's.
-  static constexpr double kHiddenShare = 0.5;
+  // A mode the grid carries is a wave or a flow, the CFL step's business, not this guard's: the
+  // default column's collapse raises the unseen energy x28 over 8 windows at a share of 0.2-1 %;
+  // the 1 cm slope's growing mode is 32-49 % unseen, the 2 cm slope's standing one 65-70 %.
+  static constexpr double kHiddenShare = 0.25;
 
-  explicit GridModeGuard(double growth = 4.0) : growth_(growth) {}
+  explicit GridModeGuard(double growth = 2.0) : growth_(growth) {}
   bool on() const { return growth_ > 0; }
   double growth() const { return growth_; }
   // Forget the windows so far (the geostatic stage has ended, or the guard starts).

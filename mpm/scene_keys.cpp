@@ -57,9 +57,9 @@ void add_scene_keys(scene::Schema& s) {
          .help = "the run stops (numerical trouble, exit 3, with a checkpoint) when the points' kinetic energy that "
                  "the grid does not carry (FLIP's grid-scale mode, damped only by the PIC share 1 - mpm.flip per "
                  "step) grows through 4 windows of 100 steps after the geostatic stage, by this factor in all, while "
-                 "it is over half the points' kinetic energy: a step too long for the material on this grid "
+                 "it is a quarter or more of the points' kinetic energy: a step too long for the material on this grid "
                  "(docs/studies/slope_1cm_growth.md); 0 = off",
-         .default_value = "4.0", .min = 0, .type_key = "mpm.motion", .for_types = momentum});
+         .default_value = "2.0", .min = 0, .type_key = "mpm.motion", .for_types = momentum});
   // Effects (design.md "Effects a scene declares"): gravity here; wall friction is declared per face by
   // boundary.<face>.type = "friction", volumetric smoothing by mpm.volumetric_smoothing = "nodal".
   s.add({.path = "effects.gravity", .kind = Kind::boolean,

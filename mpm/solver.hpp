@@ -56,7 +56,7 @@ struct SolverSettings {
   VolumetricSmoothing volumetric_smoothing = VolumetricSmoothing::none;
   // The grid-scale mode guard (grid_mode_guard.hpp): the growth factor over its windows that stops
   // the run; 0 = off.
-  double grid_mode_guard = 4.0;
+  double grid_mode_guard = 2.0;
   // Read by the run loop, and by step() only with land_on_schedule:
   double duration = 1.0;          // s
   double output_every = 0.0;      // s, 0 = no output

@@ -98,7 +98,8 @@ Outcome run_fed_checkerboard(double dt, int steps) {
 }  // namespace
 
 TEST(GridModeGuard, StopsAFedHiddenModePastTheAnalyticStepAndNotBelowIt) {
-  // 1.25 dt*: the hidden energy grows x(exp(r dt) flip)^2 = x1.0050 per step, x7.4 over 400 steps.
+  // 1.25 dt*: the hidden energy grows x(exp(r dt) flip)^2 = x1.0050 per step, x7.4 over 400 steps
+  // (the guard's default factor is 2).
   const Outcome fast = run_fed_checkerboard(1.25 * kStableStep, 2000);
   ASSERT_TRUE(fast.stopped) << "the guard let a growing hidden mode run: x" << fast.growth_per_step << " per step";
   EXPECT_NE(fast.why.find("grid-scale mode is growing"), std::string::npos) << fast.why;
@@ -130,10 +131,10 @@ TEST(GridModeGuard, NeedsGrowthInEveryWindowAndTheLargerShare) {
   EXPECT_FALSE(why.empty());
   GridModeGuard seen;  // the same growth carried by the grid (a wave, a flow): not this guard's
   why.clear();
-  for (int w = 0; w <= GridModeGuard::kWindows; ++w) why = feed(seen, std::pow(1.5, w), 0.3);
+  for (int w = 0; w <= GridModeGuard::kWindows; ++w) why = feed(seen, std::pow(1.5, w), 0.1);
   EXPECT_TRUE(why.empty());
-  GridModeGuard standing;  // x5 in all but one window fell: noise about a level, not growth
-  const double means[] = {1.0, 2.0, 1.8, 3.0, 5.0};
+  GridModeGuard standing;  // one window fell: noise about a level, not growth
+  const double means[] = {1.0, 2.0, 1.8, 3.0, 5.0};  // (x5 over the four windows)
   for (double m : means) why = feed(standing, m, 0.8);
   EXPECT_TRUE(why.empty());
 }
