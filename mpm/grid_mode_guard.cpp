@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "text/number_text.hpp"
+
 namespace talus::mpm {
 
 void GridModeGuard::reset() {
@@ -31,14 +33,15 @@ std::string GridModeGuard::close_window(double hidden_sum, double kinetic_sum, d
   const double grew = mean_.back() / mean_.front();
   const double share = kinetic_sum > 0 ? hidden_sum / kinetic_sum : 0.0;
   if (!(grew >= growth_) || !(share >= kHiddenShare)) return "";
+  using text::number_text;
   std::ostringstream m;
   m << "a grid-scale mode is growing: the points' kinetic energy that the grid does not carry (the part of their "
        "velocities that FLIP keeps and only the PIC share 1 - mpm.flip damps) grew x"
-    << grew << " over the last " << kWindows * kWindowSteps << " steps (t = " << end_.front() << " to " << t
-    << " s) and is " << 100 * share
+    << number_text(grew, 3) << " over the last " << kWindows * kWindowSteps << " steps (t = " << number_text(end_.front(), 4)
+    << " to " << number_text(t, 4) << " s) and is " << number_text(100 * share, 3)
     << " % of their kinetic energy: the time step is unstable for this material on this grid "
        "(docs/studies/slope_1cm_growth.md). Restart from the checkpoint with a smaller time.cfl (half: the PIC "
-       "share then damps twice as fast per second), or run with a smaller mpm.flip; "
+       "share then damps twice as fast per second), or run afresh with a smaller mpm.flip; "
        "mpm.grid_mode_guard = 0 turns this check off";
   return m.str();
 }
