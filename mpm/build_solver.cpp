@@ -247,7 +247,10 @@ SolverSettings settings_of(const scene::Scene& sc, const Grid<D>& grid) {
       sc.string("mpm.volumetric_smoothing") == "nodal" ? VolumetricSmoothing::nodal : VolumetricSmoothing::none;
   st.gravity.setZero();
   st.with_gravity = false;  // prescribed motion: no force acts (the momentum balance reads effects.gravity)
-  if (sc.string("mpm.motion") == "prescribed") return st;
+  if (sc.string("mpm.motion") == "prescribed") {
+    st.grid_mode_guard = 0.0;  // the nodes' velocity is imposed: no mode of the points can grow
+    return st;
+  }
   st.flip = sc.real("mpm.flip");
   st.grid_mode_guard = sc.real("mpm.grid_mode_guard");
   st.damping = sc.real("mpm.damping");
