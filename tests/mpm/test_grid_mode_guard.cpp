@@ -106,7 +106,7 @@ TEST(GridModeGuard, StopsAFedHiddenModePastTheAnalyticStepAndNotBelowIt) {
   EXPECT_NE(fast.why.find("time.cfl"), std::string::npos) << fast.why;
   // 0.8 dt*: x0.9959 per step, to round-off (the pattern is exactly unseen: no node sees it, so
   // nothing but the PIC share acts on it).
-  const Outcome slow = run_fed_checkerboard(0.8 * kStableStep, 2000);
+  const Outcome slow = run_fed_checkerboard(0.8 * kStableStep, 800);  // 8 windows: room to stop
   EXPECT_FALSE(slow.stopped) << slow.why;
   const double predicted = std::pow(std::exp(kFeed * 0.8 * kStableStep) * kFlip, 2);
   EXPECT_NEAR(slow.growth_per_step, predicted, 1e-9);
