@@ -153,6 +153,12 @@ void Run<D>::hook_up() {
     const AddSeconds timed{comm_seconds_, cpu(comm_cpu_)};
     return sync_.min(dt);
   };
+  solver_.hooks.sum_over_ranks = [this](std::span<double> values) {
+    const AddSeconds timed{comm_seconds_, cpu(comm_cpu_)};
+    sync_.check();  // a collective point: stop here if another rank failed
+    if (size_ > 1)
+      MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  };
   solver_.hooks.sum_grid = [this, &grid](std::span<double> values) {
     const AddSeconds timed{comm_seconds_, cpu(comm_cpu_)};
     sync_.check();  // a collective point: stop here if another rank failed

@@ -153,15 +153,9 @@ void Solver<D>::step() {
 template <int D>
 void Solver<D>::check_grid_mode() {
   if (!guard_.window_full()) return;
-  // The force array is scratch once the step is done (the next particles_to_grid clears it): it
-  // carries the two sums through the grid's reduction, as node 0's entries (the reduction takes
-  // whole node blocks and moves only the nodes that hold something: here one).
-  auto force = grid_.force();
-  std::fill(force.begin(), force.end(), 0.0);
-  force[0] = guard_.hidden_sum();
-  force[1] = guard_.kinetic_sum();
-  if (hooks.sum_grid) hooks.sum_grid(force);
-  const std::string why = guard_.close_window(force[0], force[1], time_ + dt_);
+  double sums[2] = {guard_.hidden_sum(), guard_.kinetic_sum()};
+  if (hooks.sum_over_ranks) hooks.sum_over_ranks(sums);
+  const std::string why = guard_.close_window(sums[0], sums[1], time_ + dt_);
   if (!why.empty()) throw std::runtime_error(why);
 }
 

@@ -78,6 +78,8 @@ class Solver {
     std::function<void(std::span<double>)> sum_grid;
     // Global minimum across ranks (of the stable time step). Empty = serial.
     std::function<double(double)> min_over_ranks;
+    // In-place sum across ranks of a few scalars (the grid-mode guard's window sums). Empty = serial.
+    std::function<void(std::span<double>)> sum_over_ranks;
     // Messages (the chosen dt). Empty = std::cout.
     std::function<void(const std::string&)> log;
   };
