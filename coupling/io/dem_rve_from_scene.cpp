@@ -1,10 +1,7 @@
 // Building a dem_rve material from its [materials.rve] table: the packing every
 // point starts from (a prepared file, or prepared now), the DEM step, the shortcuts.
 #include <cmath>
-#include <filesystem>
-#include <map>
 #include <memory>
-#include <optional>
 
 #include "coupling/dem_rve_material.hpp"
 #include "coupling/io/prepared_packing_hdf5.hpp"
@@ -15,59 +12,27 @@
 
 namespace talus::coupling {
 
-namespace fs = std::filesystem;
-
 namespace {
 
-// A packing file read once: talus run's rank 0 checks a cached packing (io::packing_misfit) just
-// before its material is built from the same file, which then takes that copy, as long as the
-// file's size and write time are still those it was read at.
-struct FileStamp {
-  std::uintmax_t size = 0;
-  fs::file_time_type written;
-  bool operator==(const FileStamp&) const = default;
-};
-std::optional<FileStamp> stamp_of(const std::string& file) {
-  std::error_code a, b;
-  FileStamp s{fs::file_size(file, a), fs::last_write_time(file, b)};
-  return a || b ? std::nullopt : std::optional<FileStamp>(s);
-}
-struct KeptRead {
-  FileStamp stamp;
-  std::shared_ptr<const PreparedPacking> packing;
-};
-std::map<std::string, KeptRead>& kept_reads() {
-  static std::map<std::string, KeptRead> kept;
-  return kept;
-}
-
 // The packing file read and checked against the scene: a SceneError names the key otherwise.
-// `keep`: the material built next takes this read (a read that fails a check is not kept).
-std::shared_ptr<const PreparedPacking> checked_packing(const scene::Scene& sc, const std::string& prefix,
-                                                       const std::string& file, bool keep = false) {
-  const std::optional<FileStamp> stamp = stamp_of(file);
-  std::shared_ptr<const PreparedPacking> p;
-  if (const auto it = kept_reads().find(file); it != kept_reads().end()) {
-    if (stamp && it->second.stamp == *stamp) p = std::move(it->second.packing);
-    kept_reads().erase(it);
-  }
+PreparedPacking checked_packing(const scene::Scene& sc, const std::string& prefix, const std::string& file) {
+  PreparedPacking p;
   try {
-    if (!p) p = std::make_shared<const PreparedPacking>(io::read_prepared_packing(file));
+    p = io::read_prepared_packing(file);
   } catch (const std::exception& e) {
     sc.fail(prefix + "packing_file", e.what());
   }
-  check_packing_matches(*p, sc, prefix, file);
+  check_packing_matches(p, sc, prefix, file);
   // The keys it records agree; so must the parameters it holds (an edited /rve/params).
-  if (const std::string d = rve_params_difference(p->params, read_rve_params(sc, prefix), prefix, "the packing file");
+  if (const std::string d = rve_params_difference(p.params, read_rve_params(sc, prefix), prefix, "the packing file");
       !d.empty())
     sc.fail(prefix + "packing_file", "'" + file + "': " + d + " (the file was edited or is corrupt)");
-  if (keep && stamp) kept_reads()[file] = {*stamp, p};
   return p;
 }
 
 std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const std::string& prefix) {
   const std::string file = sc.string(prefix + "packing_file");
-  if (!file.empty()) return checked_packing(sc, prefix, file);
+  if (!file.empty()) return std::make_shared<const PreparedPacking>(checked_packing(sc, prefix, file));
   // No file (`talus run` always names one: it prepares and caches it first): prepare in memory.
   try {
     PreparedPacking p = prepare_packing(read_packing(sc, prefix), read_rve_params(sc, prefix),
@@ -83,7 +48,7 @@ std::shared_ptr<const PreparedPacking> packing_of(const scene::Scene& sc, const 
 
 std::string io::packing_misfit(const scene::Scene& sc, const std::string& prefix, const std::string& path) {
   try {
-    checked_packing(sc, prefix, path, /*keep=*/true);
+    checked_packing(sc, prefix, path);
     return "";
   } catch (const scene::SceneError& e) {
     return e.what();
